@@ -1,0 +1,344 @@
+"""The pandas API: ``solve`` one operating point, ``sweep`` many.
+
+Both build one :class:`~bem_sheet.bem.ElementProblem` over all (operating point,
+element) pairs and call the solver core once; this module only arranges its results
+as Swift's three tables (Table 1 inputs, Table 2 per section, Table 3 totals).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from .bem import ElementProblem, ElementSolution, Switches, solve_bracket, solve_fixed_point
+from .case import Case, element_widths, load_case, trapezoid_weights
+from .errors import InputError
+from .polar import AirfoilSet
+
+#: Betz limit 16/27 (Swift eq. 3.8 at a = 1/3).
+BETZ_LIMIT = 16.0 / 27.0
+
+
+def build_problem(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
+                  pitch_deg: np.ndarray) -> ElementProblem:
+    """The elements of ``case`` at each operating point, flattened point-major."""
+    wind_speed = np.atleast_1d(np.asarray(wind_speed, dtype=float))
+    omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    pitch_deg = np.atleast_1d(np.asarray(pitch_deg, dtype=float))
+    n_op = wind_speed.size
+    b = case.blade
+    n_el = b.sections
+
+    def per_element(x: np.ndarray) -> np.ndarray:
+        return np.tile(x, n_op)
+
+    def per_point(x: np.ndarray) -> np.ndarray:
+        return np.repeat(x, n_el)
+
+    m = case.model
+    switches = Switches(m.tangential_induction, m.tip_loss, m.hub_loss, m.high_induction)
+    return ElementProblem(
+        r=per_element(b.r_m), chord=per_element(b.chord_m), twist_deg=per_element(b.twist_deg),
+        airfoil_index=per_element(b.airfoil_index), pitch_deg=per_point(pitch_deg),
+        wind_speed=per_point(wind_speed), omega=per_point(omega), blades=case.rotor.blades,
+        tip_radius=case.rotor.tip_radius_m, hub_radius=case.rotor.hub_radius_m,
+        airfoils=AirfoilSet(case.effective_airfoils()), switches=switches)
+
+
+def run_solver(case: Case, problem: ElementProblem, *, keep_history: bool = False,
+               freeze: bool = True, steps: int | None = None) -> ElementSolution:
+    """Run the solver the case's model names (``bracket`` or ``fixed-point``)."""
+    m = case.model
+    if m.solver == "fixed-point" or keep_history:
+        return solve_fixed_point(problem, m.initial_a, m.relaxation,
+                                 steps if steps is not None else m.max_iterations,
+                                 m.tolerance, freeze=freeze, keep_history=keep_history)
+    return solve_bracket(problem)
+
+
+def integration_weights(case: Case) -> np.ndarray:
+    """Per-element span weights (m): midpoint widths dr or trapezoid weights."""
+    b, rot = case.blade, case.rotor
+    if case.model.integration == "trapezoid":
+        return trapezoid_weights(b.r_m, rot.hub_radius_m, rot.tip_radius_m)
+    return element_widths(b.r_m, rot.hub_radius_m, rot.tip_radius_m)
+
+
+@dataclass(frozen=True, eq=False)
+class BemResult:
+    """The solution of one operating point as Swift's three tables.
+
+    table1: Swift's independent parameters (one row). table2: one row per blade
+    section. table3: thrust_N, torque_Nm, power_W, cp, ct, cq (one row).
+    ``warnings`` lists elements that did not converge or ran off a polar's table.
+    """
+
+    case: Case
+    table1: pd.DataFrame
+    table2: pd.DataFrame
+    table3: pd.DataFrame
+    solution: ElementSolution
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def converged(self) -> bool:
+        """True when every element converged."""
+        return bool(self.table2["converged"].all())
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"table1": {...}, "table2": [{...}, ...], "table3": {...}}`` (JSON-ready)."""
+        return {
+            "table1": _records(self.table1)[0],
+            "table2": _records(self.table2),
+            "table3": _records(self.table3)[0],
+            "warnings": list(self.warnings),
+        }
+
+
+def _records(df: pd.DataFrame) -> list[dict[str, Any]]:
+    out = []
+    for row in df.to_dict(orient="records"):
+        out.append({k: _plain(v) for k, v in row.items()})
+    return out
+
+
+def _plain(v: Any) -> Any:
+    if isinstance(v, (np.bool_, bool)):
+        return bool(v)
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (np.floating, float)):
+        return float(v)
+    return v
+
+
+def table1_frame(case: Case) -> pd.DataFrame:
+    """Swift's Table 1, Independent Parameters (one row), plus the hub radius."""
+    op, rot, b = case.operating, case.rotor, case.blade
+    row: dict[str, Any] = {
+        "wind_speed_m_s": op.wind_speed_m_s,
+        "omega_rad_s": op.omega_rad_s,
+        "tsr": case.tip_speed_ratio,
+        "blades": rot.blades,
+        "tip_radius_m": rot.tip_radius_m,
+        "sections": b.sections,
+    }
+    if b.layout == "uniform":
+        row["chord_m"] = float(b.chord_m[0])
+        row["twist_deg"] = float(b.twist_deg[0])
+    else:
+        row["stations_file"] = b.stations_file
+    row.update({
+        "pitch_deg": op.pitch_deg,
+        "air_density_kg_m3": op.air_density_kg_m3,
+        "hub_radius_m": rot.hub_radius_m,
+        "rotor_speed_rpm": op.rotor_speed_rpm,
+    })
+    return pd.DataFrame([row])
+
+
+def solve(case: Case | str, **overrides: Any) -> BemResult:
+    """Solve one operating point of a case and return Swift's three tables.
+
+    Parameters
+    ----------
+    case:
+        A :class:`~bem_sheet.case.Case`, a case file path, or a bundled case name.
+    **overrides:
+        Operating-point or model values to replace, e.g. ``wind_speed_m_s=8``,
+        ``rotor_speed_rpm=12``, ``pitch_deg=2``, ``tip_loss=True``, ``solver="fixed-point"``.
+
+    Returns
+    -------
+    BemResult
+        ``table2`` columns (units in the names): section, r_m, dr_m, chord_m, twist_deg,
+        airfoil, a, a_prime, local_solidity, local_tsr, phi_deg (eq. 5.3/7.1.a),
+        v_rel_m_s (5.4), alpha_deg (5.5), cl, cd, cn (5.6), ct (in-plane, 5.7), F, F_tip,
+        F_hub, a_new (5.8), a_prime_new (7.1), error (5.9), thrust_per_span_N_m,
+        torque_per_span_Nm_m, thrust_N (5.10), torque_Nm (5.11), iterations, residual,
+        converged, alpha_in_table. ``table3``: thrust_N (5.12), torque_Nm (5.13),
+        power_W (5.14), cp (5.15), ct (5.16), cq.
+    """
+    if not isinstance(case, Case):
+        case = load_case(case)
+    if overrides:
+        case = case.with_overrides(**overrides)
+    op = case.operating
+    problem = build_problem(case, op.wind_speed_m_s, op.omega_rad_s, op.pitch_deg)
+    sol = run_solver(case, problem)
+    return result_from_solution(case, problem, sol)
+
+
+def result_from_solution(case: Case, problem: ElementProblem,
+                         sol: ElementSolution) -> BemResult:
+    """Arrange one operating point's element solution as Swift's tables."""
+    s = sol.state
+    b, op = case.blade, case.operating
+    rho = op.air_density_kg_m3
+    weights = integration_weights(case)
+    q = 0.5 * rho * s["v_rel"] ** 2 * problem.chord * case.rotor.blades
+    thrust_span = q * s["cn"]
+    torque_span = q * s["ct"] * problem.r
+    in_table = problem.airfoils.in_range(s["alpha_deg"], problem.airfoil_index)
+    t2 = pd.DataFrame({
+        "section": np.arange(1, b.sections + 1),
+        "r_m": b.r_m,
+        "dr_m": weights,
+        "chord_m": b.chord_m,
+        "twist_deg": b.twist_deg,
+        "airfoil": list(b.airfoil_names),
+        "a": s["a"],
+        "a_prime": s["a_prime"],
+        "local_solidity": problem.solidity,
+        "local_tsr": problem.local_tsr,
+        "phi_deg": np.degrees(s["phi"]),
+        "v_rel_m_s": s["v_rel"],
+        "alpha_deg": s["alpha_deg"],
+        "cl": s["cl"],
+        "cd": s["cd"],
+        "cn": s["cn"],
+        "ct": s["ct"],
+        "F": s["F"],
+        "F_tip": s["F_tip"],
+        "F_hub": s["F_hub"],
+        "a_new": s["a_new"],
+        "a_prime_new": s["a_prime_new"],
+        "error": s["error"],
+        "thrust_per_span_N_m": thrust_span,
+        "torque_per_span_Nm_m": torque_span,
+        "thrust_N": thrust_span * weights,
+        "torque_Nm": torque_span * weights,
+        "iterations": sol.iterations,
+        "residual": sol.residual,
+        "converged": sol.converged,
+        "alpha_in_table": in_table,
+    })
+    thrust = float(t2["thrust_N"].sum())
+    torque = float(t2["torque_Nm"].sum())
+    t3 = pd.DataFrame([_totals(case, op.wind_speed_m_s, op.omega_rad_s, thrust, torque)])
+    warnings = _warnings(t2["section"].to_numpy(), sol.converged, in_table, case)
+    return BemResult(case, table1_frame(case), t2, t3, sol, warnings)
+
+
+def _totals(case: Case, V: Any, omega: Any, thrust: Any, torque: Any) -> dict[str, Any]:
+    """T, Q, P = omega Q (5.14), CP (2.1), CT (2.2), CQ = CP/lambda."""
+    R = case.rotor.tip_radius_m
+    rho = case.operating.air_density_kg_m3
+    area = math.pi * R**2
+    power = omega * torque
+    dyn = 0.5 * rho * area * V**2
+    return {
+        "thrust_N": thrust,
+        "torque_Nm": torque,
+        "power_W": power,
+        "cp": power / (dyn * V),
+        "ct": thrust / dyn,
+        "cq": torque / (dyn * R),
+    }
+
+
+def _warnings(section: np.ndarray, converged: np.ndarray, in_table: np.ndarray,
+              case: Case, where: str = "") -> list[str]:
+    out = []
+    if not converged.all():
+        bad = ", ".join(str(int(x)) for x in section[~converged])
+        out.append(f"{where}section(s) {bad} did not converge ({case.model.solver} solver); "
+                   f"their rows show the best estimate, flagged converged = False")
+    if not in_table.all():
+        bad = ", ".join(str(int(x)) for x in section[~in_table])
+        out.append(f"{where}section(s) {bad}: angle of attack outside the airfoil table, "
+                   f"coefficients held at the table's end (use post_stall = \"viterna\")")
+    return out
+
+
+def _as_array(name: str, v: Any) -> np.ndarray:
+    arr = np.atleast_1d(np.asarray(v, dtype=float))
+    if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
+        raise InputError("must be one finite number or a non-empty list of them", key=name,
+                         value=v if np.size(v) < 8 else f"{np.size(v)} values")
+    return arr
+
+
+def sweep(case: Case | str, *, tsr: Sequence[float] | np.ndarray | None = None,
+          wind_speed: Sequence[float] | np.ndarray | None = None,
+          pitch_deg: float | Sequence[float] | np.ndarray | None = None,
+          progress: Callable[[int, int], None] | None = None, chunk: int = 512,
+          **overrides: Any) -> pd.DataFrame:
+    """Solve many operating points at once; one row per point.
+
+    Give ``tsr`` (tip speed ratios at the case's wind speed: omega = lambda V / R) or
+    ``wind_speed`` (m/s, at the case's rotor speed). ``pitch_deg`` may be a number or a
+    list; with a list every pitch is combined with every tsr / wind speed.
+
+    Columns: tsr, wind_speed_m_s, omega_rad_s, pitch_deg, cp, ct, cq, power_W,
+    thrust_N, torque_Nm, converged (all elements of the point converged),
+    unconverged_elements. ``df.attrs["warnings"]`` lists unconverged points.
+    """
+    if not isinstance(case, Case):
+        case = load_case(case)
+    if overrides:
+        case = case.with_overrides(**overrides)
+    if (tsr is None) == (wind_speed is None):
+        raise InputError("give exactly one of tsr or wind_speed", key="sweep")
+    R = case.rotor.tip_radius_m
+    op = case.operating
+    pitches = _as_array("pitch_deg", op.pitch_deg if pitch_deg is None else pitch_deg)
+    if tsr is not None:
+        lam = _as_array("tsr", tsr)
+        if np.any(lam <= 0):
+            raise InputError("tip speed ratios must be > 0", key="tsr", value=float(lam.min()))
+        V = np.full(lam.size, op.wind_speed_m_s)
+        omega = lam * V / R
+    else:
+        V = _as_array("wind_speed", wind_speed)
+        if np.any(V <= 0):
+            raise InputError("wind speeds must be > 0 m/s", key="wind_speed", value=float(V.min()))
+        omega = np.full(V.size, op.omega_rad_s)
+    V_all = np.tile(V, pitches.size)
+    omega_all = np.tile(omega, pitches.size)
+    pitch_all = np.repeat(pitches, V.size)
+    n_op, n_el = V_all.size, case.blade.sections
+    weights = integration_weights(case)
+    thrust = np.empty(n_op)
+    torque = np.empty(n_op)
+    bad = np.zeros(n_op, dtype=int)
+    rho = op.air_density_kg_m3
+    for start in range(0, n_op, chunk):
+        sl = slice(start, min(start + chunk, n_op))
+        problem = build_problem(case, V_all[sl], omega_all[sl], pitch_all[sl])
+        sol = run_solver(case, problem)
+        s = sol.state
+        q = 0.5 * rho * s["v_rel"] ** 2 * problem.chord * case.rotor.blades
+        w = np.tile(weights, sl.stop - sl.start)
+        shape = (sl.stop - sl.start, n_el)
+        thrust[sl] = (q * s["cn"] * w).reshape(shape).sum(axis=1)
+        torque[sl] = (q * s["ct"] * problem.r * w).reshape(shape).sum(axis=1)
+        bad[sl] = (~sol.converged).reshape(shape).sum(axis=1)
+        if progress is not None:
+            progress(sl.stop, n_op)
+    totals = _totals(case, V_all, omega_all, thrust, torque)
+    df = pd.DataFrame({
+        "tsr": omega_all * R / V_all,
+        "wind_speed_m_s": V_all,
+        "omega_rad_s": omega_all,
+        "pitch_deg": pitch_all,
+        "cp": totals["cp"],
+        "ct": totals["ct"],
+        "cq": totals["cq"],
+        "power_W": totals["power_W"],
+        "thrust_N": thrust,
+        "torque_Nm": torque,
+        "converged": bad == 0,
+        "unconverged_elements": bad,
+    })
+    warn = []
+    if (bad > 0).any():
+        warn.append(f"{int((bad > 0).sum())} of {n_op} operating points have unconverged "
+                    f"elements (column unconverged_elements)")
+    df.attrs["warnings"] = warn
+    return df

@@ -1,0 +1,397 @@
+"""The blade-element momentum solver core (equations.md sections 1 and 3).
+
+Everything here works on flat numpy arrays: one entry per (operating point, blade
+element) pair, so a whole Cp-TSR sweep is one call with no Python loop per element.
+
+Two solvers share the same element equations:
+
+* :func:`solve_bracket` -- Ning's one-equation residual in the inflow angle phi
+  (Ning 2014; equations.md section 3), solved with a bracketing root finder
+  (Chandrupatla's method, ``scipy.optimize.elementwise.find_root``). It covers the
+  windmill region phi in (0, pi/2], the propeller-brake region phi in [-pi/4, 0)
+  and phi in (pi/2, pi).
+* :func:`solve_fixed_point` -- Swift's spreadsheet iteration: start from a = 0.333,
+  compute a_new (eq. 5.8, with the refinements of section 7), relax, repeat.
+
+Both end in :func:`element_state`, which evaluates Swift's Table 2 columns from the
+induction factors (a, a') exactly as the workbook formulas do, so the engine and the
+spreadsheet compute the same numbers in the same order.
+
+With every switch off the equations are Swift's basic spreadsheet:
+tan phi = V(1-a)/(omega r) (5.3), alpha = phi - theta (5.5), C_N (5.6),
+C_in-plane (5.7), a_new = 1/(1 + 4 sin^2 phi/(sigma' C_N)) (5.8).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import elementwise
+
+from .polar import AirfoilSet
+
+#: Small angle that keeps the bracket ends off sin(phi) = 0 and cos(phi) = 0 (rad).
+PHI_EPS = 1e-6
+#: Spera's critical induction factor a_c (Spera 1994; Hansen, Aerodynamics of WT).
+SPERA_AC = 0.2
+
+
+@dataclass(frozen=True)
+class Switches:
+    """Named model corrections (CCBlade-style switches)."""
+
+    tangential_induction: bool = False
+    tip_loss: bool = False
+    hub_loss: bool = False
+    high_induction: str = "none"  # none | glauert | buhl | spera
+
+
+@dataclass(frozen=True, eq=False)
+class ElementProblem:
+    """Blade elements at operating points, flattened to 1-D arrays of equal length.
+
+    Units: r, chord, tip_radius, hub_radius in m; twist and pitch in deg; wind speed V
+    in m/s; omega in rad/s.
+    """
+
+    r: np.ndarray
+    chord: np.ndarray
+    twist_deg: np.ndarray
+    airfoil_index: np.ndarray
+    pitch_deg: np.ndarray
+    wind_speed: np.ndarray
+    omega: np.ndarray
+    blades: int
+    tip_radius: float
+    hub_radius: float
+    airfoils: AirfoilSet
+    switches: Switches
+
+    @property
+    def size(self) -> int:
+        return int(self.r.size)
+
+    @property
+    def solidity(self) -> np.ndarray:
+        """Local solidity sigma' = B c / (2 pi r)."""
+        return local_solidity(self.blades, self.chord, self.r)
+
+    @property
+    def local_tsr(self) -> np.ndarray:
+        """Local speed ratio lambda_r = omega r / V (eq. 2.7 at radius r)."""
+        return self.omega * self.r / self.wind_speed
+
+    def take(self, mask: np.ndarray) -> ElementProblem:
+        """The sub-problem of the elements where ``mask`` is True."""
+        return ElementProblem(
+            self.r[mask], self.chord[mask], self.twist_deg[mask], self.airfoil_index[mask],
+            self.pitch_deg[mask], self.wind_speed[mask], self.omega[mask], self.blades,
+            self.tip_radius, self.hub_radius, self.airfoils, self.switches)
+
+
+# --------------------------------------------------------------------------- equations
+
+
+def local_solidity(blades: int, chord: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """sigma' = B c / (2 pi r) (equations.md section 1)."""
+    return blades * chord / (2.0 * np.pi * r)
+
+
+def tip_loss(blades: int, r: np.ndarray, tip_radius: float, phi: np.ndarray) -> np.ndarray:
+    """Prandtl tip loss F_tip = (2/pi) arccos(exp(-(B/2)(R - r)/(r |sin phi|))) (section 3)."""
+    with np.errstate(divide="ignore"):
+        f = 0.5 * blades * (tip_radius - r) / (r * np.abs(np.sin(phi)))
+    return 2.0 / np.pi * np.arccos(np.exp(-f))
+
+
+def hub_loss(blades: int, r: np.ndarray, hub_radius: float, phi: np.ndarray) -> np.ndarray:
+    """Prandtl hub loss F_hub = (2/pi) arccos(exp(-(B/2)(r - R_hub)/(R_hub |sin phi|))).
+
+    The AeroDyn/CCBlade form (equations.md section 3).
+    """
+    with np.errstate(divide="ignore"):
+        f = 0.5 * blades * (r - hub_radius) / (hub_radius * np.abs(np.sin(phi)))
+    return 2.0 / np.pi * np.arccos(np.exp(-f))
+
+
+def force_coefficients(cl: np.ndarray, cd: np.ndarray,
+                       phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """C_N = CL cos phi + CD sin phi (5.6); C_in-plane = CL sin phi - CD cos phi (5.7)."""
+    s, c = np.sin(phi), np.cos(phi)
+    return cl * c + cd * s, cl * s - cd * c
+
+
+def momentum_induction(k: np.ndarray) -> np.ndarray:
+    """a = k / (1 + k), k = sigma' C_N / (4 F sin^2 phi): Swift's eq. 5.8 with F."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return k / (1.0 + k)
+
+
+def buhl_induction(k: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Axial induction on Buhl's empirical branch (NREL/TP-500-36834; section 3).
+
+    Solves 4 F k (1-a)^2 = 8/9 + (4F - 40/9) a + (50/9 - 4F) a^2 for the root below 1:
+    a = (g1 - sqrt(g2)) / g3 with g1 = 2Fk - (10/9 - F), g2 = 2Fk - F(4/3 - F),
+    g3 = 2Fk - (25/9 - 2F); as g3 -> 0 the quadratic degenerates to a linear equation.
+    """
+    g1 = 2.0 * F * k - (10.0 / 9.0 - F)
+    g2 = np.maximum(2.0 * F * k - F * (4.0 / 3.0 - F), 0.0)
+    g3 = 2.0 * F * k - (25.0 / 9.0 - 2.0 * F)
+    small = np.abs(g3) < 1e-6
+    with np.errstate(divide="ignore", invalid="ignore"):
+        quad = (g1 - np.sqrt(g2)) / np.where(small, 1.0, g3)
+        lin = (2.0 * F * k - 4.0 / 9.0) / (2.0 * np.where(small, g1, 1.0))
+    return np.where(small, lin, quad)
+
+
+def spera_induction(k: np.ndarray) -> np.ndarray:
+    """Axial induction on Spera's branch, CT = 4F[a_c^2 + (1 - 2a_c) a] for a > a_c = 0.2.
+
+    With the element CT = 4 F k (1-a)^2: k a^2 - (2k + 1 - 2a_c) a + (k - a_c^2) = 0.
+    """
+    b = 2.0 * k + 1.0 - 2.0 * SPERA_AC
+    disc = 4.0 * k * (1.0 - SPERA_AC) ** 2 + (1.0 - 2.0 * SPERA_AC) ** 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (b - np.sqrt(disc)) / (2.0 * k)
+
+
+def glauert_induction(k: np.ndarray) -> np.ndarray:
+    """Axial induction on Glauert's empirical branch, CT = 4aF[1 - a(5 - 3a)/4], a > 1/3.
+
+    With the element CT = 4 F k (1-a)^2 this is the cubic
+    (3/4) a^3 - (5/4 + k) a^2 + (1 + 2k) a - k = 0, which for k > 1/2 has exactly one
+    root in (1/3, 1) (its derivative is positive there); found by bisection.
+    """
+    lo = np.full(np.shape(k), 1.0 / 3.0)
+    hi = np.ones(np.shape(k))
+
+    def f(a: np.ndarray) -> np.ndarray:
+        return ((0.75 * a - (1.25 + k)) * a + (1.0 + 2.0 * k)) * a - k
+
+    for _ in range(55):
+        mid = 0.5 * (lo + hi)
+        neg = f(mid) < 0.0
+        lo = np.where(neg, mid, lo)
+        hi = np.where(neg, hi, mid)
+    return 0.5 * (lo + hi)
+
+
+#: Where each high-induction branch takes over from momentum theory (value of k).
+_BRANCH_K = {"glauert": 0.5, "buhl": 2.0 / 3.0, "spera": SPERA_AC / (1.0 - SPERA_AC)}
+
+
+def axial_induction(k: np.ndarray, F: np.ndarray, phi: np.ndarray,
+                    high_induction: str = "none") -> np.ndarray:
+    """Axial induction factor a from k = sigma' C_N / (4 F sin^2 phi).
+
+    phi > 0 (windmill): momentum a = k/(1+k), or past the branch point the chosen
+    high-induction correction. phi < 0 (propeller brake, Ning 2014): a = k/(k-1) for
+    k > 1, else 0 (no physical solution; the residual still brackets).
+    """
+    k = np.asarray(k, dtype=float)
+    a = momentum_induction(k)
+    if high_induction != "none":
+        m = k > _BRANCH_K[high_induction]
+        if np.any(m):
+            km = k[m]
+            if high_induction == "buhl":
+                a[m] = buhl_induction(km, np.broadcast_to(F, k.shape)[m])
+            elif high_induction == "spera":
+                a[m] = spera_induction(km)
+            else:
+                a[m] = glauert_induction(km)
+    brake = phi < 0
+    if np.any(brake):
+        kb = k[brake]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            a[brake] = np.where(kb > 1.0, kb / (kb - 1.0), 0.0)
+    return a
+
+
+def tangential_induction(kp: np.ndarray) -> np.ndarray:
+    """a' = kp / (1 - kp), kp = sigma' C_in-plane / (4 F sin phi cos phi) (Swift eq. 7.1)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return kp / (1.0 - kp)
+
+
+# --------------------------------------------------------------------------- kernels
+
+
+def _aero(phi: np.ndarray, p: ElementProblem) -> dict[str, np.ndarray]:
+    """Everything that follows from phi: alpha, CL, CD, C_N, C_in-plane, F, k, kp."""
+    sw = p.switches
+    F_tip = tip_loss(p.blades, p.r, p.tip_radius, phi) if sw.tip_loss else np.ones_like(phi)
+    F_hub = hub_loss(p.blades, p.r, p.hub_radius, phi) if sw.hub_loss else np.ones_like(phi)
+    F = F_tip * F_hub
+    alpha_deg = np.degrees(phi) - (p.twist_deg + p.pitch_deg)  # eq. 5.5
+    cl, cd = p.airfoils.coefficients(alpha_deg, p.airfoil_index)
+    cn, ct = force_coefficients(cl, cd, phi)
+    s, c = np.sin(phi), np.cos(phi)
+    sigma = p.solidity
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = sigma * cn / (4.0 * F * s * s)
+        kp = sigma * ct / (4.0 * F * s * c) if sw.tangential_induction else np.zeros_like(phi)
+    return dict(F=F, F_tip=F_tip, F_hub=F_hub, alpha_deg=alpha_deg, cl=cl, cd=cd, cn=cn,
+                ct=ct, k=k, kp=kp)
+
+
+def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
+    """Ning's residual R(phi) = sin phi/(1-a) - cos phi (1 - kp)/lambda_r (phi > 0),
+    sin phi (1 - k) - cos phi (1 - kp)/lambda_r (phi < 0, propeller brake).
+
+    A root makes tan phi = V(1-a)/(omega r (1+a')) (eq. 7.1.a) with a, a' from the
+    element's own loads.
+    """
+    q = _aero(phi, p)
+    k, kp = q["k"], q["kp"]
+    s, c = np.sin(phi), np.cos(phi)
+    lam = p.local_tsr
+    hi = p.switches.high_induction
+    if hi == "none":
+        inv = 1.0 + k  # 1/(1-a) with a = k/(1+k), without the pole at k = -1
+    else:
+        a = axial_induction(k, q["F"], np.abs(phi), hi)
+        mom = k <= _BRANCH_K[hi]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = np.where(mom, 1.0 + k, 1.0 / (1.0 - a))
+    windmill = s * inv - c * (1.0 - kp) / lam
+    brake = s * (1.0 - k) - c * (1.0 - kp) / lam
+    return np.where(phi > 0, windmill, brake)
+
+
+def element_state(a: np.ndarray, a_prime: np.ndarray, p: ElementProblem) -> dict[str, np.ndarray]:
+    """Swift's Table 2 columns from the induction factors, as the workbook computes them.
+
+    phi = atan2(V(1-a), omega r (1+a')) (5.3, 7.1.a); F from phi; alpha = phi - theta
+    (5.5); CL, CD; C_N, C_in-plane (5.6, 5.7); V_rel = V(1-a)/sin phi (5.4, evaluated as
+    the hypotenuse so that it stays finite at a = 1); a_new (5.8 with section 7);
+    error = a - a_new (5.9); thrust and torque per unit span,
+    B (1/2) rho V_rel^2 c C_N and B (1/2) rho V_rel^2 c C_in-plane r (5.10, 5.11)
+    without rho and dr (the caller applies them).
+    """
+    V, w, r = p.wind_speed, p.omega, p.r
+    ax = V * (1.0 - a)
+    tg = w * r * (1.0 + a_prime)
+    phi = np.arctan2(ax, tg)
+    q = _aero(phi, p)
+    a_new = axial_induction(q["k"], q["F"], phi, p.switches.high_induction)
+    ap_new = tangential_induction(q["kp"]) if p.switches.tangential_induction else np.zeros_like(a)
+    v_rel = np.hypot(ax, tg)
+    return dict(a=a, a_prime=a_prime, a_new=a_new, a_prime_new=ap_new, error=a - a_new,
+                error_prime=a_prime - ap_new, phi=phi, v_rel=v_rel, **q)
+
+
+# --------------------------------------------------------------------------- solvers
+
+
+@dataclass(frozen=True, eq=False)
+class ElementSolution:
+    """Per-element solution: Table 2 state, convergence flag, iterations, residual."""
+
+    state: dict[str, np.ndarray]
+    converged: np.ndarray
+    iterations: np.ndarray
+    residual: np.ndarray
+    method: str
+    history: np.ndarray | None = None  # fixed point: (steps + 1, 2, N) of (a, a')
+
+
+def solve_bracket(p: ElementProblem, maxiter: int = 200) -> ElementSolution:
+    """Solve every element with Ning's residual and a bracketing root finder.
+
+    Brackets are tried in Ning's order: (0, pi/2], then the propeller-brake region
+    [-pi/4, 0), then (pi/2, pi). Elements with no sign change in any of them are not
+    converged: they get the phi of least |residual| on a scan and are flagged.
+    """
+    n = p.size
+    brackets = [(PHI_EPS, np.pi / 2), (-np.pi / 4, -PHI_EPS), (np.pi / 2, np.pi - PHI_EPS)]
+    lo = np.full(n, np.nan)
+    hi = np.full(n, np.nan)
+    found = np.zeros(n, dtype=bool)
+    for b_lo, b_hi in brackets:
+        todo = ~found
+        if not todo.any():
+            break
+        sub = p.take(todo)
+        f_lo = residual(np.full(sub.size, b_lo), sub)
+        f_hi = residual(np.full(sub.size, b_hi), sub)
+        ok = np.isfinite(f_lo) & np.isfinite(f_hi) & (np.sign(f_lo) * np.sign(f_hi) <= 0)
+        idx = np.flatnonzero(todo)[ok]
+        lo[idx], hi[idx] = b_lo, b_hi
+        found[idx] = True
+
+    phi = np.zeros(n)
+    converged = np.zeros(n, dtype=bool)
+    iterations = np.zeros(n, dtype=int)
+    if found.any():
+        sub = p.take(found)
+        def f(phi, r, chord, twist, idx, pitch, V, omega):
+            # find_root passes the per-element arrays of the elements still active
+            part = ElementProblem(r, chord, twist, idx.astype(np.intp), pitch, V, omega,
+                                  p.blades, p.tip_radius, p.hub_radius, p.airfoils,
+                                  p.switches)
+            return residual(phi, part)
+
+        args = (sub.r, sub.chord, sub.twist_deg, sub.airfoil_index.astype(float),
+                sub.pitch_deg, sub.wind_speed, sub.omega)
+        res = elementwise.find_root(f, (lo[found], hi[found]), args=args, maxiter=maxiter)
+        phi[found] = res.x
+        converged[found] = res.success & np.isfinite(res.x)
+        iterations[found] = res.nit
+    missing = ~found | ~converged
+    if missing.any():
+        sub = p.take(missing)
+        grid = np.linspace(-np.pi / 4, np.pi - PHI_EPS, 721)
+        grid = grid[np.abs(grid) > PHI_EPS]
+        best = np.full(sub.size, np.pi / 4)
+        best_val = np.full(sub.size, np.inf)
+        for g in grid:  # a loop over scan angles, vectorized across elements
+            val = np.abs(residual(np.full(sub.size, g), sub))
+            better = np.isfinite(val) & (val < best_val)
+            best[better], best_val[better] = g, val[better]
+        phi[missing] = best
+    q = _aero(phi, p)
+    a = axial_induction(q["k"], q["F"], phi, p.switches.high_induction)
+    ap = tangential_induction(q["kp"]) if p.switches.tangential_induction else np.zeros(n)
+    state = element_state(a, ap, p)
+    finite = np.all([np.isfinite(v) for v in state.values()], axis=0)
+    return ElementSolution(state, converged & finite, iterations, residual(phi, p), "bracket")
+
+
+def solve_fixed_point(p: ElementProblem, initial_a: float = 0.333, relaxation: float = 1.0,
+                      max_iterations: int = 500, tolerance: float = 1e-10,
+                      freeze: bool = True, keep_history: bool = False) -> ElementSolution:
+    """Swift's iteration: a <- a + w (a_new(a) - a), likewise a', from a = ``initial_a``.
+
+    An element has converged when |a - a_new| and |a' - a'_new| are below
+    ``tolerance``; with ``freeze`` it then stops changing. ``keep_history`` records
+    (a, a') before every step, as the workbook's unrolled iteration lays it out
+    (use ``freeze=False`` for that: every element takes every step).
+    """
+    n = p.size
+    a = np.full(n, float(initial_a))
+    ap = np.zeros(n)
+    active = np.ones(n, dtype=bool)
+    iterations = np.zeros(n, dtype=int)
+    history = [np.stack([a, ap])] if keep_history else None
+    for _ in range(max_iterations):
+        s = element_state(a, ap, p)
+        err = np.maximum(np.abs(s["error"]), np.abs(s["error_prime"]))
+        done = err < tolerance
+        if freeze:
+            active &= ~done
+            if not active.any():
+                break
+        step = active if freeze else np.ones(n, dtype=bool)
+        a = np.where(step, a + relaxation * (s["a_new"] - a), a)
+        ap = np.where(step, ap + relaxation * (s["a_prime_new"] - ap), ap)
+        iterations += step
+        if keep_history:
+            history.append(np.stack([a, ap]))
+    state = element_state(a, ap, p)
+    err = np.maximum(np.abs(state["error"]), np.abs(state["error_prime"]))
+    converged = np.isfinite(err) & (err < tolerance)
+    resid = residual(state["phi"], p)
+    return ElementSolution(state, converged, iterations, resid, "fixed-point",
+                           np.stack(history) if keep_history else None)

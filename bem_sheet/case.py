@@ -1,0 +1,472 @@
+"""Case files: one rotor and its operating point, in TOML.
+
+Every key is validated: a missing key, a wrong type, a value out of range, an
+unknown switch value or an unknown key is an :class:`~bem_sheet.errors.InputError`
+that names the file, the key, the value and what is allowed. The keys are
+documented in ``templates/README.md``.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import InputError, format_range
+from .polar import NOMINAL_NAME, Airfoil, NominalAirfoil, Polar, load_airfoil
+from .resources import templates_dir
+
+HIGH_INDUCTION = ("none", "glauert", "buhl", "spera")
+POST_STALL = ("none", "viterna")
+INTEGRATION = ("midpoint", "trapezoid")
+SOLVERS = ("bracket", "fixed-point")
+#: Swift's starting guess for the axial induction factor (Swift section 5.2).
+SWIFT_INITIAL_A = 0.333
+
+
+@dataclass(frozen=True)
+class Rotor:
+    """Rotor geometry: blade count B and radii (m)."""
+
+    blades: int
+    tip_radius_m: float
+    hub_radius_m: float = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class Blade:
+    """The blade as blade elements (one per Table 2 row).
+
+    ``r_m`` are element centres (uniform sections: r_i = R_hub + (i - 1/2)(R - R_hub)/n,
+    Swift eq. 5.2) or the stations of a table; ``airfoil_index`` points into
+    ``airfoils`` (one entry per distinct airfoil, as loaded, before post-stall).
+    """
+
+    r_m: np.ndarray
+    chord_m: np.ndarray
+    twist_deg: np.ndarray
+    airfoil_names: tuple[str, ...]
+    airfoils: tuple[Airfoil, ...]
+    airfoil_index: np.ndarray
+    layout: str  # "uniform" or "stations"
+    stations_file: str | None = None
+    reynolds: float | None = None
+
+    @property
+    def sections(self) -> int:
+        return int(self.r_m.size)
+
+    @property
+    def uniform_chord_m(self) -> float | None:
+        """The chord when the blade is uniform, else None."""
+        return float(self.chord_m[0]) if self.layout == "uniform" else None
+
+
+@dataclass(frozen=True)
+class Operating:
+    """Operating point: wind speed V (m/s), rotor speed omega (rad/s), pitch (deg), rho."""
+
+    wind_speed_m_s: float
+    omega_rad_s: float
+    pitch_deg: float = 0.0
+    air_density_kg_m3: float = 1.225
+
+    @property
+    def rotor_speed_rpm(self) -> float:
+        return self.omega_rad_s * 30.0 / math.pi
+
+
+@dataclass(frozen=True)
+class Model:
+    """Model switches and solver settings (all off = Swift's basic spreadsheet)."""
+
+    tangential_induction: bool = False
+    tip_loss: bool = False
+    hub_loss: bool = False
+    high_induction: str = "none"
+    post_stall: str = "none"
+    aspect_ratio: float | None = None
+    integration: str = "midpoint"
+    solver: str = "bracket"
+    initial_a: float = SWIFT_INITIAL_A
+    relaxation: float = 1.0
+    max_iterations: int = 500
+    tolerance: float = 1e-10
+
+
+@dataclass(frozen=True, eq=False)
+class Case:
+    """A validated case: title, rotor, blade, operating point and model."""
+
+    title: str
+    rotor: Rotor
+    blade: Blade
+    operating: Operating
+    model: Model
+    path: Path | None = None
+    raw: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def tip_speed_ratio(self) -> float:
+        """lambda = omega R / V (Swift eq. 2.7)."""
+        return self.operating.omega_rad_s * self.rotor.tip_radius_m / self.operating.wind_speed_m_s
+
+    @property
+    def aspect_ratio(self) -> float:
+        """The Viterna aspect ratio: the model's, else blade span / mean chord."""
+        if self.model.aspect_ratio is not None:
+            return self.model.aspect_ratio
+        return default_aspect_ratio(self.rotor, self.blade)
+
+    def effective_airfoils(self) -> list[Airfoil]:
+        """The airfoils as the solver uses them, with the post-stall model applied."""
+        out: list[Airfoil] = []
+        for af in self.blade.airfoils:
+            if self.model.post_stall == "viterna":
+                if isinstance(af, NominalAirfoil):
+                    af = NominalAirfoil(post_stall=True, aspect_ratio=self.aspect_ratio)
+                elif isinstance(af, Polar):
+                    af = af.viterna_extended(self.aspect_ratio)
+            out.append(af)
+        return out
+
+    def with_overrides(self, **overrides: Any) -> Case:
+        """A copy with operating-point or model values replaced (validated).
+
+        Keys: any field of :class:`Operating` or :class:`Model`, ``rotor_speed_rpm``,
+        ``title``.
+        """
+        op: dict[str, Any] = {}
+        model: dict[str, Any] = {}
+        title = self.title
+        src = "override"
+        for key, value in overrides.items():
+            if value is None:
+                continue
+            if key == "rotor_speed_rpm":
+                op["omega_rad_s"] = _number(value, src, key, low=0.0, low_open=True) * math.pi / 30.0
+            elif key in Operating.__dataclass_fields__:
+                op[key] = value
+            elif key in Model.__dataclass_fields__:
+                model[key] = value
+            elif key == "title":
+                title = str(value)
+            else:
+                allowed = sorted([*Operating.__dataclass_fields__, *Model.__dataclass_fields__,
+                                  "rotor_speed_rpm", "title"])
+                raise InputError(f"unknown override; allowed: {', '.join(allowed)}", key=key,
+                                 value=value)
+        operating = _check_operating({**self.operating.__dict__, **op}, src)
+        new_model = _check_model({**self.model.__dict__, **model}, src, self.rotor)
+        return replace(self, title=title, operating=operating, model=new_model)
+
+
+def default_aspect_ratio(rotor: Rotor, blade: Blade) -> float:
+    """Blade span / mean chord, span = R - R_hub, mean chord by the element widths."""
+    span = rotor.tip_radius_m - rotor.hub_radius_m
+    widths = element_widths(blade.r_m, rotor.hub_radius_m, rotor.tip_radius_m)
+    mean_chord = float(np.sum(blade.chord_m * widths) / np.sum(widths))
+    return span / mean_chord
+
+
+def element_widths(r: np.ndarray, hub: float, tip: float) -> np.ndarray:
+    """Widths dr of the elements around stations r: boundaries halfway between stations,
+    the first at the hub and the last at the tip (uniform sections: (R - R_hub)/n)."""
+    edges = np.concatenate([[hub], 0.5 * (r[1:] + r[:-1]), [tip]])
+    return np.diff(edges)
+
+
+def trapezoid_weights(r: np.ndarray, hub: float, tip: float) -> np.ndarray:
+    """Trapezoid-rule weights for loads per unit span at stations r, zero at hub and tip."""
+    x = np.concatenate([[hub], r, [tip]])
+    return 0.5 * (x[2:] - x[:-2])
+
+
+# --------------------------------------------------------------------------- loading
+
+
+def bundled_cases() -> list[Path]:
+    """The case templates shipped with bem_sheet."""
+    return sorted(templates_dir().glob("*.toml"))
+
+
+def resolve_case_path(spec: str | Path) -> Path:
+    """A case path as given, or the name of a bundled template (with or without .toml)."""
+    p = Path(spec)
+    if p.is_file():
+        return p
+    for candidate in (templates_dir() / p, templates_dir() / f"{spec}.toml"):
+        if candidate.is_file():
+            return candidate
+    names = ", ".join(c.stem for c in bundled_cases())
+    raise InputError(f"no such case file or bundled case (bundled: {names})", value=str(spec))
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    try:
+        with path.open("rb") as fh:
+            return tomllib.load(fh)
+    except OSError as exc:
+        raise InputError(f"cannot read case file: {exc.strerror}", source=path) from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"not valid TOML: {exc}", source=path) from None
+
+
+def load_case(path: str | Path) -> Case:
+    """Read and validate a HAWT case file (TOML); see ``templates/README.md``.
+
+    ``path`` may also name a bundled template (``swift_example1``, ``nrel5mw``).
+    """
+    path = resolve_case_path(path)
+    data = read_toml(path)
+    return case_from_dict(data, source=path)
+
+
+def case_from_dict(data: dict[str, Any], source: Path | str | None = None) -> Case:
+    """Validate a case given as a dictionary (the parsed TOML)."""
+    src = str(source) if source is not None else "case"
+    base_dir = Path(source).parent if isinstance(source, Path) else Path.cwd()
+    _only_keys(data, ("title", "rotor", "blade", "operating", "model"), src, "")
+    title = data.get("title", "")
+    if not isinstance(title, str):
+        raise InputError("must be a text string", source=src, key="title", value=title)
+    rotor_t = _table(data, "rotor", src)
+    blade_t = _table(data, "blade", src)
+    op_t = _table(data, "operating", src)
+    model_t = _table(data, "model", src, required=False)
+
+    _only_keys(rotor_t, ("blades", "tip_radius_m", "hub_radius_m"), src, "rotor")
+    blades = _integer(_req(rotor_t, "blades", src, "rotor"), src, "rotor.blades", low=1, high=20)
+    tip = _number(_req(rotor_t, "tip_radius_m", src, "rotor"), src, "rotor.tip_radius_m",
+                  low=0.0, low_open=True)
+    hub = _number(rotor_t.get("hub_radius_m", 0.0), src, "rotor.hub_radius_m", low=0.0)
+    if hub >= tip:
+        raise InputError(f"the hub radius must be smaller than the tip radius ({tip:g} m)",
+                         source=src, key="rotor.hub_radius_m", value=hub)
+    rotor = Rotor(blades, tip, hub)
+    blade = _check_blade(blade_t, src, base_dir, rotor)
+
+    _only_keys(op_t, ("wind_speed_m_s", "omega_rad_s", "rotor_speed_rpm", "pitch_deg",
+                      "air_density_kg_m3"), src, "operating")
+    op_values = dict(op_t)
+    if "omega_rad_s" in op_values and "rotor_speed_rpm" in op_values:
+        raise InputError("give omega_rad_s or rotor_speed_rpm, not both", source=src,
+                         key="operating", show_value=False)
+    if "rotor_speed_rpm" in op_values:
+        rpm = _number(op_values.pop("rotor_speed_rpm"), src, "operating.rotor_speed_rpm",
+                      low=0.0, low_open=True)
+        op_values["omega_rad_s"] = rpm * math.pi / 30.0
+    if "omega_rad_s" not in op_values:
+        raise InputError("missing key: give omega_rad_s or rotor_speed_rpm", source=src,
+                         key="operating.omega_rad_s")
+    if "wind_speed_m_s" not in op_values:
+        raise InputError("missing key", source=src, key="operating.wind_speed_m_s")
+    operating = _check_operating(op_values, src)
+    _only_keys(model_t, tuple(Model.__dataclass_fields__), src, "model")
+    model = _check_model({**Model().__dict__, **model_t}, src, rotor)
+    return Case(title, rotor, blade, operating, model, Path(source) if isinstance(source, Path)
+                else None, data)
+
+
+def _check_blade(t: dict[str, Any], src: str, base_dir: Path, rotor: Rotor) -> Blade:
+    hub, tip = rotor.hub_radius_m, rotor.tip_radius_m
+    reynolds = t.get("reynolds")
+    if reynolds is not None:
+        reynolds = _number(reynolds, src, "blade.reynolds", low=0.0, low_open=True)
+    if "stations" in t:
+        _only_keys(t, ("stations", "reynolds"), src, "blade")
+        spec = t["stations"]
+        if not isinstance(spec, str):
+            raise InputError("must be a CSV file name (text)", source=src, key="blade.stations",
+                             value=spec)
+        csv_path = (base_dir / spec) if not Path(spec).is_absolute() else Path(spec)
+        r, chord, twist, names = _read_stations(csv_path, hub, tip)
+        airfoil_base = csv_path.parent
+        layout, stations_file = "stations", str(csv_path)
+    else:
+        _only_keys(t, ("sections", "chord_m", "twist_deg", "airfoil", "reynolds"), src, "blade")
+        n = _integer(_req(t, "sections", src, "blade"), src, "blade.sections", low=1, high=1000)
+        c = _number(_req(t, "chord_m", src, "blade"), src, "blade.chord_m", low=0.0, low_open=True)
+        tw = _number(t.get("twist_deg", 0.0), src, "blade.twist_deg", low=-180.0, high=180.0)
+        af = t.get("airfoil", NOMINAL_NAME)
+        if not isinstance(af, str) or not af:
+            raise InputError("must be an airfoil name or file path (text)", source=src,
+                             key="blade.airfoil", value=af)
+        i = np.arange(1, n + 1)
+        r = hub + (i - 0.5) * (tip - hub) / n  # Swift eq. 5.2 (shifted by the hub)
+        chord = np.full(n, c)
+        twist = np.full(n, tw)
+        names = [af] * n
+        airfoil_base = base_dir
+        layout, stations_file = "uniform", None
+    unique: dict[str, int] = {}
+    loaded: list[Airfoil] = []
+    index = np.empty(len(names), dtype=np.intp)
+    for j, name in enumerate(names):
+        if name not in unique:
+            try:
+                loaded.append(load_airfoil(name, base_dir=airfoil_base, reynolds=reynolds))
+            except InputError as exc:
+                raise InputError(str(exc), source=stations_file or src,
+                                 key="airfoil" if layout == "stations" else "blade.airfoil",
+                                 show_value=False) from None
+            unique[name] = len(loaded) - 1
+        index[j] = unique[name]
+    return Blade(r, chord, twist, tuple(names), tuple(loaded), index, layout, stations_file,
+                 reynolds)
+
+
+def _read_stations(path: Path, hub: float, tip: float):
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"cannot read station table: {exc.strerror}", source=path) from None
+    rows = [(i, line) for i, line in enumerate(text.splitlines(), start=1)
+            if line.strip() and not line.lstrip().startswith("#")]
+    if not rows:
+        raise InputError("empty station table", source=path, show_value=False)
+    hline, header = rows[0]
+    cols = [c.strip() for c in next(csv.reader([header]))]
+    need = ["r_m", "chord_m", "twist_deg", "airfoil"]
+    if cols != need:
+        raise InputError(f"the header must be {','.join(need)}", source=path,
+                         key=f"line {hline}", value=header)
+    r, chord, twist, names = [], [], [], []
+    for lineno, line in rows[1:]:
+        fields = [f.strip() for f in next(csv.reader([line]))]
+        where = f"line {lineno}"
+        if len(fields) != 4:
+            raise InputError("expected 4 fields: r_m,chord_m,twist_deg,airfoil", source=path,
+                             key=where, value=line)
+        ri = _number(_parse_float(fields[0], path, f"{where}: r_m"), path, f"{where}: r_m",
+                     low=hub, high=tip, low_open=True, high_open=True)
+        ci = _number(_parse_float(fields[1], path, f"{where}: chord_m"), path,
+                     f"{where}: chord_m", low=0.0, low_open=True)
+        ti = _number(_parse_float(fields[2], path, f"{where}: twist_deg"), path,
+                     f"{where}: twist_deg", low=-180.0, high=180.0)
+        if r and ri <= r[-1]:
+            raise InputError(f"radii must increase (previous station {r[-1]:g} m)", source=path,
+                             key=f"{where}: r_m", value=ri)
+        if not fields[3]:
+            raise InputError("missing airfoil", source=path, key=f"{where}: airfoil")
+        r.append(ri)
+        chord.append(ci)
+        twist.append(ti)
+        names.append(fields[3])
+    if not r:
+        raise InputError("a station table needs at least one station", source=path,
+                         show_value=False)
+    return np.array(r), np.array(chord), np.array(twist), names
+
+
+def _parse_float(text: str, source: Path, key: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise InputError("not a number", source=source, key=key, value=text) from None
+
+
+def _check_operating(v: dict[str, Any], src: str) -> Operating:
+    return Operating(
+        wind_speed_m_s=_number(v["wind_speed_m_s"], src, "operating.wind_speed_m_s", low=0.0,
+                               low_open=True),
+        omega_rad_s=_number(v["omega_rad_s"], src, "operating.omega_rad_s", low=0.0,
+                            low_open=True),
+        pitch_deg=_number(v.get("pitch_deg", 0.0), src, "operating.pitch_deg", low=-90.0,
+                          high=90.0),
+        air_density_kg_m3=_number(v.get("air_density_kg_m3", 1.225), src,
+                                  "operating.air_density_kg_m3", low=0.0, low_open=True),
+    )
+
+
+def _check_model(v: dict[str, Any], src: str, rotor: Rotor) -> Model:
+    m = Model(
+        tangential_induction=_boolean(v["tangential_induction"], src, "model.tangential_induction"),
+        tip_loss=_boolean(v["tip_loss"], src, "model.tip_loss"),
+        hub_loss=_boolean(v["hub_loss"], src, "model.hub_loss"),
+        high_induction=_choice(v["high_induction"], src, "model.high_induction", HIGH_INDUCTION),
+        post_stall=_choice(v["post_stall"], src, "model.post_stall", POST_STALL),
+        aspect_ratio=None if v["aspect_ratio"] is None else _number(
+            v["aspect_ratio"], src, "model.aspect_ratio", low=0.0, low_open=True),
+        integration=_choice(v["integration"], src, "model.integration", INTEGRATION),
+        solver=_choice(v["solver"], src, "model.solver", SOLVERS),
+        initial_a=_number(v["initial_a"], src, "model.initial_a", low=-1.0, high=1.0,
+                          high_open=True),
+        relaxation=_number(v["relaxation"], src, "model.relaxation", low=0.0, high=1.0,
+                           low_open=True),
+        max_iterations=_integer(v["max_iterations"], src, "model.max_iterations", low=1,
+                                high=100000),
+        tolerance=_number(v["tolerance"], src, "model.tolerance", low=0.0, low_open=True),
+    )
+    if m.hub_loss and rotor.hub_radius_m <= 0:
+        raise InputError("hub loss needs rotor.hub_radius_m > 0", source=src,
+                         key="model.hub_loss", value=True)
+    return m
+
+
+# --------------------------------------------------------------------------- validators
+
+
+def _table(data: dict[str, Any], name: str, src: str, required: bool = True) -> dict[str, Any]:
+    if name not in data:
+        if required:
+            raise InputError(f"missing table [{name}]", source=src, key=name)
+        return {}
+    t = data[name]
+    if not isinstance(t, dict):
+        raise InputError(f"must be a table [{name}]", source=src, key=name, value=t)
+    return t
+
+
+def _req(t: dict[str, Any], key: str, src: str, table: str) -> Any:
+    if key not in t:
+        raise InputError("missing key", source=src, key=f"{table}.{key}")
+    return t[key]
+
+
+def _only_keys(t: dict[str, Any], allowed: tuple[str, ...], src: str, table: str) -> None:
+    for key in t:
+        if key not in allowed:
+            full = f"{table}.{key}" if table else key
+            raise InputError(f"unknown key; allowed here: {', '.join(allowed)}", source=src,
+                             key=full, show_value=False)
+
+
+def _number(v: Any, src: Any, key: str, *, low: float | None = None, high: float | None = None,
+            low_open: bool = False, high_open: bool = False) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise InputError(f"must be {format_range(low, high, low_open=low_open, high_open=high_open)}",
+                         source=src, key=key, value=v)
+    x = float(v)
+    ok = math.isfinite(x)
+    if ok and low is not None:
+        ok = x > low if low_open else x >= low
+    if ok and high is not None:
+        ok = x < high if high_open else x <= high
+    if not ok:
+        raise InputError(f"must be {format_range(low, high, low_open=low_open, high_open=high_open)}",
+                         source=src, key=key, value=v)
+    return x
+
+
+def _integer(v: Any, src: Any, key: str, *, low: int, high: int) -> int:
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not (low <= v <= high):
+        raise InputError(f"must be a whole number in [{low}, {high}]", source=src, key=key, value=v)
+    return int(v)
+
+
+def _boolean(v: Any, src: str, key: str) -> bool:
+    if not isinstance(v, (bool, np.bool_)):
+        raise InputError("must be true or false", source=src, key=key, value=v)
+    return bool(v)
+
+
+def _choice(v: Any, src: str, key: str, allowed: tuple[str, ...]) -> str:
+    if v not in allowed:
+        raise InputError(f"must be one of: {', '.join(allowed)}", source=src, key=key, value=v)
+    return str(v)

@@ -1,0 +1,68 @@
+"""Errors that bem_sheet reports to its users.
+
+Every problem with the user's input is raised as :class:`InputError`, whose message
+names where the bad value came from (file, key or line), the value, and what is
+allowed. The command line prints that message and exits with status 2.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class BemSheetError(Exception):
+    """Base class of every error bem_sheet raises on purpose."""
+
+
+class InputError(BemSheetError, ValueError):
+    """Bad input: a case file, an airfoil table, a command-line value.
+
+    Parameters
+    ----------
+    message:
+        What is wrong and what is allowed.
+    source:
+        The file (or other origin) the value came from, if any.
+    key:
+        The key, column or line within the source.
+    value:
+        The offending value.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        source: str | Path | None = None,
+        key: str | None = None,
+        value: object = None,
+        show_value: bool = True,
+    ) -> None:
+        self.source = str(source) if source is not None else None
+        self.key = key
+        self.value = value
+        where = []
+        if self.source:
+            where.append(self.source)
+        if key:
+            where.append(key)
+        text = ": ".join(where)
+        if text:
+            text += ": "
+        if show_value and value is not None:
+            text += f"{value!r}: "
+        super().__init__(text + message)
+
+
+def format_range(low: float | None, high: float | None, *, low_open: bool = False,
+                 high_open: bool = False) -> str:
+    """Describe an allowed numeric range in words, for error messages."""
+    if low is not None and high is not None:
+        lb = "(" if low_open else "["
+        hb = ")" if high_open else "]"
+        return f"a number in {lb}{low:g}, {high:g}{hb}"
+    if low is not None:
+        return f"a number {'>' if low_open else '>='} {low:g}"
+    if high is not None:
+        return f"a number {'<' if high_open else '<='} {high:g}"
+    return "a finite number"

@@ -1,0 +1,543 @@
+"""Airfoil polars: lift and drag coefficients against angle of attack.
+
+Two kinds of airfoil are supported:
+
+* :class:`Polar` -- a table of (alpha, CL, CD[, CM]) looked up by **linear
+  interpolation in alpha**, the same rule the workbook's INDEX/MATCH formulas use.
+* :class:`NominalAirfoil` -- Swift's analytic "nominal" airfoil (Swift 2011, Section
+  6; equations.md section 2), optionally with the Viterna-Corrigan post-stall model.
+
+Loaders read AeroDyn v13 ``.dat`` files, CACTUS multi-Reynolds files (Sheldahl &
+Klimas tables) and plain CSV (``alpha_deg,cl,cd[,cm]``).
+
+Post-stall convention (equations.md section 2, as NREL's AirfoilPrep): between the
+stall angle and 90 deg the Viterna-Corrigan curves; on the negative side the same
+curves mirrored (CL odd, CD even about the table's first angle); past +-90 deg the
+curves are reflected about +-90 deg with CL scaled by 0.7::
+
+    CL(alpha) = -0.7 CL(180 - alpha),  CD(alpha) = CD(180 - alpha)     90 < alpha <= 180
+    CL(alpha) = -0.7 CL(-180 - alpha), CD(alpha) = CD(-180 - alpha)  -180 <= alpha < -90
+
+Both curves are continuous at the stall angle, at +-90 deg and at +-180 deg.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import re
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+from .resources import airfoils_dir
+
+NOMINAL_NAME = "nominal"
+
+#: Lift scaling of the nominal airfoil: CL = 0.9 * 2 pi * alpha (Swift section 6).
+NOMINAL_LIFT_SLOPE_PER_RAD = 0.9 * 2.0 * math.pi
+#: Nominal profile drag: CD = 0.01 + 0.5 alpha^2 (alpha in rad).
+NOMINAL_CD0 = 0.01
+NOMINAL_CD2 = 0.5
+#: Nominal stall angle, 15 deg (Swift rounds it to 0.26 rad; 15 deg exactly is used).
+NOMINAL_STALL_DEG = 15.0
+#: Lift scale for the reflected region past 90 deg (AirfoilPrep convention).
+REFLECTED_LIFT_SCALE = 0.7
+
+
+class PolarWarning(UserWarning):
+    """A quirk in an airfoil file that was repaired (e.g. an exact duplicate row)."""
+
+
+# --------------------------------------------------------------------------- Viterna
+
+
+def viterna_cd_max(aspect_ratio: float) -> float:
+    """Maximum drag coefficient of the Viterna-Corrigan model.
+
+    CD_max = 1.11 + 0.018 AR for AR <= 50, else 2.01 (Eggleston & Stoddard eq. 2.106;
+    equations.md section 2).
+    """
+    if not (aspect_ratio > 0 and math.isfinite(aspect_ratio)):
+        raise InputError("aspect ratio must be a finite number > 0", key="aspect_ratio",
+                         value=aspect_ratio)
+    return 1.11 + 0.018 * aspect_ratio if aspect_ratio <= 50 else 2.01
+
+
+def viterna_constants(alpha_stall_rad: float, cl_stall: float, cd_stall: float,
+                      aspect_ratio: float) -> tuple[float, float, float]:
+    """Return (CD_max, K_L, K_D) of the Viterna-Corrigan model (E&S eqs. 2.106-2.108).
+
+    K_L = (CL_s - CD_max sin a_s cos a_s) sin a_s / cos^2 a_s,
+    K_D = (CD_s - CD_max sin^2 a_s) / cos a_s.
+    """
+    cd_max = viterna_cd_max(aspect_ratio)
+    s, c = math.sin(alpha_stall_rad), math.cos(alpha_stall_rad)
+    k_l = (cl_stall - cd_max * s * c) * s / c**2
+    k_d = (cd_stall - cd_max * s**2) / c
+    return cd_max, k_l, k_d
+
+
+def viterna_coefficients(alpha_rad: np.ndarray, cd_max: float, k_l: float,
+                         k_d: float) -> tuple[np.ndarray, np.ndarray]:
+    """Viterna-Corrigan CL and CD for alpha_s <= alpha <= 90 deg (alpha in rad).
+
+    CL = CD_max/2 sin 2a + K_L cos^2 a / sin a;  CD = CD_max sin^2 a + K_D cos a.
+    """
+    s, c = np.sin(alpha_rad), np.cos(alpha_rad)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cl = 0.5 * cd_max * np.sin(2.0 * alpha_rad) + k_l * c**2 / s
+    cd = cd_max * s**2 + k_d * c
+    return cl, cd
+
+
+def wrap_deg(alpha_deg: np.ndarray) -> np.ndarray:
+    """Wrap angles to [-180, 180) deg."""
+    return alpha_deg - 360.0 * np.floor((alpha_deg + 180.0) / 360.0)
+
+
+# --------------------------------------------------------------------------- airfoils
+
+
+@dataclass(frozen=True)
+class NominalAirfoil:
+    """Swift's nominal airfoil (Swift 2011 section 6; equations.md section 2).
+
+    Pre-stall (alpha in rad): CL = 0.9 * 2 pi * alpha, CD = 0.01 + 0.5 alpha^2, for any
+    alpha when ``post_stall`` is False (Swift's basic spreadsheet). With
+    ``post_stall`` True the Viterna-Corrigan model is used past the 15 deg stall
+    angle, with the module's convention for negative angles and angles past 90 deg.
+    """
+
+    post_stall: bool = False
+    aspect_ratio: float | None = None
+    name: str = NOMINAL_NAME
+
+    def __post_init__(self) -> None:
+        if self.post_stall:
+            if self.aspect_ratio is None:
+                raise InputError("the Viterna post-stall model needs an aspect ratio",
+                                 key="aspect_ratio")
+            viterna_cd_max(self.aspect_ratio)  # validates
+
+    @property
+    def stall_rad(self) -> float:
+        return math.radians(NOMINAL_STALL_DEG)
+
+    @property
+    def cl_stall(self) -> float:
+        """CL at stall, 0.9 * 2 pi * alpha_s (= 1.480 for 15 deg)."""
+        return NOMINAL_LIFT_SLOPE_PER_RAD * self.stall_rad
+
+    @property
+    def cd_stall(self) -> float:
+        """CD at stall, 0.01 + 0.5 alpha_s^2 (= 0.0443 for 15 deg)."""
+        return NOMINAL_CD0 + NOMINAL_CD2 * self.stall_rad**2
+
+    def viterna(self) -> tuple[float, float, float]:
+        """(CD_max, K_L, K_D) fitted at the nominal stall point."""
+        if self.aspect_ratio is None:
+            raise InputError("the Viterna post-stall model needs an aspect ratio",
+                             key="aspect_ratio")
+        return viterna_constants(self.stall_rad, self.cl_stall, self.cd_stall,
+                                 self.aspect_ratio)
+
+    def coefficients(self, alpha_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Return (CL, CD) at ``alpha_deg`` (deg, any shape)."""
+        alpha_deg = np.asarray(alpha_deg, dtype=float)
+        if not self.post_stall:
+            a = np.radians(alpha_deg)
+            return NOMINAL_LIFT_SLOPE_PER_RAD * a, NOMINAL_CD0 + NOMINAL_CD2 * a**2
+        wrapped = wrap_deg(alpha_deg)
+        mag = np.abs(wrapped)
+        sign = np.where(wrapped < 0, -1.0, 1.0)
+        reflected = mag > 90.0
+        base = np.where(reflected, 180.0 - mag, mag)  # in [0, 90]
+        cl_b, cd_b = self._first_quadrant(np.radians(base))
+        cl = sign * np.where(reflected, -REFLECTED_LIFT_SCALE * cl_b, cl_b)
+        return cl, cd_b
+
+    def _first_quadrant(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        cd_max, k_l, k_d = self.viterna()
+        stalled = a > self.stall_rad
+        cl_v, cd_v = viterna_coefficients(np.where(stalled, a, 1.0), cd_max, k_l, k_d)
+        cl = np.where(stalled, cl_v, NOMINAL_LIFT_SLOPE_PER_RAD * a)
+        cd = np.where(stalled, cd_v, NOMINAL_CD0 + NOMINAL_CD2 * a**2)
+        return cl, cd
+
+    def describe(self) -> str:
+        if self.post_stall:
+            return (f"nominal airfoil (Swift section 6), Viterna-Corrigan post-stall past "
+                    f"{NOMINAL_STALL_DEG:g} deg, aspect ratio {self.aspect_ratio:.4g}")
+        return "nominal airfoil (Swift section 6), linear lift, no stall"
+
+
+@dataclass(frozen=True, eq=False)
+class Polar:
+    """A tabulated airfoil polar, looked up by linear interpolation in alpha.
+
+    Attributes
+    ----------
+    name: short name (file stem or bundled name).
+    alpha_deg, cl, cd: strictly increasing angles (deg) and the coefficients there.
+    cm: pitching moment coefficients, or None.
+    reynolds: Reynolds number of the table, if known.
+    source: where the table came from (file, and Reynolds block for CACTUS files).
+    notes: repairs made while loading and extensions applied.
+    """
+
+    name: str
+    alpha_deg: np.ndarray
+    cl: np.ndarray
+    cd: np.ndarray
+    cm: np.ndarray | None = None
+    reynolds: float | None = None
+    source: str = ""
+    notes: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def full_circle(self) -> bool:
+        """True when the table spans -180..180 deg."""
+        return bool(self.alpha_deg[0] <= -180.0 + 1e-9 and self.alpha_deg[-1] >= 180.0 - 1e-9)
+
+    def lookup_angle(self, alpha_deg: np.ndarray) -> np.ndarray:
+        """The angle actually looked up: wrapped for full-circle tables, else clamped."""
+        alpha_deg = np.asarray(alpha_deg, dtype=float)
+        if self.full_circle:
+            return wrap_deg(alpha_deg)
+        return np.clip(alpha_deg, self.alpha_deg[0], self.alpha_deg[-1])
+
+    def in_range(self, alpha_deg: np.ndarray) -> np.ndarray:
+        """True where ``alpha_deg`` lies inside the table (always, for full circles)."""
+        alpha_deg = np.asarray(alpha_deg, dtype=float)
+        if self.full_circle:
+            return np.ones(alpha_deg.shape, dtype=bool)
+        return (alpha_deg >= self.alpha_deg[0]) & (alpha_deg <= self.alpha_deg[-1])
+
+    def coefficients(self, alpha_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Return (CL, CD) at ``alpha_deg`` by linear interpolation."""
+        a = self.lookup_angle(alpha_deg)
+        return np.interp(a, self.alpha_deg, self.cl), np.interp(a, self.alpha_deg, self.cd)
+
+    def describe(self) -> str:
+        text = f"{self.name}: {len(self.alpha_deg)} rows, {self.alpha_deg[0]:g}..{self.alpha_deg[-1]:g} deg"
+        if self.reynolds:
+            text += f", Re {self.reynolds:.3g}"
+        if self.source:
+            text += f" ({self.source})"
+        return text
+
+    def viterna_extended(self, aspect_ratio: float, step_deg: float = 1.0) -> Polar:
+        """Extend a table that stops short of +-180 deg with the Viterna-Corrigan model.
+
+        The positive curve is fitted at the table's last angle, the negative (mirrored)
+        curve at its first angle, so the extension is continuous with the table; past
+        +-90 deg the module's reflection convention applies. Full-circle tables are
+        returned unchanged (they are already extended, e.g. the NREL 5MW polars).
+        """
+        if self.full_circle:
+            return self
+        lo, hi = float(self.alpha_deg[0]), float(self.alpha_deg[-1])
+        if not (0.0 < hi < 90.0) or not (-90.0 < lo < 0.0):
+            raise InputError(
+                f"Viterna extension needs a table whose first angle is in (-90, 0) deg and "
+                f"last angle in (0, 90) deg; this one spans {lo:g}..{hi:g} deg",
+                source=self.source or self.name, show_value=False)
+        cl_hi, cd_hi = float(self.cl[-1]), float(self.cd[-1])
+        cl_lo, cd_lo = float(self.cl[0]), float(self.cd[0])
+        pos = viterna_constants(math.radians(hi), cl_hi, cd_hi, aspect_ratio)
+        neg = viterna_constants(math.radians(-lo), -cl_lo, cd_lo, aspect_ratio)
+
+        def first_half(a_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            """Coefficients for -90 <= a <= 90 from the table and the two fits."""
+            cl_t, cd_t = np.interp(a_deg, self.alpha_deg, self.cl), np.interp(
+                a_deg, self.alpha_deg, self.cd)
+            cl_p, cd_p = viterna_coefficients(np.radians(np.where(a_deg > hi, a_deg, 45.0)), *pos)
+            cl_n, cd_n = viterna_coefficients(np.radians(np.where(a_deg < lo, -a_deg, 45.0)), *neg)
+            cl = np.where(a_deg > hi, cl_p, np.where(a_deg < lo, -cl_n, cl_t))
+            cd = np.where(a_deg > hi, cd_p, np.where(a_deg < lo, cd_n, cd_t))
+            return cl, cd
+
+        grid = np.arange(-180.0, 180.0 + step_deg / 2, step_deg)
+        alpha = np.unique(np.concatenate([grid, self.alpha_deg]))
+        inner = np.where(alpha > 90.0, 180.0 - alpha, np.where(alpha < -90.0, -180.0 - alpha, alpha))
+        cl_b, cd_b = first_half(inner)
+        reflected = np.abs(alpha) > 90.0
+        cl = np.where(reflected, -REFLECTED_LIFT_SCALE * cl_b, cl_b)
+        note = (f"Viterna-Corrigan extension, aspect ratio {aspect_ratio:.4g}, fitted at "
+                f"{lo:g} and {hi:g} deg")
+        return Polar(self.name, alpha, cl, cd_b, None, self.reynolds, self.source,
+                     self.notes + (note,))
+
+
+Airfoil = Polar | NominalAirfoil
+
+
+# --------------------------------------------------------------------------- loading
+
+
+def bundled_airfoils() -> list[str]:
+    """Names of the airfoil tables shipped with bem_sheet (plus ``nominal``)."""
+    names = sorted(p.stem for p in airfoils_dir().iterdir()
+                   if p.suffix.lower() in (".dat", ".csv"))
+    return [NOMINAL_NAME, *names]
+
+
+def resolve_airfoil_path(spec: str, base_dir: Path | None = None) -> Path:
+    """Find the file for an airfoil spec: a path (relative to ``base_dir``) or a bundled name."""
+    candidates = []
+    p = Path(spec)
+    if p.is_absolute():
+        candidates.append(p)
+    else:
+        if base_dir is not None:
+            candidates.append(base_dir / p)
+        bundled = airfoils_dir()
+        candidates += [bundled / p, bundled / f"{spec}.dat", bundled / f"{spec}.csv"]
+    for c in candidates:
+        if c.is_file():
+            return c
+    raise InputError(
+        f"no such airfoil file or bundled airfoil; bundled airfoils are: "
+        f"{', '.join(bundled_airfoils())}", key="airfoil", value=spec)
+
+
+def load_airfoil(spec: str, *, base_dir: Path | None = None,
+                 reynolds: float | None = None) -> Airfoil:
+    """Load an airfoil by name (``nominal``, a bundled table) or by file path.
+
+    ``reynolds`` picks a block of a multi-Reynolds CACTUS file (nearest in log Re).
+    """
+    if spec == NOMINAL_NAME:
+        return NominalAirfoil()
+    return load_polar(resolve_airfoil_path(spec, base_dir), reynolds=reynolds)
+
+
+def load_polar(path: str | Path, *, reynolds: float | None = None) -> Polar:
+    """Load a tabulated polar, detecting the format (AeroDyn v13, CACTUS, CSV)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError as exc:
+        raise InputError(f"cannot read airfoil file: {exc.strerror}", source=path) from None
+    lines = text.splitlines()
+    if path.suffix.lower() == ".csv":
+        return _parse_csv(path, lines)
+    if any(line.strip().lower().startswith("reynolds number:") for line in lines):
+        return _parse_cactus(path, lines, reynolds)
+    return _parse_aerodyn(path, lines)
+
+
+_NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+
+
+def _floats(path: Path, lineno: int, fields: list[str], ncols: tuple[int, ...]) -> list[float]:
+    if len(fields) not in ncols:
+        raise InputError(
+            f"expected {' or '.join(map(str, ncols))} numbers (alpha, CL, CD[, CM]), "
+            f"found {len(fields)}", source=path, key=f"line {lineno}", value=" ".join(fields))
+    values = []
+    for f in fields:
+        try:
+            v = float(f)
+        except ValueError:
+            raise InputError("not a number", source=path, key=f"line {lineno}", value=f) from None
+        if not math.isfinite(v):
+            raise InputError("NaN or infinite value in airfoil table", source=path,
+                             key=f"line {lineno}", value=f)
+        values.append(v)
+    return values
+
+
+def _finish(path: Path, name: str, rows: list[tuple[int, list[float]]], reynolds: float | None,
+            source: str) -> Polar:
+    """Validate parsed rows: drop exact duplicates, reject conflicts and disorder."""
+    if len(rows) < 2:
+        raise InputError(f"an airfoil table needs at least two rows, found {len(rows)}",
+                         source=source or path, show_value=False)
+    kept: list[tuple[int, list[float]]] = [rows[0]]
+    notes: list[str] = []
+    for lineno, vals in rows[1:]:
+        prev_line, prev = kept[-1]
+        if vals[0] == prev[0]:
+            if vals[1:3] == prev[1:3] and (len(vals) < 4 or len(prev) < 4 or vals[3] == prev[3]):
+                msg = (f"{path}: line {lineno}: alpha {vals[0]:g} deg repeats line {prev_line} "
+                       f"exactly; the duplicate row was dropped")
+                warnings.warn(msg, PolarWarning, stacklevel=3)
+                notes.append(msg)
+                continue
+            raise InputError(
+                f"alpha {vals[0]:g} deg appears twice with different coefficients "
+                f"(line {prev_line}: {prev[1:]}, line {lineno}: {vals[1:]})",
+                source=path, key=f"line {lineno}", show_value=False)
+        if vals[0] < prev[0]:
+            raise InputError(
+                f"angles of attack must increase; {vals[0]:g} deg follows {prev[0]:g} deg "
+                f"(line {prev_line})", source=path, key=f"line {lineno}", show_value=False)
+        kept.append((lineno, vals))
+    if len(kept) < 2:
+        raise InputError("an airfoil table needs at least two distinct angles",
+                         source=path, show_value=False)
+    arr = [v for _, v in kept]
+    alpha = np.array([v[0] for v in arr])
+    cl = np.array([v[1] for v in arr])
+    cd = np.array([v[2] for v in arr])
+    cm = np.array([v[3] for v in arr]) if all(len(v) >= 4 for v in arr) else None
+    if alpha[0] < -180.0 - 1e-9 or alpha[-1] > 180.0 + 1e-9:
+        raise InputError(f"angles of attack must lie in [-180, 180] deg, the table spans "
+                         f"{alpha[0]:g}..{alpha[-1]:g}", source=path, show_value=False)
+    return Polar(name, alpha, cl, cd, cm, reynolds, source, tuple(notes))
+
+
+def _parse_aerodyn(path: Path, lines: list[str]) -> Polar:
+    """AeroDyn v13: 13 header lines (line 4 the number of tables, line 5 Re in millions)."""
+    if len(lines) < 15:
+        raise InputError("too short for an AeroDyn v13 airfoil file (13 header lines, then "
+                         "rows of alpha CL CD [CM])", source=path, show_value=False)
+    try:
+        ntables = int(float(lines[3].split()[0]))
+        reynolds = float(lines[4].split()[0]) * 1e6
+    except (ValueError, IndexError):
+        raise InputError("line 4 must give the number of tables and line 5 the Reynolds "
+                         "number in millions (AeroDyn v13 header)", source=path,
+                         show_value=False) from None
+    if ntables != 1:
+        raise InputError(f"only single-table AeroDyn files are supported, this one has {ntables}",
+                         source=path, key="line 4", show_value=False)
+    rows = []
+    for i, line in enumerate(lines[13:], start=14):
+        fields = line.split()
+        if not fields:
+            continue
+        if fields[0].upper().startswith("EOT"):
+            break
+        rows.append((i, _floats(path, i, fields, (3, 4))))
+    return _finish(path, path.stem, rows, reynolds, str(path))
+
+
+def _parse_cactus(path: Path, lines: list[str], reynolds: float | None) -> Polar:
+    """CACTUS: blocks headed ``Reynolds Number: ...`` then ``AOA CL CD Cm25`` rows."""
+    blocks: list[tuple[float, int, list[tuple[int, list[float]]]]] = []
+    current: list[tuple[int, list[float]]] | None = None
+    for i, line in enumerate(lines, start=1):
+        s = line.strip()
+        if s.lower().startswith("reynolds number:"):
+            try:
+                re_value = float(s.split(":", 1)[1])
+            except ValueError:
+                raise InputError("bad Reynolds number", source=path, key=f"line {i}",
+                                 value=s) from None
+            current = []
+            blocks.append((re_value, i, current))
+            continue
+        fields = s.split()
+        if current is None or not fields or not _NUMBER.match(fields[0]):
+            continue
+        current.append((i, _floats(path, i, fields, (3, 4))))
+    if not blocks:
+        raise InputError("no 'Reynolds Number:' blocks found", source=path, show_value=False)
+    available = [b[0] for b in blocks]
+    if reynolds is None:
+        if len(blocks) > 1:
+            raise InputError(
+                f"this file holds {len(blocks)} Reynolds-number blocks; choose one with "
+                f"reynolds = ... (available: {', '.join(f'{r:.3g}' for r in available)})",
+                source=path, show_value=False)
+        chosen = blocks[0]
+    else:
+        if not (reynolds > 0 and math.isfinite(reynolds)):
+            raise InputError("Reynolds number must be a finite number > 0", key="reynolds",
+                             value=reynolds)
+        chosen = min(blocks, key=lambda b: abs(math.log(b[0] / reynolds)))
+    re_value, line_no, rows = chosen
+    source = f"{path}, block 'Reynolds Number: {re_value:g}' at line {line_no}"
+    if reynolds is not None:
+        source += f" (nearest to the requested {reynolds:g})"
+    return _finish(path, f"{path.stem}_Re{re_value:.3g}", rows, re_value, source)
+
+
+def _parse_csv(path: Path, lines: list[str]) -> Polar:
+    """CSV with a header ``alpha_deg,cl,cd[,cm]``; ``#`` lines are comments."""
+    body = [(i, line) for i, line in enumerate(lines, start=1)
+            if line.strip() and not line.lstrip().startswith("#")]
+    if not body:
+        raise InputError("empty CSV airfoil file", source=path, show_value=False)
+    header_line, header = body[0]
+    cols = [c.strip().lower() for c in next(csv.reader([header]))]
+    if cols[:3] != ["alpha_deg", "cl", "cd"] or len(cols) > 4 or (len(cols) == 4 and cols[3] != "cm"):
+        raise InputError("the header must be alpha_deg,cl,cd[,cm]", source=path,
+                         key=f"line {header_line}", value=header)
+    rows = []
+    for i, line in body[1:]:
+        fields = [f.strip() for f in next(csv.reader([line]))]
+        rows.append((i, _floats(path, i, fields, (len(cols),))))
+    return _finish(path, path.stem, rows, None, str(path))
+
+
+# --------------------------------------------------------------------------- many airfoils
+
+
+class AirfoilSet:
+    """Several airfoils evaluated in one vectorized call.
+
+    Elements carry an integer index into ``airfoils``. Tabulated polars are stacked
+    into one table (each shifted by a multiple of 1000 deg), so a single
+    ``numpy.interp`` looks up every element at once; nominal airfoils are evaluated
+    in closed form.
+    """
+
+    _OFFSET = 1000.0
+
+    def __init__(self, airfoils: list[Airfoil]) -> None:
+        self.airfoils = list(airfoils)
+        keys, cls, cds, lo, hi, full = [], [], [], [], [], []
+        self._tab = np.zeros(len(self.airfoils), dtype=bool)
+        for k, af in enumerate(self.airfoils):
+            if isinstance(af, Polar):
+                self._tab[k] = True
+                keys.append(af.alpha_deg + k * self._OFFSET)
+                cls.append(af.cl)
+                cds.append(af.cd)
+                lo.append(af.alpha_deg[0])
+                hi.append(af.alpha_deg[-1])
+                full.append(af.full_circle)
+            else:
+                lo.append(-np.inf)
+                hi.append(np.inf)
+                full.append(False)
+        self._keys = np.concatenate(keys) if keys else np.zeros(0)
+        self._cl = np.concatenate(cls) if cls else np.zeros(0)
+        self._cd = np.concatenate(cds) if cds else np.zeros(0)
+        self._lo = np.array(lo)
+        self._hi = np.array(hi)
+        self._full = np.array(full)
+        self._nominal = [(k, af) for k, af in enumerate(self.airfoils)
+                         if isinstance(af, NominalAirfoil)]
+
+    def coefficients(self, alpha_deg: np.ndarray, index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(CL, CD) for each element; ``alpha_deg`` and ``index`` broadcast together."""
+        alpha_deg, index = np.broadcast_arrays(np.asarray(alpha_deg, float), np.asarray(index))
+        cl = np.empty(alpha_deg.shape)
+        cd = np.empty(alpha_deg.shape)
+        tab = self._tab[index]
+        if tab.any():
+            a = alpha_deg[tab]
+            idx = index[tab]
+            a = np.where(self._full[idx], wrap_deg(a), np.clip(a, self._lo[idx], self._hi[idx]))
+            key = a + idx * self._OFFSET
+            cl[tab] = np.interp(key, self._keys, self._cl)
+            cd[tab] = np.interp(key, self._keys, self._cd)
+        for k, af in self._nominal:
+            m = index == k
+            if m.any():
+                cl[m], cd[m] = af.coefficients(alpha_deg[m])
+        return cl, cd
+
+    def in_range(self, alpha_deg: np.ndarray, index: np.ndarray) -> np.ndarray:
+        """False where a table is clamped because alpha lies outside it."""
+        alpha_deg, index = np.broadcast_arrays(np.asarray(alpha_deg, float), np.asarray(index))
+        full = self._full[index]
+        return full | ((alpha_deg >= self._lo[index]) & (alpha_deg <= self._hi[index]))
