@@ -1,0 +1,240 @@
+"""The ``bem-sheet`` command line.
+
+Bad input exits with status 2 and one message on stderr, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import warnings
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from . import __version__
+from .errors import BemSheetError, InputError
+
+PROG = "bem-sheet"
+
+
+def parse_range(text: str, name: str) -> np.ndarray:
+    """START:STOP:STEP (STOP included when on the grid), or a single number."""
+    parts = text.split(":")
+    try:
+        nums = [float(p) for p in parts]
+    except ValueError:
+        raise InputError("expected START:STOP:STEP or a number", key=name, value=text) from None
+    if len(nums) == 1:
+        return np.array(nums)
+    if len(nums) != 3:
+        raise InputError("expected START:STOP:STEP", key=name, value=text)
+    start, stop, step = nums
+    if not all(np.isfinite(nums)) or step <= 0 or stop < start:
+        raise InputError("need STEP > 0 and STOP >= START", key=name, value=text)
+    count = int(np.floor((stop - start) / step + 1e-9)) + 1
+    if count > 1_000_000:
+        raise InputError(f"{count} points is too many (at most 1,000,000)", key=name, value=text)
+    return start + step * np.arange(count)
+
+
+def _json_default(v: Any) -> Any:
+    if isinstance(v, np.bool_):
+        return bool(v)
+    if isinstance(v, np.integer):
+        return int(v)
+    if isinstance(v, np.floating):
+        return float(v)
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    raise TypeError(f"not JSON serialisable: {type(v)}")
+
+
+def to_json(obj: Any) -> str:
+    return json.dumps(obj, indent=2, default=_json_default, allow_nan=False) + "\n"
+
+
+def _emit(text: str, output: str | None) -> None:
+    if output:
+        from .fileio import atomic_write_text
+
+        atomic_write_text(output, text)
+        print(f"{PROG}: wrote {output}", file=sys.stderr)
+    else:
+        sys.stdout.write(text)
+
+
+def _progress_bar(total: int) -> Callable[[int, int], None] | None:
+    if not sys.stderr.isatty() or total < 2000:
+        return None
+
+    def show(done: int, n: int) -> None:
+        width = 40
+        filled = int(width * done / n)
+        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{n} points")
+        if done >= n:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+    return show
+
+
+# --------------------------------------------------------------------------- commands
+
+
+def cmd_solve(args: argparse.Namespace) -> int:
+    from .api import solve
+
+    overrides: dict[str, Any] = {}
+    if args.wind_speed is not None:
+        overrides["wind_speed_m_s"] = args.wind_speed
+    if args.rpm is not None:
+        overrides["rotor_speed_rpm"] = args.rpm
+    if args.omega is not None:
+        overrides["omega_rad_s"] = args.omega
+    if args.pitch is not None:
+        overrides["pitch_deg"] = args.pitch
+    if args.solver is not None:
+        overrides["solver"] = args.solver
+    result = solve(args.case, **overrides)
+    if args.format == "json":
+        text = to_json(result.to_dict())
+    elif args.format == "csv":
+        text = result.table2.to_csv(index=False)
+    else:
+        t2 = result.table2[["section", "r_m", "a", "a_prime", "phi_deg", "alpha_deg",
+                            "v_rel_m_s", "cl", "cd", "cn", "ct", "F", "a_new", "error",
+                            "thrust_N", "torque_Nm", "converged"]]
+        text = "\n".join([
+            result.case.title or "(untitled case)",
+            "",
+            "Table 1: Independent Parameters",
+            result.table1.T.to_string(header=False),
+            "",
+            "Table 2: Dependent Parameters",
+            t2.to_string(index=False, float_format=lambda x: f"{x:.6g}"),
+            "",
+            "Table 3: Performance Parameters",
+            result.table3.to_string(index=False, float_format=lambda x: f"{x:.6g}"),
+            "",
+        ])
+    for w in result.warnings:
+        print(f"{PROG}: warning: {w}", file=sys.stderr)
+    _emit(text, args.output)
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from .api import sweep
+    from .case import load_case
+
+    case = load_case(args.case)
+    kwargs: dict[str, Any] = {}
+    if (args.tsr is None) == (args.wind_speed is None):
+        raise InputError("give --tsr START:STOP:STEP or --wind-speed START:STOP:STEP",
+                         key="sweep")
+    if args.tsr is not None:
+        kwargs["tsr"] = parse_range(args.tsr, "--tsr")
+        n = kwargs["tsr"].size
+    else:
+        kwargs["wind_speed"] = parse_range(args.wind_speed, "--wind-speed")
+        n = kwargs["wind_speed"].size
+    if args.pitch is not None:
+        kwargs["pitch_deg"] = parse_range(args.pitch, "--pitch")
+        n *= kwargs["pitch_deg"].size
+    overrides = {}
+    if args.solver is not None:
+        overrides["solver"] = args.solver
+    df = sweep(case, progress=_progress_bar(n), **kwargs, **overrides)
+    if args.format == "json":
+        text = to_json({"title": case.title, "points": df.to_dict(orient="records"),
+                        "warnings": df.attrs.get("warnings", [])})
+    elif args.format == "csv":
+        text = df.to_csv(index=False)
+    else:
+        text = df.to_string(index=False, float_format=lambda x: f"{x:.6g}") + "\n"
+    for w in df.attrs.get("warnings", []):
+        print(f"{PROG}: warning: {w}", file=sys.stderr)
+    _emit(text, args.output)
+    return 0
+
+
+def cmd_cases(args: argparse.Namespace) -> int:
+    from .case import bundled_cases, read_toml
+
+    rows = []
+    for path in bundled_cases():
+        data = read_toml(path)
+        kind = "vawt" if "vawt" in data else "hawt"
+        rows.append((path.stem, kind, str(data.get("title", ""))))
+    width = max(len(r[0]) for r in rows)
+    for name, kind, title in rows:
+        print(f"{name:<{width}}  {kind}  {title}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog=PROG, description=(
+        "Blade-element momentum rotor aerodynamics as live Excel workbooks "
+        "(Swift's Glauert BEM spreadsheet; Beans' closed-form Darrieus model)."))
+    p.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    s = sub.add_parser("solve", help="solve one operating point of a HAWT case")
+    s.add_argument("case", help="case file (TOML) or bundled case name")
+    s.add_argument("--wind-speed", type=float, metavar="V", help="wind speed, m/s")
+    g = s.add_mutually_exclusive_group()
+    g.add_argument("--rpm", type=float, metavar="N", help="rotor speed, rpm")
+    g.add_argument("--omega", type=float, metavar="W", help="rotor speed, rad/s")
+    s.add_argument("--pitch", type=float, metavar="DEG", help="blade pitch, deg")
+    s.add_argument("--solver", choices=["bracket", "fixed-point"])
+    s.add_argument("--format", choices=["table", "csv", "json"], default="table")
+    s.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout")
+    s.set_defaults(func=cmd_solve)
+
+    s = sub.add_parser("sweep", help="Cp, Ct against tip speed ratio or wind speed")
+    s.add_argument("case", help="case file (TOML) or bundled case name")
+    s.add_argument("--tsr", metavar="START:STOP:STEP")
+    s.add_argument("--wind-speed", metavar="START:STOP:STEP", help="m/s, at the case's rpm")
+    s.add_argument("--pitch", metavar="DEG or START:STOP:STEP")
+    s.add_argument("--solver", choices=["bracket", "fixed-point"])
+    s.add_argument("--format", choices=["table", "csv", "json"], default="table")
+    s.add_argument("-o", "--output", metavar="FILE")
+    s.set_defaults(func=cmd_sweep)
+
+    s = sub.add_parser("cases", help="list the bundled case templates")
+    s.set_defaults(func=cmd_cases)
+
+    for register in _EXTRA_COMMANDS:
+        register(sub)
+    return p
+
+
+#: Functions that add further sub-commands (workbook, vawt, report, ...).
+_EXTRA_COMMANDS: list[Callable[[Any], None]] = []
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            code = args.func(args)
+        for w in caught:
+            print(f"{PROG}: warning: {w.message}", file=sys.stderr)
+        return code
+    except BemSheetError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,280 @@
+"""The BEM solver against hand calculation, a second method and the physics."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import bem_sheet
+from bem_sheet.case import case_from_dict
+
+SWIFT = "swift_example1"
+
+
+def swift_dict(**model):
+    return {
+        "title": "t",
+        "rotor": {"blades": 3, "tip_radius_m": 38.5},
+        "blade": {"sections": 10, "chord_m": 1.5, "airfoil": "nominal"},
+        "operating": {"wind_speed_m_s": 10.0, "omega_rad_s": 2.2, "air_density_kg_m3": 1.23},
+        "model": model,
+    }
+
+
+def test_swift_example1_columns_follow_their_equations():
+    """Each Table 2 column recomputed by hand, row by row, from a (Swift eqs 5.2-5.11)."""
+    res = bem_sheet.solve(SWIFT)
+    t2 = res.table2
+    V, w, B, R, n, c, rho = 10.0, 2.2, 3, 38.5, 10, 1.5, 1.23
+    dr = R / n
+    T = Q = 0.0
+    for i, row in t2.iterrows():
+        r = (i + 0.5) * R / n  # eq 5.2
+        assert row.r_m == pytest.approx(r, rel=1e-15)
+        a = row.a
+        phi = math.atan(V * (1 - a) / (w * r))  # 5.3
+        vrel = V * (1 - a) / math.sin(phi)  # 5.4
+        alpha = phi  # 5.5, pitch 0
+        cl = 0.9 * 2 * math.pi * alpha
+        cd = 0.01 + 0.5 * alpha**2
+        cn = cl * math.cos(phi) + cd * math.sin(phi)  # 5.6
+        cip = cl * math.sin(phi) - cd * math.cos(phi)  # 5.7
+        sigma = B * c / (2 * math.pi * r)
+        a_new = 1 / (1 + 4 * math.sin(phi) ** 2 / (sigma * cn))  # 5.8
+        dT = B * 0.5 * rho * vrel**2 * c * dr * cn  # 5.10
+        dQ = B * 0.5 * rho * vrel**2 * c * dr * cip * r  # 5.11
+        assert math.degrees(phi) == pytest.approx(row.phi_deg, rel=1e-12)
+        assert vrel == pytest.approx(row.v_rel_m_s, rel=1e-12)
+        assert math.degrees(alpha) == pytest.approx(row.alpha_deg, rel=1e-12)
+        assert cl == pytest.approx(row.cl, rel=1e-12)
+        assert cd == pytest.approx(row.cd, rel=1e-12)
+        assert cn == pytest.approx(row.cn, rel=1e-12)
+        assert cip == pytest.approx(row.ct, rel=1e-12)
+        assert a_new == pytest.approx(row.a_new, rel=1e-12)
+        assert abs(row.error) < 1e-12 and abs(a - a_new) < 1e-12  # 5.9 driven to zero
+        assert dT == pytest.approx(row.thrust_N, rel=1e-12)
+        assert dQ == pytest.approx(row.torque_Nm, rel=1e-12)
+        T += dT
+        Q += dQ
+    t3 = res.table3.iloc[0]
+    A = math.pi * R**2
+    assert t3.thrust_N == pytest.approx(T, rel=1e-12)  # 5.12
+    assert t3.torque_Nm == pytest.approx(Q, rel=1e-12)  # 5.13
+    assert t3.power_W == pytest.approx(w * Q, rel=1e-12)  # 5.14
+    assert t3.cp == pytest.approx(w * Q / (0.5 * rho * A * V**3), rel=1e-12)  # 5.15
+    assert t3.ct == pytest.approx(T / (0.5 * rho * A * V**2), rel=1e-12)  # 5.16
+    assert res.table1.iloc[0].tsr == pytest.approx(8.47, abs=0.005)  # Swift's 8.47
+    assert res.converged and not res.warnings
+
+
+@pytest.mark.parametrize("model", [
+    {},
+    {"tip_loss": True},
+    {"tip_loss": True, "tangential_induction": True},
+    {"tip_loss": True, "tangential_induction": True, "post_stall": "viterna"},
+])
+def test_fixed_point_agrees_with_bracket(model):
+    case = case_from_dict(swift_dict(**model))
+    br = bem_sheet.solve(case)
+    fp = bem_sheet.solve(case, solver="fixed-point", relaxation=0.5, tolerance=1e-13,
+                         max_iterations=2000)
+    assert br.converged and fp.converged
+    assert (fp.table2.iterations > 1).all()
+    for col in ["a", "a_prime", "phi_deg", "thrust_N", "torque_Nm"]:
+        np.testing.assert_allclose(fp.table2[col], br.table2[col], rtol=1e-9, atol=1e-11)
+    assert fp.table3.cp.iloc[0] == pytest.approx(br.table3.cp.iloc[0], rel=1e-9)
+
+
+def test_swift_fixed_point_from_0333_reports_iterations_and_error():
+    fp = bem_sheet.solve(SWIFT, solver="fixed-point")
+    assert fp.converged
+    assert (fp.table2.error.abs() < 1e-10).all()
+    assert fp.table2.iterations.min() >= 5
+
+
+def test_fixed_point_nonconvergence_is_flagged_not_hidden():
+    fp = bem_sheet.solve(SWIFT, solver="fixed-point", max_iterations=3)
+    assert not fp.converged
+    assert not fp.table2.converged.any()
+    assert fp.warnings and "did not converge" in fp.warnings[0]
+    assert np.isfinite(fp.table2.select_dtypes("number").to_numpy()).all()
+
+
+def local_ct(t2: pd.DataFrame, V: float, rho: float) -> np.ndarray:
+    return t2.thrust_per_span_N_m / (0.5 * rho * V**2 * 2 * np.pi * t2.r_m)
+
+
+def test_momentum_identity_corrections_off():
+    r = bem_sheet.solve(SWIFT)
+    a = r.table2.a
+    np.testing.assert_allclose(local_ct(r.table2, 10, 1.23), 4 * a * (1 - a), rtol=1e-11)
+
+
+def test_momentum_identities_all_corrections_nrel5mw():
+    """Axial and angular momentum per element, Buhl's branch where a > 0.4."""
+    case = bem_sheet.load_case("nrel5mw")
+    for tsr in (5.0, 7.5, 11.0, 14.0):
+        V = case.operating.wind_speed_m_s
+        omega = tsr * V / case.rotor.tip_radius_m
+        r = bem_sheet.solve(case, omega_rad_s=omega)
+        t2 = r.table2
+        assert r.converged
+        a, F, ap = t2.a.to_numpy(), t2.F.to_numpy(), t2.a_prime.to_numpy()
+        ct = local_ct(t2, V, 1.225).to_numpy()
+        buhl = 8 / 9 + (4 * F - 40 / 9) * a + (50 / 9 - 4 * F) * a**2
+        expected = np.where(a > 0.4, buhl, 4 * a * F * (1 - a))
+        np.testing.assert_allclose(ct, expected, rtol=1e-9, atol=1e-12)
+        # angular momentum: dQ/dr = 4 F a'(1-a) rho V pi r^3 omega
+        dq = 4 * F * ap * (1 - a) * 1.225 * V * np.pi * t2.r_m**3 * omega
+        np.testing.assert_allclose(t2.torque_per_span_Nm_m, dq, rtol=1e-9)
+    assert (bem_sheet.solve(case, omega_rad_s=14 * V / 63).table2.a > 0.4).any()
+
+
+@pytest.mark.parametrize("hi", ["glauert", "spera", "buhl"])
+def test_high_induction_branches_are_continuous_and_satisfy_their_ct(hi):
+    from bem_sheet.bem import axial_induction
+
+    k = np.linspace(0.01, 20, 4001)
+    F = np.full_like(k, 0.8)
+    a = axial_induction(k, F, np.ones_like(k), hi)
+    assert np.all(np.diff(a) > 0) and np.all(a < 1)
+    ct_elem = 4 * F * k * (1 - a) ** 2
+    if hi == "glauert":
+        ct = np.where(a > 1 / 3, 4 * a * F * (1 - a * (5 - 3 * a) / 4), 4 * a * F * (1 - a))
+    elif hi == "spera":
+        ct = np.where(a > 0.2, 4 * F * (0.04 + 0.6 * a), 4 * a * F * (1 - a))
+    else:
+        ct = np.where(a > 0.4, 8 / 9 + (4 * F - 40 / 9) * a + (50 / 9 - 4 * F) * a**2,
+                      4 * a * F * (1 - a))
+    np.testing.assert_allclose(ct_elem, ct, rtol=1e-9)
+    assert np.max(np.abs(np.diff(a))) < 5e-3  # no jump at the branch point
+
+
+def test_nrel5mw_cp_max_in_published_band(shared):
+    pub = pd.read_csv(shared / "data/nrel5mw/published_cp_ct_vs_tsr.csv", comment="#",
+                      skip_blank_lines=True)
+    pub = pub[pd.to_numeric(pub.TSR, errors="coerce").notna()].astype(float)
+    df = bem_sheet.sweep("nrel5mw", tsr=np.arange(3, 14.01, 0.05))
+    assert df.converged.all()
+    best = df.loc[df.cp.idxmax()]
+    assert 0.465 <= best.cp <= 0.49, best.cp
+    assert 7.0 <= best.tsr <= 8.5, best.tsr
+    # against the band of the two published tables, TSR 4..12
+    text = (shared / "data/nrel5mw/published_cp_ct_vs_tsr.csv").read_text().split("# ")[1:]
+    tables = []
+    for block in text:
+        lines = [ln for ln in block.splitlines()[1:] if ln and not ln.startswith("TSR")]
+        arr = np.array([[float(x) for x in ln.split(",")] for ln in lines])
+        tables.append(arr)
+    tsr = np.arange(4, 12.01, 0.5)
+    cps = np.array([np.interp(tsr, t[:, 0], t[:, 1]) for t in tables])
+    ours = np.interp(tsr, df.tsr, df.cp)
+    lo, hi = cps.min(axis=0), cps.max(axis=0)
+    outside = np.maximum(lo - ours, ours - hi).clip(min=0)
+    assert outside.max() < 0.012, outside.max()
+
+
+def test_betz_limit_and_actuator_disc_sweep():
+    df = bem_sheet.sweep(SWIFT, tsr=np.linspace(2, 16, 57))
+    assert df.converged.all()
+    assert (df.cp < bem_sheet.BETZ_LIMIT).all()
+
+
+rotor = st.fixed_dictionaries({
+    "blades": st.integers(1, 6),
+    "tip": st.floats(2.0, 80.0),
+    "hub_frac": st.floats(0.0, 0.3),
+    "sections": st.integers(1, 25),
+    "chord_frac": st.floats(0.005, 0.2),
+    "twist": st.floats(-10.0, 30.0),
+    "pitch": st.floats(-20.0, 40.0),
+    "tsr": st.floats(0.5, 20.0),
+    "tangential": st.booleans(),
+    "tip_loss": st.booleans(),
+    "hub_loss": st.booleans(),
+    "hi": st.sampled_from(["none", "glauert", "buhl", "spera"]),
+    "post_stall": st.sampled_from(["none", "viterna"]),
+    "airfoil": st.sampled_from(["nominal", "DU25_A17", "NACA64_A17", "Cylinder1"]),
+    "solver": st.sampled_from(["bracket", "fixed-point"]),
+})
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(rotor)
+def test_random_rotors_root_or_flag_never_silent_nan(p):
+    hub = p["hub_frac"] * p["tip"]
+    d = {
+        "rotor": {"blades": p["blades"], "tip_radius_m": p["tip"], "hub_radius_m": hub},
+        "blade": {"sections": p["sections"], "chord_m": p["chord_frac"] * p["tip"],
+                  "twist_deg": p["twist"], "airfoil": p["airfoil"]},
+        "operating": {"wind_speed_m_s": 8.0, "omega_rad_s": p["tsr"] * 8.0 / p["tip"],
+                      "pitch_deg": p["pitch"]},
+        "model": {"tangential_induction": p["tangential"], "tip_loss": p["tip_loss"],
+                  "hub_loss": p["hub_loss"] and hub > 0, "high_induction": p["hi"],
+                  "post_stall": p["post_stall"], "solver": p["solver"]},
+    }
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = bem_sheet.solve(case_from_dict(d))
+    t2 = res.table2
+    num = t2.select_dtypes("number")
+    finite = np.isfinite(num.to_numpy()).all(axis=1)
+    # every row is either a converged root with finite numbers, or flagged
+    assert (finite | ~t2.converged).all()
+    assert finite[t2.converged.to_numpy()].all()
+    conv = t2.converged.to_numpy()
+    if p["solver"] == "bracket":
+        # a converged bracket root satisfies a = a_new
+        np.testing.assert_allclose(t2.a[conv], t2.a_new[conv], rtol=1e-7, atol=1e-9)
+    if not res.converged:
+        assert res.warnings
+    if res.converged and p["airfoil"] != "Cylinder1":
+        assert res.table3.cp.iloc[0] <= bem_sheet.BETZ_LIMIT + 1e-12
+
+
+def test_sweep_over_pitch_is_a_cartesian_product_and_matches_solve():
+    case = bem_sheet.load_case("nrel5mw")
+    df = bem_sheet.sweep(case, tsr=[6.0, 8.0], pitch_deg=[0.0, 2.0, 4.0])
+    assert len(df) == 6 and list(df.pitch_deg) == [0, 0, 2, 2, 4, 4]
+    one = bem_sheet.solve(case, omega_rad_s=8.0 * 8.0 / 63.0, pitch_deg=2.0)
+    row = df[(df.pitch_deg == 2.0) & np.isclose(df.tsr, 8.0)].iloc[0]
+    assert row.cp == pytest.approx(one.table3.cp.iloc[0], rel=1e-12)
+    assert row.thrust_N == pytest.approx(one.table3.thrust_N.iloc[0], rel=1e-12)
+
+
+def test_sweep_by_wind_speed_keeps_rotor_speed():
+    df = bem_sheet.sweep(SWIFT, wind_speed=[6.0, 8.0, 12.0])
+    assert np.allclose(df.omega_rad_s, 2.2)
+    assert np.allclose(df.tsr, 2.2 * 38.5 / df.wind_speed_m_s)
+    assert set(["tsr", "wind_speed_m_s", "omega_rad_s", "pitch_deg", "cp", "ct", "cq", "power_W",
+                "thrust_N", "torque_Nm", "converged"]) <= set(df.columns)
+
+
+def test_trapezoid_and_midpoint_integration_weights():
+    case = bem_sheet.load_case("nrel5mw")
+    mid = bem_sheet.solve(case, integration="midpoint").table2
+    trap = bem_sheet.solve(case, integration="trapezoid").table2
+    assert mid.dr_m.sum() == pytest.approx(63.0 - 1.5)
+    # trapezoid rule over the stations with zero load at hub and tip
+    x = np.concatenate([[1.5], trap.r_m, [63.0]])
+    y = np.concatenate([[0.0], trap.thrust_per_span_N_m, [0.0]])
+    assert trap.thrust_N.sum() == pytest.approx(np.trapezoid(y, x), rel=1e-12)
+    # the NREL stations are AeroDyn node centres: midpoint widths are its DRNodes
+    assert mid.dr_m.iloc[0] == pytest.approx(2.7333, abs=1e-3)
+    assert mid.dr_m.iloc[5] == pytest.approx(4.1, abs=1e-3)
+
+
+def test_propeller_brake_and_high_pitch_are_solved_or_flagged():
+    case = bem_sheet.load_case("nrel5mw")
+    for pitch in (-10.0, 30.0, 60.0, 89.0):
+        r = bem_sheet.solve(case, pitch_deg=pitch, omega_rad_s=2.0)
+        t2 = r.table2
+        assert np.isfinite(t2.select_dtypes("number").to_numpy()).all()
+        assert r.converged or r.warnings
