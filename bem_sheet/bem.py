@@ -300,19 +300,20 @@ class ElementSolution:
 def solve_bracket(p: ElementProblem, maxiter: int = 200) -> ElementSolution:
     """Solve every element with Ning's residual and a bracketing root finder.
 
-    Brackets are tried in Ning's order: (0, pi/2], then the propeller-brake region
-    [-pi/4, 0), then (pi/2, pi). Elements with no sign change in any of them are not
+    Brackets are tried in Ning's order: (0, pi/2] (and, where its ends have the same
+    sign, the largest-phi sign change found by a scan inside it), then the
+    propeller-brake region [-pi/4, 0), then (pi/2, pi). Elements with no sign change in any of them are not
     converged: they get the phi of least |residual| on a scan and are flagged.
     """
     n = p.size
-    brackets = [(PHI_EPS, np.pi / 2), (-np.pi / 4, -PHI_EPS), (np.pi / 2, np.pi - PHI_EPS)]
     lo = np.full(n, np.nan)
     hi = np.full(n, np.nan)
     found = np.zeros(n, dtype=bool)
-    for b_lo, b_hi in brackets:
+
+    def try_bracket(b_lo: float, b_hi: float) -> None:
         todo = ~found
         if not todo.any():
-            break
+            return
         sub = p.take(todo)
         f_lo = residual(np.full(sub.size, b_lo), sub)
         f_hi = residual(np.full(sub.size, b_hi), sub)
@@ -320,6 +321,11 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200) -> ElementSolution:
         idx = np.flatnonzero(todo)[ok]
         lo[idx], hi[idx] = b_lo, b_hi
         found[idx] = True
+
+    try_bracket(PHI_EPS, np.pi / 2)
+    _scan_windmill(p, found, lo, hi)
+    try_bracket(-np.pi / 4, -PHI_EPS)
+    try_bracket(np.pi / 2, np.pi - PHI_EPS)
 
     phi = np.zeros(n)
     converged = np.zeros(n, dtype=bool)
@@ -357,6 +363,33 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200) -> ElementSolution:
     state = element_state(a, ap, p)
     finite = np.all([np.isfinite(v) for v in state.values()], axis=0)
     return ElementSolution(state, converged & finite, iterations, residual(phi, p), "bracket")
+
+
+def _scan_windmill(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                   points: int = 48) -> None:
+    """Where the ends of (0, pi/2] have the same sign, look inside for a pair of roots.
+
+    Both ends positive happens on lightly twisted, cambered sections without a
+    high-induction correction: the residual dips below zero between two roots. The
+    root at the larger phi (smaller a, the branch Swift's iteration converges to) is
+    bracketed. Updates ``found``, ``lo`` and ``hi`` in place.
+    """
+    todo = ~found
+    if not todo.any():
+        return
+    sub = p.take(todo)
+    grid = np.linspace(PHI_EPS, np.pi / 2, points)
+    vals = np.array([residual(np.full(sub.size, g), sub) for g in grid])  # (points, m)
+    change = (np.sign(vals[:-1]) * np.sign(vals[1:]) <= 0) & np.isfinite(vals[:-1]) & \
+        np.isfinite(vals[1:])
+    has = change.any(axis=0)
+    if not has.any():
+        return
+    last = points - 2 - np.argmax(change[::-1], axis=0)  # the largest-phi sign change
+    idx = np.flatnonzero(todo)[has]
+    lo[idx] = grid[last[has]]
+    hi[idx] = grid[last[has] + 1]
+    found[idx] = True
 
 
 def solve_fixed_point(p: ElementProblem, initial_a: float = 0.333, relaxation: float = 1.0,

@@ -10,6 +10,7 @@ import json
 import sys
 import warnings
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -161,6 +162,21 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_workbook(args: argparse.Namespace) -> int:
+    from .workbook import DEFAULT_OUTPUT, write_workbook
+
+    if args.sweep_points < 2 or args.sweep_points > 2000:
+        raise InputError("must be a whole number in [2, 2000]", key="--sweep-points",
+                         value=args.sweep_points)
+    out = args.output
+    if out is None:
+        out = DEFAULT_OUTPUT if args.case is None else f"{Path(args.case).stem}.xlsx"
+    path = write_workbook(args.case, out, iteration=args.iteration, force=args.force,
+                          sweep_points=args.sweep_points, template=args.template)
+    print(f"{PROG}: wrote {path}", file=sys.stderr)
+    return 0
+
+
 def cmd_cases(args: argparse.Namespace) -> int:
     from .case import bundled_cases, read_toml
 
@@ -203,6 +219,19 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--format", choices=["table", "csv", "json"], default="table")
     s.add_argument("-o", "--output", metavar="FILE")
     s.set_defaults(func=cmd_sweep)
+
+    s = sub.add_parser("workbook", help="write the live Excel workbook of a case")
+    s.add_argument("case", nargs="?", help="case file or bundled name (default: Swift's Example 1 "
+                   "plus the Beans VAWT sheet)")
+    s.add_argument("-o", "--output", metavar="FILE", help="default: bem_sheet_example1.xlsx, or "
+                   "the case name .xlsx")
+    s.add_argument("--iteration", choices=["solver", "unrolled", "circular"], default="solver",
+                   help="how the sheet iterates a (default: solver)")
+    s.add_argument("--template", metavar="FILE", help="an instructor's .xlsx to fill a copy of")
+    s.add_argument("--sweep-points", type=int, default=41, metavar="N",
+                   help="points on the Cp-TSR sheet (default 41)")
+    s.add_argument("--force", action="store_true", help="overwrite an existing file")
+    s.set_defaults(func=cmd_workbook)
 
     s = sub.add_parser("cases", help="list the bundled case templates")
     s.set_defaults(func=cmd_cases)

@@ -278,3 +278,16 @@ def test_propeller_brake_and_high_pitch_are_solved_or_flagged():
         t2 = r.table2
         assert np.isfinite(t2.select_dtypes("number").to_numpy()).all()
         assert r.converged or r.warnings
+
+
+def test_two_windmill_roots_bracket_takes_swifts_branch():
+    """NREL 5MW outer sections with no high-induction correction: the residual is positive
+    at both ends of (0, pi/2]; the solver must bracket the light-loading root, the one
+    Swift's iteration from a = 0.333 converges to, not the propeller-brake root."""
+    case = bem_sheet.load_case("nrel5mw").with_overrides(
+        tangential_induction=False, tip_loss=False, hub_loss=False, high_induction="none")
+    br = bem_sheet.solve(case)
+    fp = bem_sheet.solve(case, solver="fixed-point", tolerance=1e-13, max_iterations=2000)
+    assert br.converged and fp.converged
+    assert (br.table2.a < 0.5).all()
+    np.testing.assert_allclose(br.table2.a, fp.table2.a, atol=1e-11)

@@ -1,0 +1,982 @@
+"""Swift's BEM spreadsheet as a live Excel workbook (Swift 2011 section 5; equations.md 1-3).
+
+Sheets:
+
+* ``BEM.Basic`` -- Table 1 (inputs, with workbook-level defined names), Table 2 (one row
+  per section, Swift's columns in his order, every dependent cell a formula) and
+  Table 3 (sums, power, CP, CT). Swift's basic model: every refinement off.
+* ``BEM.Refined`` -- the same with tangential induction, tip and hub loss, the
+  high-induction correction and post-stall, each a switch cell in Table 1.
+* ``Iteration (Basic)``, ``Iteration (Refined)`` -- with ``iteration="unrolled"``: the
+  fixed-point iteration of a (and a') laid out step by step in plain formulas.
+* ``Airfoil`` -- the polars (nominal: constants and formulas; tables: the rows, looked
+  up by linear interpolation with INDEX/MATCH) and a chart of CL and CD.
+* ``Cp-TSR`` -- a sweep computed by the solver, with scatter charts of CP and CT.
+* ``About`` -- the case, every switch, versions, units and equations.
+
+Every formula cell carries its cached value: the solver's number for that cell.
+"""
+
+from __future__ import annotations
+
+import math
+import platform
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from openpyxl import Workbook, load_workbook
+from openpyxl.chart import Reference, ScatterChart, Series
+from openpyxl.worksheet.datavalidation import DataValidation
+
+from . import __version__
+from .api import build_problem, integration_weights, solve, sweep
+from .bem import ElementProblem, element_state, solve_fixed_point
+from .case import Case, load_case
+from .errors import InputError
+from .polar import (
+    NOMINAL_CD0,
+    NOMINAL_CD2,
+    NOMINAL_LIFT_SLOPE_PER_RAD,
+    NOMINAL_STALL_DEG,
+    REFLECTED_LIFT_SCALE,
+    NominalAirfoil,
+    Polar,
+)
+from .xlsx import HEADER_FONT, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter, save_workbook
+
+ITERATION_MODES = ("solver", "unrolled", "circular")
+DEFAULT_OUTPUT = "bem_sheet_example1.xlsx"
+DEFAULT_CASE = "swift_example1"
+#: Iterative-calculation settings written for ``iteration="circular"``.
+CIRCULAR_COUNT = 1000
+CIRCULAR_DELTA = 1e-13
+FMT = "0.000000"
+#: Excel's limit on the length of one formula.
+EXCEL_FORMULA_LIMIT = 8192
+
+
+# --------------------------------------------------------------------------- models
+
+
+def basic_model(case: Case) -> Case:
+    """Swift's basic spreadsheet: every refinement off."""
+    return case.with_overrides(tangential_induction=False, tip_loss=False, hub_loss=False,
+                               high_induction="none", post_stall="none", solver="bracket")
+
+
+def refined_model(case: Case) -> Case:
+    """The case's own corrections; a case with none gets every correction on."""
+    m = case.model
+    if any([m.tangential_induction, m.tip_loss, m.hub_loss, m.high_induction != "none",
+            m.post_stall != "none"]):
+        refined = case.with_overrides(solver="bracket")
+    else:
+        refined = case.with_overrides(tangential_induction=True, tip_loss=True,
+                                      hub_loss=case.rotor.hub_radius_m > 0, high_induction="buhl",
+                                      post_stall="viterna", solver="bracket")
+    if refined.model.high_induction == "glauert":
+        raise InputError("the classic Glauert correction is a cubic with no spreadsheet closed "
+                         "form; the workbook offers buhl or spera", key="model.high_induction",
+                         value="glauert")
+    return refined
+
+
+# --------------------------------------------------------------------------- airfoils
+
+
+@dataclass
+class TableRef:
+    """Where a tabulated polar sits on the Airfoil sheet."""
+
+    key: str  # defined-name prefix, e.g. AF1
+    polar: Polar
+    count: int
+
+
+class AirfoilSheet:
+    """The Airfoil sheet: nominal constants and every tabulated polar the BEM sheets use."""
+
+    def __init__(self, wb: Workbook, case: Case) -> None:
+        self.w = SheetWriter(wb, "Airfoil")
+        self.case = case
+        self.tables: dict[int, TableRef] = {}
+        self.next_col = 1
+        self.nominal_written = False
+        w = self.w
+        w.text(1, 1, "Airfoil data (Swift section 6)", TITLE_FONT)
+        w.text(2, 1, "Tabulated polars are looked up by linear interpolation in alpha "
+                     "(INDEX/MATCH), the rule bem_sheet's solver uses.", NOTE_FONT)
+
+    def nominal(self) -> None:
+        """Nominal airfoil constants (named cells) and the Viterna constants as formulas."""
+        if self.nominal_written:
+            return
+        self.nominal_written = True
+        w = self.w
+        ar = self.case.aspect_ratio
+        nom = NominalAirfoil(post_stall=True, aspect_ratio=ar)
+        cd_max, k_l, k_d = nom.viterna()
+        r0 = 4
+        w.text(r0, 1, "Nominal airfoil", HEADER_FONT)
+        rows = [
+            ("Lift slope 0.9*2*pi (1/rad): CL = slope*alpha", "Lift_slope", "=0.9*2*PI()",
+             NOMINAL_LIFT_SLOPE_PER_RAD, False),
+            ("CD0: CD = CD0 + CD2*alpha^2", "CD0_nominal", None, NOMINAL_CD0, True),
+            ("CD2 (1/rad^2)", "CD2_nominal", None, NOMINAL_CD2, True),
+            ("Stall angle alpha_s (deg)", "Stall_deg", None, NOMINAL_STALL_DEG, True),
+            ("CL at stall", "CL_stall", "=Lift_slope*RADIANS(Stall_deg)", nom.cl_stall, False),
+            ("CD at stall", "CD_stall", "=CD0_nominal+CD2_nominal*RADIANS(Stall_deg)^2",
+             nom.cd_stall, False),
+            ("Aspect ratio AR (default: span / mean chord)", "Aspect_ratio", None, ar, True),
+            ("CD_max = 1.11 + 0.018 AR (AR <= 50), else 2.01 [E&S 2.106]", "CD_max",
+             "=IF(Aspect_ratio<=50,1.11+0.018*Aspect_ratio,2.01)", cd_max, False),
+            ("K_L = (CL_s - CD_max sin a_s cos a_s) sin a_s / cos^2 a_s [2.107]", "K_L",
+             "=(CL_stall-CD_max*SIN(RADIANS(Stall_deg))*COS(RADIANS(Stall_deg)))"
+             "*SIN(RADIANS(Stall_deg))/COS(RADIANS(Stall_deg))^2", k_l, False),
+            ("K_D = (CD_s - CD_max sin^2 a_s) / cos a_s [2.108]", "K_D",
+             "=(CD_stall-CD_max*SIN(RADIANS(Stall_deg))^2)/COS(RADIANS(Stall_deg))", k_d, False),
+            ("Lift scale past 90 deg (reflection about 90 deg)", "Reflected_lift", None,
+             REFLECTED_LIFT_SCALE, True),
+        ]
+        for i, (label, name, formula, value, is_input) in enumerate(rows):
+            r = r0 + 1 + i
+            w.text(r, 1, label)
+            if formula is None:
+                w.number(r, 2, value, is_input=is_input)
+            else:
+                w.formula(r, 2, formula, value)
+            w.name(name, r, 2)
+        # a chart table: pre-stall and Viterna, -180..180 by 5 deg
+        t0 = r0 + len(rows) + 3
+        w.text(t0 - 1, 1, "alpha (deg)", HEADER_FONT)
+        w.text(t0 - 1, 2, "CL pre-stall", HEADER_FONT)
+        w.text(t0 - 1, 3, "CD pre-stall", HEADER_FONT)
+        w.text(t0 - 1, 4, "CL Viterna", HEADER_FONT)
+        w.text(t0 - 1, 5, "CD Viterna", HEADER_FONT)
+        alphas = np.arange(-180.0, 180.1, 5.0)
+        cl_p, cd_p = NominalAirfoil().coefficients(alphas)
+        cl_v, cd_v = nom.coefficients(alphas)
+        for i, a in enumerate(alphas):
+            r = t0 + i
+            w.number(r, 1, float(a))
+            x = f"A{r}"
+            w.formula(r, 2, f"Lift_slope*RADIANS({x})", cl_p[i], fmt=FMT)
+            w.formula(r, 3, f"CD0_nominal+CD2_nominal*RADIANS({x})^2", cd_p[i], fmt=FMT)
+            cl_f, cd_f = nominal_viterna_formulas(x)
+            w.formula(r, 4, cl_f, cl_v[i], fmt=FMT)
+            w.formula(r, 5, cd_f, cd_v[i], fmt=FMT)
+        _scatter(w.ws, "Nominal airfoil: CL and CD (Viterna-Corrigan past stall)", "alpha (deg)",
+                 "coefficient", 1, t0, t0 + len(alphas) - 1, [(4, "CL"), (5, "CD")], "G4")
+        self.next_col = max(self.next_col, 7)
+
+    def table(self, polar: Polar) -> TableRef:
+        """Write a tabulated polar (once) and name its columns AFk_alpha, AFk_cl, AFk_cd."""
+        if id(polar) in self.tables:
+            return self.tables[id(polar)]
+        w = self.w
+        k = len(self.tables) + 1
+        key = f"AF{k}"
+        col = max(self.next_col, 7 if self.nominal_written else 1) + (16 if self.nominal_written
+                                                                        and k == 1 else 0)
+        r0 = 4
+        w.text(r0, col, f"{key}: {polar.name}", HEADER_FONT)
+        w.text(r0 + 1, col, polar.source or polar.name, NOTE_FONT)
+        if polar.notes:
+            w.text(r0 + 2, col, "; ".join(polar.notes), NOTE_FONT)
+        w.text(r0 + 3, col, "alpha (deg)", HEADER_FONT)
+        w.text(r0 + 3, col + 1, "CL", HEADER_FONT)
+        w.text(r0 + 3, col + 2, "CD", HEADER_FONT)
+        first = r0 + 4
+        for i, (a, cl, cd) in enumerate(zip(polar.alpha_deg, polar.cl, polar.cd, strict=True)):
+            w.number(first + i, col, float(a))
+            w.number(first + i, col + 1, float(cl))
+            w.number(first + i, col + 2, float(cd))
+        last = first + len(polar.alpha_deg) - 1
+        w.name(f"{key}_alpha", first, col, last, col)
+        w.name(f"{key}_cl", first, col + 1, last, col + 1)
+        w.name(f"{key}_cd", first, col + 2, last, col + 2)
+        if len(self.tables) < 8:
+            anchor = f"{_col(col + 4)}{r0 + 3 + 18 * 0}"
+            if k > 1:
+                anchor = f"{_col(col + 4)}{r0 + 3}"
+            _scatter(w.ws, f"{key} {polar.name}: CL and CD", "alpha (deg)", "coefficient", col,
+                     first, last, [(col + 1, "CL"), (col + 2, "CD")], anchor)
+        self.next_col = col + 14
+        ref = TableRef(key, polar, len(polar.alpha_deg))
+        self.tables[id(polar)] = ref
+        return ref
+
+
+def nominal_viterna_formulas(x: str) -> tuple[str, str]:
+    """CL, CD of the nominal airfoil with Viterna post-stall, for an angle in cell ``x`` (deg).
+
+    The module convention (polar.py): wrap to [-180, 180), b = |x| or 180 - |x| past 90,
+    Viterna past the stall angle, CL odd, CL scaled by -0.7 past 90 deg.
+    """
+    w = f"(MOD({x}+180,360)-180)"
+    m = f"ABS({w})"
+    b = f"IF({m}>90,180-{m},{m})"
+    rb = f"RADIANS({b})"
+    cl_b = (f"IF({b}>Stall_deg,CD_max/2*SIN(2*{rb})+K_L*COS({rb})^2/SIN({rb}),"
+            f"Lift_slope*{rb})")
+    cd_b = (f"IF({b}>Stall_deg,CD_max*SIN({rb})^2+K_D*COS({rb}),"
+            f"CD0_nominal+CD2_nominal*{rb}^2)")
+    cl = f"IF({w}<0,-1,1)*IF({m}>90,-Reflected_lift,1)*{cl_b}"
+    return cl, cd_b
+
+
+def _col(c: int) -> str:
+    from openpyxl.utils import get_column_letter
+
+    return get_column_letter(c)
+
+
+def _scatter(ws, title: str, x_title: str, y_title: str, x_col: int, r1: int, r2: int,
+             series: list[tuple[int, str]], anchor: str) -> None:
+    chart = ScatterChart()
+    chart.title = title
+    chart.style = 13
+    chart.x_axis.title = x_title
+    chart.y_axis.title = y_title
+    chart.x_axis.delete = False
+    chart.y_axis.delete = False
+    chart.height, chart.width = 8, 15
+    xs = Reference(ws, min_col=x_col, min_row=r1, max_row=r2)
+    for col, label in series:
+        ys = Reference(ws, min_col=col, min_row=r1, max_row=r2)
+        s = Series(ys, xs, title=label)
+        s.marker.symbol = "none"
+        s.smooth = False
+        chart.series.append(s)
+    ws.add_chart(chart, anchor)
+
+
+# --------------------------------------------------------------------------- BEM sheets
+
+
+# Table 2 columns: Swift's 14 in his order (A..N), then helpers from P.
+SWIFT_COLUMNS = [
+    ("a", "Ind. Vel. Factor a"),
+    ("SN", "Sect. No. SN"),
+    ("r", "Sect. Radius r (m) [5.2]"),
+    ("phi", "Inflow Angle phi (deg) [5.3]"),
+    ("vrel", "Rel. Vel. V_rel (m/s) [5.4]"),
+    ("alpha", "Angle of Attack alpha (deg) [5.5]"),
+    ("cl", "CL [Sec. 6]"),
+    ("cd", "CD [Sec. 6]"),
+    ("cn", "CN [5.6]"),
+    ("ct", "CIN-PL [5.7]"),
+    ("a_new", "New Ind. Factor a_new [5.8] (phi < 0: propeller brake, Ning 2014)"),
+    ("error", "Error a - a_new [5.9]"),
+    ("dT", "Thrust dT (N) [5.10]"),
+    ("dQ", "Torque dQ (N m) [5.11]"),
+]
+HELPER_COLUMNS = [
+    ("dr", "Element width dr (m)"),
+    ("c", "Chord c (m)"),
+    ("twist", "Twist (deg)"),
+    ("airfoil", "Airfoil"),
+    ("sigma", "Local solidity sigma' = B c/(2 pi r)"),
+    ("alook", "alpha looked up (deg)"),
+    ("row", "Table row (MATCH)"),
+]
+REFINED_COLUMNS = [
+    ("ap", "Tang. Ind. Factor a' [7.1]"),
+    ("ap_new", "New a' [7.1]"),
+    ("error_p", "Error a' - a'_new"),
+    ("F_tip", "Tip loss F_tip [7.2]"),
+    ("F_hub", "Hub loss F_hub [7.2]"),
+    ("F", "F = F_tip F_hub"),
+    ("k", "k = sigma' CN/(4F sin^2 phi)"),
+    ("kp", "k' = sigma' CIN-PL/(4F sin phi cos phi)"),
+]
+
+
+@dataclass
+class SheetModel:
+    """What one BEM sheet shows: its case, solution and cell layout."""
+
+    case: Case
+    refined: bool
+    prefix: str  # defined-name prefix: "" or "Ref_"
+    problem: ElementProblem
+    state: dict[str, np.ndarray]
+    weights: np.ndarray
+
+
+class BemSheet:
+    """One of BEM.Basic / BEM.Refined."""
+
+    T1_HEAD = 6
+    T2_HEAD = 14
+
+    def __init__(self, wb: Workbook, title: str, model: SheetModel, airfoil: AirfoilSheet,
+                 iteration: str, iteration_steps: int) -> None:
+        self.wb = wb
+        self.m = model
+        self.af = airfoil
+        self.iteration = iteration
+        self.steps = iteration_steps
+        self.w = SheetWriter(wb, title)
+        self.n = model.case.blade.sections
+        self.cols = {key: i + 1 for i, (key, _) in enumerate(SWIFT_COLUMNS)}
+        start = len(SWIFT_COLUMNS) + 2
+        extra = HELPER_COLUMNS + (REFINED_COLUMNS if model.refined else [])
+        for i, (key, _) in enumerate(extra):
+            self.cols[key] = start + i
+        self.headers = dict(SWIFT_COLUMNS + extra)
+        self.first = self.T2_HEAD + 1
+        self.last = self.first + self.n - 1
+        self.iter_writer: SheetWriter | None = None
+
+    def nm(self, name: str) -> str:
+        return self.m.prefix + name
+
+    def cell(self, key: str, i: int) -> str:
+        return f"{_col(self.cols[key])}{self.first + i}"
+
+    # ------------------------------------------------------------------ Table 1
+    def write_table1(self) -> None:
+        w, m, c = self.w, self.m, self.m.case
+        op, rot, b = c.operating, c.rotor, c.blade
+        w.text(1, 1, c.title or "bem_sheet case", TITLE_FONT)
+        kind = ("refined model: the switches in Table 1 turn each correction on (1) or off (0)"
+                if m.refined else "Swift's basic model (no tangential induction, tip or hub loss, "
+                "high-induction or post-stall correction)")
+        w.text(2, 1, f"Glauert blade-element momentum method, Swift (2011) section 5: {kind}.",
+               NOTE_FONT)
+        w.text(3, 1, "Yellow cells are inputs; every other number is a formula.", NOTE_FONT)
+        w.text(self.T1_HEAD - 1, 1, "Table 1: Independent Parameters", HEADER_FONT)
+        items: list[tuple[str, str, Any, str | None]] = [
+            ("Wind Velocity (m/s)", "U_inf", op.wind_speed_m_s, None),
+            ("Rotor Angular Velocity (rad/s)", "Omega", op.omega_rad_s, None),
+            ("Tip Speed Ratio [2.7]", "Tip_Speed_Ratio", c.tip_speed_ratio,
+             f"={self.nm('Omega')}*{self.nm('R_tip')}/{self.nm('U_inf')}"),
+            ("No. of Blades", "N_blades", rot.blades, None),
+            ("Rotor Radius (m)", "R_tip", rot.tip_radius_m, None),
+            ("No. of Sections", "N_sections", b.sections, None),
+            ("Chord (m)", "Chord_m", b.uniform_chord_m, None),
+            ("Pitch (deg)", "Pitch_deg", op.pitch_deg, None),
+            ("Air Density (kg/m^3)", "Rho_air", op.air_density_kg_m3, None),
+            ("Hub Radius (m)", "R_hub", rot.hub_radius_m, None),
+            ("Twist (deg)", "Twist_deg", float(b.twist_deg[0]) if b.layout == "uniform" else None,
+             None),
+            ("Initial a (iteration start)", "Initial_a", c.model.initial_a, None),
+            ("Relaxation (iteration)", "Relaxation", c.model.relaxation, None),
+        ]
+        if m.refined:
+            mm = c.model
+            items += [
+                ("Tangential induction (1/0)", "Tangential", int(mm.tangential_induction), None),
+                ("Tip loss (1/0)", "Tip_loss", int(mm.tip_loss), None),
+                ("Hub loss (1/0)", "Hub_loss", int(mm.hub_loss), None),
+                ("High-induction: none | buhl | spera", "High_induction", mm.high_induction, None),
+                ("Post-stall: none | viterna", "Post_stall", mm.post_stall, None),
+            ]
+        row = self.T1_HEAD
+        for j, (label, name, value, formula) in enumerate(items):
+            col = j + 1
+            hc = w.text(row, col, label, HEADER_FONT)
+            hc.alignment = WRAP
+            if value is None:
+                w.text(row + 1, col, "station table (Table 2)")
+                continue
+            if formula:
+                w.formula(row + 1, col, formula, value, fmt="0.0000")
+            elif isinstance(value, str):
+                cc = w.text(row + 1, col, value)
+                cc.fill = _input_fill()
+            else:
+                w.number(row + 1, col, value, is_input=True)
+            w.name(self.nm(name), row + 1, col)
+        if m.refined:
+            dv01 = DataValidation(type="list", formula1='"0,1"', allow_blank=False)
+            dvh = DataValidation(type="list", formula1='"none,buhl,spera"', allow_blank=False)
+            dvp = DataValidation(type="list", formula1='"none,viterna"', allow_blank=False)
+            base = len(items) - 5
+            for k, dv in enumerate([dv01, dv01, dv01, dvh, dvp]):
+                ref = f"{_col(base + k + 1)}{row + 1}"
+                if k < 3 and k > 0:
+                    dv01.add(ref)
+                elif k == 0:
+                    dv01.add(ref)
+                else:
+                    dv.add(ref)
+            for dv in (dv01, dvh, dvp):
+                w.ws.add_data_validation(dv)
+        w.ws.row_dimensions[row].height = 45
+
+    # ------------------------------------------------------------------ formulas
+    def element_formulas(self, ref: dict[str, str], airfoil_index: int) -> dict[str, str]:
+        """The formulas of one element, given the cells of its inputs and intermediates."""
+        nm = self.nm
+        f: dict[str, str] = {}
+        r, a = ref["r"], ref["a"]
+        rad_phi = f"RADIANS({ref['phi']})"
+        if self.m.refined:
+            f["phi"] = f"DEGREES(ATAN2({nm('Omega')}*{r}*(1+{ref['ap']}),{nm('U_inf')}*(1-{a})))"
+            f["F_tip"] = (f"IF({nm('Tip_loss')}=1,2/PI()*ACOS(EXP(-{nm('N_blades')}/2*({nm('R_tip')}"
+                          f"-{r})/({r}*ABS(SIN({rad_phi}))))),1)")
+            f["F_hub"] = (f"IF({nm('Hub_loss')}=1,2/PI()*ACOS(EXP(-{nm('N_blades')}/2*({r}-"
+                          f"{nm('R_hub')})/({nm('R_hub')}*ABS(SIN({rad_phi}))))),1)")
+            f["F"] = f"{ref['F_tip']}*{ref['F_hub']}"
+        else:
+            f["phi"] = f"DEGREES(ATAN({nm('U_inf')}*(1-{a})/({nm('Omega')}*{r})))"
+        f["alpha"] = f"{ref['phi']}-({nm('Pitch_deg')}+{ref['twist']})"
+        airfoil = self.m.problem.airfoils.airfoils[airfoil_index]
+        x = ref["alpha"]
+        if isinstance(airfoil, NominalAirfoil):
+            lin_cl = f"Lift_slope*RADIANS({x})"
+            lin_cd = f"CD0_nominal+CD2_nominal*RADIANS({x})^2"
+            if self.m.refined:
+                v_cl, v_cd = nominal_viterna_formulas(x)
+                f["cl"] = f'IF({nm("Post_stall")}="viterna",{v_cl},{lin_cl})'
+                f["cd"] = f'IF({nm("Post_stall")}="viterna",{v_cd},{lin_cd})'
+            else:
+                f["cl"], f["cd"] = lin_cl, lin_cd
+        else:
+            t = self.af.table(airfoil)
+            if airfoil.full_circle:
+                f["alook"] = f"MOD({x}+180,360)-180"
+            else:
+                f["alook"] = (f"MAX({airfoil.alpha_deg[0]!r},MIN({airfoil.alpha_deg[-1]!r},{x}))")
+            xl, i = ref["alook"], ref["row"]
+            f["row"] = f"MIN(MATCH({xl},{t.key}_alpha,1),{t.count - 1})"
+            for q in ("cl", "cd"):
+                tab = f"{t.key}_{q}"
+                al = f"{t.key}_alpha"
+                f[q] = (f"INDEX({tab},{i})+({xl}-INDEX({al},{i}))*(INDEX({tab},{i}+1)-INDEX({tab},{i}))"
+                        f"/(INDEX({al},{i}+1)-INDEX({al},{i}))")
+        f["cn"] = f"{ref['cl']}*COS({rad_phi})+{ref['cd']}*SIN({rad_phi})"
+        f["ct"] = f"{ref['cl']}*SIN({rad_phi})-{ref['cd']}*COS({rad_phi})"
+        if self.m.refined:
+            s, F = ref["sigma"], ref["F"]
+            f["k"] = f"{s}*{ref['cn']}/(4*{F}*SIN({rad_phi})^2)"
+            f["kp"] = (f"IF({nm('Tangential')}=1,{s}*{ref['ct']}/(4*{F}*SIN({rad_phi})*COS({rad_phi})),0)")
+            k = ref["k"]
+            g1 = f"(2*{F}*{k}-(10/9-{F}))"
+            g2 = f"MAX(2*{F}*{k}-{F}*(4/3-{F}),0)"
+            g3 = f"(2*{F}*{k}-(25/9-2*{F}))"
+            buhl = f"IF(ABS({g3})<1E-6,(2*{F}*{k}-4/9)/(2*{g1}),({g1}-SQRT({g2}))/{g3})"
+            ac = 0.2
+            spera = (f"((2*{k}+1-2*{ac})-SQRT(4*{k}*(1-{ac})^2+(1-2*{ac})^2))/(2*{k})")
+            hi = nm("High_induction")
+            f["a_new"] = (f'IF({ref["phi"]}<0,IF({k}>1,{k}/({k}-1),0),'
+                          f'IF(AND({hi}="buhl",{k}>2/3),{buhl},'
+                          f'IF(AND({hi}="spera",{k}>{ac}/(1-{ac})),{spera},{k}/(1+{k}))))')
+            f["ap_new"] = f"IF({nm('Tangential')}=1,{ref['kp']}/(1-{ref['kp']}),0)"
+        else:
+            # Swift's eq. 5.8; for phi < 0 (propeller brake) Ning's branch, as the solver
+            k = f"{ref['sigma']}*{ref['cn']}/(4*SIN({rad_phi})^2)"
+            f["a_new"] = (f"IF({ref['phi']}<0,IF({k}>1,{k}/({k}-1),0),"
+                          f"1/(1+4*SIN({rad_phi})^2/({ref['sigma']}*{ref['cn']})))")
+        return f
+
+    def inline_a_new(self, i: int) -> str:
+        """a_new of element i as one formula of its a cell and inputs (no intermediate cells)."""
+        order = ["phi", "alpha", "alook", "row", "cl", "cd", "cn", "a_new"]
+        ref = {k: "" for k in order}
+        ref.update({key: self.cell(key, i) for key in ("a", "r", "twist", "sigma")})
+        for key in order:
+            f = self.element_formulas(ref, int(self.m.case.blade.airfoil_index[i]))
+            if key in f:
+                ref[key] = f"({f[key]})"
+        return ref["a_new"]
+
+    # ------------------------------------------------------------------ Table 2
+    def write_table2(self) -> None:
+        w, m = self.w, self.m
+        b = m.case.blade
+        st = m.state
+        nm = self.nm
+        w.text(self.T2_HEAD - 1, 1, "Table 2: Dependent Parameters", HEADER_FONT)
+        if self.iteration == "solver":
+            w.text(self.T2_HEAD - 2, 1, "The a column holds converged values. After changing an "
+                   "input, re-run Excel's Solver (Data > Solver): set the objective cell 'Sum of "
+                   "squared errors' below Table 3 to its minimum (0) by changing the a column"
+                   + (" and the a' column" if m.refined else "") + ".", NOTE_FONT)
+        elif self.iteration == "unrolled":
+            if getattr(self, "requested_iteration", "") == "circular":
+                w.text(self.T2_HEAD - 3, 1, "Circular mode: this refined sheet iterates unrolled "
+                       "instead; its chain written as one self-referencing formula would exceed "
+                       "Excel's 8192-character limit.", NOTE_FONT)
+            w.text(self.T2_HEAD - 2, 1, f"The a column is the result of {self.steps} relaxed "
+                   f"fixed-point steps on the sheet '{self.iter_title}', in plain formulas: the "
+                   "sheet re-converges by itself when an input changes.", NOTE_FONT)
+        else:
+            w.text(self.T2_HEAD - 2, 1, "Each a cell refers to itself, a <- a + w (a_new(a) - a) "
+                   "with a_new written out (a circular reference); iterative calculation is "
+                   "switched on in this workbook (Excel: File > Options > Formulas; LibreOffice: "
+                   "Tools > Options > Calc > Calculate), so the sheet re-converges when an input "
+                   "changes.", NOTE_FONT)
+        for key, col in self.cols.items():
+            hc = w.text(self.T2_HEAD, col, self.headers[key], HEADER_FONT)
+            hc.alignment = WRAP
+        w.ws.row_dimensions[self.T2_HEAD].height = 60
+        alook, rows = _lookup_values(m)
+        values = {
+            "phi": np.degrees(st["phi"]), "vrel": st["v_rel"], "alpha": st["alpha_deg"],
+            "cl": st["cl"], "cd": st["cd"], "cn": st["cn"], "ct": st["ct"],
+            "a_new": st["a_new"], "error": st["error"], "F_tip": st["F_tip"],
+            "F_hub": st["F_hub"], "F": st["F"], "k": st["k"], "kp": st["kp"],
+            "ap_new": st["a_prime_new"], "error_p": st["error_prime"],
+            "alook": alook, "row": rows, "sigma": m.problem.solidity,
+        }
+        q = 0.5 * m.case.operating.air_density_kg_m3 * st["v_rel"] ** 2 * b.chord_m * \
+            m.case.rotor.blades
+        values["dT"] = q * st["cn"] * m.weights
+        values["dQ"] = q * st["ct"] * b.r_m * m.weights
+        for i in range(self.n):
+            row = self.first + i
+            ref = {key: self.cell(key, i) for key in self.cols}
+            af_index = int(b.airfoil_index[i])
+            # inputs and geometry
+            self._a_cells(i, row)
+            w.number(row, self.cols["SN"], i + 1)
+            if b.layout == "uniform":
+                w.formula(row, self.cols["r"],
+                          f"{nm('R_hub')}+({ref['SN']}-0.5)*({nm('R_tip')}-{nm('R_hub')})/"
+                          f"{nm('N_sections')}", b.r_m[i], fmt=FMT)
+                w.formula(row, self.cols["c"], nm("Chord_m"), b.chord_m[i])
+                w.formula(row, self.cols["twist"], nm("Twist_deg"), b.twist_deg[i])
+            else:
+                w.number(row, self.cols["r"], float(b.r_m[i]), is_input=True)
+                w.number(row, self.cols["c"], float(b.chord_m[i]), is_input=True)
+                w.number(row, self.cols["twist"], float(b.twist_deg[i]), is_input=True)
+            w.text(row, self.cols["airfoil"], b.airfoil_names[i])
+            w.formula(row, self.cols["dr"], self._width_formula(i), m.weights[i], fmt=FMT)
+            w.formula(row, self.cols["sigma"],
+                      f"{nm('N_blades')}*{ref['c']}/(2*PI()*{ref['r']})", values["sigma"][i], fmt=FMT)
+            formulas = self.element_formulas(ref, af_index)
+            formulas["error"] = f"{ref['a']}-{ref['a_new']}"
+            formulas["vrel"] = f"{nm('U_inf')}*(1-{ref['a']})/SIN(RADIANS({ref['phi']}))"
+            formulas["dT"] = (f"{nm('N_blades')}*0.5*{nm('Rho_air')}*{ref['vrel']}^2*{ref['c']}*"
+                              f"{ref['dr']}*{ref['cn']}")
+            formulas["dQ"] = (f"{nm('N_blades')}*0.5*{nm('Rho_air')}*{ref['vrel']}^2*{ref['c']}*"
+                              f"{ref['dr']}*{ref['ct']}*{ref['r']}")
+            if m.refined:
+                formulas["error_p"] = f"{ref['ap']}-{ref['ap_new']}"
+            for key, text in formulas.items():
+                w.formula(row, self.cols[key], text, values[key][i], fmt=FMT)
+
+    def _width_formula(self, i: int) -> str:
+        nm = self.nm
+        c = self.m.case
+        r = [self.cell("r", j) for j in range(self.n)]
+        hub, tip = nm("R_hub"), nm("R_tip")
+        if c.model.integration == "trapezoid":
+            left = hub if i == 0 else r[i - 1]
+            right = tip if i == self.n - 1 else r[i + 1]
+            return f"({right}-{left})/2"
+        if c.blade.layout == "uniform":
+            return f"({tip}-{hub})/{nm('N_sections')}"
+        left = hub if i == 0 else f"({r[i - 1]}+{r[i]})/2"
+        right = tip if i == self.n - 1 else f"({r[i]}+{r[i + 1]})/2"
+        return f"{right}-{left}"
+
+    def _a_cells(self, i: int, row: int) -> None:
+        w, st = self.w, self.m.state
+        a_ref, ap_ref = self.cell("a", i), (self.cell("ap", i) if self.m.refined else None)
+        if self.iteration == "solver":
+            w.number(row, self.cols["a"], float(st["a"][i]), is_input=True, fmt=FMT)
+            if ap_ref:
+                w.number(row, self.cols["ap"], float(st["a_prime"][i]), is_input=True, fmt=FMT)
+        elif self.iteration == "unrolled":
+            a_src, ap_src = self.iter_final[i]
+            w.formula(row, self.cols["a"], a_src, st["a"][i], fmt=FMT)
+            if ap_ref:
+                w.formula(row, self.cols["ap"], ap_src, st["a_prime"][i], fmt=FMT)
+        else:
+            # One self-referencing cell per element, a <- a + w (a_new(a) - a), with a_new
+            # written out in full: LibreOffice iterates a cycle correctly only when it is
+            # linear (a cycle with a shortcut, a -> phi -> a_new -> a beside
+            # a -> phi -> alpha -> CL -> CN -> a_new, leaves the cells off its first path
+            # at their first value).
+            relax = self.nm("Relaxation")
+            inline = self.inline_a_new(i)
+            text = f"{a_ref}+{relax}*({inline}-{a_ref})"
+            if len(text) > EXCEL_FORMULA_LIMIT:
+                raise InputError(
+                    f"the circular formula of section {i + 1} would be {len(text)} characters, "
+                    f"over Excel's limit of {EXCEL_FORMULA_LIMIT}; use --iteration unrolled",
+                    key="--iteration circular", show_value=False)
+            w.formula(row, self.cols["a"], text, st["a"][i], fmt=FMT)
+
+    # ------------------------------------------------------------------ Table 3
+    def write_table3(self) -> dict[str, float]:
+        w, m, nm = self.w, self.m, self.nm
+        r0 = self.last + 3
+        w.text(r0 - 1, 1, "Table 3: Performance Parameters", HEADER_FONT)
+        dT = f"{_col(self.cols['dT'])}{self.first}:{_col(self.cols['dT'])}{self.last}"
+        dQ = f"{_col(self.cols['dQ'])}{self.first}:{_col(self.cols['dQ'])}{self.last}"
+        err = f"{_col(self.cols['error'])}{self.first}:{_col(self.cols['error'])}{self.last}"
+        st, b = m.state, m.case.blade
+        op = m.case.operating
+        q = 0.5 * op.air_density_kg_m3 * st["v_rel"] ** 2 * b.chord_m * m.case.rotor.blades
+        T = float(np.sum(q * st["cn"] * m.weights))
+        Q = float(np.sum(q * st["ct"] * b.r_m * m.weights))
+        P = op.omega_rad_s * Q
+        A = math.pi * m.case.rotor.tip_radius_m ** 2
+        cp = P / (0.5 * op.air_density_kg_m3 * A * op.wind_speed_m_s ** 3)
+        ct = T / (0.5 * op.air_density_kg_m3 * A * op.wind_speed_m_s ** 2)
+        sse = float(np.sum(st["error"] ** 2) + (np.sum(st["error_prime"] ** 2) if m.refined else 0))
+        if m.refined:
+            e2 = f"{_col(self.cols['error_p'])}{self.first}:{_col(self.cols['error_p'])}{self.last}"
+            sse_f = f"SUMSQ({err})+SUMSQ({e2})"
+        else:
+            sse_f = f"SUMSQ({err})"
+        T_ref, Q_ref, P_ref = f"A{r0 + 1}", f"B{r0 + 1}", f"C{r0 + 1}"
+        items = [
+            ("Sum Thrust T (N) [5.12]", f"SUM({dT})", T, "Thrust_N"),
+            ("Sum Torque Q (N m) [5.13]", f"SUM({dQ})", Q, "Torque_Nm"),
+            ("Power P = Omega Q (W) [5.14]", f"{nm('Omega')}*{Q_ref}", P, "Power_W"),
+            ("CP [5.15]", f"{P_ref}/(0.5*{nm('Rho_air')}*PI()*{nm('R_tip')}^2*{nm('U_inf')}^3)",
+             cp, "CP_rotor"),
+            ("CT [5.16]", f"{T_ref}/(0.5*{nm('Rho_air')}*PI()*{nm('R_tip')}^2*{nm('U_inf')}^2)",
+             ct, "CT_rotor"),
+            ("Sum of squared errors (Solver objective)", sse_f, sse, "SSE"),
+        ]
+        for j, (label, formula, value, name) in enumerate(items):
+            hc = w.text(r0, j + 1, label, HEADER_FONT)
+            hc.alignment = WRAP
+            w.formula(r0 + 1, j + 1, formula, value, fmt="0.000000" if j >= 3 else "#,##0.00")
+            w.name(self.nm(name), r0 + 1, j + 1)
+        w.ws.row_dimensions[r0].height = 45
+        w.widths({c: 13 for c in range(1, max(self.cols.values()) + 1)})
+        w.ws.freeze_panes = w.ws.cell(row=self.first, column=3)
+        return {"thrust_N": T, "torque_Nm": Q, "power_W": P, "cp": cp, "ct": ct}
+
+    # ------------------------------------------------------------------ unrolled iteration
+    @property
+    def iter_title(self) -> str:
+        return "Iteration (Refined)" if self.m.refined else "Iteration (Basic)"
+
+    def write_iteration_sheet(self, history: np.ndarray) -> None:
+        """Lay out ``steps`` fixed-point steps: a block of n rows per step."""
+        wi = SheetWriter(self.wb, self.iter_title)
+        self.iter_writer = wi
+        m, nm = self.m, self.nm
+        refined = m.refined
+        keys = ["step", "SN", "a", "ap", "phi", "F_tip", "F_hub", "F", "alpha", "alook", "row",
+                "cl", "cd", "cn", "ct", "k", "kp", "a_new", "ap_new", "a_next", "ap_next"]
+        if not refined:
+            keys = [k for k in keys if k not in ("ap", "F_tip", "F_hub", "F", "k", "kp", "ap_new",
+                                                 "ap_next")]
+        col = {k: i + 1 for i, k in enumerate(keys)}
+        wi.text(1, 1, f"Fixed-point iteration of {self.w.title} (Swift's iteration of a, relaxed): "
+                      "a_next = a + w (a_new - a)", TITLE_FONT)
+        wi.text(2, 1, f"{self.steps} steps from a = Initial_a; the last a_next feeds Table 2 of "
+                      f"'{self.w.title}'.", NOTE_FONT)
+        for k, c in col.items():
+            wi.text(4, c, k, HEADER_FONT)
+        b = m.case.blade
+        n = self.n
+        main = self.w.title
+        relax = nm("Relaxation")
+        final: list[tuple[str, str]] = []
+        for j in range(self.steps):
+            a_j, ap_j = history[j, 0], history[j, 1]
+            st = element_state(a_j, ap_j, m.problem)
+            alook, rows = _lookup_values(m, st)
+            vals = {"phi": np.degrees(st["phi"]), "F_tip": st["F_tip"], "F_hub": st["F_hub"],
+                    "F": st["F"], "alpha": st["alpha_deg"], "alook": alook, "row": rows,
+                    "cl": st["cl"], "cd": st["cd"], "cn": st["cn"], "ct": st["ct"], "k": st["k"],
+                    "kp": st["kp"], "a_new": st["a_new"], "ap_new": st["a_prime_new"],
+                    "a_next": history[j + 1, 0], "ap_next": history[j + 1, 1]}
+            for i in range(n):
+                row = 5 + j * n + i
+                ref = {k: f"{_col(c)}{row}" for k, c in col.items()}
+                main_row = self.first + i
+                # inputs from the main sheet
+                ref["r"] = f"'{main}'!{_col(self.cols['r'])}{main_row}"
+                ref["twist"] = f"'{main}'!{_col(self.cols['twist'])}{main_row}"
+                ref["sigma"] = f"'{main}'!{_col(self.cols['sigma'])}{main_row}"
+                wi.number(row, col["step"], j + 1)
+                wi.number(row, col["SN"], i + 1)
+                if j == 0:
+                    wi.formula(row, col["a"], nm("Initial_a"), a_j[i])
+                    if refined:
+                        wi.number(row, col["ap"], 0.0)
+                else:
+                    prev = 5 + (j - 1) * n + i
+                    wi.formula(row, col["a"], f"{_col(col['a_next'])}{prev}", a_j[i])
+                    if refined:
+                        wi.formula(row, col["ap"], f"{_col(col['ap_next'])}{prev}", ap_j[i])
+                formulas = self.element_formulas(ref, int(b.airfoil_index[i]))
+                formulas["a_next"] = f"{ref['a']}+{relax}*({ref['a_new']}-{ref['a']})"
+                if refined:
+                    formulas["ap_next"] = f"{ref['ap']}+{relax}*({ref['ap_new']}-{ref['ap']})"
+                for k, text in formulas.items():
+                    if k in col:
+                        wi.formula(row, col[k], text, vals[k][i])
+                if j == self.steps - 1:
+                    final.append((f"'{wi.title}'!{ref['a_next']}",
+                                  f"'{wi.title}'!{ref['ap_next']}" if refined else ""))
+        self.iter_final = final
+        wi.ws.freeze_panes = "C5"
+
+
+def _lookup_values(m: SheetModel, state: dict[str, np.ndarray] | None = None):
+    """Cached values of the lookup helpers: the angle looked up and the MATCH row."""
+    st = m.state if state is None else state
+    n = m.case.blade.sections
+    alook = np.zeros(n)
+    rows = np.zeros(n)
+    for i in range(n):
+        af = m.problem.airfoils.airfoils[int(m.case.blade.airfoil_index[i])]
+        if isinstance(af, Polar):
+            x = float(af.lookup_angle(np.array([st["alpha_deg"][i]]))[0])
+            alook[i] = x
+            idx = int(np.searchsorted(af.alpha_deg, x, side="right"))
+            rows[i] = min(max(idx, 1), len(af.alpha_deg) - 1)
+    return alook, rows
+
+
+def _input_fill():
+    from .xlsx import INPUT_FILL
+
+    return INPUT_FILL
+
+
+# --------------------------------------------------------------------------- other sheets
+
+
+def write_sweep_sheet(wb: Workbook, basic: Case, refined: Case, points: int) -> SheetWriter:
+    """Cp-TSR: a solver sweep of both models with scatter charts of CP and CT."""
+    w = SheetWriter(wb, "Cp-TSR")
+    tsr0 = basic.tip_speed_ratio
+    tsr = np.linspace(max(1.0, 0.25 * tsr0), 2.0 * tsr0, points)
+    sb = sweep(basic, tsr=tsr)
+    sr = sweep(refined, tsr=tsr)
+    w.text(1, 1, f"Cp and Ct against tip speed ratio: {basic.title}", TITLE_FONT)
+    w.text(2, 1, f"Computed by bem_sheet's solver (bracketing solver, wind speed "
+                 f"{basic.operating.wind_speed_m_s:g} m/s, omega = TSR V / R); numbers, not live "
+                 "formulas. Converged: basic " + ("all" if sb.converged.all() else "NOT all") +
+                 ", refined " + ("all" if sr.converged.all() else "NOT all") + ".", NOTE_FONT)
+    heads = ["Tip speed ratio", "CP basic", "CT basic", "CP refined", "CT refined",
+             "converged basic", "converged refined"]
+    for j, h in enumerate(heads):
+        w.text(4, j + 1, h, HEADER_FONT)
+    for i in range(points):
+        r = 5 + i
+        w.number(r, 1, float(tsr[i]), fmt="0.000")
+        w.number(r, 2, float(sb.cp[i]), fmt=FMT)
+        w.number(r, 3, float(sb.ct[i]), fmt=FMT)
+        w.number(r, 4, float(sr.cp[i]), fmt=FMT)
+        w.number(r, 5, float(sr.ct[i]), fmt=FMT)
+        w.number(r, 6, bool(sb.converged[i]))
+        w.number(r, 7, bool(sr.converged[i]))
+    last = 4 + points
+    _scatter(w.ws, "Power coefficient CP against tip speed ratio", "tip speed ratio (-)", "CP (-)",
+             1, 5, last, [(2, "CP basic"), (4, "CP refined")], "I4")
+    _scatter(w.ws, "Thrust coefficient CT against tip speed ratio", "tip speed ratio (-)",
+             "CT (-)", 1, 5, last, [(3, "CT basic"), (5, "CT refined")], "I22")
+    w.widths({c: 14 for c in range(1, 8)})
+    return w
+
+
+def write_about_sheet(wb: Workbook, case: Case, refined: Case, iteration: str,
+                      extra: list[tuple[str, str]]) -> SheetWriter:
+    import numpy
+    import openpyxl
+    import pandas
+    import scipy
+
+    w = SheetWriter(wb, "About")
+    w.text(1, 1, "About this workbook", TITLE_FONT)
+    m = refined.model
+    rows = [
+        ("Written by", f"bem_sheet {__version__}"),
+        ("Case title", case.title),
+        ("Case file", str(case.path) if case.path else "(built in)"),
+        ("Iteration of a", iteration),
+        ("BEM.Basic model", "Swift's basic spreadsheet: every refinement off"),
+        ("BEM.Refined: tangential induction", str(m.tangential_induction)),
+        ("BEM.Refined: tip loss (Prandtl)", str(m.tip_loss)),
+        ("BEM.Refined: hub loss (Prandtl, AeroDyn form)", str(m.hub_loss)),
+        ("BEM.Refined: high-induction correction", m.high_induction),
+        ("BEM.Refined: post-stall", f"{m.post_stall} (aspect ratio {refined.aspect_ratio:.4g})"),
+        ("Integration", f"{case.model.integration} (midpoint: sums of dT, dQ per section; "
+                        "trapezoid: loads per span at the stations, zero at hub and tip)"),
+        ("Airfoils", "; ".join(af.describe() for af in case.blade.airfoils)),
+        ("Units", "SI: m, m/s, rad/s, N, N m, W, kg/m^3; angles in the sheets in degrees"),
+        ("Equations", "Swift (2011) eqs 2.1, 2.2, 2.7, 5.2-5.16, 7.1, 7.1.a; Prandtl tip/hub loss; "
+                      "Buhl (NREL/TP-500-36834); Spera; Viterna-Corrigan (Eggleston & Stoddard "
+                      "2.106-2.108); restated in bem_sheet's equations reference"),
+        ("Python", platform.python_version()),
+        ("numpy / scipy / pandas / openpyxl", f"{numpy.__version__} / {scipy.__version__} / "
+                                              f"{pandas.__version__} / {openpyxl.__version__}"),
+        *extra,
+    ]
+    for i, (k, v) in enumerate(rows):
+        w.text(3 + i, 1, k, HEADER_FONT)
+        w.text(3 + i, 2, v)
+    w.widths({1: 42, 2: 110})
+    return w
+
+
+# --------------------------------------------------------------------------- entry point
+
+
+def _sheet_model(case: Case, refined: bool, iteration: str, steps: int):
+    res = solve(case)
+    problem = build_problem(case, case.operating.wind_speed_m_s, case.operating.omega_rad_s,
+                            case.operating.pitch_deg)
+    state = res.solution.state
+    history = None
+    if iteration == "unrolled":
+        fp = solve_fixed_point(problem, case.model.initial_a, case.model.relaxation, steps,
+                               0.0, freeze=False, keep_history=True)
+        history = fp.history
+        state = element_state(history[-1, 0], history[-1, 1], problem)
+    model = SheetModel(case, refined, "Ref_" if refined else "", problem, state,
+                       integration_weights(case))
+    return model, res, history
+
+
+def unrolled_iteration(case: Case, minimum: int = 40, maximum: int = 400) -> tuple[Case, int]:
+    """The relaxation and step count for the unrolled sheet.
+
+    The case's relaxation is tried first, then 0.5, 0.3 and 0.2; the first that makes
+    Swift's fixed point converge to 1e-13 is used, with twice the steps it needed.
+    """
+    problem = build_problem(case, case.operating.wind_speed_m_s, case.operating.omega_rad_s,
+                            case.operating.pitch_deg)
+    tried = []
+    for w in dict.fromkeys([case.model.relaxation, 0.5, 0.3, 0.2]):
+        fp = solve_fixed_point(problem, case.model.initial_a, w, maximum, 1e-13)
+        tried.append(w)
+        if fp.converged.all():
+            steps = int(min(maximum, max(minimum, 2 * fp.iterations.max())))
+            return case.with_overrides(relaxation=w), steps
+    bad = ", ".join(str(i + 1) for i in np.flatnonzero(~fp.converged))
+    raise InputError(
+        f"Swift's fixed-point iteration does not converge for sections {bad} within {maximum} "
+        f"steps with relaxation {', '.join(f'{w:g}' for w in tried)}; use --iteration solver",
+        key="--iteration unrolled", show_value=False)
+
+
+def check_circular(case: Case, maximum: int = CIRCULAR_COUNT) -> None:
+    """The circular sheet iterates a <- a + w (a_new - a): it must converge for this case."""
+    problem = build_problem(case, case.operating.wind_speed_m_s, case.operating.omega_rad_s,
+                            case.operating.pitch_deg)
+    fp = solve_fixed_point(problem, case.model.initial_a, case.model.relaxation, maximum, 1e-13)
+    if not fp.converged.all():
+        bad = ", ".join(str(i + 1) for i in np.flatnonzero(~fp.converged))
+        raise InputError(f"the iteration a <- a + w (a_new - a), w = {case.model.relaxation:g}, does "
+                         f"not converge for sections {bad}; lower model.relaxation or use "
+                         "--iteration unrolled or solver", key="--iteration circular",
+                         show_value=False)
+
+
+def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEFAULT_OUTPUT, *,
+                   iteration: str = "solver", force: bool = False, sweep_points: int = 41,
+                   template: str | Path | None = None, include_vawt: bool | None = None) -> Path:
+    """Write the BEM workbook of ``case`` (default: Swift's Example 1 plus the Beans sheet).
+
+    Parameters
+    ----------
+    case: a Case, a case file, a bundled case name, or None for the built-in default.
+    path: the .xlsx to write; it is written atomically (temporary file, then rename).
+    iteration: ``solver`` (converged a as numbers), ``unrolled`` (fixed-point steps as
+        formulas) or ``circular`` (a refers to itself; iterative calculation on).
+    force: overwrite an existing file.
+    sweep_points: points of the Cp-TSR sheet.
+    template: an instructor's .xlsx whose own sheets are kept (the BEM sheets are added).
+    include_vawt: add the Beans VAWT sheet (default: only for the built-in default).
+    """
+    if iteration not in ITERATION_MODES:
+        raise InputError(f"must be one of: {', '.join(ITERATION_MODES)}", key="--iteration",
+                         value=iteration)
+    default = case is None
+    if default:
+        case = load_case(DEFAULT_CASE)
+    elif not isinstance(case, Case):
+        case = load_case(case)
+    if include_vawt is None:
+        include_vawt = default
+    path = Path(path)
+    if path.suffix.lower() != ".xlsx":
+        raise InputError("the workbook file name must end in .xlsx", key="-o", value=str(path))
+    from .fileio import check_writable
+
+    check_writable(path, force=force)
+    basic = basic_model(case)
+    refined = refined_model(case)
+
+    wb = _open_template(template) if template else Workbook()
+    if not template:
+        wb.remove(wb.active)
+    writers: list[SheetWriter] = []
+    airfoil = AirfoilSheet(wb, refined)
+    if any(isinstance(a, NominalAirfoil) for a in case.blade.airfoils):
+        airfoil.nominal()
+    sheets = []
+    for title, c, is_ref in (("BEM.Basic", basic, False), ("BEM.Refined", refined, True)):
+        mode = iteration
+        if iteration == "circular" and is_ref:
+            # the refined chain inlined is far over Excel's formula limit, and LibreOffice
+            # iterates only linear cycles correctly: the refined sheet iterates unrolled
+            mode = "unrolled"
+        steps = 0
+        if mode == "unrolled":
+            c, steps = unrolled_iteration(c)
+        elif mode == "circular":
+            check_circular(c)
+        model, res, history = _sheet_model(c, is_ref, mode, steps)
+        sheet = BemSheet(wb, title, model, airfoil, mode, steps)
+        sheet.requested_iteration = iteration
+        sheet.write_table1()
+        if mode == "unrolled":
+            sheet.write_iteration_sheet(history)
+            writers.append(sheet.iter_writer)
+        sheet.write_table2()
+        sheet.write_table3()
+        writers.append(sheet.w)
+        sheets.append(sheet)
+    extra: list[tuple[str, str]] = []
+    if include_vawt:
+        try:
+            from .vawt_sheet import write_vawt_sheet
+        except ImportError:
+            write_vawt_sheet = None
+        if write_vawt_sheet is not None:
+            writers.append(write_vawt_sheet(wb))
+            extra.append(("Beans VAWT", "Beans (1987) closed-form Darrieus model: see its sheet"))
+    writers.append(write_sweep_sheet(wb, basic, refined, sweep_points))
+    writers.append(airfoil.w)
+    writers.append(write_about_sheet(wb, case, refined, iteration, extra))
+    # order: template sheets first, then ours in a readable order
+    order = ["BEM.Basic", "BEM.Refined", "Iteration (Basic)", "Iteration (Refined)", "Beans VAWT",
+             "Cp-TSR", "Airfoil", "About"]
+    ours = {ws.title: ws for ws in wb.worksheets if ws.title in order}
+    others = [ws for ws in wb.worksheets if ws.title not in order]
+    wb._sheets = others + [ours[t] for t in order if t in ours]
+    wb.active = len(others)
+    if iteration == "circular":
+        wb.calculation.iterate = True
+        wb.calculation.iterateCount = CIRCULAR_COUNT
+        wb.calculation.iterateDelta = CIRCULAR_DELTA
+    wb.calculation.fullCalcOnLoad = True
+    return save_workbook(wb, path, writers, force=force)
+
+
+def _open_template(template: str | Path) -> Workbook:
+    p = Path(template)
+    if not p.is_file():
+        raise InputError("no such template file", key="--template", value=str(p))
+    try:
+        wb = load_workbook(p)
+    except Exception as exc:  # openpyxl raises many kinds for a bad file
+        raise InputError(f"not a readable .xlsx template ({type(exc).__name__}: {exc})",
+                         key="--template", value=str(p)) from None
+    clash = [ws.title for ws in wb.worksheets if ws.title in
+             ("BEM.Basic", "BEM.Refined", "Airfoil", "Cp-TSR", "About", "Beans VAWT",
+              "Iteration (Basic)", "Iteration (Refined)")]
+    if clash:
+        raise InputError(f"the template already has sheet(s) {', '.join(clash)}; a template "
+                         "holds only its own sheets (cover, notes)", key="--template",
+                         value=str(p))
+    return wb

@@ -1,0 +1,191 @@
+"""Writing formula cells *with* cached values, and saving workbooks atomically.
+
+openpyxl stores formulas without results, so ``pandas.read_excel`` and
+``openpyxl.load_workbook(data_only=True)`` would see nothing. bem_sheet knows every
+formula's value (its own solver computed it), so :class:`SheetWriter` records the
+value beside each formula and :func:`save_workbook` writes it into the cell's
+``<v>`` element after openpyxl has serialised the sheet. A real spreadsheet
+recomputes the same numbers; the test suite checks that with LibreOffice.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Any
+from xml.sax.saxutils import escape
+
+from openpyxl import Workbook
+from openpyxl.cell.cell import Cell
+from openpyxl.styles import Alignment, Font, PatternFill
+from openpyxl.utils import get_column_letter
+from openpyxl.workbook.defined_name import DefinedName
+
+from .errors import BemSheetError
+from .fileio import atomic_path
+
+HEADER_FONT = Font(bold=True)
+TITLE_FONT = Font(bold=True, size=14)
+INPUT_FILL = PatternFill("solid", fgColor="FFF2CC")  # inputs: pale yellow
+NOTE_FONT = Font(italic=True, color="555555")
+WRAP = Alignment(wrap_text=True, vertical="top")
+
+_CELL_REF = re.compile(r"^\$?[A-Za-z]{1,3}\$?\d+$")
+_R1C1 = re.compile(r"^[RrCc]\d*$|^[Rr]\d*[Cc]\d*$")
+
+
+def check_name(name: str) -> str:
+    """A defined name that cannot be mistaken for a cell reference (A1 or R1C1 style)."""
+    if _CELL_REF.match(name) or _R1C1.match(name) or not re.match(r"^[A-Za-z_][A-Za-z0-9_.]*$", name):
+        raise ValueError(f"defined name {name!r} looks like a cell reference or is not a valid name")
+    return name
+
+
+class SheetWriter:
+    """Writes cells of one worksheet and remembers the cached value of each formula."""
+
+    def __init__(self, wb: Workbook, title: str, *, index: int | None = None) -> None:
+        self.wb = wb
+        self.ws = wb.create_sheet(title=title, index=index)
+        self.cached: dict[str, Any] = {}
+
+    @property
+    def title(self) -> str:
+        return self.ws.title
+
+    def ref(self, row: int, col: int, absolute: bool = False) -> str:
+        letter = get_column_letter(col)
+        return f"${letter}${row}" if absolute else f"{letter}{row}"
+
+    def qualified(self, row: int, col: int) -> str:
+        """An absolute reference including the sheet name, e.g. 'BEM.Basic'!$B$5."""
+        return f"'{self.title}'!{self.ref(row, col, absolute=True)}"
+
+    def text(self, row: int, col: int, value: str, font: Font | None = None) -> Cell:
+        """Write text as text, even when it starts with '=' (never as a formula)."""
+        c = self.ws.cell(row=row, column=col)
+        c.value = str(value)
+        c.data_type = "s"
+        if font is not None:
+            c.font = font
+        return c
+
+    def number(self, row: int, col: int, value: float | int | bool, *, fmt: str | None = None,
+               is_input: bool = False) -> Cell:
+        c = self.ws.cell(row=row, column=col, value=_plain(value))
+        if fmt:
+            c.number_format = fmt
+        if is_input:
+            c.fill = INPUT_FILL
+        return c
+
+    def formula(self, row: int, col: int, formula: str, value: Any, *, fmt: str | None = None) -> Cell:
+        """Write ``=formula`` and record ``value`` as its cached result."""
+        if not formula.startswith("="):
+            formula = "=" + formula
+        c = self.ws.cell(row=row, column=col, value=formula)
+        if fmt:
+            c.number_format = fmt
+        v = _plain(value)
+        if isinstance(v, float) and not math.isfinite(v):
+            raise BemSheetError(f"internal error: non-finite cached value for {self.title}!"
+                                f"{self.ref(row, col)} ({formula})")
+        self.cached[self.ref(row, col)] = v
+        return c
+
+    def name(self, name: str, row: int, col: int, row2: int | None = None,
+             col2: int | None = None) -> str:
+        """Define a workbook-level name for a cell (or a range)."""
+        check_name(name)
+        target = self.qualified(row, col)
+        if row2 is not None and col2 is not None:
+            target += ":" + self.ref(row2, col2, absolute=True)
+        self.wb.defined_names[name] = DefinedName(name, attr_text=target)
+        return name
+
+    def widths(self, widths: dict[int, float]) -> None:
+        for col, w in widths.items():
+            self.ws.column_dimensions[get_column_letter(col)].width = w
+
+
+def _plain(v: Any) -> Any:
+    if hasattr(v, "item"):
+        v = v.item()
+    return v
+
+
+def save_workbook(wb: Workbook, path: str | Path, writers: list[SheetWriter], *,
+                  force: bool = False) -> Path:
+    """Save ``wb`` with the writers' cached formula values, atomically.
+
+    The workbook is written to a temporary file in the target folder, the cached
+    values are put into its sheets, and only then is it renamed over ``path``.
+    """
+    path = Path(path)
+    cached = {w.title: w.cached for w in writers}
+    with atomic_path(path, force=force) as tmp:
+        with tempfile.TemporaryDirectory() as d:
+            raw = Path(d) / "raw.xlsx"
+            wb.save(raw)
+            _inject(raw, tmp, cached)
+    return path
+
+
+_C_FORMULA = re.compile(r'<c r="([A-Z]+\d+)"([^>]*)><f>(.*?)</f><v\s*/></c>', re.S)
+
+
+def _sheet_paths(z: zipfile.ZipFile) -> dict[str, str]:
+    """Map sheet titles to their XML part names."""
+    wb_xml = z.read("xl/workbook.xml").decode("utf-8")
+    rels = z.read("xl/_rels/workbook.xml.rels").decode("utf-8")
+    targets = {m.group(2): m.group(1) for m in re.finditer(r'Target="([^"]+)"\s+Id="([^"]+)"', rels)}
+    targets.update({m.group(1): m.group(2)
+                    for m in re.finditer(r'Id="([^"]+)"[^>]*Target="([^"]+)"', rels)})
+    out = {}
+    for m in re.finditer(r'<sheet name="([^"]+)"[^>]*r:id="([^"]+)"', wb_xml):
+        title = (m.group(1).replace("&amp;", "&").replace("&lt;", "<").replace("&gt;", ">")
+                 .replace("&quot;", '"').replace("&apos;", "'"))
+        target = targets[m.group(2)].lstrip("/")
+        if not target.startswith("xl/"):
+            target = "xl/" + target
+        out[title] = target
+    return out
+
+
+def _inject(src: Path, dst: Path, cached: dict[str, dict[str, Any]]) -> None:
+    with zipfile.ZipFile(src) as zin:
+        parts = _sheet_paths(zin)
+        by_part = {parts[t]: v for t, v in cached.items() if t in parts and v}
+        with zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
+            for item in zin.infolist():
+                data = zin.read(item.filename)
+                values = by_part.get(item.filename)
+                if values:
+                    data = _fill(data.decode("utf-8"), values, item.filename).encode("utf-8")
+                zout.writestr(item, data)
+
+
+def _fill(xml: str, values: dict[str, Any], part: str) -> str:
+    missing = set(values)
+
+    def sub(m: re.Match[str]) -> str:
+        ref, attrs, formula = m.group(1), m.group(2), m.group(3)
+        if ref not in values:
+            return m.group(0)
+        missing.discard(ref)
+        v = values[ref]
+        attrs = re.sub(r'\s+t="[^"]*"', "", attrs)
+        if isinstance(v, bool):
+            return f'<c r="{ref}"{attrs} t="b"><f>{formula}</f><v>{int(v)}</v></c>'
+        if isinstance(v, (int, float)):
+            return f'<c r="{ref}"{attrs}><f>{formula}</f><v>{repr(float(v))}</v></c>'
+        return f'<c r="{ref}"{attrs} t="str"><f>{formula}</f><v>{escape(str(v))}</v></c>'
+
+    out = _C_FORMULA.sub(sub, xml)
+    if missing:
+        raise BemSheetError(f"internal error: cached values for cells not written as formulas in "
+                            f"{part}: {sorted(missing)[:5]}")
+    return out

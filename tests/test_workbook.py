@@ -1,0 +1,217 @@
+"""Workbooks: every formula recomputed by LibreOffice equals its cached value and the engine's."""
+
+from __future__ import annotations
+
+import re
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import openpyxl
+import pandas as pd
+import pytest
+
+import bem_sheet
+from bem_sheet.cli import main
+from bem_sheet.errors import InputError
+from bem_sheet.libreoffice import recalculate
+from bem_sheet.workbook import basic_model, refined_model, write_workbook
+
+from .spreadsheet import compare_recalculated, need_libreoffice, values
+
+
+def name_cell(path: Path, name: str) -> tuple[str, str]:
+    wb = openpyxl.load_workbook(path)
+    dn = wb.defined_names[name]
+    (sheet, ref), = list(dn.destinations)
+    return sheet, ref.replace("$", "")
+
+
+def engine_totals(case) -> dict[str, float]:
+    return bem_sheet.solve(case).table3.iloc[0].to_dict()
+
+
+def expect_totals(path: Path, case, prefix: str = "") -> dict:
+    t = engine_totals(case)
+    names = {"Thrust_N": "thrust_N", "Torque_Nm": "torque_Nm", "Power_W": "power_W",
+             "CP_rotor": "cp", "CT_rotor": "ct"}
+    return {name_cell(path, prefix + k): t[v] for k, v in names.items()}
+
+
+def expected(path: Path, case) -> dict:
+    out = expect_totals(path, basic_model(case))
+    out.update(expect_totals(path, refined_model(case), "Ref_"))
+    return out
+
+
+@pytest.mark.parametrize("iteration", ["solver", "unrolled", "circular"])
+def test_default_workbook_recalculates_to_engine(tmp_path, iteration):
+    need_libreoffice()
+    path = write_workbook(None, tmp_path / "ex1.xlsx", iteration=iteration)
+    case = bem_sheet.load_case("swift_example1")
+    compare_recalculated(path, tmp_path / "lo", expect=expected(path, case))
+
+
+@pytest.mark.parametrize("iteration", ["solver", "unrolled", "circular"])
+def test_nrel5mw_tabulated_polars_recalculate_to_engine(tmp_path, iteration):
+    need_libreoffice()
+    path = write_workbook("nrel5mw", tmp_path / "nrel.xlsx", iteration=iteration, sweep_points=21)
+    case = bem_sheet.load_case("nrel5mw")
+    compare_recalculated(path, tmp_path / "lo", expect=expected(path, case))
+
+
+def _edit(path: Path, out: Path, edits: dict[str, object]) -> Path:
+    """Change input cells in the file's XML, keeping every other cell and cached value,
+    as a user editing one cell in a spreadsheet does."""
+    wb = openpyxl.load_workbook(path)
+    parts = {ws.title: f"xl/worksheets/sheet{i + 1}.xml" for i, ws in enumerate(wb.worksheets)}
+    by_part: dict[str, dict[str, object]] = {}
+    for name, v in edits.items():
+        sheet, ref = name_cell(path, name)
+        by_part.setdefault(parts[sheet], {})[ref] = v
+    with zipfile.ZipFile(path) as zin, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename).decode("utf-8")
+            for ref, v in by_part.get(item.filename, {}).items():
+                pat = re.compile(rf'<c r="{ref}"([^>]*)>(.*?)</c>', re.S)
+                m = pat.search(data)
+                assert m, ref
+                attrs = re.sub(r'\s+t="[^"]*"', "", m.group(1))
+                if isinstance(v, str):
+                    cell = f'<c r="{ref}"{attrs} t="inlineStr"><is><t>{v}</t></is></c>'
+                else:
+                    cell = f'<c r="{ref}"{attrs} t="n"><v>{float(v)!r}</v></c>'
+                data = data[:m.start()] + cell + data[m.end():]
+            zout.writestr(item, data.encode("utf-8"))
+    return out
+
+
+@pytest.mark.parametrize("iteration", ["unrolled", "circular"])
+@pytest.mark.parametrize("case_name", ["swift_example1", "nrel5mw"])
+def test_changed_input_reconverges_to_engines_new_answer(tmp_path, iteration, case_name):
+    need_libreoffice()
+    path = write_workbook(case_name, tmp_path / "w.xlsx", iteration=iteration, sweep_points=5)
+    case = bem_sheet.load_case(case_name)
+    V = case.operating.wind_speed_m_s * 0.85
+    edited = _edit(path, tmp_path / "edited.xlsx", {"U_inf": V, "Ref_U_inf": V})
+    out = recalculate([edited], tmp_path / "lo")[0]
+    got = values(out)
+    new_case = case.with_overrides(wind_speed_m_s=V)
+    for key, v in expected(path, new_case).items():
+        assert got[key] == pytest.approx(v, rel=1e-9), (key, got[key], v)
+
+
+def test_refined_switch_cells_drive_the_formulas(tmp_path):
+    need_libreoffice()
+    path = write_workbook(None, tmp_path / "w.xlsx", iteration="unrolled", sweep_points=5)
+    case = bem_sheet.load_case("swift_example1")
+    ref = refined_model(case)
+    for edits, overrides in [({"Ref_Tip_loss": 0}, {"tip_loss": False}),
+                             ({"Ref_Post_stall": "none"}, {"post_stall": "none"}),
+                             ({"Ref_Tangential": 0, "Ref_High_induction": "spera"},
+                              {"tangential_induction": False, "high_induction": "spera"})]:
+        edited = _edit(path, tmp_path / "e.xlsx", edits)
+        got = values(recalculate([edited], tmp_path / "lo")[0])
+        cp_cell = name_cell(path, "Ref_CP_rotor")
+        want = bem_sheet.solve(ref.with_overrides(**overrides)).table3.cp.iloc[0]
+        assert got[cp_cell] == pytest.approx(want, rel=1e-9), edits
+        assert abs(want - bem_sheet.solve(ref).table3.cp.iloc[0]) > 1e-4  # the switch matters
+
+
+def test_wrong_cached_value_is_caught_by_the_check(tmp_path):
+    """The LibreOffice comparison must be able to fail: plant a wrong cached value."""
+    need_libreoffice()
+    path = write_workbook(None, tmp_path / "w.xlsx", sweep_points=5)
+    bad = tmp_path / "bad.xlsx"
+    with zipfile.ZipFile(path) as zin, zipfile.ZipFile(bad, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename.startswith("xl/worksheets/") and b"SUM(" in data:
+                data = re.sub(rb"(<f>SUM\([^<]*\)</f><v>)([^<]*)", rb"\g<1>12345.0", data, count=1)
+            zout.writestr(item, data)
+    with pytest.raises(AssertionError, match="differ"):
+        compare_recalculated(bad, tmp_path / "lo")
+
+
+def test_pandas_reads_numbers_for_every_table(tmp_path):
+    path = write_workbook(None, tmp_path / "w.xlsx", sweep_points=5)
+    df = pd.read_excel(path, sheet_name="BEM.Basic", header=None)
+    res = bem_sheet.solve("swift_example1")
+    # Table 2: header row 14 (index 13), 10 rows below it, Swift's 14 columns
+    block = df.iloc[14:24, 0:14]
+    assert not block.isna().any().any()
+    np.testing.assert_allclose(block.iloc[:, 0].astype(float), res.table2.a, rtol=1e-12)
+    np.testing.assert_allclose(block.iloc[:, 3].astype(float), res.table2.phi_deg, rtol=1e-12)
+    np.testing.assert_allclose(block.iloc[:, 12].astype(float), res.table2.thrust_N, rtol=1e-12)
+    t3 = df.iloc[27, 0:5].astype(float).to_numpy()
+    np.testing.assert_allclose(t3, res.table3[["thrust_N", "torque_Nm", "power_W", "cp", "ct"]]
+                               .to_numpy()[0], rtol=1e-12)
+    wb = openpyxl.load_workbook(path, data_only=True)
+    for ws in wb.worksheets:
+        for row in ws.iter_rows():
+            for c in row:
+                assert not (isinstance(c.value, float) and np.isnan(c.value))
+
+
+def test_layout_headers_and_names(tmp_path):
+    path = write_workbook(None, tmp_path / "w.xlsx", sweep_points=5)
+    wb = openpyxl.load_workbook(path)
+    assert wb.sheetnames[:2] == ["BEM.Basic", "BEM.Refined"]
+    assert {"Airfoil", "Cp-TSR", "About"} <= set(wb.sheetnames)
+    ws = wb["BEM.Basic"]
+    heads = [ws.cell(14, c).value for c in range(1, 15)]
+    for word, head in zip(["a", "SN", "r", "phi", "V_rel", "alpha", "CL", "CD", "CN", "CIN-PL",
+                           "a_new", "Error", "Thrust", "Torque"], heads, strict=True):
+        assert word in head, (word, head)
+    assert "(m)" in heads[2] and "[5.3]" in heads[3] and "(N)" in heads[12]
+    assert ws["A13"].value.startswith("Table 2") and ws["A5"].value.startswith("Table 1")
+    names = set(wb.defined_names)
+    assert {"U_inf", "Omega", "R_tip", "N_blades", "Rho_air", "Ref_Tip_loss"} <= names
+    for name in names:
+        assert not re.match(r"^\$?[A-Za-z]{1,3}\$?\d+$", name) and not re.match(r"^[RC]\d*$", name)
+    # every Table 2 dependent cell is a formula
+    for r in range(15, 25):
+        for c in range(3, 15):
+            assert ws.cell(r, c).data_type == "f", ws.cell(r, c).coordinate
+    assert wb["Cp-TSR"]._charts and wb["Airfoil"]._charts
+
+
+def test_case_text_is_written_as_text(tmp_path):
+    src = (Path(bem_sheet.__file__).parent.parent / "templates" / "swift_example1.toml").read_text()
+    case_file = tmp_path / "evil.toml"
+    case_file.write_text(src.replace('title = "Swift Example 1 (GE 1.5 MW)"',
+                                     'title = "=HYPERLINK(\\"http://x\\",\\"click\\")"'))
+    path = write_workbook(case_file, tmp_path / "w.xlsx", sweep_points=5)
+    wb = openpyxl.load_workbook(path)
+    c = wb["BEM.Basic"]["A1"]
+    assert c.data_type == "s" and c.value.startswith("=HYPERLINK")
+
+
+def test_refuses_to_overwrite_and_writes_atomically(tmp_path, monkeypatch):
+    target = tmp_path / "w.xlsx"
+    target.write_bytes(b"old")
+    with pytest.raises(InputError, match="exists"):
+        write_workbook(None, target)
+    assert target.read_bytes() == b"old"
+    import bem_sheet.xlsx as x
+
+    def boom(*a, **k):
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(x, "_inject", boom)
+    with pytest.raises(RuntimeError):
+        write_workbook(None, target, force=True)
+    assert target.read_bytes() == b"old"
+    assert list(tmp_path.iterdir()) == [target]  # no temporary file left behind
+
+
+def test_cli_workbook_default_name_and_no_clobber(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["workbook", "--sweep-points", "5"]) == 0
+    assert (tmp_path / "bem_sheet_example1.xlsx").is_file()
+    assert main(["workbook", "--sweep-points", "5"]) == 2
+    assert "--force" in capsys.readouterr().err
+    assert main(["workbook", "--sweep-points", "5", "--force"]) == 0
+    assert main(["workbook", "nrel5mw", "--sweep-points", "5"]) == 0
+    assert (tmp_path / "nrel5mw.xlsx").is_file()
+    assert main(["workbook", "-o", "x.txt"]) == 2
