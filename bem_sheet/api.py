@@ -51,14 +51,18 @@ def build_problem(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
 
 
 def run_solver(case: Case, problem: ElementProblem, *, keep_history: bool = False,
-               freeze: bool = True, steps: int | None = None) -> ElementSolution:
-    """Run the solver the case's model names (``bracket`` or ``fixed-point``)."""
+               freeze: bool = True, steps: int | None = None,
+               full_state: bool = True) -> ElementSolution:
+    """Run the solver the case's model names (``bracket`` or ``fixed-point``).
+
+    ``full_state=False`` (sweeps) returns only what the rotor totals need.
+    """
     m = case.model
     if m.solver == "fixed-point" or keep_history:
         return solve_fixed_point(problem, m.initial_a, m.relaxation,
                                  steps if steps is not None else m.max_iterations,
                                  m.tolerance, freeze=freeze, keep_history=keep_history)
-    return solve_bracket(problem)
+    return solve_bracket(problem, full_state=full_state)
 
 
 def integration_weights(case: Case) -> np.ndarray:
@@ -267,7 +271,7 @@ def _as_array(name: str, v: Any) -> np.ndarray:
 def sweep(case: Case | str, *, tsr: Sequence[float] | np.ndarray | None = None,
           wind_speed: Sequence[float] | np.ndarray | None = None,
           pitch_deg: float | Sequence[float] | np.ndarray | None = None,
-          progress: Callable[[int, int], None] | None = None, chunk: int = 512,
+          progress: Callable[[int, int], None] | None = None, chunk: int | None = None,
           **overrides: Any) -> pd.DataFrame:
     """Solve many operating points at once; one row per point.
 
@@ -308,10 +312,12 @@ def sweep(case: Case | str, *, tsr: Sequence[float] | np.ndarray | None = None,
     torque = np.empty(n_op)
     bad = np.zeros(n_op, dtype=int)
     rho = op.air_density_kg_m3
+    if chunk is None:  # one solve for everything; chunks only to report progress or bound memory
+        chunk = 512 if progress is not None else max(1, 200_000 // n_el)
     for start in range(0, n_op, chunk):
         sl = slice(start, min(start + chunk, n_op))
         problem = build_problem(case, V_all[sl], omega_all[sl], pitch_all[sl])
-        sol = run_solver(case, problem)
+        sol = run_solver(case, problem, full_state=False)
         s = sol.state
         q = 0.5 * rho * s["v_rel"] ** 2 * problem.chord * case.rotor.blades
         w = np.tile(weights, sl.stop - sl.start)

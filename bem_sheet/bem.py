@@ -7,7 +7,7 @@ Two solvers share the same element equations:
 
 * :func:`solve_bracket` -- Ning's one-equation residual in the inflow angle phi
   (Ning 2014; equations.md section 3), solved with a bracketing root finder
-  (Chandrupatla's method, ``scipy.optimize.elementwise.find_root``). It covers the
+  (Chandrupatla's method, vectorized: :func:`chandrupatla`). It covers the
   windmill region phi in (0, pi/2], the propeller-brake region phi in [-pi/4, 0)
   and phi in (pi/2, pi).
 * :func:`solve_fixed_point` -- Swift's spreadsheet iteration: start from a = 0.333,
@@ -27,7 +27,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import elementwise
 
 from .polar import AirfoilSet
 
@@ -68,6 +67,19 @@ class ElementProblem:
     airfoils: AirfoilSet
     switches: Switches
 
+    def __post_init__(self) -> None:
+        # per-element constants of the residual, computed once (take() slices them)
+        if "_const" not in self.__dict__:
+            const = {
+                "solidity": local_solidity(self.blades, self.chord, self.r),
+                "local_tsr": self.omega * self.r / self.wind_speed,
+                "theta_deg": self.twist_deg + self.pitch_deg,
+                "tip_factor": 0.5 * self.blades * (self.tip_radius - self.r) / self.r,
+            }
+            if self.hub_radius > 0:
+                const["hub_factor"] = 0.5 * self.blades * (self.r - self.hub_radius) / self.hub_radius
+            object.__setattr__(self, "_const", const)
+
     @property
     def size(self) -> int:
         return int(self.r.size)
@@ -75,19 +87,30 @@ class ElementProblem:
     @property
     def solidity(self) -> np.ndarray:
         """Local solidity sigma' = B c / (2 pi r)."""
-        return local_solidity(self.blades, self.chord, self.r)
+        return self._const["solidity"]
 
     @property
     def local_tsr(self) -> np.ndarray:
         """Local speed ratio lambda_r = omega r / V (eq. 2.7 at radius r)."""
-        return self.omega * self.r / self.wind_speed
+        return self._const["local_tsr"]
 
-    def take(self, mask: np.ndarray) -> ElementProblem:
-        """The sub-problem of the elements where ``mask`` is True."""
-        return ElementProblem(
-            self.r[mask], self.chord[mask], self.twist_deg[mask], self.airfoil_index[mask],
-            self.pitch_deg[mask], self.wind_speed[mask], self.omega[mask], self.blades,
-            self.tip_radius, self.hub_radius, self.airfoils, self.switches)
+    def take(self, mask: np.ndarray, *, residual_only: bool = False) -> ElementProblem:
+        """The sub-problem of the elements selected by ``mask`` (boolean or indices).
+
+        ``residual_only`` slices just what :func:`residual` reads (the root finder's
+        inner loop); the other per-element arrays are then left out.
+        """
+        sub = object.__new__(ElementProblem)
+        for name in ("r", "chord", "twist_deg", "airfoil_index", "pitch_deg", "wind_speed",
+                     "omega"):
+            if residual_only and name != "airfoil_index":
+                object.__setattr__(sub, name, None)
+                continue
+            object.__setattr__(sub, name, getattr(self, name)[mask])
+        for name in ("blades", "tip_radius", "hub_radius", "airfoils", "switches"):
+            object.__setattr__(sub, name, getattr(self, name))
+        object.__setattr__(sub, "_const", {k: v[mask] for k, v in self._const.items()})
+        return sub
 
 
 # --------------------------------------------------------------------------- equations
@@ -98,27 +121,46 @@ def local_solidity(blades: int, chord: np.ndarray, r: np.ndarray) -> np.ndarray:
     return blades * chord / (2.0 * np.pi * r)
 
 
-def tip_loss(blades: int, r: np.ndarray, tip_radius: float, phi: np.ndarray) -> np.ndarray:
+def prandtl_factor(f: np.ndarray) -> np.ndarray:
+    """F = (2/pi) arccos(exp(-f)), the Prandtl loss for the exponent f >= 0.
+
+    Where f >= 50, exp(-f) < 2e-22 and F is 1.0 to the last bit; only the elements with
+    f < 50 are evaluated (this also avoids slow floating-point underflow).
+    """
+    out = np.ones(np.shape(f))
+    m = f < 50.0
+    if m.any():
+        out[m] = 2.0 / np.pi * np.arccos(np.exp(-f[m]))
+    return out
+
+
+def tip_loss(blades: int, r: np.ndarray, tip_radius: float, phi: np.ndarray,
+             sin_phi: np.ndarray | None = None) -> np.ndarray:
     """Prandtl tip loss F_tip = (2/pi) arccos(exp(-(B/2)(R - r)/(r |sin phi|))) (section 3)."""
+    s = np.sin(phi) if sin_phi is None else sin_phi
     with np.errstate(divide="ignore"):
-        f = 0.5 * blades * (tip_radius - r) / (r * np.abs(np.sin(phi)))
-    return 2.0 / np.pi * np.arccos(np.exp(-f))
+        f = 0.5 * blades * (tip_radius - r) / (r * np.abs(s))
+    return prandtl_factor(f)
 
 
-def hub_loss(blades: int, r: np.ndarray, hub_radius: float, phi: np.ndarray) -> np.ndarray:
+def hub_loss(blades: int, r: np.ndarray, hub_radius: float, phi: np.ndarray,
+             sin_phi: np.ndarray | None = None) -> np.ndarray:
     """Prandtl hub loss F_hub = (2/pi) arccos(exp(-(B/2)(r - R_hub)/(R_hub |sin phi|))).
 
     The AeroDyn/CCBlade form (equations.md section 3).
     """
+    s = np.sin(phi) if sin_phi is None else sin_phi
     with np.errstate(divide="ignore"):
-        f = 0.5 * blades * (r - hub_radius) / (hub_radius * np.abs(np.sin(phi)))
-    return 2.0 / np.pi * np.arccos(np.exp(-f))
+        f = 0.5 * blades * (r - hub_radius) / (hub_radius * np.abs(s))
+    return prandtl_factor(f)
 
 
-def force_coefficients(cl: np.ndarray, cd: np.ndarray,
-                       phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def force_coefficients(cl: np.ndarray, cd: np.ndarray, phi: np.ndarray,
+                       sin_phi: np.ndarray | None = None,
+                       cos_phi: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """C_N = CL cos phi + CD sin phi (5.6); C_in-plane = CL sin phi - CD cos phi (5.7)."""
-    s, c = np.sin(phi), np.cos(phi)
+    s = np.sin(phi) if sin_phi is None else sin_phi
+    c = np.cos(phi) if cos_phi is None else cos_phi
     return cl * c + cd * s, cl * s - cd * c
 
 
@@ -202,7 +244,7 @@ def axial_induction(k: np.ndarray, F: np.ndarray, phi: np.ndarray,
             else:
                 a[m] = glauert_induction(km)
     brake = phi < 0
-    if np.any(brake):
+    if brake.any():
         kb = k[brake]
         with np.errstate(divide="ignore", invalid="ignore"):
             a[brake] = np.where(kb > 1.0, kb / (kb - 1.0), 0.0)
@@ -221,19 +263,24 @@ def tangential_induction(kp: np.ndarray) -> np.ndarray:
 def _aero(phi: np.ndarray, p: ElementProblem) -> dict[str, np.ndarray]:
     """Everything that follows from phi: alpha, CL, CD, C_N, C_in-plane, F, k, kp."""
     sw = p.switches
-    F_tip = tip_loss(p.blades, p.r, p.tip_radius, phi) if sw.tip_loss else np.ones_like(phi)
-    F_hub = hub_loss(p.blades, p.r, p.hub_radius, phi) if sw.hub_loss else np.ones_like(phi)
-    F = F_tip * F_hub
-    alpha_deg = np.degrees(phi) - (p.twist_deg + p.pitch_deg)  # eq. 5.5
-    cl, cd = p.airfoils.coefficients(alpha_deg, p.airfoil_index)
-    cn, ct = force_coefficients(cl, cd, phi)
     s, c = np.sin(phi), np.cos(phi)
-    sigma = p.solidity
+    one = np.ones_like(phi)
+    const = p._const
+    abs_s = np.abs(s)
+    with np.errstate(divide="ignore"):
+        # Prandtl (section 3), as tip_loss() and hub_loss(), with the constants precomputed
+        F_tip = prandtl_factor(const["tip_factor"] / abs_s) if sw.tip_loss else one
+        F_hub = prandtl_factor(const["hub_factor"] / abs_s) if sw.hub_loss else one
+    F = F_tip * F_hub
+    alpha_deg = np.degrees(phi) - const["theta_deg"]  # eq. 5.5
+    cl, cd = p.airfoils.coefficients(alpha_deg, p.airfoil_index)
+    cn, ct = force_coefficients(cl, cd, phi, s, c)
+    sigma = const["solidity"]
     with np.errstate(divide="ignore", invalid="ignore"):
         k = sigma * cn / (4.0 * F * s * s)
         kp = sigma * ct / (4.0 * F * s * c) if sw.tangential_induction else np.zeros_like(phi)
     return dict(F=F, F_tip=F_tip, F_hub=F_hub, alpha_deg=alpha_deg, cl=cl, cd=cd, cn=cn,
-                ct=ct, k=k, kp=kp)
+                ct=ct, k=k, kp=kp, sin=s, cos=c)
 
 
 def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
@@ -245,7 +292,7 @@ def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
     """
     q = _aero(phi, p)
     k, kp = q["k"], q["kp"]
-    s, c = np.sin(phi), np.cos(phi)
+    s, c = q["sin"], q["cos"]
     lam = p.local_tsr
     hi = p.switches.high_induction
     if hi == "none":
@@ -255,9 +302,12 @@ def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
         mom = k <= _BRANCH_K[hi]
         with np.errstate(divide="ignore", invalid="ignore"):
             inv = np.where(mom, 1.0 + k, 1.0 / (1.0 - a))
-    windmill = s * inv - c * (1.0 - kp) / lam
-    brake = s * (1.0 - k) - c * (1.0 - kp) / lam
-    return np.where(phi > 0, windmill, brake)
+    swirl = c * (1.0 - kp) / lam
+    out = s * inv - swirl
+    brake = phi <= 0
+    if brake.any():
+        out = np.where(brake, s * (1.0 - k) - swirl, out)
+    return out
 
 
 def element_state(a: np.ndarray, a_prime: np.ndarray, p: ElementProblem) -> dict[str, np.ndarray]:
@@ -275,6 +325,7 @@ def element_state(a: np.ndarray, a_prime: np.ndarray, p: ElementProblem) -> dict
     tg = w * r * (1.0 + a_prime)
     phi = np.arctan2(ax, tg)
     q = _aero(phi, p)
+    del q["sin"], q["cos"]
     a_new = axial_induction(q["k"], q["F"], phi, p.switches.high_induction)
     ap_new = tangential_induction(q["kp"]) if p.switches.tangential_induction else np.zeros_like(a)
     v_rel = np.hypot(ax, tg)
@@ -297,7 +348,8 @@ class ElementSolution:
     history: np.ndarray | None = None  # fixed point: (steps + 1, 2, N) of (a, a')
 
 
-def solve_bracket(p: ElementProblem, maxiter: int = 200) -> ElementSolution:
+def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *,
+                  full_state: bool = True) -> ElementSolution:
     """Solve every element with Ning's residual and a bracketing root finder.
 
     Brackets are tried in Ning's order: (0, pi/2] (and, where its ends have the same
@@ -308,6 +360,8 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200) -> ElementSolution:
     n = p.size
     lo = np.full(n, np.nan)
     hi = np.full(n, np.nan)
+    r_lo = np.full(n, np.nan)
+    r_hi = np.full(n, np.nan)
     found = np.zeros(n, dtype=bool)
 
     def try_bracket(b_lo: float, b_hi: float) -> None:
@@ -320,31 +374,30 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200) -> ElementSolution:
         ok = np.isfinite(f_lo) & np.isfinite(f_hi) & (np.sign(f_lo) * np.sign(f_hi) <= 0)
         idx = np.flatnonzero(todo)[ok]
         lo[idx], hi[idx] = b_lo, b_hi
+        r_lo[idx], r_hi[idx] = f_lo[ok], f_hi[ok]
         found[idx] = True
 
     try_bracket(PHI_EPS, np.pi / 2)
-    _scan_windmill(p, found, lo, hi)
+    _narrow_windmill(p, found, lo, hi, r_lo, r_hi)
+    _scan_windmill(p, found, lo, hi, r_lo, r_hi)
     try_bracket(-np.pi / 4, -PHI_EPS)
     try_bracket(np.pi / 2, np.pi - PHI_EPS)
 
     phi = np.zeros(n)
+    res = np.full(n, np.inf)
     converged = np.zeros(n, dtype=bool)
     iterations = np.zeros(n, dtype=int)
     if found.any():
-        sub = p.take(found)
-        def f(phi, r, chord, twist, idx, pitch, V, omega):
-            # find_root passes the per-element arrays of the elements still active
-            part = ElementProblem(r, chord, twist, idx.astype(np.intp), pitch, V, omega,
-                                  p.blades, p.tip_radius, p.hub_radius, p.airfoils,
-                                  p.switches)
-            return residual(phi, part)
+        idx = np.flatnonzero(found)
+        def f(x: np.ndarray, sel: np.ndarray) -> np.ndarray:
+            return residual(x, p.take(idx[sel], residual_only=True))
 
-        args = (sub.r, sub.chord, sub.twist_deg, sub.airfoil_index.astype(float),
-                sub.pitch_deg, sub.wind_speed, sub.omega)
-        res = elementwise.find_root(f, (lo[found], hi[found]), args=args, maxiter=maxiter)
-        phi[found] = res.x
-        converged[found] = res.success & np.isfinite(res.x)
-        iterations[found] = res.nit
+        x, ok, nit, fx = chandrupatla(f, lo[idx], hi[idx], r_lo[idx], r_hi[idx], xatol=xatol,
+                                      maxiter=maxiter)
+        phi[idx] = x
+        res[idx] = fx
+        converged[idx] = ok
+        iterations[idx] = nit
     missing = ~found | ~converged
     if missing.any():
         sub = p.take(missing)
@@ -357,22 +410,116 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200) -> ElementSolution:
             better = np.isfinite(val) & (val < best_val)
             best[better], best_val[better] = g, val[better]
         phi[missing] = best
+        res[missing] = best_val
     q = _aero(phi, p)
     a = axial_induction(q["k"], q["F"], phi, p.switches.high_induction)
     ap = tangential_induction(q["kp"]) if p.switches.tangential_induction else np.zeros(n)
-    state = element_state(a, ap, p)
+    if full_state:
+        state = element_state(a, ap, p)
+    else:  # loads at the root itself (sweeps): skips re-evaluating Swift's chain from (a, a')
+        v_rel = np.hypot(p.wind_speed * (1.0 - a), p.omega * p.r * (1.0 + ap))
+        state = dict(a=a, a_prime=ap, phi=phi, v_rel=v_rel, cn=q["cn"], ct=q["ct"])
     finite = np.all([np.isfinite(v) for v in state.values()], axis=0)
-    return ElementSolution(state, converged & finite, iterations, residual(phi, p), "bracket")
+    return ElementSolution(state, converged & finite, iterations, res, "bracket")
+
+
+def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = None,
+                 f_hi: np.ndarray | None = None, *, xatol: float = 1e-13, fatol: float = 1e-14,
+                 maxiter: int = 200) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Vectorized bracketing root finder (Chandrupatla 1997, Adv. Eng. Softw. 28, 145).
+
+    ``f(x, sel)`` evaluates the function at ``x`` for the elements ``sel`` (indices into
+    ``lo``); ``f(lo)`` and ``f(hi)`` (given, or computed here) must differ in sign.
+    A first step by linear interpolation, then inverse quadratic interpolation where it
+    is safe, bisection otherwise. Converged elements leave the active set, so each
+    iteration evaluates only the elements still open. Returns (root, converged,
+    iterations, f(root)); the root is the bracket end of least |f| once the bracket is
+    narrower than 2 tol or |f| <= ``fatol``.
+    """
+    n = lo.size
+    all_idx = np.arange(n)
+    f_lo = f(lo, all_idx) if f_lo is None else f_lo
+    f_hi = f(hi, all_idx) if f_hi is None else f_hi
+    root = np.where(np.abs(f_lo) <= np.abs(f_hi), lo, hi)
+    f_root = np.where(np.abs(f_lo) <= np.abs(f_hi), f_lo, f_hi)
+    done = np.zeros(n, dtype=bool)
+    nit = np.zeros(n, dtype=int)
+    exact = (f_lo == 0) | (f_hi == 0)
+    done |= exact
+    act = np.flatnonzero(~done)
+    x1, f1 = hi[act], f_hi[act]
+    x2, f2 = lo[act], f_lo[act]
+    x3, f3 = x2.copy(), f2.copy()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.clip(f1 / (f1 - f2), 0.05, 0.95)  # first step: linear interpolation
+    t = np.where(np.isfinite(t), t, 0.5)
+    # termination width: xatol plus the rounding of phi itself (|phi| <= pi)
+    tol = xatol + 4.0 * np.finfo(float).eps * np.pi
+    for it in range(1, maxiter + 1):
+        if act.size == 0:
+            break
+        xt = x1 + t * (x2 - x1)
+        ft = f(xt, act)
+        same = (ft > 0) == (f1 > 0)
+        x3 = np.where(same, x1, x2)
+        f3 = np.where(same, f1, f2)
+        x2 = np.where(same, x2, x1)
+        f2 = np.where(same, f2, f1)
+        x1, f1 = xt, ft
+        a1, a2 = np.abs(f1), np.abs(f2)
+        best1 = a1 < a2
+        am = np.where(best1, a1, a2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tl = tol / np.abs(x2 - x1)
+            stop = (tl > 0.5) | (am <= fatol) | ~np.isfinite(am)
+            xi = (x1 - x2) / (x3 - x2)
+            ph = (f1 - f2) / (f3 - f2)
+            iqi = (ph * ph < xi) & ((1.0 - ph) ** 2 < 1.0 - xi)
+            d21, d31, d23 = f2 - f1, f3 - f1, f2 - f3
+            t_iqi = f1 * (f3 / (d21 * d23) - (x3 - x1) / (x2 - x1) * f2 / (d31 * d23))
+        t = np.clip(np.where(iqi, t_iqi, 0.5), tl, 1.0 - tl)
+        if stop.any():
+            finished = act[stop]
+            st1 = best1[stop]
+            root[finished] = np.where(st1, x1[stop], x2[stop])
+            f_root[finished] = np.where(st1, f1[stop], f2[stop])
+            done[finished] = np.isfinite(am[stop])
+            nit[finished] = it
+            keep = ~stop
+            act = act[keep]
+            x1, f1, x2, f2, x3, f3, t = (v[keep] for v in (x1, f1, x2, f2, x3, f3, t))
+    nit[act] = maxiter
+    return root, done, nit, f_root
+
+
+def _narrow_windmill(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                     r_lo: np.ndarray, r_hi: np.ndarray) -> None:
+    """Halve the windmill brackets at phi0 = atan((1 - 1/3)/lambda_r), near most roots.
+
+    One residual evaluation that saves several root-finder iterations; the bracket
+    stays a bracket (the half with the sign change is kept).
+    """
+    idx = np.flatnonzero(found)
+    if idx.size == 0:
+        return
+    sub = p.take(idx)
+    phi0 = np.clip(np.arctan2(2.0 / 3.0, sub.local_tsr), lo[idx] + 1e-9, hi[idx] - 1e-9)
+    r0 = residual(phi0, sub)
+    ok = np.isfinite(r0)
+    left = ok & (np.sign(r0) != np.sign(r_lo[idx]))  # root in [lo, phi0]
+    right = ok & ~left
+    hi[idx[left]], r_hi[idx[left]] = phi0[left], r0[left]
+    lo[idx[right]], r_lo[idx[right]] = phi0[right], r0[right]
 
 
 def _scan_windmill(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                   points: int = 48) -> None:
+                   r_lo: np.ndarray, r_hi: np.ndarray, points: int = 48) -> None:
     """Where the ends of (0, pi/2] have the same sign, look inside for a pair of roots.
 
     Both ends positive happens on lightly twisted, cambered sections without a
     high-induction correction: the residual dips below zero between two roots. The
     root at the larger phi (smaller a, the branch Swift's iteration converges to) is
-    bracketed. Updates ``found``, ``lo`` and ``hi`` in place.
+    bracketed. Updates ``found``, ``lo``, ``hi`` and the residuals there in place.
     """
     todo = ~found
     if not todo.any():
@@ -387,8 +534,11 @@ def _scan_windmill(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.
         return
     last = points - 2 - np.argmax(change[::-1], axis=0)  # the largest-phi sign change
     idx = np.flatnonzero(todo)[has]
+    cols = np.flatnonzero(has)
     lo[idx] = grid[last[has]]
     hi[idx] = grid[last[has] + 1]
+    r_lo[idx] = vals[last[has], cols]
+    r_hi[idx] = vals[last[has] + 1, cols]
     found[idx] = True
 
 

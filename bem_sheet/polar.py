@@ -516,10 +516,25 @@ class AirfoilSet:
         self._full = np.array(full)
         self._nominal = [(k, af) for k, af in enumerate(self.airfoils)
                          if isinstance(af, NominalAirfoil)]
+        self._all_full_tables = bool(self._tab.all() and self._full.all())
+        if self._keys.size >= 2:
+            self._dk = np.diff(self._keys)
+            self._dcl = np.diff(self._cl)
+            self._dcd = np.diff(self._cd)
+
+    def _lookup(self, key: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Linear interpolation of CL and CD in the stacked table, one search for both."""
+        i = np.clip(np.searchsorted(self._keys, key, side="right") - 1, 0, self._keys.size - 2)
+        w = (key - self._keys[i]) / self._dk[i]
+        return self._cl[i] + w * self._dcl[i], self._cd[i] + w * self._dcd[i]
 
     def coefficients(self, alpha_deg: np.ndarray, index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(CL, CD) for each element; ``alpha_deg`` and ``index`` broadcast together."""
         alpha_deg, index = np.broadcast_arrays(np.asarray(alpha_deg, float), np.asarray(index))
+        if self._all_full_tables:  # the common case: one interpolation for every element
+            return self._lookup(wrap_deg(alpha_deg) + index * self._OFFSET)
+        if len(self._nominal) == len(self.airfoils) == 1:
+            return self._nominal[0][1].coefficients(alpha_deg)
         cl = np.empty(alpha_deg.shape)
         cd = np.empty(alpha_deg.shape)
         tab = self._tab[index]
@@ -527,9 +542,7 @@ class AirfoilSet:
             a = alpha_deg[tab]
             idx = index[tab]
             a = np.where(self._full[idx], wrap_deg(a), np.clip(a, self._lo[idx], self._hi[idx]))
-            key = a + idx * self._OFFSET
-            cl[tab] = np.interp(key, self._keys, self._cl)
-            cd[tab] = np.interp(key, self._keys, self._cd)
+            cl[tab], cd[tab] = self._lookup(a + idx * self._OFFSET)
         for k, af in self._nominal:
             m = index == k
             if m.any():

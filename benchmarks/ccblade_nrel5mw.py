@@ -1,0 +1,56 @@
+"""CCBlade side of the solver benchmark; run by bench_solver.py in a venv with ``wisdem``.
+
+Reads the blade, polars and operating points bench_solver.py exported (JSON), gives
+CCBlade the same *linear* polar lookup bem_sheet uses (np.interp instead of its
+smoothing spline), switches off precone, tilt, yaw and shear, and prints one JSON line:
+the best wall time and the Cp of each point.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+import numpy as np
+from wisdem.ccblade.ccblade import CCBlade
+
+
+class LinearAirfoil:
+    """Duck-typed CCAirfoil: linear interpolation in alpha, one Reynolds number."""
+
+    def __init__(self, alpha_deg, cl, cd):
+        self.alpha = np.radians(np.asarray(alpha_deg, float))
+        self.cl = np.asarray(cl, float)
+        self.cd = np.asarray(cd, float)
+
+    def evaluate(self, alpha, Re, return_cm=False):
+        a = (alpha + np.pi) % (2 * np.pi) - np.pi
+        return float(np.interp(a, self.alpha, self.cl)), float(np.interp(a, self.alpha, self.cd))
+
+
+def main() -> None:
+    spec = json.load(open(sys.argv[1]))
+    repeats = int(sys.argv[2]) if len(sys.argv) > 2 else 1
+    polars = {k: LinearAirfoil(*v) for k, v in spec["polars"].items()}
+    af = [polars[name] for name in spec["airfoil"]]
+    rotor = CCBlade(np.array(spec["r"]), np.array(spec["chord"]), np.array(spec["twist"]), af,
+                    spec["hub"], spec["tip"], spec["blades"], spec["rho"], 1.81206e-5,
+                    precone=0.0, tilt=0.0, yaw=0.0, shearExp=0.0, hubHt=1000.0, nSector=1,
+                    tiploss=True, hubloss=True, wakerotation=True, usecd=True,
+                    derivatives=False)
+    V = np.array(spec["V"])
+    rpm = np.array(spec["rpm"])
+    pitch = np.zeros_like(V)
+    best = np.inf
+    cp = None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out, _ = rotor.evaluate(V, rpm, pitch, coefficients=True)
+        best = min(best, time.perf_counter() - t0)
+        cp = out["CP"]
+    print(json.dumps({"seconds": best, "cp": np.asarray(cp).tolist()}))
+
+
+if __name__ == "__main__":
+    main()
