@@ -177,6 +177,44 @@ def cmd_workbook(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_vawt(args: argparse.Namespace) -> int:
+    from .vawt import load_vawt_case
+
+    rotor = load_vawt_case(args.case or "beans_base")
+    x = parse_range(args.x, "--x") if args.x else None
+    if args.azimuth is not None:
+        df = rotor.azimuthal(args.azimuth)
+    else:
+        df = rotor.curve(x)
+    summary = rotor.summary()
+    if args.format == "json":
+        out = dict(summary)
+        if args.azimuth is not None:
+            out["azimuthal"] = df.to_dict(orient="records")
+        else:
+            out["curve"] = [{"x": float(r.x), "cp": float(r.cp), "valid": bool(r.valid)}
+                            for r in df.itertuples()]
+        text = to_json(out)
+    elif args.format == "csv":
+        text = df.to_csv(index=False)
+    else:
+        def f(v: Any) -> str:
+            return "none" if v is None else f"{v:.6g}"
+
+        head = [summary["title"] or "(untitled)",
+                f"blades {rotor.blades}, c/r {rotor.chord_ratio:g}, phi_m {rotor.phi_m_deg:g} deg, "
+                f"h/r {rotor.height_ratio:.6g}, gamma {rotor.gamma:.6g}, A/r^2 {rotor.area_r2:.6g}",
+                f"SL {rotor.airfoil.lift_slope_per_rad:.6g} /rad, CD {rotor.airfoil.drag_coefficient:.6g}"
+                f" ({rotor.airfoil.source}); beta {rotor.beta:.6g}, delta {rotor.delta:.6g}",
+                "K = " + ", ".join(f"{k:.6g}" for k in rotor.K) + f" ({summary['constants']})",
+                f"Cp_max {f(summary['cp_max'])} at x_m {f(summary['x_at_cp_max'])}; cut-in x_0 "
+                f"{f(summary['x_cut_in'])}; a reaches 1 at x {f(summary['x_limit_a_equals_1'])}",
+                ""]
+        text = "\n".join(head) + df.to_string(index=False, float_format=lambda v: f"{v:.6g}") + "\n"
+    _emit(text, args.output)
+    return 0
+
+
 def cmd_cases(args: argparse.Namespace) -> int:
     from .case import bundled_cases, read_toml
 
@@ -232,6 +270,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="points on the Cp-TSR sheet (default 41)")
     s.add_argument("--force", action="store_true", help="overwrite an existing file")
     s.set_defaults(func=cmd_workbook)
+
+    s = sub.add_parser("vawt", help="Beans' closed-form Darrieus model: Cp against x")
+    s.add_argument("case", nargs="?", help="VAWT case file or bundled name (default beans_base)")
+    s.add_argument("--x", metavar="START:STOP:STEP", help="tip speed ratios (default: 0 to past "
+                   "cut-in)")
+    s.add_argument("--azimuth", type=float, metavar="X", help="instead of the curve: C_N and Cp "
+                   "against azimuth at tip speed ratio X")
+    s.add_argument("--format", choices=["table", "csv", "json"], default="table")
+    s.add_argument("-o", "--output", metavar="FILE")
+    s.set_defaults(func=cmd_vawt)
 
     s = sub.add_parser("cases", help="list the bundled case templates")
     s.set_defaults(func=cmd_cases)

@@ -894,6 +894,10 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
     if default:
         case = load_case(DEFAULT_CASE)
     elif not isinstance(case, Case):
+        from .case import read_toml, resolve_case_path
+
+        if "vawt" in read_toml(resolve_case_path(case)):
+            return write_vawt_workbook(case, path, force=force)
         case = load_case(case)
     if include_vawt is None:
         include_vawt = default
@@ -938,13 +942,11 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
         sheets.append(sheet)
     extra: list[tuple[str, str]] = []
     if include_vawt:
-        try:
-            from .vawt_sheet import write_vawt_sheet
-        except ImportError:
-            write_vawt_sheet = None
-        if write_vawt_sheet is not None:
-            writers.append(write_vawt_sheet(wb))
-            extra.append(("Beans VAWT", "Beans (1987) closed-form Darrieus model: see its sheet"))
+        from .vawt_sheet import write_vawt_sheet
+
+        writers.append(write_vawt_sheet(wb))
+        extra.append(("Beans VAWT", "Beans (1987) closed-form Darrieus model, base case "
+                                    "(templates/beans_base.toml): see its sheet"))
     writers.append(write_sweep_sheet(wb, basic, refined, sweep_points))
     writers.append(airfoil.w)
     writers.append(write_about_sheet(wb, case, refined, iteration, extra))
@@ -959,6 +961,34 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
         wb.calculation.iterate = True
         wb.calculation.iterateCount = CIRCULAR_COUNT
         wb.calculation.iterateDelta = CIRCULAR_DELTA
+    wb.calculation.fullCalcOnLoad = True
+    return save_workbook(wb, path, writers, force=force)
+
+
+def write_vawt_workbook(case: str | Path, path: str | Path, *, force: bool = False) -> Path:
+    """A workbook of a VAWT case file: the Beans VAWT sheet and an About sheet."""
+    from .fileio import check_writable
+    from .vawt import load_vawt_case
+    from .vawt_sheet import write_vawt_sheet
+
+    path = Path(path)
+    if path.suffix.lower() != ".xlsx":
+        raise InputError("the workbook file name must end in .xlsx", key="-o", value=str(path))
+    check_writable(path, force=force)
+    rotor = load_vawt_case(case)
+    wb = Workbook()
+    wb.remove(wb.active)
+    writers = [write_vawt_sheet(wb, rotor)]
+    w = SheetWriter(wb, "About")
+    w.text(1, 1, "About this workbook", TITLE_FONT)
+    for i, (k, v) in enumerate([("Written by", f"bem_sheet {__version__}"),
+                                ("Case file", str(case)), ("Case title", rotor.title),
+                                ("Model", "Beans (1987) closed-form Darrieus model, eqs 1-55"),
+                                ("Airfoil constants", rotor.airfoil.source)]):
+        w.text(3 + i, 1, k, HEADER_FONT)
+        w.text(3 + i, 2, v)
+    w.widths({1: 30, 2: 110})
+    writers.append(w)
     wb.calculation.fullCalcOnLoad = True
     return save_workbook(wb, path, writers, force=force)
 

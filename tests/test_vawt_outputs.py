@@ -1,0 +1,68 @@
+"""The vawt command's JSON contract and the Beans VAWT workbook sheet."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from bem_sheet.cli import main
+from bem_sheet.libreoffice import recalculate
+from bem_sheet.vawt import load_vawt_case
+from bem_sheet.workbook import write_workbook
+
+from .spreadsheet import compare_recalculated, need_libreoffice, values
+from .test_workbook import _edit, name_cell
+
+
+def test_cli_vawt_json_keys(capsys):
+    assert main(["vawt", "--format", "json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ["cp_max", "x_at_cp_max", "x_cut_in", "gamma", "area_r2", "beta", "delta", "K",
+                "curve"]:
+        assert key in out, key
+    assert len(out["K"]) == 4
+    assert set(out["curve"][0]) == {"x", "cp", "valid"}
+    base = load_vawt_case("beans_base")
+    assert out["cp_max"] == pytest.approx(base.max_point()[1], rel=1e-12)
+    assert any(p["valid"] for p in out["curve"]) and not all(p["valid"] for p in out["curve"])
+
+
+def test_cli_vawt_range_csv_azimuth_and_errors(tmp_path, capsys):
+    assert main(["vawt", "sandia_5m", "--x", "2:6:0.5", "--format", "csv"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("x,cp,valid") and len(lines) == 10
+    assert main(["vawt", "--azimuth", "4", "--format", "csv"]) == 0
+    assert "cn_blade" in capsys.readouterr().out
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[vawt]\nblades = 7\nchord_ratio = 0.1\nphi_m_deg = 60.0\nheight_ratio = 1.0\n"
+                   "lift_slope_per_rad = 6.0\ndrag_coefficient = 0.008\n")
+    assert main(["vawt", str(bad)]) == 2
+    assert "vawt.blades: 7" in capsys.readouterr().err
+    assert main(["vawt", "--x", "1:20:1"]) == 2
+
+
+def test_vawt_sheet_recalculates_and_switches_constants(tmp_path):
+    need_libreoffice()
+    path = write_workbook(None, tmp_path / "w.xlsx", sweep_points=5)
+    base = load_vawt_case("beans_base")
+    expect = {name_cell(path, "VAWT_Cp_max"): base.max_point()[1],
+              name_cell(path, "VAWT_x_m"): base.max_point()[0],
+              name_cell(path, "VAWT_x_0"): base.cut_in(),
+              name_cell(path, "VAWT_area_r2"): base.area_r2}
+    compare_recalculated(path, tmp_path / "lo", expect=expect)
+    three = base.with_values(blades=3)
+    edited = _edit(path, tmp_path / "m3.xlsx", {"VAWT_m": 3})
+    got = values(recalculate([edited], tmp_path / "lo3")[0])
+    for i, k in enumerate(three.K):
+        assert got[name_cell(path, f"VAWT_K_{i}")] == pytest.approx(k, rel=1e-9)
+    assert got[name_cell(path, "VAWT_Cp_max")] == pytest.approx(three.max_point()[1], rel=1e-9)
+    assert three.K[1] != pytest.approx(base.K[1] * 1.0, rel=1e-3)  # (55) differs from (54)
+
+
+def test_vawt_case_workbook(tmp_path):
+    need_libreoffice()
+    path = write_workbook("sandia_5m", tmp_path / "s.xlsx")
+    rot = load_vawt_case("sandia_5m")
+    compare_recalculated(path, tmp_path / "lo",
+                         expect={name_cell(path, "VAWT_Cp_max"): rot.max_point()[1]})
