@@ -215,6 +215,19 @@ def cmd_vawt(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_report(args: argparse.Namespace) -> int:
+    from .report import REPORTS, write_reports
+
+    if args.list:
+        for name in REPORTS:
+            print(name)
+        return 0
+    written = write_reports(args.names or ["all"], args.output)
+    folders = sorted({str(p.parent) for p in written})
+    print(f"{PROG}: wrote {len(written)} files in {', '.join(folders)}", file=sys.stderr)
+    return 0
+
+
 def cmd_cases(args: argparse.Namespace) -> int:
     from .case import bundled_cases, read_toml
 
@@ -280,6 +293,13 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--format", choices=["table", "csv", "json"], default="table")
     s.add_argument("-o", "--output", metavar="FILE")
     s.set_defaults(func=cmd_vawt)
+
+    s = sub.add_parser("report", help="write comparison reports (HTML, PNG, CSV)")
+    s.add_argument("names", nargs="*", metavar="NAME", help="report names, or all (default)")
+    s.add_argument("-o", "--output", default="reports", metavar="DIR",
+                   help="output folder (default: reports); each report in DIR/NAME/")
+    s.add_argument("--list", action="store_true", help="list the reports")
+    s.set_defaults(func=cmd_report)
 
     s = sub.add_parser("cases", help="list the bundled case templates")
     s.set_defaults(func=cmd_cases)

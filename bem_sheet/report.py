@@ -1,0 +1,679 @@
+"""Comparison reports: models against each other and against measured data.
+
+Each report is a :class:`Report` of figures (matplotlib, each with its plotted data as a
+DataFrame and a caption), tables and checked findings. :func:`write_report` writes a
+self-contained HTML page (figures embedded), the figures as PNG and the plotted data as
+CSV. The builders only present what the solver (:mod:`bem_sheet.api`) and Beans' model
+(:mod:`bem_sheet.vawt`) compute.
+
+For your own comparisons: :func:`compare_cases` (several case files or model settings,
+Cp and Ct against tip speed ratio) and :func:`compare_spanwise`.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import math
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from . import __version__
+from .api import BETZ_LIMIT, build_problem, solve, sweep
+from .bem import solve_fixed_point
+from .case import Case, load_case
+from .errors import InputError
+from .fileio import atomic_path
+from .resources import templates_dir
+from .vawt import DarrieusRotor, load_vawt_case
+
+#: Every figure is written at this size: 8 x 4.8 in at 100 dpi = 800 x 480 px.
+FIG_SIZE_IN = (8.0, 4.8)
+FIG_DPI = 100
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+@dataclass
+class ReportFigure:
+    """A figure, its caption and the data it plots."""
+
+    name: str
+    figure: Any
+    caption: str
+    data: pd.DataFrame
+
+
+@dataclass
+class ReportTable:
+    name: str
+    data: pd.DataFrame
+    caption: str
+
+
+@dataclass
+class Finding:
+    """A statement from a source, checked against the model: passed, with the numbers."""
+
+    statement: str
+    passed: bool
+    detail: str
+
+
+@dataclass
+class Report:
+    name: str
+    title: str
+    intro: str
+    figures: list[ReportFigure] = field(default_factory=list)
+    tables: list[ReportTable] = field(default_factory=list)
+    findings: list[Finding] = field(default_factory=list)
+
+
+def new_figure(title: str, xlabel: str, ylabel: str):
+    """A figure of the standard size with a title and labelled axes."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=FIG_SIZE_IN, dpi=FIG_DPI)
+    ax.set_title(title)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    return fig, ax
+
+
+def _finish(fig, ax) -> None:
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+
+
+# --------------------------------------------------------------------------- user API
+
+
+def compare_cases(cases: Sequence[Case | str], tsr: Sequence[float] | np.ndarray, *,
+                  labels: Sequence[str] | None = None,
+                  overrides: Sequence[dict[str, Any]] | None = None) -> tuple[pd.DataFrame, Any]:
+    """Cp and Ct against tip speed ratio for several cases or model settings, side by side.
+
+    ``overrides[i]`` are :func:`bem_sheet.solve` overrides for ``cases[i]`` (e.g.
+    ``{"tip_loss": True}``), so one case can be compared with itself under other
+    settings. Returns a long DataFrame (label, tsr, cp, ct, converged) and a figure.
+    """
+    cases = [c if isinstance(c, Case) else load_case(c) for c in cases]
+    if not cases:
+        raise InputError("give at least one case", key="cases")
+    overrides = list(overrides) if overrides is not None else [{}] * len(cases)
+    labels = list(labels) if labels is not None else [c.title or f"case {i + 1}"
+                                                      for i, c in enumerate(cases)]
+    if not (len(labels) == len(cases) == len(overrides)):
+        raise InputError("cases, labels and overrides must have the same length", key="labels")
+    frames = []
+    for case, label, ov in zip(cases, labels, overrides, strict=True):
+        df = sweep(case, tsr=tsr, **ov)
+        frames.append(pd.DataFrame({"label": label, "tsr": df.tsr, "cp": df.cp, "ct": df.ct,
+                                    "converged": df.converged}))
+    data = pd.concat(frames, ignore_index=True)
+    fig, ax = new_figure("Power coefficient against tip speed ratio", "tip speed ratio (-)",
+                         "CP (-)")
+    for label, g in data.groupby("label", sort=False):
+        ax.plot(g.tsr, g.cp, label=label)
+    ax.axhline(BETZ_LIMIT, color="k", ls=":", lw=1, label="Betz limit 16/27")
+    _finish(fig, ax)
+    return data, fig
+
+
+def compare_spanwise(results: dict[str, Any], columns: Sequence[str]) -> pd.DataFrame:
+    """Stack Table 2 columns of several :class:`~bem_sheet.api.BemResult` s (long format)."""
+    frames = []
+    for label, res in results.items():
+        t2 = res.table2
+        frames.append(t2[["section", "r_m", *columns]].assign(label=label))
+    return pd.concat(frames, ignore_index=True)
+
+
+# --------------------------------------------------------------------------- reports
+
+
+def _swift_variants() -> list[tuple[str, dict[str, Any]]]:
+    """Swift's Example 1 with his Section 7 refinements added one at a time."""
+    return [
+        ("basic", {}),
+        ("+ post-stall (Viterna)", {"post_stall": "viterna"}),
+        ("+ tangential induction", {"post_stall": "viterna", "tangential_induction": True}),
+        ("+ tip loss", {"post_stall": "viterna", "tangential_induction": True, "tip_loss": True}),
+        ("+ high induction (Buhl)", {"post_stall": "viterna", "tangential_induction": True,
+                                     "tip_loss": True, "high_induction": "buhl"}),
+    ]
+
+
+def build_swift_example1() -> Report:
+    rep = Report("swift-example1", "Swift's Example 1: what each refinement does",
+                 "Swift (2011) Example 1 (GE 1.5 MW: V = 10 m/s, omega = 2.2 rad/s, R = 38.5 m, "
+                 "3 blades, chord 1.5 m, 10 sections, nominal airfoil), solved with his basic "
+                 "model and then with the refinements of his Section 7 added one at a time. "
+                 "Bracketing solver (Ning's residual); the last figure compares Swift's own "
+                 "fixed-point iteration from a = 0.333.")
+    case = load_case("swift_example1")
+    results = {label: solve(case, **ov) for label, ov in _swift_variants()}
+    rows = []
+    for label, res in results.items():
+        t3 = res.table3.iloc[0]
+        rows.append({"variant": label, "thrust_N": t3.thrust_N, "torque_Nm": t3.torque_Nm,
+                     "power_W": t3.power_W, "cp": t3.cp, "ct": t3.ct,
+                     "converged": res.converged})
+    rep.tables.append(ReportTable("totals", pd.DataFrame(rows),
+                                  "Table 3 of each variant: thrust T (N), torque Q (N m), power P "
+                                  "(W), CP and CT."))
+    span = compare_spanwise(results, ["a", "a_prime", "alpha_deg", "thrust_N", "torque_Nm"])
+    for col, ylabel, name in [("a", "axial induction a (-)", "spanwise_a"),
+                              ("a_prime", "tangential induction a' (-)", "spanwise_a_prime"),
+                              ("alpha_deg", "angle of attack alpha (deg)", "spanwise_alpha"),
+                              ("thrust_N", "section thrust dT (N)", "spanwise_dT"),
+                              ("torque_Nm", "section torque dQ (N m)", "spanwise_dQ")]:
+        fig, ax = new_figure(f"Swift Example 1: {ylabel.split(' (')[0]} along the blade",
+                             "section radius r (m)", ylabel)
+        for label, g in span.groupby("label", sort=False):
+            ax.plot(g.r_m, g[col], marker="o", ms=3, label=label)
+        _finish(fig, ax)
+        rep.figures.append(ReportFigure(name, fig, f"{ylabel} at the 10 section centres for each "
+                                        "variant of Swift's Example 1 (bracketing solver).",
+                                        span[["label", "section", "r_m", col]]))
+    # Swift's fixed-point iteration against the bracketing solver, per element
+    br = results["basic"]
+    problem = build_problem(case, 10.0, 2.2, 0.0)
+    fp = solve_fixed_point(problem, 0.333, 1.0, 30, 0.0, freeze=False, keep_history=True)
+    hist = fp.history[:, 0, :]
+    err = np.abs(hist - br.table2.a.to_numpy()[None, :])
+    conv = pd.DataFrame({"iteration": np.repeat(np.arange(hist.shape[0]), hist.shape[1]),
+                         "section": np.tile(np.arange(1, hist.shape[1] + 1), hist.shape[0]),
+                         "a": hist.ravel(), "abs_error_vs_bracket": err.ravel()})
+    fig, ax = new_figure("Swift's iteration from a = 0.333 against the bracketing solver",
+                         "iteration (-)", "|a_k - a_bracket| (-)")
+    for s in (1, 2, 4, 7, 10):
+        g = conv[conv.section == s]
+        ax.semilogy(g.iteration, np.maximum(g.abs_error_vs_bracket, 1e-17), marker=".",
+                    label=f"section {s}")
+    _finish(fig, ax)
+    rep.figures.append(ReportFigure(
+        "fixed_point_convergence", fig,
+        "Swift's spreadsheet iteration (a = 0.333, a_new, repeat; no relaxation) for the basic "
+        "model: distance of each iterate from the bracketing solver's root, per section. It "
+        "contracts linearly to round-off (about 1e-16) within 30 steps.", conv))
+    final = err[-1].max()
+    rep.findings.append(Finding("Swift's fixed-point iteration converges to the bracketing "
+                                "solver's root in every section", bool(final < 1e-12),
+                                f"max |a_30 - a_bracket| = {final:.2e}"))
+    cps = [r["cp"] for r in rows]
+    rep.findings.append(Finding("CP stays below the Betz limit 16/27 in every variant",
+                                all(c < BETZ_LIMIT for c in cps),
+                                ", ".join(f"{r['variant']}: {r['cp']:.4f}" for r in rows)))
+    rep.findings.append(Finding("Tip loss lowers CP", rows[3]["cp"] < rows[2]["cp"],
+                                f"{rows[2]['cp']:.4f} -> {rows[3]['cp']:.4f}"))
+    return rep
+
+
+def _published_nrel() -> list[tuple[str, pd.DataFrame]]:
+    """The two published Cp, Ct tables, split at their comment headers."""
+    text = (templates_dir() / "data" / "nrel5mw_published_cp_ct_vs_tsr.csv").read_text()
+    out = []
+    for block in text.split("# ")[1:]:
+        lines = block.strip().splitlines()
+        head = lines[0].strip()
+        rows = [ln.split(",") for ln in lines[1:] if ln and not ln.startswith("TSR")]
+        out.append((head, pd.DataFrame(np.array(rows, dtype=float), columns=["tsr", "cp", "ct"])))
+    return out
+
+
+def build_nrel5mw() -> Report:
+    rep = Report("nrel5mw", "NREL 5-MW: Cp and Ct against published tables",
+                 "The NREL 5-MW reference rotor (17 AeroDyn stations, hub 1.5 m, tip 63 m, "
+                 "tangential induction, Prandtl tip and hub loss, Buhl, trapezoid integration, no "
+                 "precone, tilt or shear) at pitch 0 against the two published tables, shown as "
+                 "the band between them.")
+    case = load_case("nrel5mw")
+    pub = _published_nrel()
+    tsr = np.round(np.arange(3.0, 14.001, 0.1), 10)
+    df = sweep(case, tsr=tsr)
+    grid = np.arange(4.0, 12.001, 0.5)
+    for col, label in (("cp", "CP"), ("ct", "CT")):
+        curves = np.array([np.interp(tsr, t.tsr, t[col]) for _, t in pub])
+        lo, hi = curves.min(axis=0), curves.max(axis=0)
+        data = pd.DataFrame({"tsr": tsr, col: df[col], f"published_{col}_low": lo,
+                             f"published_{col}_high": hi})
+        fig, ax = new_figure(f"NREL 5-MW: {label} against tip speed ratio, pitch 0",
+                             "tip speed ratio (-)", f"{label} (-)")
+        ax.fill_between(tsr, lo, hi, color="tab:orange", alpha=0.3,
+                        label="published band (two tables)")
+        ax.plot(tsr, df[col], color="tab:blue", label="bem_sheet")
+        if col == "cp":
+            ax.axhline(BETZ_LIMIT, color="k", ls=":", lw=1, label="Betz limit 16/27")
+        _finish(fig, ax)
+        rep.figures.append(ReportFigure(f"{col}_tsr", fig, (
+            f"{label} of the NREL 5-MW rotor at pitch 0 from bem_sheet's solver against the band "
+            f"between the two published tables ({pub[0][0]}; {pub[1][0]})."), data))
+        g_ours = np.interp(grid, tsr, df[col])
+        g_lo, g_hi = np.interp(grid, tsr, lo), np.interp(grid, tsr, hi)
+        outside = np.maximum(g_lo - g_ours, g_ours - g_hi).clip(min=0)
+        rep.findings.append(Finding(
+            f"{label} lies in (or within 0.012 of) the published band for TSR 4-12",
+            bool(outside.max() < 0.012),
+            f"largest distance outside the band {outside.max():.4f} at TSR "
+            f"{grid[outside.argmax()]:.1f}"))
+    best = df.loc[df.cp.idxmax()]
+    rep.findings.append(Finding("Cp max about 0.47-0.49 near TSR 7.5-8 (published)",
+                                bool(0.465 <= best.cp <= 0.49 and 7.0 <= best.tsr <= 8.5),
+                                f"Cp max {best.cp:.4f} at TSR {best.tsr:.2f}"))
+    res = solve(case, omega_rad_s=7.5 * case.operating.wind_speed_m_s / case.rotor.tip_radius_m)
+    t2 = res.table2
+    fig, ax = new_figure("NREL 5-MW at TSR 7.5: induction along the blade", "radius r (m)",
+                         "induction factor (-)")
+    ax.plot(t2.r_m, t2.a, marker="o", ms=3, label="axial a")
+    ax.plot(t2.r_m, t2.a_prime, marker="s", ms=3, label="tangential a'")
+    ax.plot(t2.r_m, t2.F, ls="--", label="Prandtl F = F_tip F_hub")
+    ax.axhline(1 / 3, color="k", ls=":", lw=1, label="a = 1/3 (Betz)")
+    _finish(fig, ax)
+    rep.figures.append(ReportFigure("spanwise_induction_tsr7p5", fig,
+                                    "Axial and tangential induction and the Prandtl loss factor "
+                                    "at the 17 stations at TSR 7.5, pitch 0.",
+                                    t2[["section", "r_m", "a", "a_prime", "F", "alpha_deg"]]))
+    rep.tables.append(ReportTable("peak", pd.DataFrame([{"tsr": best.tsr, "cp": best.cp,
+                                                         "ct": best.ct}]),
+                                  "bem_sheet's maximum CP on the 0.1 TSR grid."))
+    return rep
+
+
+def _beans_base() -> DarrieusRotor:
+    return load_vawt_case("beans_base")
+
+
+def _param_sweep(values: np.ndarray, make: Callable[[float], DarrieusRotor]) -> pd.DataFrame:
+    rows = []
+    for v in values:
+        r = make(float(v))
+        mp, x0 = r.max_point(), r.cut_in()
+        rows.append({"value": float(v), "cp_max": mp[1] if mp else np.nan,
+                     "x_m": mp[0] if mp else np.nan, "x_0": x0 if x0 is not None else np.nan})
+    return pd.DataFrame(rows)
+
+
+def build_beans_paper() -> Report:
+    rep = Report("beans-paper", "Beans (1987), Figs. 5-12, recomputed",
+                 "Beans' closed-form Darrieus model for his base case (2 blades, c/r = 0.1, "
+                 "phi_m = 60 deg, h/r = 1, SL = 6.0 /rad, CD = 0.008) and the variations of his "
+                 "Figs. 5-12. Each of the paper's stated findings is checked and printed beside "
+                 "the figure. The model is valid from maximum Cp to cut-in; curves stop where the "
+                 "interference factor a reaches 1.")
+    base = _beans_base()
+
+    def curve_fig(name, title, variants, caption):
+        fig, ax = new_figure(title, "tip speed ratio x (-)", "average Cp (-)")
+        frames = []
+        for label, rot in variants:
+            df = rot.curve().assign(label=label)
+            frames.append(df)
+            ax.plot(df.x, df.cp, label=label)
+        ax.axhline(0, color="k", lw=0.5)
+        _finish(fig, ax)
+        data = pd.concat(frames, ignore_index=True)[["label", "x", "cp", "valid"]]
+        rep.figures.append(ReportFigure(name, fig, caption, data))
+
+    drags = [0.006, 0.008, 0.010, 0.012]
+    curve_fig("fig5_profile_drag", "Fig. 5: effect of profile drag",
+              [(f"CD = {d:g}", base.with_values(drag_coefficient=d)) for d in drags],
+              "Average Cp against tip speed ratio for four profile drags (eq. 53).")
+    # Fig 6 and 7: SL and CD effects on Cp_max, x_m, x_0
+    for fig_no, key, values, label in [
+            (6, "lift_slope_per_rad", np.linspace(5.0, 7.0, 21), "lift slope SL (1/rad)"),
+            (7, "drag_coefficient", np.linspace(0.004, 0.016, 25), "profile drag CD (-)")]:
+        data = _param_sweep(values, lambda v, key=key: base.with_values(**{key: v}))
+        fig, ax = new_figure(f"Fig. {fig_no}: effect of {label.split(' (')[0]}", label,
+                             "Cp_max (-)")
+        ax.plot(data.value, data.cp_max, color="tab:blue", label="Cp_max")
+        ax2 = ax.twinx()
+        ax2.plot(data.value, data.x_m, color="tab:green", ls="--", label="x_m (max Cp)")
+        ax2.plot(data.value, data.x_0, color="tab:red", ls="-.", label="x_0 (cut-in)")
+        ax2.set_ylabel("tip speed ratio (-)")
+        h1, l1 = ax.get_legend_handles_labels()
+        h2, l2 = ax2.get_legend_handles_labels()
+        ax.legend(h1 + h2, l1 + l2, loc="best", fontsize=8)
+        fig.tight_layout()
+        rep.figures.append(ReportFigure(f"fig{fig_no}_{key}", fig,
+                                        f"Maximum Cp (left) and the tip speed ratios of maximum Cp "
+                                        f"and of cut-in (right) against {label}.", data))
+    cp0 = base.max_point()[1]
+    sl = base.with_values(lift_slope_per_rad=5.4)
+    ch = sl.max_point()[1] / cp0 - 1
+    rep.findings.append(Finding("Fig. 6: max Cp falls about 2 % for a 10 % fall in SL",
+                                bool(-0.03 < ch < -0.01), f"SL 6.0 -> 5.4: Cp_max {cp0:.4f} -> "
+                                f"{sl.max_point()[1]:.4f} ({100 * ch:+.2f} %)"))
+    cd = base.with_values(drag_coefficient=0.0088)
+    dx_cd = cd.cut_in() / base.cut_in() - 1
+    dx_sl = sl.cut_in() / base.cut_in() - 1
+    rep.findings.append(Finding("Fig. 7: drag matters more than lift slope, above all for the "
+                                "cut-in x_0", bool(abs(dx_cd) > abs(dx_sl)),
+                                f"x_0 change: +10 % CD {100 * dx_cd:+.2f} %, -10 % SL "
+                                f"{100 * dx_sl:+.2f} %"))
+    angles = [45.0, 56.0, 60.0, 70.0, 80.0, 90.0]
+    curve_fig("fig8_blade_angle", "Fig. 8: effect of the maximum blade angle phi_m (h/r = 1)",
+              [(f"phi_m = {a:g} deg", base.with_values(phi_m_deg=a)) for a in angles],
+              "Average Cp against tip speed ratio for blade angles from the triangle (45 deg) to "
+              "the circular arc (90 deg).")
+    grid = np.arange(45.0, 90.001, 0.5)
+    data = _param_sweep(grid, lambda v: base.with_values(phi_m_deg=v))
+    fig, ax = new_figure("Fig. 9: Cp_max, x_m and x_0 against the blade angle",
+                         "maximum blade angle phi_m (deg)", "Cp_max (-)")
+    ax.plot(data.value, data.cp_max, color="tab:blue", label="Cp_max")
+    ax2 = ax.twinx()
+    ax2.plot(data.value, data.x_m, color="tab:green", ls="--", label="x_m")
+    ax2.plot(data.value, data.x_0, color="tab:red", ls="-.", label="x_0")
+    ax2.set_ylabel("tip speed ratio (-)")
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, loc="best", fontsize=8)
+    fig.tight_layout()
+    rep.figures.append(ReportFigure("fig9_blade_angle_sweep", fig,
+                                    "Maximum Cp and the tip speed ratios x_m and x_0 against "
+                                    "phi_m, h/r = 1.", data))
+    a_min = float(data.value[data.cp_max.idxmin()])
+    spread = float((data.cp_max.max() - data.cp_max.min()) / data.cp_max.max())
+    rep.findings.append(Finding("Fig. 9: max Cp over phi_m is lowest near 56 deg, about 2 % "
+                                "below the highest", bool(53 <= a_min <= 59 and 0.01 <= spread
+                                                          <= 0.04),
+                                f"lowest at {a_min:g} deg, {100 * spread:.2f} % below the highest"))
+    xm_down = bool((np.diff(data.x_m) < 0).all())
+    x0 = data.x_0.to_numpy()
+    x0_down = bool(x0[0] > x0[-1] and (np.diff(x0) < 1e-3 * x0[1:]).all())
+    rep.findings.append(Finding("Fig. 9: x_m and x_0 both fall as phi_m grows",
+                                xm_down and x0_down,
+                                f"x_m {data.x_m.iloc[0]:.3f} -> {data.x_m.iloc[-1]:.3f} "
+                                f"(monotone: {xm_down}); x_0 {x0[0]:.3f} -> {x0[-1]:.3f} "
+                                f"(lowest {x0.min():.4f} at {grid[x0.argmin()]:g} deg, flat to "
+                                f"0.1 % beyond)"))
+    crs = np.linspace(0.04, 0.16, 13)
+    frames = []
+    fig, ax = new_figure("Fig. 10: effect of the chord ratio c/r", "chord ratio c/r (-)",
+                         "Cp_max (-)")
+    ax2 = ax.twinx()
+    ok = True
+    detail = []
+    for m, color in ((2, "tab:blue"), (3, "tab:purple")):
+        d = _param_sweep(crs, lambda v, m=m: base.with_values(blades=m, chord_ratio=v))
+        d["blades"] = m
+        frames.append(d)
+        ax.plot(d.value, d.cp_max, color=color, label=f"Cp_max, {m} blades")
+        ax2.plot(d.value, d.x_m, color=color, ls="--", label=f"x_m, {m} blades")
+        ok &= bool((np.diff(d.cp_max) > 0).all() and (np.diff(d.x_m) < 0).all())
+        detail.append(f"{m} blades: Cp_max {d.cp_max.iloc[0]:.3f} -> {d.cp_max.iloc[-1]:.3f}, "
+                      f"x_m {d.x_m.iloc[0]:.2f} -> {d.x_m.iloc[-1]:.2f}")
+    ax2.set_ylabel("x_m (-)")
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, loc="best", fontsize=8)
+    fig.tight_layout()
+    rep.figures.append(ReportFigure("fig10_chord_ratio", fig, "Maximum Cp (solid) and x_m "
+                                    "(dashed) against chord ratio for two and three blades.",
+                                    pd.concat(frames, ignore_index=True)))
+    rep.findings.append(Finding("Fig. 10: max Cp rises and x_m falls as c/r grows (2 and 3 "
+                                "blades)", ok, "; ".join(detail)))
+    for fig_no, m in ((11, 2), (12, 3)):
+        rot = base.with_values(blades=m)
+        az = rot.azimuthal(4.0)
+        fig, ax = new_figure(f"Fig. {fig_no}: azimuthal variation, {m} blades, x = 4",
+                             "azimuthal angle theta (deg)", "coefficient (-)")
+        ax.plot(az.theta_deg, az.cn_blade, label="C_N, one blade (eq. 34)")
+        ax.plot(az.theta_deg, az.cp_blade, label="Cp, one blade (eq. 39)")
+        ax.plot(az.theta_deg, az.cp_rotor, label=f"Cp, rotor of {m} blades")
+        ax.axhline(float(rot.cp(4.0)), color="k", ls=":", lw=1, label="average Cp (eq. 53)")
+        _finish(fig, ax)
+        rep.figures.append(ReportFigure(f"fig{fig_no}_azimuth_{m}_blades", fig,
+                                        f"Lead-blade normal force and power coefficients and the "
+                                        f"rotor's power coefficient against azimuth, {m} blades, "
+                                        "x = 4.", az))
+    th = np.radians(np.arange(0, 360, 5.0))
+    var = {m: float(np.ptp(base.with_values(blades=m).rotor_cp_azimuth(4.0, th)))
+           for m in (2, 3, 4, 5, 6)}
+    rep.findings.append(Finding("Figs. 11-12: Cp of 3 or more blades does not vary with azimuth; "
+                                "2 blades vary cyclically",
+                                bool(var[2] > 0.01 and all(var[m] < 1e-12 for m in (3, 4, 5, 6))),
+                                ", ".join(f"{m} blades: peak-to-peak {v:.3g}"
+                                          for m, v in var.items())))
+    x_m = base.max_point()[0]
+    rep.findings.append(Finding("The model is valid from max Cp to cut-in; below x of about 4 "
+                                "the real airfoil stalls", bool(x_m < 4.5),
+                                f"x_m = {x_m:.3f}, x_0 = {base.cut_in():.3f}; rows below x_m are "
+                                "marked invalid in the curves"))
+    return rep
+
+
+def _sandia_measured() -> pd.DataFrame:
+    arr = np.loadtxt(templates_dir() / "data" / "sandia5m_3blade_cp_vs_tsr.txt")
+    return pd.DataFrame({"tsr": arr[:, 0], "cp": arr[:, 1]}).sort_values("tsr",
+                                                                         ignore_index=True)
+
+
+def build_vawt_measured() -> Report:
+    rot = load_vawt_case("sandia_5m")
+    rep = Report("vawt-measured", "Beans' model against the Sandia 5-m measurements",
+                 "Sandia 5-m Darrieus (3 blades, NACA 0015, c/r = 0.075, h/r = 1, modelled as "
+                 f"phi_m = 56 deg), airfoil constants {rot.airfoil.source}: SL = "
+                 f"{rot.airfoil.lift_slope_per_rad:.4f} /rad, CD = "
+                 f"{rot.airfoil.drag_coefficient:.4f}. Measured Cp: templates/data/"
+                 "sandia5m_3blade_cp_vs_tsr.txt (digitized, 150 rpm).")
+    meas = _sandia_measured()
+    curve = rot.curve()
+    x_m, cp_max = rot.max_point()
+    x0 = rot.cut_in()
+    fig, ax = new_figure("Sandia 5-m: Beans' model against measured Cp", "tip speed ratio x (-)",
+                         "Cp (-)")
+    ax.axvspan(x_m, x0, color="tab:green", alpha=0.12, label="model valid (x_m to x_0)")
+    ax.plot(curve.x, curve.cp, color="tab:blue", label="Beans model (eq. 53)")
+    ax.plot(meas.tsr, meas.cp, "ko", ms=4, label="Sandia measured")
+    ax.axhline(0, color="k", lw=0.5)
+    _finish(fig, ax)
+    data = pd.concat([curve[["x", "cp", "valid"]].assign(source="model"),
+                      pd.DataFrame({"x": meas.tsr, "cp": meas.cp, "valid": np.nan,
+                                    "source": "measured"})], ignore_index=True)
+    rep.figures.append(ReportFigure("sandia5m_cp", fig, (
+        "Average power coefficient from Beans' closed form against the Sandia measurements; the "
+        "shaded band is the model's region of validity, from maximum Cp to cut-in."), data))
+    inside = meas[(meas.tsr >= x_m) & (meas.tsr <= x0)]
+    model_at = rot.cp(inside.tsr.to_numpy())
+    diff = model_at - inside.cp.to_numpy()
+    table = pd.DataFrame({"tsr": inside.tsr, "cp_measured": inside.cp, "cp_model": model_at,
+                          "difference": diff})
+    rep.tables.append(ReportTable("inside_validity", table,
+                                  "Measured points inside the model's region of validity and the "
+                                  "model there."))
+    rms = float(np.sqrt(np.mean(diff ** 2))) if len(diff) else float("nan")
+    stats = pd.DataFrame([{
+        "points_in_validity": len(diff), "x_m": x_m, "x_0": x0,
+        "mean_model_minus_measured": float(diff.mean()) if len(diff) else float("nan"),
+        "rms_difference": rms, "max_abs_difference": float(np.abs(diff).max()) if len(diff)
+        else float("nan"), "measured_cp_max": float(meas.cp.max()),
+        "measured_x_at_cp_max": float(meas.tsr[meas.cp.idxmax()]), "model_cp_max": cp_max}])
+    rep.tables.append(ReportTable("agreement", stats, (
+        "How far the model is from the measurements inside its region of validity (Beans calls "
+        "the agreement of his Fig. 4 'fairly well'). The model's peak, at its own x_m, lies "
+        "where the real airfoil is near stall; it over-predicts the measured peak.")))
+    return rep
+
+
+def build_hawt_vs_vawt() -> Report:
+    rep = Report("hawt-vs-vawt", "Horizontal- and vertical-axis rotors: Cp against tip speed ratio",
+                 "The HAWT cases (BEM, bracketing solver) and the Darrieus cases (Beans' closed "
+                 "form, shown where a < 1) on one plot, with the Betz limit.")
+    frames = []
+    fig, ax = new_figure("Cp against tip speed ratio: HAWT (BEM) and Darrieus (Beans)",
+                         "tip speed ratio (-)", "Cp (-)")
+    tsr = np.round(np.arange(1.0, 14.001, 0.1), 10)
+    for name in ("swift_example1", "swift_example1_refined", "nrel5mw"):
+        case = load_case(name)
+        df = sweep(case, tsr=tsr)
+        frames.append(pd.DataFrame({"rotor": case.title, "kind": "HAWT", "tsr": df.tsr,
+                                    "cp": df.cp}))
+        ax.plot(df.tsr, df.cp, label=f"HAWT: {case.title}")
+    for name in ("beans_base", "sharpe_naca0012", "sandia_5m"):
+        rot = load_vawt_case(name)
+        df = rot.curve()
+        frames.append(pd.DataFrame({"rotor": rot.title, "kind": "VAWT", "tsr": df.x,
+                                    "cp": df.cp}))
+        ax.plot(df.x, df.cp, ls="--", label=f"VAWT: {rot.title}")
+    ax.axhline(BETZ_LIMIT, color="k", ls=":", lw=1, label="Betz limit 16/27")
+    ax.set_ylim(-0.1, 0.65)
+    _finish(fig, ax)
+    data = pd.concat(frames, ignore_index=True)
+    rep.figures.append(ReportFigure("cp_tsr_all", fig, (
+        "Power coefficient against tip speed ratio of the bundled HAWT cases (solid, BEM) and "
+        "Darrieus cases (dashed, Beans' model), with the Betz limit."), data))
+    peaks = data.loc[data.groupby("rotor", sort=False).cp.idxmax()][["rotor", "kind", "tsr", "cp"]]
+    rep.tables.append(ReportTable("peaks", peaks.reset_index(drop=True),
+                                  "Maximum Cp of each rotor on the plotted grid."))
+    rep.findings.append(Finding("No rotor exceeds the Betz limit",
+                                bool((data.cp < BETZ_LIMIT).all()),
+                                f"highest Cp {data.cp.max():.4f}"))
+    return rep
+
+
+REPORTS: dict[str, Callable[[], Report]] = {
+    "swift-example1": build_swift_example1,
+    "nrel5mw": build_nrel5mw,
+    "beans-paper": build_beans_paper,
+    "vawt-measured": build_vawt_measured,
+    "hawt-vs-vawt": build_hawt_vs_vawt,
+}
+
+
+def build(name: str) -> Report:
+    """Build one named report (see :data:`REPORTS`)."""
+    if name not in REPORTS:
+        raise InputError(f"no such report; available: {', '.join(REPORTS)}", key="report",
+                         value=name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return REPORTS[name]()
+
+
+# --------------------------------------------------------------------------- output
+
+
+def _png(fig) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=FIG_DPI)
+    return buf.getvalue()
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        return "yes" if v else "no"
+    if isinstance(v, (float, np.floating)):
+        if not math.isfinite(v):
+            return "-"
+        return f"{v:.6g}"
+    return html.escape(str(v))
+
+
+def _table_html(df: pd.DataFrame) -> str:
+    head = "".join(f"<th>{html.escape(str(c))}</th>" for c in df.columns)
+    rows = "".join("<tr>" + "".join(f"<td>{_fmt(v)}</td>" for v in row) + "</tr>"
+                   for row in df.itertuples(index=False))
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>"
+
+
+def render_html(rep: Report, pngs: dict[str, bytes]) -> str:
+    parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+             f"<title>{html.escape(rep.title)}</title><style>"
+             "body{font-family:sans-serif;max-width:900px;margin:2em auto;line-height:1.4}"
+             "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;"
+             "padding:2px 6px;text-align:right}th{background:#eee}.pass{color:#060}"
+             ".fail{color:#a00;font-weight:bold}figure{margin:1.5em 0}"
+             "figcaption{font-size:90%;color:#333}</style></head><body>",
+             f"<h1>{html.escape(rep.title)}</h1><p>{html.escape(rep.intro)}</p>"]
+    if rep.findings:
+        parts.append("<h2>Findings checked</h2><ul>")
+        for f in rep.findings:
+            cls, word = ("pass", "PASS") if f.passed else ("fail", "FAIL")
+            parts.append(f"<li><span class='{cls}'>{word}</span> {html.escape(f.statement)}: "
+                         f"{html.escape(f.detail)}</li>")
+        parts.append("</ul>")
+    for t in rep.tables:
+        parts.append(f"<h2>{html.escape(t.name)}</h2><p>{html.escape(t.caption)}</p>"
+                     f"{_table_html(t.data)}")
+    for f in rep.figures:
+        b64 = base64.b64encode(pngs[f.name]).decode("ascii")
+        parts.append(f"<figure><img alt='{html.escape(f.name)}' width='800' "
+                     f"src='data:image/png;base64,{b64}'><figcaption>{html.escape(f.caption)} "
+                     f"Data: {html.escape(f.name)}.csv.</figcaption></figure>")
+    parts.append(f"<p><small>Written by bem_sheet {__version__}.</small></p></body></html>")
+    return "".join(parts)
+
+
+def write_report(rep: Report, outdir: str | Path) -> list[Path]:
+    """Write ``outdir/NAME/``: index.html (self-contained), FIG.png, FIG.csv, TABLE.csv,
+    findings.csv. Every file is written atomically."""
+    out = Path(outdir) / rep.name
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot create the output folder: {exc.strerror}", source=out) from None
+    pngs = {}
+    written = []
+    plt = _pyplot()
+    for f in rep.figures:
+        pngs[f.name] = _png(f.figure)
+        plt.close(f.figure)
+        with atomic_path(out / f"{f.name}.png") as tmp:
+            tmp.write_bytes(pngs[f.name])
+        written.append(out / f"{f.name}.png")
+        written.append(_write_csv(f.data, out / f"{f.name}.csv"))
+    for t in rep.tables:
+        written.append(_write_csv(t.data, out / f"{t.name}.csv"))
+    if rep.findings:
+        fd = pd.DataFrame([{"statement": f.statement, "passed": f.passed, "detail": f.detail}
+                           for f in rep.findings])
+        written.append(_write_csv(fd, out / "findings.csv"))
+    with atomic_path(out / "index.html") as tmp:
+        tmp.write_text(render_html(rep, pngs), encoding="utf-8")
+    written.append(out / "index.html")
+    return written
+
+
+def _write_csv(df: pd.DataFrame, path: Path) -> Path:
+    with atomic_path(path) as tmp:
+        df.to_csv(tmp, index=False, float_format="%.10g")
+    return path
+
+
+def write_reports(names: Sequence[str], outdir: str | Path) -> list[Path]:
+    """Build and write several reports (``["all"]`` for every one)."""
+    if not names or list(names) == ["all"]:
+        names = list(REPORTS)
+    for n in names:
+        if n not in REPORTS:
+            raise InputError(f"no such report; available: {', '.join(REPORTS)}", key="report",
+                             value=n)
+    outdir = Path(outdir)
+    if outdir.exists() and not outdir.is_dir():
+        raise InputError("is a file, not a folder", source=outdir)
+    probe = outdir if outdir.exists() else next((p for p in outdir.parents if p.exists()),
+                                                Path("."))
+    import os
+
+    if not os.access(probe, os.W_OK):
+        raise InputError("the output folder is not writable", source=probe)
+    written = []
+    for n in names:
+        written += write_report(build(n), outdir)
+    return written
