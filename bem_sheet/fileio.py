@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import stat
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -14,8 +15,19 @@ from pathlib import Path
 from .errors import InputError
 
 
+def is_special(path: Path) -> bool:
+    """True for an existing non-regular file (a device such as /dev/null, a pipe, a socket)."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return False
+    return not stat.S_ISREG(mode) and not stat.S_ISDIR(mode)
+
+
 def check_writable(path: Path, *, force: bool = True) -> None:
     """Raise a clear error if ``path`` cannot be written (or exists and not ``force``)."""
+    if is_special(path):
+        return
     if path.exists() and not force:
         raise InputError("file exists; pass --force to overwrite it", source=path)
     if path.is_dir():
@@ -32,6 +44,10 @@ def atomic_path(path: str | Path, *, force: bool = True) -> Iterator[Path]:
     """Yield a temporary path in the target's folder; rename it over ``path`` on success."""
     path = Path(path)
     check_writable(path, force=force)
+    if is_special(path):
+        # a device or pipe (/dev/stdout, /dev/null): write straight to it, never replace it
+        yield path
+        return
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
     os.close(fd)
     tmp_path = Path(tmp)

@@ -299,3 +299,37 @@ def test_original_naca0012_conflicting_duplicate_is_rejected_copy_is_corrected(s
     p = load_airfoil("NACA_0012_Re3.6M_aerodyn")
     cl, _ = p.coefficients(np.array([-16.0, 16.0]))
     assert cl[0] == pytest.approx(-cl[1])  # the symmetric section after the correction
+
+
+def test_sweep_progress_bar_on_a_terminal(monkeypatch, capsys, tmp_path):
+    import bem_sheet.cli as cli
+
+    monkeypatch.setattr(cli.sys.stderr, "isatty", lambda: True)
+    assert main(["sweep", "swift_example1", "--tsr", "2:12:0.004", "--format", "csv",
+                 "-o", str(tmp_path / "s.csv")]) == 0
+    err = capsys.readouterr().err
+    assert "[########################################] 2501/2501 points" in err
+    monkeypatch.setattr(cli.sys.stderr, "isatty", lambda: False)
+    assert main(["sweep", "swift_example1", "--tsr", "2:12:0.004", "--format", "csv"]) == 0
+    assert "points" not in capsys.readouterr().err
+
+
+def test_output_to_a_device_writes_through_and_never_replaces_it(tmp_path):
+    """-o /dev/stdout or a pipe must be written to, not replaced by a renamed temp file."""
+    import os
+    import stat
+
+    from bem_sheet.fileio import atomic_write_text
+
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    import threading
+
+    got = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_text()))
+    reader.start()
+    atomic_write_text(fifo, "hello\n")
+    reader.join(5)
+    assert got == ["hello\n"]
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode)  # still a pipe
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["pipe"]

@@ -215,3 +215,61 @@ def test_cli_workbook_default_name_and_no_clobber(tmp_path, monkeypatch, capsys)
     assert main(["workbook", "nrel5mw", "--sweep-points", "5"]) == 0
     assert (tmp_path / "nrel5mw.xlsx").is_file()
     assert main(["workbook", "-o", "x.txt"]) == 2
+
+
+TEMPLATE = Path(bem_sheet.__file__).resolve().parent.parent / "templates" / "course_template.xlsx"
+
+
+def test_template_is_filled_and_its_sheets_kept(tmp_path):
+    path = write_workbook(None, tmp_path / "t.xlsx", template=TEMPLATE, sweep_points=5)
+    wb = openpyxl.load_workbook(path)
+    assert wb.sheetnames[:2] == ["Cover", "Notes"] and "BEM.Basic" in wb.sheetnames
+    assert wb["Cover"]["B3"].value == "Swift Example 1 (GE 1.5 MW)"
+    assert wb["Cover"]["B4"].value.startswith("bem_sheet ")
+    assert wb["Notes"]["A1"].value.startswith("Marking notes")
+    assert wb.active.title == "BEM.Basic"
+
+
+def test_template_recalculates(tmp_path):
+    need_libreoffice()
+    path = write_workbook(None, tmp_path / "t.xlsx", template=TEMPLATE, sweep_points=5)
+    compare_recalculated(path, tmp_path / "lo")
+
+
+def test_bad_templates_are_clear_errors(tmp_path):
+    wb = openpyxl.Workbook()
+    wb.active.title = "Front"
+    wb.save(tmp_path / "nocover.xlsx")
+    with pytest.raises(InputError, match="needs a sheet named 'Cover'"):
+        write_workbook(None, tmp_path / "a.xlsx", template=tmp_path / "nocover.xlsx")
+    wb.active.title = "Cover"
+    wb.save(tmp_path / "nonames.xlsx")
+    with pytest.raises(InputError, match="missing: Cover_case_title, Cover_generated"):
+        write_workbook(None, tmp_path / "a.xlsx", template=tmp_path / "nonames.xlsx")
+    (tmp_path / "junk.xlsx").write_bytes(b"not a zip")
+    with pytest.raises(InputError, match="not a readable .xlsx template"):
+        write_workbook(None, tmp_path / "a.xlsx", template=tmp_path / "junk.xlsx")
+    with pytest.raises(InputError, match="no such template"):
+        write_workbook(None, tmp_path / "a.xlsx", template=tmp_path / "missing.xlsx")
+    assert not (tmp_path / "a.xlsx").exists()
+
+
+def test_untrusted_template_with_entity_expansion_is_refused(tmp_path):
+    """A 'billion laughs' workbook.xml: openpyxl with defusedxml must refuse to parse it."""
+    assert openpyxl.DEFUSEDXML
+    good = tmp_path / "good.xlsx"
+    openpyxl.Workbook().save(good)
+    evil = tmp_path / "evil.xlsx"
+    bomb = ('<?xml version="1.0"?><!DOCTYPE lolz [<!ENTITY lol "lol">'
+            '<!ENTITY lol2 "&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;">'
+            '<!ENTITY lol3 "&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;">]>')
+    with zipfile.ZipFile(good) as zin, zipfile.ZipFile(evil, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "xl/workbook.xml":
+                text = data.decode()
+                text = text.split("?>", 1)[1] if text.startswith("<?xml") else text
+                data = (bomb + text.replace("<sheets>", "<sheets><!-- &lol3; -->")).encode()
+            zout.writestr(item, data)
+    with pytest.raises(InputError, match="refused, unsafe XML .EntitiesForbidden"):
+        write_workbook(None, tmp_path / "a.xlsx", template=evil)
