@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from openpyxl import Workbook, load_workbook
 from openpyxl.chart import Reference, ScatterChart, Series
+from openpyxl.styles import PatternFill
 from openpyxl.worksheet.datavalidation import DataValidation
 
 from . import __version__
@@ -45,6 +46,9 @@ from .polar import (
     Polar,
 )
 from .xlsx import HEADER_FONT, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter, save_workbook
+
+#: Fill of the cells a student is to complete.
+BLANK_FILL = PatternFill("solid", fgColor="DDEBF7")
 
 ITERATION_MODES = ("solver", "unrolled", "circular")
 DEFAULT_OUTPUT = "bem_sheet_example1.xlsx"
@@ -313,8 +317,10 @@ class BemSheet:
     T2_HEAD = 14
 
     def __init__(self, wb: Workbook, title: str, model: SheetModel, airfoil: AirfoilSheet,
-                 iteration: str, iteration_steps: int) -> None:
+                 iteration: str, iteration_steps: int, *, blank: bool = False) -> None:
         self.wb = wb
+        self.blank = blank  # a student's sheet: dependent cells left empty
+        self.blanked: list[tuple[str, str, int | None]] = []  # (cell, quantity, section)
         self.m = model
         self.af = airfoil
         self.iteration = iteration
@@ -533,9 +539,18 @@ class BemSheet:
             ref = {key: self.cell(key, i) for key in self.cols}
             af_index = int(b.airfoil_index[i])
             # inputs and geometry
-            self._a_cells(i, row)
+            if self.blank:
+                self._leave_blank("a", i)
+                if self.m.refined:
+                    self._leave_blank("ap", i)
+            else:
+                self._a_cells(i, row)
             w.number(row, self.cols["SN"], i + 1)
-            if b.layout == "uniform":
+            if b.layout == "uniform" and self.blank:
+                self._leave_blank("r", i)
+                w.formula(row, self.cols["c"], nm("Chord_m"), b.chord_m[i])
+                w.formula(row, self.cols["twist"], nm("Twist_deg"), b.twist_deg[i])
+            elif b.layout == "uniform":
                 w.formula(row, self.cols["r"],
                           f"{nm('R_hub')}+({ref['SN']}-0.5)*({nm('R_tip')}-{nm('R_hub')})/"
                           f"{nm('N_sections')}", b.r_m[i], fmt=FMT)
@@ -546,9 +561,9 @@ class BemSheet:
                 w.number(row, self.cols["c"], float(b.chord_m[i]), is_input=True)
                 w.number(row, self.cols["twist"], float(b.twist_deg[i]), is_input=True)
             w.text(row, self.cols["airfoil"], b.airfoil_names[i])
-            w.formula(row, self.cols["dr"], self._width_formula(i), m.weights[i], fmt=FMT)
-            w.formula(row, self.cols["sigma"],
-                      f"{nm('N_blades')}*{ref['c']}/(2*PI()*{ref['r']})", values["sigma"][i], fmt=FMT)
+            self._put(row, "dr", self._width_formula(i), m.weights[i], i)
+            self._put(row, "sigma", f"{nm('N_blades')}*{ref['c']}/(2*PI()*{ref['r']})",
+                      values["sigma"][i], i)
             formulas = self.element_formulas(ref, af_index)
             formulas["error"] = f"{ref['a']}-{ref['a_new']}"
             formulas["vrel"] = f"{nm('U_inf')}*(1-{ref['a']})/SIN(RADIANS({ref['phi']}))"
@@ -559,7 +574,19 @@ class BemSheet:
             if m.refined:
                 formulas["error_p"] = f"{ref['ap']}-{ref['ap_new']}"
             for key, text in formulas.items():
-                w.formula(row, self.cols[key], text, values[key][i], fmt=FMT)
+                self._put(row, key, text, values[key][i], i)
+
+    def _put(self, row: int, key: str, formula: str, value: Any, i: int) -> None:
+        """A dependent cell: its formula, or (student sheet) left empty and listed."""
+        if self.blank:
+            self._leave_blank(key, i)
+        else:
+            self.w.formula(row, self.cols[key], formula, value, fmt=FMT)
+
+    def _leave_blank(self, key: str, i: int | None, cell: str | None = None) -> None:
+        ref = cell or self.cell(key, i)
+        self.w.ws[ref].fill = BLANK_FILL
+        self.blanked.append((ref, self.headers.get(key, key), None if i is None else i + 1))
 
     def _width_formula(self, i: int) -> str:
         nm = self.nm
@@ -641,7 +668,12 @@ class BemSheet:
         for j, (label, formula, value, name) in enumerate(items):
             hc = w.text(r0, j + 1, label, HEADER_FONT)
             hc.alignment = WRAP
-            w.formula(r0 + 1, j + 1, formula, value, fmt="0.000000" if j >= 3 else "#,##0.00")
+            if self.blank:
+                if name != "SSE":
+                    self._leave_blank(name, None, cell=f"{_col(j + 1)}{r0 + 1}")
+                    self.blanked[-1] = (self.blanked[-1][0], label, None)
+            else:
+                w.formula(r0 + 1, j + 1, formula, value, fmt="0.000000" if j >= 3 else "#,##0.00")
             w.name(self.nm(name), r0 + 1, j + 1)
         w.ws.row_dimensions[r0].height = 45
         w.widths({c: 13 for c in range(1, max(self.cols.values()) + 1)})
@@ -907,9 +939,22 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
     from .fileio import check_writable
 
     check_writable(path, force=force)
+    wb, writers, _ = build_workbook(case, iteration=iteration, sweep_points=sweep_points,
+                                    template=template, include_vawt=include_vawt)
+    return save_workbook(wb, path, writers, force=force)
+
+
+def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int = 41,
+                   template: str | Path | None = None, include_vawt: bool = False,
+                   sheets: tuple[str, ...] = ("basic", "refined"), blank: bool = False,
+                   student: dict[str, str] | None = None
+                   ) -> tuple[Workbook, list[SheetWriter], list[BemSheet]]:
+    """Build the workbook in memory: (workbook, the writers holding cached values, the BEM
+    sheets). ``blank`` leaves every dependent cell of the BEM sheets empty (a student's
+    copy: no Cp-TSR sheet, no results); ``student`` = {"id", "name"} is written, as text,
+    on the About sheet under the names Student_id and Student_name."""
     basic = basic_model(case)
     refined = refined_model(case)
-
     wb = _open_template(template) if template else Workbook()
     if template:
         _fill_template(wb, case)
@@ -919,8 +964,11 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
     airfoil = AirfoilSheet(wb, refined)
     if any(isinstance(a, NominalAirfoil) for a in case.blade.airfoils):
         airfoil.nominal()
-    sheets = []
-    for title, c, is_ref in (("BEM.Basic", basic, False), ("BEM.Refined", refined, True)):
+    built: list[BemSheet] = []
+    for title, c, is_ref, key in (("BEM.Basic", basic, False, "basic"),
+                                  ("BEM.Refined", refined, True, "refined")):
+        if key not in sheets:
+            continue
         mode = iteration
         if iteration == "circular" and is_ref:
             # the refined chain inlined is far over Excel's formula limit, and LibreOffice
@@ -932,7 +980,7 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
         elif mode == "circular":
             check_circular(c)
         model, res, history = _sheet_model(c, is_ref, mode, steps)
-        sheet = BemSheet(wb, title, model, airfoil, mode, steps)
+        sheet = BemSheet(wb, title, model, airfoil, mode, steps, blank=blank)
         sheet.requested_iteration = iteration
         sheet.write_table1()
         if mode == "unrolled":
@@ -941,7 +989,7 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
         sheet.write_table2()
         sheet.write_table3()
         writers.append(sheet.w)
-        sheets.append(sheet)
+        built.append(sheet)
     extra: list[tuple[str, str]] = []
     if include_vawt:
         from .vawt_sheet import write_vawt_sheet
@@ -949,9 +997,18 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
         writers.append(write_vawt_sheet(wb))
         extra.append(("Beans VAWT", "Beans (1987) closed-form Darrieus model, base case "
                                     "(templates/beans_base.toml): see its sheet"))
-    writers.append(write_sweep_sheet(wb, basic, refined, sweep_points))
+    if not blank:
+        writers.append(write_sweep_sheet(wb, basic, refined, sweep_points))
     writers.append(airfoil.w)
-    writers.append(write_about_sheet(wb, case, refined, iteration, extra))
+    about = write_about_sheet(wb, case, refined, iteration, extra)
+    if student is not None:
+        r0 = about.ws.max_row + 2
+        for k, (label, name) in enumerate([("Student id", "Student_id"),
+                                           ("Student name", "Student_name")]):
+            about.text(r0 + k, 1, label, HEADER_FONT)
+            about.text(r0 + k, 2, student["id" if k == 0 else "name"])
+            about.name(name, r0 + k, 2)
+    writers.append(about)
     # order: template sheets first, then ours in a readable order
     order = ["BEM.Basic", "BEM.Refined", "Iteration (Basic)", "Iteration (Refined)", "Beans VAWT",
              "Cp-TSR", "Airfoil", "About"]
@@ -964,7 +1021,7 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
         wb.calculation.iterateCount = CIRCULAR_COUNT
         wb.calculation.iterateDelta = CIRCULAR_DELTA
     wb.calculation.fullCalcOnLoad = True
-    return save_workbook(wb, path, writers, force=force)
+    return wb, writers, built
 
 
 def write_vawt_workbook(case: str | Path, path: str | Path, *, force: bool = False) -> Path:
