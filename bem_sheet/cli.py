@@ -228,6 +228,30 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_assignment(args: argparse.Namespace) -> int:
+    from .assignment import generate, parse_vary
+
+    res = generate(args.case, args.roster, args.output, vary=parse_vary(args.vary), seed=args.seed,
+                   sheet=args.sheet, force=args.force)
+    print(f"{PROG}: wrote {len(res.students)} student workbooks and answer keys, answers.csv, "
+          f"answers.xlsx and manifest.json in {res.folder}", file=sys.stderr)
+    return 0
+
+
+def cmd_grade(args: argparse.Namespace) -> int:
+    from .assignment import grade
+
+    results = grade(args.key_dir, args.submissions_dir, args.output, rtol=args.rtol)
+    graded = [r for r in results if r.status == "graded"]
+    mean = sum(r.score_pct for r in graded) / len(graded) if graded else 0.0
+    others = {s: sum(r.status == s for r in results) for s in ("missing", "unreadable",
+                                                              "unrelated")}
+    print(f"{PROG}: graded {len(graded)} of {len(results)} students (mean {mean:.1f} %; "
+          + ", ".join(f"{k} {v}" for k, v in others.items()) + f"); wrote {args.output} and "
+          f"{Path(args.output).with_suffix('.csv')}", file=sys.stderr)
+    return 0
+
+
 def cmd_cases(args: argparse.Namespace) -> int:
     from .case import bundled_cases, read_toml
 
@@ -300,6 +324,27 @@ def build_parser() -> argparse.ArgumentParser:
                    help="output folder (default: reports); each report in DIR/NAME/")
     s.add_argument("--list", action="store_true", help="list the reports")
     s.set_defaults(func=cmd_report)
+
+    s = sub.add_parser("assignment", help="per-student workbooks, answer keys and answers")
+    s.add_argument("case", help="HAWT case file or bundled name")
+    s.add_argument("--roster", required=True, metavar="ROSTER.csv",
+                   help="student_id,name[,case keys such as operating.wind_speed_m_s]")
+    s.add_argument("-o", "--output", required=True, metavar="DIR")
+    s.add_argument("--vary", action="append", default=[], metavar="KEY=LOW:HIGH",
+                   help="draw KEY uniformly from [LOW, HIGH] for students the roster leaves "
+                   "unset (repeatable)")
+    s.add_argument("--seed", type=int, default=0, metavar="N")
+    s.add_argument("--sheet", choices=["basic", "refined"], default="basic")
+    s.add_argument("--force", action="store_true", help="write into a non-empty folder")
+    s.set_defaults(func=cmd_assignment)
+
+    s = sub.add_parser("grade", help="grade returned workbooks against their keys")
+    s.add_argument("key_dir", metavar="KEY_DIR", help="the folder 'assignment' wrote")
+    s.add_argument("submissions_dir", metavar="SUBMISSIONS_DIR")
+    s.add_argument("-o", "--output", default="grades.xlsx", metavar="REPORT",
+                   help="feedback workbook (default grades.xlsx; the summary also as .csv)")
+    s.add_argument("--rtol", type=float, default=1e-3, help="relative tolerance (default 1e-3)")
+    s.set_defaults(func=cmd_grade)
 
     s = sub.add_parser("cases", help="list the bundled case templates")
     s.set_defaults(func=cmd_cases)
