@@ -286,13 +286,17 @@ def generate(case: Case | str, roster: str | Path, outdir: str | Path, *,
 
 
 def _frame_to_sheet(wb: openpyxl.Workbook, title: str, df: pd.DataFrame) -> None:
-    """A DataFrame as a sheet: numbers as numbers, every text (ids, names) as text."""
-    w = SheetWriter(wb, title)
+    """A DataFrame as a new sheet."""
+    _write_frame(SheetWriter(wb, title), df, 1)
+
+
+def _write_frame(w: SheetWriter, df: pd.DataFrame, header_row: int) -> None:
+    """Header and rows of a DataFrame: numbers as numbers, every text (ids, names) as text."""
     for j, col in enumerate(df.columns):
-        w.text(1, j + 1, str(col), HEADER_FONT)
+        w.text(header_row, j + 1, str(col), HEADER_FONT)
     for i, row in enumerate(df.itertuples(index=False)):
         for j, v in enumerate(row):
-            _cell(w, 2 + i, j + 1, v)
+            _cell(w, header_row + 1 + i, j + 1, v)
 
 
 def _inputs_of(case: Case) -> dict[str, Any]:
@@ -523,11 +527,7 @@ def _write_grade_report(report: Path, results: list[StudentGrade],
     w = SheetWriter(wb, "Summary")
     w.text(1, 1, f"Class summary (relative tolerance {rtol:g}; error columns: absolute)",
            HEADER_FONT)
-    for j, col in enumerate(summary.columns):
-        w.text(3, j + 1, col, HEADER_FONT)
-    for i, row in enumerate(summary.itertuples(index=False)):
-        for j, v in enumerate(row):
-            _cell(w, 4 + i, j + 1, v)
+    _write_frame(w, summary, 3)
     used: set[str] = {"Summary"}
     for r in results:
         title = _sheet_title(r.student_id, used)
@@ -540,11 +540,7 @@ def _write_grade_report(report: Path, results: list[StudentGrade],
             off = r.feedback[r.feedback.status != "correct"]
             fw.text(3, 1, "Cells that are off:" if len(off) else "Every graded cell is correct.",
                     NOTE_FONT)
-            for j, col in enumerate(off.columns):
-                fw.text(4, j + 1, col, HEADER_FONT)
-            for i, row in enumerate(off.itertuples(index=False)):
-                for j, v in enumerate(row):
-                    _cell(fw, 5 + i, j + 1, v)
+            _write_frame(fw, off, 4)
     with atomic_path(report, force=True) as tmp:
         wb.save(tmp)
     with atomic_path(report.with_suffix(".csv"), force=True) as tmp:

@@ -309,6 +309,21 @@ def _param_sweep(values: np.ndarray, make: Callable[[float], DarrieusRotor]) -> 
     return pd.DataFrame(rows)
 
 
+def _optimum_figure(title: str, xlabel: str, data: pd.DataFrame):
+    """Cp_max (left axis) and x_m, x_0 (right axis) against a swept design parameter."""
+    fig, ax = new_figure(title, xlabel, "Cp_max (-)")
+    ax.plot(data.value, data.cp_max, color="tab:blue", label="Cp_max")
+    ax2 = ax.twinx()
+    ax2.plot(data.value, data.x_m, color="tab:green", ls="--", label="x_m (max Cp)")
+    ax2.plot(data.value, data.x_0, color="tab:red", ls="-.", label="x_0 (cut-in)")
+    ax2.set_ylabel("tip speed ratio (-)")
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, loc="best", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
 def build_beans_paper() -> Report:
     rep = Report("beans-paper", "Beans (1987), Figs. 5-12, recomputed",
                  "Beans' closed-form Darrieus model for his base case (2 blades, c/r = 0.1, "
@@ -339,17 +354,7 @@ def build_beans_paper() -> Report:
             (6, "lift_slope_per_rad", np.linspace(5.0, 7.0, 21), "lift slope SL (1/rad)"),
             (7, "drag_coefficient", np.linspace(0.004, 0.016, 25), "profile drag CD (-)")]:
         data = _param_sweep(values, lambda v, key=key: base.with_values(**{key: v}))
-        fig, ax = new_figure(f"Fig. {fig_no}: effect of {label.split(' (')[0]}", label,
-                             "Cp_max (-)")
-        ax.plot(data.value, data.cp_max, color="tab:blue", label="Cp_max")
-        ax2 = ax.twinx()
-        ax2.plot(data.value, data.x_m, color="tab:green", ls="--", label="x_m (max Cp)")
-        ax2.plot(data.value, data.x_0, color="tab:red", ls="-.", label="x_0 (cut-in)")
-        ax2.set_ylabel("tip speed ratio (-)")
-        h1, l1 = ax.get_legend_handles_labels()
-        h2, l2 = ax2.get_legend_handles_labels()
-        ax.legend(h1 + h2, l1 + l2, loc="best", fontsize=8)
-        fig.tight_layout()
+        fig = _optimum_figure(f"Fig. {fig_no}: effect of {label.split(' (')[0]}", label, data)
         rep.figures.append(ReportFigure(f"fig{fig_no}_{key}", fig,
                                         f"Maximum Cp (left) and the tip speed ratios of maximum Cp "
                                         f"and of cut-in (right) against {label}.", data))
@@ -373,17 +378,8 @@ def build_beans_paper() -> Report:
               "the circular arc (90 deg).")
     grid = np.arange(45.0, 90.001, 0.5)
     data = _param_sweep(grid, lambda v: base.with_values(phi_m_deg=v))
-    fig, ax = new_figure("Fig. 9: Cp_max, x_m and x_0 against the blade angle",
-                         "maximum blade angle phi_m (deg)", "Cp_max (-)")
-    ax.plot(data.value, data.cp_max, color="tab:blue", label="Cp_max")
-    ax2 = ax.twinx()
-    ax2.plot(data.value, data.x_m, color="tab:green", ls="--", label="x_m")
-    ax2.plot(data.value, data.x_0, color="tab:red", ls="-.", label="x_0")
-    ax2.set_ylabel("tip speed ratio (-)")
-    h1, l1 = ax.get_legend_handles_labels()
-    h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, loc="best", fontsize=8)
-    fig.tight_layout()
+    fig = _optimum_figure("Fig. 9: Cp_max, x_m and x_0 against the blade angle",
+                          "maximum blade angle phi_m (deg)", data)
     rep.figures.append(ReportFigure("fig9_blade_angle_sweep", fig,
                                     "Maximum Cp and the tip speed ratios x_m and x_0 against "
                                     "phi_m, h/r = 1.", data))
