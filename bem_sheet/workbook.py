@@ -398,19 +398,12 @@ class BemSheet:
                 w.number(row + 1, col, value, is_input=True)
             w.name(self.nm(name), row + 1, col)
         if m.refined:
-            dv01 = DataValidation(type="list", formula1='"0,1"', allow_blank=False)
-            dvh = DataValidation(type="list", formula1='"none,buhl,spera"', allow_blank=False)
-            dvp = DataValidation(type="list", formula1='"none,viterna"', allow_blank=False)
-            base = len(items) - 5
-            for k, dv in enumerate([dv01, dv01, dv01, dvh, dvp]):
-                ref = f"{_col(base + k + 1)}{row + 1}"
-                if k < 3 and k > 0:
-                    dv01.add(ref)
-                elif k == 0:
-                    dv01.add(ref)
-                else:
-                    dv.add(ref)
-            for dv in (dv01, dvh, dvp):
+            # drop-down lists on the five switch cells (the last five items of Table 1)
+            choices = ['"0,1"', '"0,1"', '"0,1"', '"none,buhl,spera"', '"none,viterna"']
+            first = len(items) - len(choices) + 1
+            for k, allowed in enumerate(choices):
+                dv = DataValidation(type="list", formula1=allowed, allow_blank=False)
+                dv.add(f"{_col(first + k)}{row + 1}")
                 w.ws.add_data_validation(dv)
         w.ws.row_dimensions[row].height = 45
 
