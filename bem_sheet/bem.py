@@ -264,21 +264,28 @@ def _aero(phi: np.ndarray, p: ElementProblem) -> dict[str, np.ndarray]:
     """Everything that follows from phi: alpha, CL, CD, C_N, C_in-plane, F, k, kp."""
     sw = p.switches
     s, c = np.sin(phi), np.cos(phi)
-    one = np.ones_like(phi)
     const = p._const
     abs_s = np.abs(s)
     with np.errstate(divide="ignore"):
         # Prandtl (section 3), as tip_loss() and hub_loss(), with the constants precomputed
-        F_tip = prandtl_factor(const["tip_factor"] / abs_s) if sw.tip_loss else one
-        F_hub = prandtl_factor(const["hub_factor"] / abs_s) if sw.hub_loss else one
-    F = F_tip * F_hub
+        F_tip = prandtl_factor(const["tip_factor"] / abs_s) if sw.tip_loss else None
+        F_hub = prandtl_factor(const["hub_factor"] / abs_s) if sw.hub_loss else None
+    if F_tip is None and F_hub is None:
+        F_tip = F_hub = F = np.ones_like(phi)
+    elif F_hub is None:
+        F_hub, F = np.ones_like(phi), F_tip
+    elif F_tip is None:
+        F_tip, F = np.ones_like(phi), F_hub
+    else:
+        F = F_tip * F_hub
     alpha_deg = np.degrees(phi) - const["theta_deg"]  # eq. 5.5
     cl, cd = p.airfoils.coefficients(alpha_deg, p.airfoil_index)
     cn, ct = force_coefficients(cl, cd, phi, s, c)
     sigma = const["solidity"]
     with np.errstate(divide="ignore", invalid="ignore"):
-        k = sigma * cn / (4.0 * F * s * s)
-        kp = sigma * ct / (4.0 * F * s * c) if sw.tangential_induction else np.zeros_like(phi)
+        four_f_s = 4.0 * F * s
+        k = sigma * cn / (four_f_s * s)
+        kp = sigma * ct / (four_f_s * c) if sw.tangential_induction else np.zeros_like(phi)
     return dict(F=F, F_tip=F_tip, F_hub=F_hub, alpha_deg=alpha_deg, cl=cl, cd=cd, cn=cn,
                 ct=ct, k=k, kp=kp, sin=s, cos=c)
 
@@ -295,13 +302,19 @@ def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
     s, c = q["sin"], q["cos"]
     lam = p.local_tsr
     hi = p.switches.high_induction
-    if hi == "none":
-        inv = 1.0 + k  # 1/(1-a) with a = k/(1+k), without the pole at k = -1
-    else:
-        a = axial_induction(k, q["F"], np.abs(phi), hi)
-        mom = k <= _BRANCH_K[hi]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            inv = np.where(mom, 1.0 + k, 1.0 / (1.0 - a))
+    inv = 1.0 + k  # 1/(1-a) on the momentum branch, a = k/(1+k), without the pole at k = -1
+    if hi != "none":
+        m = k > _BRANCH_K[hi]  # the empirical branch: the same a as axial_induction()
+        if m.any():
+            km = k[m]
+            if hi == "buhl":
+                a = buhl_induction(km, q["F"][m])
+            elif hi == "spera":
+                a = spera_induction(km)
+            else:
+                a = glauert_induction(km)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                inv[m] = 1.0 / (1.0 - a)
     swirl = c * (1.0 - kp) / lam
     out = s * inv - swirl
     brake = phi <= 0

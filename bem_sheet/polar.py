@@ -95,7 +95,7 @@ def viterna_coefficients(alpha_rad: np.ndarray, cd_max: float, k_l: float,
 
 
 def wrap_deg(alpha_deg: np.ndarray) -> np.ndarray:
-    """Wrap angles to [-180, 180) deg."""
+    """Wrap angles to [-180, 180) deg, as the workbook's MOD(alpha + 180, 360) - 180."""
     return alpha_deg - 360.0 * np.floor((alpha_deg + 180.0) / 360.0)
 
 
