@@ -57,6 +57,16 @@ def to_json(obj: Any) -> str:
     return json.dumps(obj, indent=2, default=_json_default, allow_nan=False) + "\n"
 
 
+def _show(v: Any) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        return str(bool(v))
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        return f"{v:.6g}"
+    return str(v)
+
+
 def _emit(text: str, output: str | None) -> None:
     if output:
         from .fileio import atomic_write_text
@@ -112,7 +122,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
             result.case.title or "(untitled case)",
             "",
             "Table 1: Independent Parameters",
-            result.table1.T.to_string(header=False),
+            *(f"  {k:<20} {_show(v)}" for k, v in result.table1.iloc[0].items()),
             "",
             "Table 2: Dependent Parameters",
             t2.to_string(index=False, float_format=lambda x: f"{x:.6g}"),

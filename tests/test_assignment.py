@@ -226,3 +226,20 @@ def test_class_of_200_generates_and_grades_in_one_command_each(tmp_path, capsys)
     summary = pd.read_csv(tmp_path / "g.csv")
     assert len(summary) == 200 and (summary.score_pct == 100.0).all()
     print(f"200 students: generate {t_gen:.1f} s, grade {t_grade:.1f} s")
+
+
+def test_refined_sheet_assignment_grades_a_prime_and_switches(tmp_path):
+    r = roster(tmp_path, "student_id,name\nr1,Rae\n")
+    res = generate("swift_example1", r, tmp_path / "o", sheet="refined")
+    manifest = json.loads((res.folder / "manifest.json").read_text())
+    assert manifest["sheet"] == "BEM.Refined"
+    graded = manifest["students"]["r1"]["graded"]
+    quantities = {g["quantity"].split(" [")[0] for g in graded}
+    assert {"Tang. Ind. Factor a'", "Tip loss F_tip", "CN"} <= quantities
+    stu = openpyxl.load_workbook(res.folder / "students" / "r1.xlsx")
+    assert stu.sheetnames == ["BEM.Refined", "Airfoil", "About"]
+    subs = tmp_path / "s"
+    subs.mkdir()
+    shutil.copy(res.folder / "keys" / "r1_key.xlsx", subs / "r1.xlsx")
+    (result,) = grade(res.folder, subs, tmp_path / "g.xlsx")
+    assert result.score_pct == 100.0 and result.graded == len(graded)
