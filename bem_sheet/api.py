@@ -15,7 +15,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .bem import ElementProblem, ElementSolution, Switches, solve_bracket, solve_fixed_point
+from .bem import (
+    ElementProblem,
+    ElementSolution,
+    Switches,
+    section_loads_per_span,
+    solve_bracket,
+    solve_fixed_point,
+)
 from .case import Case, element_widths, load_case, trapezoid_weights
 from .errors import InputError
 from .polar import AirfoilSet
@@ -185,9 +192,8 @@ def result_from_solution(case: Case, problem: ElementProblem,
     b, op = case.blade, case.operating
     rho = op.air_density_kg_m3
     weights = integration_weights(case)
-    q = 0.5 * rho * s["v_rel"] ** 2 * problem.chord * case.rotor.blades
-    thrust_span = q * s["cn"]
-    torque_span = q * s["ct"] * problem.r
+    thrust_span, torque_span = section_loads_per_span(s["v_rel"], s["cn"], s["ct"], problem.chord,
+                                                      problem.r, case.rotor.blades, rho)
     in_table = problem.airfoils.in_range(s["alpha_deg"], problem.airfoil_index)
     t2 = pd.DataFrame({
         "section": np.arange(1, b.sections + 1),
@@ -224,12 +230,12 @@ def result_from_solution(case: Case, problem: ElementProblem,
     })
     thrust = float(t2["thrust_N"].sum())
     torque = float(t2["torque_Nm"].sum())
-    t3 = pd.DataFrame([_totals(case, op.wind_speed_m_s, op.omega_rad_s, thrust, torque)])
+    t3 = pd.DataFrame([rotor_totals(case, op.wind_speed_m_s, op.omega_rad_s, thrust, torque)])
     warnings = _warnings(t2["section"].to_numpy(), sol.converged, in_table, case)
     return BemResult(case, table1_frame(case), t2, t3, sol, warnings)
 
 
-def _totals(case: Case, V: Any, omega: Any, thrust: Any, torque: Any) -> dict[str, Any]:
+def rotor_totals(case: Case, V: Any, omega: Any, thrust: Any, torque: Any) -> dict[str, Any]:
     """T, Q, P = omega Q (5.14), CP (2.1), CT (2.2), CQ = CP/lambda."""
     R = case.rotor.tip_radius_m
     rho = case.operating.air_density_kg_m3
@@ -319,15 +325,16 @@ def sweep(case: Case | str, *, tsr: Sequence[float] | np.ndarray | None = None,
         problem = build_problem(case, V_all[sl], omega_all[sl], pitch_all[sl])
         sol = run_solver(case, problem, full_state=False)
         s = sol.state
-        q = 0.5 * rho * s["v_rel"] ** 2 * problem.chord * case.rotor.blades
+        t_span, q_span = section_loads_per_span(s["v_rel"], s["cn"], s["ct"], problem.chord,
+                                                problem.r, case.rotor.blades, rho)
         w = np.tile(weights, sl.stop - sl.start)
         shape = (sl.stop - sl.start, n_el)
-        thrust[sl] = (q * s["cn"] * w).reshape(shape).sum(axis=1)
-        torque[sl] = (q * s["ct"] * problem.r * w).reshape(shape).sum(axis=1)
+        thrust[sl] = (t_span * w).reshape(shape).sum(axis=1)
+        torque[sl] = (q_span * w).reshape(shape).sum(axis=1)
         bad[sl] = (~sol.converged).reshape(shape).sum(axis=1)
         if progress is not None:
             progress(sl.stop, n_op)
-    totals = _totals(case, V_all, omega_all, thrust, torque)
+    totals = rotor_totals(case, V_all, omega_all, thrust, torque)
     df = pd.DataFrame({
         "tsr": omega_all * R / V_all,
         "wind_speed_m_s": V_all,

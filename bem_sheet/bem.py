@@ -223,6 +223,25 @@ def glauert_induction(k: np.ndarray) -> np.ndarray:
 _BRANCH_K = {"glauert": 0.5, "buhl": 2.0 / 3.0, "spera": SPERA_AC / (1.0 - SPERA_AC)}
 
 
+def empirical_induction(k: np.ndarray, F: np.ndarray, high_induction: str) -> np.ndarray:
+    """a on the high-induction branch named (buhl, spera or glauert), for k past its branch
+    point ``_BRANCH_K[high_induction]``."""
+    if high_induction == "buhl":
+        return buhl_induction(k, F)
+    if high_induction == "spera":
+        return spera_induction(k)
+    return glauert_induction(k)
+
+
+def section_loads_per_span(v_rel: np.ndarray, cn: np.ndarray, ct: np.ndarray, chord: np.ndarray,
+                           r: np.ndarray, blades: int,
+                           rho: float) -> tuple[np.ndarray, np.ndarray]:
+    """Thrust and torque per unit span (N/m, N m/m): B (1/2) rho V_rel^2 c C_N and
+    B (1/2) rho V_rel^2 c C_in-plane r (Swift eqs 5.10 and 5.11 without dr)."""
+    q = 0.5 * rho * v_rel ** 2 * chord * blades
+    return q * cn, q * ct * r
+
+
 def axial_induction(k: np.ndarray, F: np.ndarray, phi: np.ndarray,
                     high_induction: str = "none") -> np.ndarray:
     """Axial induction factor a from k = sigma' C_N / (4 F sin^2 phi).
@@ -236,13 +255,7 @@ def axial_induction(k: np.ndarray, F: np.ndarray, phi: np.ndarray,
     if high_induction != "none":
         m = k > _BRANCH_K[high_induction]
         if np.any(m):
-            km = k[m]
-            if high_induction == "buhl":
-                a[m] = buhl_induction(km, np.broadcast_to(F, k.shape)[m])
-            elif high_induction == "spera":
-                a[m] = spera_induction(km)
-            else:
-                a[m] = glauert_induction(km)
+            a[m] = empirical_induction(k[m], np.broadcast_to(F, k.shape)[m], high_induction)
     brake = phi < 0
     if brake.any():
         kb = k[brake]
@@ -306,13 +319,7 @@ def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
     if hi != "none":
         m = k > _BRANCH_K[hi]  # the empirical branch: the same a as axial_induction()
         if m.any():
-            km = k[m]
-            if hi == "buhl":
-                a = buhl_induction(km, q["F"][m])
-            elif hi == "spera":
-                a = spera_induction(km)
-            else:
-                a = glauert_induction(km)
+            a = empirical_induction(k[m], q["F"][m], hi)
             with np.errstate(divide="ignore", invalid="ignore"):
                 inv[m] = 1.0 / (1.0 - a)
     swirl = c * (1.0 - kp) / lam

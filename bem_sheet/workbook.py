@@ -19,7 +19,6 @@ Every formula cell carries its cached value: the solver's number for that cell.
 
 from __future__ import annotations
 
-import math
 import platform
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,8 +31,8 @@ from openpyxl.styles import PatternFill
 from openpyxl.worksheet.datavalidation import DataValidation
 
 from . import __version__
-from .api import build_problem, integration_weights, solve, sweep
-from .bem import ElementProblem, element_state, solve_fixed_point
+from .api import build_problem, integration_weights, rotor_totals, solve, sweep
+from .bem import ElementProblem, element_state, section_loads_per_span, solve_fixed_point
 from .case import Case, load_case
 from .errors import InputError
 from .polar import (
@@ -45,7 +44,7 @@ from .polar import (
     NominalAirfoil,
     Polar,
 )
-from .xlsx import HEADER_FONT, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter, save_workbook
+from .xlsx import HEADER_FONT, INPUT_FILL, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter, save_workbook
 
 #: Fill of the cells a student is to complete.
 BLANK_FILL = PatternFill("solid", fgColor="DDEBF7")
@@ -393,7 +392,7 @@ class BemSheet:
                 w.formula(row + 1, col, formula, value, fmt="0.0000")
             elif isinstance(value, str):
                 cc = w.text(row + 1, col, value)
-                cc.fill = _input_fill()
+                cc.fill = INPUT_FILL
             else:
                 w.number(row + 1, col, value, is_input=True)
             w.name(self.nm(name), row + 1, col)
@@ -523,10 +522,9 @@ class BemSheet:
             "ap_new": st["a_prime_new"], "error_p": st["error_prime"],
             "alook": alook, "row": rows, "sigma": m.problem.solidity,
         }
-        q = 0.5 * m.case.operating.air_density_kg_m3 * st["v_rel"] ** 2 * b.chord_m * \
-            m.case.rotor.blades
-        values["dT"] = q * st["cn"] * m.weights
-        values["dQ"] = q * st["ct"] * b.r_m * m.weights
+        t_span, q_span = self.loads_per_span()
+        values["dT"] = t_span * m.weights
+        values["dQ"] = q_span * m.weights
         for i in range(self.n):
             row = self.first + i
             ref = {key: self.cell(key, i) for key in self.cols}
@@ -624,6 +622,12 @@ class BemSheet:
                     key="--iteration circular", show_value=False)
             w.formula(row, self.cols["a"], text, st["a"][i], fmt=FMT)
 
+    def loads_per_span(self) -> tuple[np.ndarray, np.ndarray]:
+        """The solver's thrust and torque per unit span at the sheet's state (eqs 5.10, 5.11)."""
+        st, c = self.m.state, self.m.case
+        return section_loads_per_span(st["v_rel"], st["cn"], st["ct"], c.blade.chord_m,
+                                      c.blade.r_m, c.rotor.blades, c.operating.air_density_kg_m3)
+
     # ------------------------------------------------------------------ Table 3
     def write_table3(self) -> dict[str, float]:
         w, m, nm = self.w, self.m, self.nm
@@ -632,15 +636,12 @@ class BemSheet:
         dT = f"{_col(self.cols['dT'])}{self.first}:{_col(self.cols['dT'])}{self.last}"
         dQ = f"{_col(self.cols['dQ'])}{self.first}:{_col(self.cols['dQ'])}{self.last}"
         err = f"{_col(self.cols['error'])}{self.first}:{_col(self.cols['error'])}{self.last}"
-        st, b = m.state, m.case.blade
-        op = m.case.operating
-        q = 0.5 * op.air_density_kg_m3 * st["v_rel"] ** 2 * b.chord_m * m.case.rotor.blades
-        T = float(np.sum(q * st["cn"] * m.weights))
-        Q = float(np.sum(q * st["ct"] * b.r_m * m.weights))
-        P = op.omega_rad_s * Q
-        A = math.pi * m.case.rotor.tip_radius_m ** 2
-        cp = P / (0.5 * op.air_density_kg_m3 * A * op.wind_speed_m_s ** 3)
-        ct = T / (0.5 * op.air_density_kg_m3 * A * op.wind_speed_m_s ** 2)
+        st, op = m.state, m.case.operating
+        t_span, q_span = self.loads_per_span()
+        T = float(np.sum(t_span * m.weights))
+        Q = float(np.sum(q_span * m.weights))
+        tot = rotor_totals(m.case, op.wind_speed_m_s, op.omega_rad_s, T, Q)
+        P, cp, ct = tot["power_W"], tot["cp"], tot["ct"]
         sse = float(np.sum(st["error"] ** 2) + (np.sum(st["error_prime"] ** 2) if m.refined else 0))
         if m.refined:
             e2 = f"{_col(self.cols['error_p'])}{self.first}:{_col(self.cols['error_p'])}{self.last}"
@@ -757,12 +758,6 @@ def _lookup_values(m: SheetModel, state: dict[str, np.ndarray] | None = None):
             idx = int(np.searchsorted(af.alpha_deg, x, side="right"))
             rows[i] = min(max(idx, 1), len(af.alpha_deg) - 1)
     return alook, rows
-
-
-def _input_fill():
-    from .xlsx import INPUT_FILL
-
-    return INPUT_FILL
 
 
 # --------------------------------------------------------------------------- other sheets
