@@ -291,3 +291,13 @@ def test_two_windmill_roots_bracket_takes_swifts_branch():
     assert br.converged and fp.converged
     assert (br.table2.a < 0.5).all()
     np.testing.assert_allclose(br.table2.a, fp.table2.a, atol=1e-11)
+
+
+def test_public_prandtl_functions_equal_the_solvers_factors():
+    from bem_sheet.bem import hub_loss, tip_loss
+
+    t2 = bem_sheet.solve("nrel5mw").table2
+    phi = np.radians(t2.phi_deg.to_numpy())
+    np.testing.assert_allclose(tip_loss(3, t2.r_m.to_numpy(), 63.0, phi), t2.F_tip, rtol=1e-13)
+    np.testing.assert_allclose(hub_loss(3, t2.r_m.to_numpy(), 1.5, phi), t2.F_hub, rtol=1e-13)
+    assert (t2.F_tip < 1).any() and (t2.F_hub < 1).any()
