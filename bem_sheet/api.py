@@ -23,12 +23,21 @@ from .bem import (
     solve_bracket,
     solve_fixed_point,
 )
-from .case import Case, element_widths, load_case, trapezoid_weights
+from .case import (
+    MAX_WIND_SPEED_M_S,
+    Case,
+    check_tip_speed_ratio,
+    element_widths,
+    load_case,
+    trapezoid_weights,
+)
 from .errors import InputError
 from .polar import AirfoilSet
 
 #: Betz limit 16/27 (Swift eq. 3.8 at a = 1/3).
 BETZ_LIMIT = 16.0 / 27.0
+#: Most operating points one sweep may ask for (tsr or wind speeds x pitch angles).
+MAX_SWEEP_POINTS = 1_000_000
 
 
 def build_problem(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
@@ -298,17 +307,26 @@ def sweep(case: Case | str, *, tsr: Sequence[float] | np.ndarray | None = None,
     R = case.rotor.tip_radius_m
     op = case.operating
     pitches = _as_array("pitch_deg", op.pitch_deg if pitch_deg is None else pitch_deg)
+    if np.any(np.abs(pitches) > 90.0):
+        raise InputError("pitch angles must be in [-90, 90] deg", key="pitch_deg",
+                         value=float(pitches[np.abs(pitches) > 90.0][0]))
     if tsr is not None:
         lam = _as_array("tsr", tsr)
-        if np.any(lam <= 0):
-            raise InputError("tip speed ratios must be > 0", key="tsr", value=float(lam.min()))
+        check_tip_speed_ratio(lam, "sweep", "tsr")
         V = np.full(lam.size, op.wind_speed_m_s)
         omega = lam * V / R
     else:
         V = _as_array("wind_speed", wind_speed)
-        if np.any(V <= 0):
-            raise InputError("wind speeds must be > 0 m/s", key="wind_speed", value=float(V.min()))
+        if np.any(V <= 0) or np.any(V > MAX_WIND_SPEED_M_S):
+            raise InputError(f"wind speeds must be in (0, {MAX_WIND_SPEED_M_S:g}] m/s",
+                             key="wind_speed", value=float(V[(V <= 0) | (V > MAX_WIND_SPEED_M_S)][0]))
         omega = np.full(V.size, op.omega_rad_s)
+        lam = omega * R / V
+        check_tip_speed_ratio(lam, "sweep", "wind_speed (at the case's rotor speed)")
+    if lam.size * pitches.size > MAX_SWEEP_POINTS:
+        raise InputError(f"{lam.size} tip speed ratios or wind speeds x {pitches.size} pitch angles "
+                         f"= {lam.size * pitches.size} points; at most {MAX_SWEEP_POINTS:,}",
+                         key="sweep", show_value=False)
     V_all = np.tile(V, pitches.size)
     omega_all = np.tile(omega, pitches.size)
     pitch_all = np.repeat(pitches, V.size)
@@ -336,7 +354,8 @@ def sweep(case: Case | str, *, tsr: Sequence[float] | np.ndarray | None = None,
             progress(sl.stop, n_op)
     totals = rotor_totals(case, V_all, omega_all, thrust, torque)
     df = pd.DataFrame({
-        "tsr": omega_all * R / V_all,
+        # the tip speed ratios as given (not recomputed from omega, which rounds 8 to 7.999...)
+        "tsr": np.tile(lam, pitches.size) if tsr is not None else omega_all * R / V_all,
         "wind_speed_m_s": V_all,
         "omega_rad_s": omega_all,
         "pitch_deg": pitch_all,

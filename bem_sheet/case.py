@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError, format_range
+from .fileio import read_text
 from .polar import NOMINAL_NAME, Airfoil, NominalAirfoil, Polar, load_airfoil
 from .resources import templates_dir
 
@@ -161,7 +162,7 @@ class Case:
                                   "rotor_speed_rpm", "title"])
                 raise InputError(f"unknown override; allowed: {', '.join(allowed)}", key=key,
                                  value=value)
-        operating = _check_operating({**self.operating.__dict__, **op}, src)
+        operating = _check_operating({**self.operating.__dict__, **op}, src, self.rotor)
         new_model = _check_model({**self.model.__dict__, **model}, src, self.rotor)
         return replace(self, title=title, operating=operating, model=new_model)
 
@@ -208,11 +209,10 @@ def resolve_case_path(spec: str | Path) -> Path:
 
 
 def read_toml(path: Path) -> dict[str, Any]:
+    """Parse a TOML case file: UTF-8, with or without a byte-order mark."""
+    text = read_text(path, "the case file")
     try:
-        with path.open("rb") as fh:
-            return tomllib.load(fh)
-    except OSError as exc:
-        raise InputError(f"cannot read case file: {exc.strerror}", source=path) from None
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"not valid TOML: {exc}", source=path) from None
 
@@ -266,7 +266,7 @@ def case_from_dict(data: dict[str, Any], source: Path | str | None = None) -> Ca
                          key="operating.omega_rad_s")
     if "wind_speed_m_s" not in op_values:
         raise InputError("missing key", source=src, key="operating.wind_speed_m_s")
-    operating = _check_operating(op_values, src)
+    operating = _check_operating(op_values, src, rotor)
     _only_keys(model_t, tuple(Model.__dataclass_fields__), src, "model")
     model = _check_model({**Model().__dict__, **model_t}, src, rotor)
     return Case(title, rotor, blade, operating, model, Path(source) if isinstance(source, Path)
@@ -322,10 +322,7 @@ def _check_blade(t: dict[str, Any], src: str, base_dir: Path, rotor: Rotor) -> B
 
 
 def _read_stations(path: Path, hub: float, tip: float):
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"cannot read station table: {exc.strerror}", source=path) from None
+    text = read_text(path, "the station table")
     rows = [(i, line) for i, line in enumerate(text.splitlines(), start=1)
             if line.strip() and not line.lstrip().startswith("#")]
     if not rows:
@@ -371,10 +368,27 @@ def _parse_float(text: str, source: Path, key: str) -> float:
         raise InputError("not a number", source=source, key=key, value=text) from None
 
 
-def _check_operating(v: dict[str, Any], src: str) -> Operating:
-    return Operating(
+#: Largest wind speed (m/s) and tip speed ratio a case may ask for: past them the BEM
+#: equations still have roots, but no rotor operates there (a wind speed of 1e-300 m/s gives
+#: a = 1e15 in the propeller-brake branch and a CP of 1e21).
+MAX_WIND_SPEED_M_S = 200.0
+MAX_TIP_SPEED_RATIO = 200.0
+
+
+def check_tip_speed_ratio(tsr: Any, src: str, key: str) -> None:
+    """Raise when a tip speed ratio (one or many) is outside (0, MAX_TIP_SPEED_RATIO]."""
+    arr = np.atleast_1d(np.asarray(tsr, dtype=float))
+    bad = ~(np.isfinite(arr) & (arr > 0) & (arr <= MAX_TIP_SPEED_RATIO))
+    if bad.any():
+        raise InputError(f"gives a tip speed ratio omega R / V of {float(arr[bad][0]):.6g}; "
+                         f"allowed: (0, {MAX_TIP_SPEED_RATIO:g}]", source=src, key=key,
+                         show_value=False)
+
+
+def _check_operating(v: dict[str, Any], src: str, rotor: Rotor | None = None) -> Operating:
+    op = Operating(
         wind_speed_m_s=_number(v["wind_speed_m_s"], src, "operating.wind_speed_m_s", low=0.0,
-                               low_open=True),
+                               high=MAX_WIND_SPEED_M_S, low_open=True),
         omega_rad_s=_number(v["omega_rad_s"], src, "operating.omega_rad_s", low=0.0,
                             low_open=True),
         pitch_deg=_number(v.get("pitch_deg", 0.0), src, "operating.pitch_deg", low=-90.0,
@@ -382,6 +396,10 @@ def _check_operating(v: dict[str, Any], src: str) -> Operating:
         air_density_kg_m3=_number(v.get("air_density_kg_m3", 1.225), src,
                                   "operating.air_density_kg_m3", low=0.0, low_open=True),
     )
+    if rotor is not None:
+        check_tip_speed_ratio(op.omega_rad_s * rotor.tip_radius_m / op.wind_speed_m_s, src,
+                              "operating.wind_speed_m_s and omega_rad_s")
+    return op
 
 
 def _check_model(v: dict[str, Any], src: str, rotor: Rotor) -> Model:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 import warnings
 from collections.abc import Callable, Sequence
@@ -16,7 +17,8 @@ from typing import Any
 import numpy as np
 
 from . import __version__
-from .errors import BemSheetError, InputError
+from .errors import BemSheetError, InputError, InternalError
+from .fileio import atomic_write_text, check_writable, frame_to_csv, write_error
 
 PROG = "bem-sheet"
 
@@ -34,11 +36,30 @@ def parse_range(text: str, name: str) -> np.ndarray:
         raise InputError("expected START:STOP:STEP", key=name, value=text)
     start, stop, step = nums
     if not all(np.isfinite(nums)) or step <= 0 or stop < start:
-        raise InputError("need STEP > 0 and STOP >= START", key=name, value=text)
-    count = int(np.floor((stop - start) / step + 1e-9)) + 1
-    if count > 1_000_000:
-        raise InputError(f"{count} points is too many (at most 1,000,000)", key=name, value=text)
-    return start + step * np.arange(count)
+        raise InputError("need finite numbers, STEP > 0 and STOP >= START", key=name, value=text)
+    with np.errstate(over="ignore", invalid="ignore"):
+        span = (stop - start) / step  # may overflow to inf for a huge range or a tiny step
+    if not np.isfinite(span) or span + 1 > MAX_RANGE_POINTS:
+        raise InputError(f"too many points (at most {MAX_RANGE_POINTS:,})", key=name, value=text)
+    count = int(np.floor(span + 1e-9)) + 1
+    # the grid as the user wrote it: START + i STEP rounded to the digits of the inputs, so
+    # 4:8:2 gives 4.0, 6.0, 8.0 (not 7.999999999999998)
+    return grid_as_written(start, step, count)
+
+
+#: Most points one START:STOP:STEP range may give.
+MAX_RANGE_POINTS = 1_000_000
+
+
+def grid_as_written(start: float, step: float, count: int) -> np.ndarray:
+    """START + i STEP, i = 0..count-1, each rounded to 12 significant digits of the grid's
+    scale, so that decimal inputs give the decimal values the user typed."""
+    x = start + step * np.arange(count)
+    scale = max(abs(start), abs(start + step * (count - 1)), abs(step))
+    if scale == 0:
+        return x
+    digits = 12 - int(np.floor(np.log10(scale)))
+    return np.round(x, digits) if 0 <= digits <= 300 else x
 
 
 def _json_default(v: Any) -> Any:
@@ -53,8 +74,23 @@ def _json_default(v: Any) -> Any:
     raise TypeError(f"not JSON serialisable: {type(v)}")
 
 
+def _finite_or_null(obj: Any) -> Any:
+    """Replace NaN and infinities (which JSON cannot hold) by None, recursively."""
+    if isinstance(obj, dict):
+        return {k: _finite_or_null(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite_or_null(v) for v in obj]
+    if isinstance(obj, (float, np.floating)) and not np.isfinite(obj):
+        return None
+    if isinstance(obj, np.ndarray):
+        return _finite_or_null(obj.tolist())
+    return obj
+
+
 def to_json(obj: Any) -> str:
-    return json.dumps(obj, indent=2, default=_json_default, allow_nan=False) + "\n"
+    """JSON text; numbers that are not finite are written as null."""
+    return json.dumps(_finite_or_null(obj), indent=2, default=_json_default,
+                      allow_nan=False) + "\n"
 
 
 def _show(v: Any) -> str:
@@ -67,14 +103,24 @@ def _show(v: Any) -> str:
     return str(v)
 
 
-def _emit(text: str, output: str | None) -> None:
+def _emit(text: str, output: str | None, force: bool = False) -> None:
     if output:
-        from .fileio import atomic_write_text
-
-        atomic_write_text(output, text)
+        atomic_write_text(output, text, force=force)
         print(f"{PROG}: wrote {output}", file=sys.stderr)
     else:
-        sys.stdout.write(text)
+        try:
+            sys.stdout.write(text)
+            sys.stdout.flush()
+        except OSError as exc:
+            if isinstance(exc, BrokenPipeError):
+                raise
+            raise write_error(Path("<standard output>"), exc) from None
+
+
+def _check_output(args: argparse.Namespace) -> None:
+    """Refuse an existing -o file without --force before any work is done."""
+    if getattr(args, "stdout_or_file", False) and args.output:
+        check_writable(Path(args.output), force=getattr(args, "force", False))
 
 
 def _progress_bar(total: int) -> Callable[[int, int], None] | None:
@@ -113,7 +159,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if args.format == "json":
         text = to_json(result.to_dict())
     elif args.format == "csv":
-        text = result.table2.to_csv(index=False)
+        text = frame_to_csv(result.table2)
     else:
         t2 = result.table2[["section", "r_m", "a", "a_prime", "phi_deg", "alpha_deg",
                             "v_rel_m_s", "cl", "cd", "cn", "ct", "F", "a_new", "error",
@@ -133,7 +179,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         ])
     for w in result.warnings:
         print(f"{PROG}: warning: {w}", file=sys.stderr)
-    _emit(text, args.output)
+    _emit(text, args.output, args.force)
     return 0
 
 
@@ -163,12 +209,12 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         text = to_json({"title": case.title, "points": df.to_dict(orient="records"),
                         "warnings": df.attrs.get("warnings", [])})
     elif args.format == "csv":
-        text = df.to_csv(index=False)
+        text = frame_to_csv(df)
     else:
         text = df.to_string(index=False, float_format=lambda x: f"{x:.6g}") + "\n"
     for w in df.attrs.get("warnings", []):
         print(f"{PROG}: warning: {w}", file=sys.stderr)
-    _emit(text, args.output)
+    _emit(text, args.output, args.force)
     return 0
 
 
@@ -206,7 +252,7 @@ def cmd_vawt(args: argparse.Namespace) -> int:
                             for r in df.itertuples()]
         text = to_json(out)
     elif args.format == "csv":
-        text = df.to_csv(index=False)
+        text = frame_to_csv(df)
     else:
         def f(v: Any) -> str:
             return "none" if v is None else f"{v:.6g}"
@@ -221,7 +267,7 @@ def cmd_vawt(args: argparse.Namespace) -> int:
                 f"{f(summary['x_cut_in'])}; a reaches 1 at x {f(summary['x_limit_a_equals_1'])}",
                 ""]
         text = "\n".join(head) + df.to_string(index=False, float_format=lambda v: f"{v:.6g}") + "\n"
-    _emit(text, args.output)
+    _emit(text, args.output, args.force)
     return 0
 
 
@@ -251,7 +297,8 @@ def cmd_assignment(args: argparse.Namespace) -> int:
 def cmd_grade(args: argparse.Namespace) -> int:
     from .assignment import grade
 
-    results = grade(args.key_dir, args.submissions_dir, args.output, rtol=args.rtol)
+    results = grade(args.key_dir, args.submissions_dir, args.output, rtol=args.rtol,
+                    force=args.force)
     graded = [r for r in results if r.status == "graded"]
     mean = sum(r.score_pct for r in graded) / len(graded) if graded else 0.0
     others = {s: sum(r.status == s for r in results) for s in ("missing", "unreadable",
@@ -293,7 +340,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--solver", choices=["bracket", "fixed-point"])
     s.add_argument("--format", choices=["table", "csv", "json"], default="table")
     s.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout")
-    s.set_defaults(func=cmd_solve)
+    s.add_argument("--force", action="store_true", help="overwrite an existing -o file")
+    s.set_defaults(func=cmd_solve, stdout_or_file=True)
 
     s = sub.add_parser("sweep", help="Cp, Ct against tip speed ratio or wind speed")
     s.add_argument("case", help="case file (TOML) or bundled case name")
@@ -303,7 +351,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--solver", choices=["bracket", "fixed-point"])
     s.add_argument("--format", choices=["table", "csv", "json"], default="table")
     s.add_argument("-o", "--output", metavar="FILE")
-    s.set_defaults(func=cmd_sweep)
+    s.add_argument("--force", action="store_true", help="overwrite an existing -o file")
+    s.set_defaults(func=cmd_sweep, stdout_or_file=True)
 
     s = sub.add_parser("workbook", help="write the live Excel workbook of a case")
     s.add_argument("case", nargs="?", help="case file or bundled name (default: Swift's Example 1 "
@@ -326,7 +375,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "against azimuth at tip speed ratio X")
     s.add_argument("--format", choices=["table", "csv", "json"], default="table")
     s.add_argument("-o", "--output", metavar="FILE")
-    s.set_defaults(func=cmd_vawt)
+    s.add_argument("--force", action="store_true", help="overwrite an existing -o file")
+    s.set_defaults(func=cmd_vawt, stdout_or_file=True)
 
     s = sub.add_parser("report", help="write comparison reports (HTML, PNG, CSV)")
     s.add_argument("names", nargs="*", metavar="NAME", help="report names, or all (default)")
@@ -354,6 +404,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", default="grades.xlsx", metavar="REPORT",
                    help="feedback workbook (default grades.xlsx; the summary also as .csv)")
     s.add_argument("--rtol", type=float, default=1e-3, help="relative tolerance (default 1e-3)")
+    s.add_argument("--force", action="store_true", help="overwrite an existing report (.xlsx "
+                   "and .csv)")
     s.set_defaults(func=cmd_grade)
 
     s = sub.add_parser("cases", help="list the bundled case templates")
@@ -368,24 +420,67 @@ def build_parser() -> argparse.ArgumentParser:
 _EXTRA_COMMANDS: list[Callable[[Any], None]] = []
 
 
+class Terminated(BaseException):
+    """Raised by the SIGTERM handler so that every ``finally`` (temporary files) runs."""
+
+
+def _on_sigterm(signum: int, frame: Any) -> None:
+    raise Terminated()
+
+
+#: Where to report a bug (printed with internal errors).
+REPORT_HINT = ("this is a bug in bem_sheet, not a problem with your input: please report it "
+               "with the command you ran and the files it read")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line. Exit status: 0 done, 2 bad input (one line on stderr),
+    1 an internal error (a bug; one line and a hint to report it), 130/143 interrupted."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = None
+    try:
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:  # not the main thread: leave signals alone
+        previous = None
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
+            _check_output(args)
             code = args.func(args)
         for w in caught:
             print(f"{PROG}: warning: {w.message}", file=sys.stderr)
         return code
+    except InternalError as exc:
+        print(f"{PROG}: internal error: {_one_line(exc)}; {REPORT_HINT}", file=sys.stderr)
+        return 1
     except BemSheetError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print(f"{PROG}: terminated", file=sys.stderr)
+        return 143
     except BrokenPipeError:
         return 0
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"{PROG}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # a bug: say so briefly, never a traceback
+        print(f"{PROG}: internal error: {type(exc).__name__}: {_one_line(exc)}; {REPORT_HINT}",
+              file=sys.stderr)
+        return 1
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _one_line(exc: BaseException, limit: int = 600) -> str:
+    text = " ".join(str(exc).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 if __name__ == "__main__":  # pragma: no cover

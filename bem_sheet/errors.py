@@ -14,6 +14,22 @@ class BemSheetError(Exception):
     """Base class of every error bem_sheet raises on purpose."""
 
 
+#: Longest value shown in an error message, and longest message (characters).
+MAX_VALUE_CHARS = 120
+MAX_MESSAGE_CHARS = 600
+
+
+def _short(text: str, limit: int) -> str:
+    """``text`` cut to ``limit`` characters, with a note of how much was left out."""
+    if len(text) <= limit:
+        return text
+    return text[: limit - 30] + f"... ({len(text) - limit + 30} more characters)"
+
+
+class InternalError(BemSheetError):
+    """A bug in bem_sheet, not a problem with the input: the command line exits with 1."""
+
+
 class InputError(BemSheetError, ValueError):
     """Bad input: a case file, an airfoil table, a command-line value.
 
@@ -38,8 +54,8 @@ class InputError(BemSheetError, ValueError):
         value: object = None,
         show_value: bool = True,
     ) -> None:
-        self.source = str(source) if source is not None else None
-        self.key = key
+        self.source = _short(str(source), MAX_VALUE_CHARS) if source is not None else None
+        self.key = _short(key, MAX_VALUE_CHARS) if key is not None else None
         self.value = value
         where = []
         if self.source:
@@ -50,8 +66,8 @@ class InputError(BemSheetError, ValueError):
         if text:
             text += ": "
         if show_value and value is not None:
-            text += f"{value!r}: "
-        super().__init__(text + message)
+            text += _short(repr(value), MAX_VALUE_CHARS) + ": "
+        super().__init__(_short(text + message, MAX_MESSAGE_CHARS))
 
 
 def format_range(low: float | None, high: float | None, *, low_open: bool = False,

@@ -1,18 +1,35 @@
-"""Atomic file output: write to a temporary file beside the target, then rename.
+"""File input and output shared by every command.
 
-A failure part-way never leaves a half-written file, nor clobbers the old one.
+* Atomic output: write to a temporary file beside the target, then rename. A failure
+  part-way never leaves a half-written file, nor clobbers the old one. The new file
+  gets the mode a plain ``open()`` would give it under the process umask (or keeps the
+  mode of the file it replaces), so answer keys and grades stay as private as the user
+  made them.
+* No clobbering: an existing file is replaced only with ``force``.
+* CSV output that never runs as a formula in a spreadsheet (OWASP "CSV injection"):
+  text fields starting with ``= + - @``, a tab or a carriage return get a leading
+  apostrophe; numbers stay numbers.
+* Text input: UTF-8, with or without Excel's byte-order mark; anything else (Excel's
+  "CSV" saves Windows-1252) is a clear error.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import stat
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
+
+import pandas as pd
 
 from .errors import InputError
+
+#: Leading characters that make a spreadsheet read a CSV field as a formula.
+FORMULA_TRIGGERS = ("=", "+", "-", "@", "\t", "\r")
 
 
 def is_special(path: Path) -> bool:
@@ -26,17 +43,48 @@ def is_special(path: Path) -> bool:
 
 def check_writable(path: Path, *, force: bool = True) -> None:
     """Raise a clear error if ``path`` cannot be written (or exists and not ``force``)."""
+    path = Path(path)
     if is_special(path):
         return
-    if path.exists() and not force:
-        raise InputError("file exists; pass --force to overwrite it", source=path)
     if path.is_dir():
         raise InputError("is a folder, not a file", source=path)
+    if path.exists() and not force:
+        raise InputError("file exists; pass --force to overwrite it", source=path)
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
         raise InputError("the folder does not exist", source=parent)
     if not os.access(parent, os.W_OK):
         raise InputError("the folder is not writable", source=parent)
+
+
+def current_umask() -> int:
+    """The process umask (read from /proc where it can be, else set and restored)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def new_file_mode(path: Path) -> int:
+    """The mode for a file written at ``path``: the replaced file's, else 0666 less the umask."""
+    try:
+        st = os.stat(path)
+        if stat.S_ISREG(st.st_mode):
+            return stat.S_IMODE(st.st_mode)
+    except OSError:
+        pass
+    return 0o666 & ~current_umask()
+
+
+def write_error(path: Path, exc: OSError) -> InputError:
+    """An OSError while writing ``path`` as a one-line input error."""
+    reason = exc.strerror or errno.errorcode.get(exc.errno or 0, str(exc))
+    return InputError(f"cannot write: {reason}", source=path)
 
 
 @contextlib.contextmanager
@@ -46,17 +94,26 @@ def atomic_path(path: str | Path, *, force: bool = True) -> Iterator[Path]:
     check_writable(path, force=force)
     if is_special(path):
         # a device or pipe (/dev/stdout, /dev/null): write straight to it, never replace it
-        yield path
+        try:
+            yield path
+        except OSError as exc:
+            raise write_error(path, exc) from None
         return
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    except OSError as exc:
+        raise write_error(path, exc) from None
     os.close(fd)
     tmp_path = Path(tmp)
     try:
-        yield tmp_path
-        if not force and path.exists():
-            raise InputError("file exists; pass --force to overwrite it", source=path)
-        os.chmod(tmp_path, 0o644)
-        os.replace(tmp_path, path)
+        try:
+            yield tmp_path
+            if not force and path.exists():
+                raise InputError("file exists; pass --force to overwrite it", source=path)
+            os.chmod(tmp_path, new_file_mode(path))
+            os.replace(tmp_path, path)
+        except OSError as exc:
+            raise write_error(path, exc) from None
     finally:
         if tmp_path.exists():
             tmp_path.unlink()
@@ -65,4 +122,49 @@ def atomic_path(path: str | Path, *, force: bool = True) -> Iterator[Path]:
 def atomic_write_text(path: str | Path, text: str, *, force: bool = True) -> None:
     """Write ``text`` to ``path`` atomically."""
     with atomic_path(path, force=force) as tmp:
-        tmp.write_text(text, encoding="utf-8")
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(text)
+
+
+def neutralise(value: Any) -> Any:
+    """A text value that cannot run as a spreadsheet formula: a leading apostrophe before
+    ``= + - @``, tab or carriage return (OWASP's rule for CSV injection); other values as they are."""
+    if isinstance(value, str) and value.startswith(FORMULA_TRIGGERS):
+        return "'" + value
+    return value
+
+
+def csv_safe(df: pd.DataFrame) -> pd.DataFrame:
+    """A copy of ``df`` whose text cells (and column names) are neutralised for CSV output."""
+    out = df.copy()
+    for col in out.columns:
+        if out[col].dtype == object or pd.api.types.is_string_dtype(out[col]):
+            out[col] = out[col].map(neutralise)
+    out.columns = [neutralise(str(c)) for c in out.columns]
+    return out
+
+
+def frame_to_csv(df: pd.DataFrame, **kwargs: Any) -> str:
+    """``df`` as CSV text, with every text field neutralised (see :func:`neutralise`)."""
+    return csv_safe(df).to_csv(index=False, **kwargs)
+
+
+def write_csv(df: pd.DataFrame, path: str | Path, *, force: bool = True, **kwargs: Any) -> None:
+    """Write ``df`` as a CSV file atomically, every text field neutralised."""
+    atomic_write_text(path, frame_to_csv(df, **kwargs), force=force)
+
+
+def read_text(path: str | Path, what: str) -> str:
+    """The text of a UTF-8 file (a byte-order mark is dropped), or a clear InputError."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise InputError(f"cannot read {what}: {exc.strerror}", source=path) from None
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputError(
+            f"{what} is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}); "
+            "save it as UTF-8 (Excel: 'CSV UTF-8'; its plain 'CSV' is Windows-1252)",
+            source=path) from None

@@ -39,7 +39,8 @@ def soffice_path() -> str | None:
 def recalculate(paths: list[Path], outdir: Path, *, timeout: float = 300.0) -> list[Path]:
     """Open each workbook in LibreOffice, recalculate every formula, save as xlsx in ``outdir``.
 
-    Returns the recalculated files (same names, in ``outdir``).
+    Returns the recalculated files: ``outdir / (stem + ".xlsx")`` for each input (LibreOffice
+    names its output so, whatever the input's suffix: ``x.XLSX`` and ``x.xlsm`` give ``x.xlsx``).
     """
     exe = soffice_path()
     if exe is None:
@@ -57,7 +58,9 @@ def recalculate(paths: list[Path], outdir: Path, *, timeout: float = 300.0) -> l
         cmd = [exe, "--headless", "--norestore", "--nologo", "--nodefault",
                f"-env:UserInstallation={profile.as_uri()}", "--convert-to", "xlsx",
                "--outdir", str(outdir), *[str(p) for p in paths]]
-        started = {p: (outdir / Path(p).name) for p in paths}
+        started = {p: (outdir / (Path(p).stem + ".xlsx")) for p in paths}
+        if len(set(started.values())) != len(started):
+            raise BemSheetError("two inputs would give the same output name in " + str(outdir))
         for out in started.values():
             if out.exists():
                 out.unlink()

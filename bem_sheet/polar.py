@@ -320,7 +320,8 @@ def load_polar(path: str | Path, *, reynolds: float | None = None) -> Polar:
     """Load a tabulated polar, detecting the format (AeroDyn v13, CACTUS, CSV)."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8", errors="replace")
+        # numbers are ASCII; a comment in another encoding must not stop the load
+        text = path.read_bytes().decode("utf-8-sig", errors="replace")
     except OSError as exc:
         raise InputError(f"cannot read airfoil file: {exc.strerror}", source=path) from None
     lines = text.splitlines()
@@ -427,9 +428,11 @@ def _parse_cactus(path: Path, lines: list[str], reynolds: float | None) -> Polar
         if s.lower().startswith("reynolds number:"):
             try:
                 re_value = float(s.split(":", 1)[1])
+                if not (math.isfinite(re_value) and re_value > 0):
+                    raise ValueError
             except ValueError:
-                raise InputError("bad Reynolds number", source=path, key=f"line {i}",
-                                 value=s) from None
+                raise InputError("bad Reynolds number: must be a finite number > 0", source=path,
+                                 key=f"line {i}", value=s) from None
             current = []
             blocks.append((re_value, i, current))
             continue

@@ -44,7 +44,16 @@ from .polar import (
     NominalAirfoil,
     Polar,
 )
-from .xlsx import HEADER_FONT, INPUT_FILL, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter, save_workbook
+from .xlsx import (
+    HEADER_FONT,
+    INPUT_FILL,
+    NOTE_FONT,
+    TITLE_FONT,
+    WRAP,
+    SheetWriter,
+    clean_text,
+    save_workbook,
+)
 
 #: Fill of the cells a student is to complete.
 BLANK_FILL = PatternFill("solid", fgColor="DDEBF7")
@@ -1096,5 +1105,5 @@ def _fill_template(wb: Workbook, case: Case) -> None:
     for name, text in texts.items():
         for sheet, ref in wb.defined_names[name].destinations:
             cell = wb[sheet][ref.replace("$", "").split(":")[0]]
-            cell.value = text
+            cell.value = clean_text(text)
             cell.data_type = "s"

@@ -19,12 +19,12 @@ from typing import Any
 from xml.sax.saxutils import escape
 
 from openpyxl import Workbook
-from openpyxl.cell.cell import Cell
+from openpyxl.cell.cell import ILLEGAL_CHARACTERS_RE, Cell
 from openpyxl.styles import Alignment, Font, PatternFill
 from openpyxl.utils import get_column_letter
 from openpyxl.workbook.defined_name import DefinedName
 
-from .errors import BemSheetError
+from .errors import InternalError
 from .fileio import atomic_path
 
 HEADER_FONT = Font(bold=True)
@@ -65,9 +65,13 @@ class SheetWriter:
         return f"'{self.title}'!{self.ref(row, col, absolute=True)}"
 
     def text(self, row: int, col: int, value: str, font: Font | None = None) -> Cell:
-        """Write text as text, even when it starts with '=' (never as a formula)."""
+        """Write text as text, even when it starts with '=' (never as a formula).
+
+        Control characters that XML cannot hold (e.g. U+0007 in a pasted name) are replaced
+        by U+FFFD; the rest of the text is kept as given.
+        """
         c = self.ws.cell(row=row, column=col)
-        c.value = str(value)
+        c.value = clean_text(str(value))
         c.data_type = "s"
         if font is not None:
             c.font = font
@@ -91,7 +95,7 @@ class SheetWriter:
             c.number_format = fmt
         v = _plain(value)
         if isinstance(v, float) and not math.isfinite(v):
-            raise BemSheetError(f"internal error: non-finite cached value for {self.title}!"
+            raise InternalError(f"non-finite cached value for {self.title}!"
                                 f"{self.ref(row, col)} ({formula})")
         self.cached[self.ref(row, col)] = v
         return c
@@ -109,6 +113,11 @@ class SheetWriter:
     def widths(self, widths: dict[int, float]) -> None:
         for col, w in widths.items():
             self.ws.column_dimensions[get_column_letter(col)].width = w
+
+
+def clean_text(text: str) -> str:
+    """``text`` with the control characters a worksheet cannot store replaced by U+FFFD."""
+    return ILLEGAL_CHARACTERS_RE.sub("\ufffd", text)
 
 
 def _plain(v: Any) -> Any:
@@ -186,6 +195,6 @@ def _fill(xml: str, values: dict[str, Any], part: str) -> str:
 
     out = _C_FORMULA.sub(sub, xml)
     if missing:
-        raise BemSheetError(f"internal error: cached values for cells not written as formulas in "
+        raise InternalError(f"cached values for cells not written as formulas in "
                             f"{part}: {sorted(missing)[:5]}")
     return out

@@ -201,9 +201,9 @@ def test_grade_missing_submission_and_bad_folders(cls):
     results = grade(res.folder, empty, tmp_path / "g.xlsx")
     assert {r.status for r in results} == {"missing"}
     with pytest.raises(InputError, match="no manifest.json"):
-        grade(tmp_path, empty, tmp_path / "g.xlsx")
+        grade(tmp_path, empty, tmp_path / "g2.xlsx")
     with pytest.raises(InputError, match="no such folder"):
-        grade(res.folder, tmp_path / "nope", tmp_path / "g.xlsx")
+        grade(res.folder, tmp_path / "nope", tmp_path / "g2.xlsx")
     assert main(["grade", str(res.folder), str(tmp_path / "nope")]) == 2
 
 

@@ -195,7 +195,7 @@ def test_good_case_loads(tmp_path):
     ("[rotor]", "colour = 3\n[rotor]", r"colour: unknown key"),
     ("omega_rad_s = 2.2", "", r"operating.omega_rad_s: missing key"),
     ("omega_rad_s = 2.2", "omega_rad_s = 2.2\nrotor_speed_rpm = 21", r"not both"),
-    ("wind_speed_m_s = 10.0", "wind_speed_m_s = 0.0", r"operating.wind_speed_m_s: 0.0: must be a number > 0"),
+    ("wind_speed_m_s = 10.0", "wind_speed_m_s = 0.0", r"operating.wind_speed_m_s: 0.0: must be a number in \(0, 200\]"),
     ("hub_radius_m = 1.0", "hub_radius_m = 0.0\n", None),
     ("[operating]", "[operating]\nair_density_kg_m3 = nan", r"air_density_kg_m3: nan"),
     ("title = \"t\"", "title = 3", r"title: 3: must be a text string"),
