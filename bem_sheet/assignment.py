@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import copy
 import csv
+import io
 import json
 import math
 import re
@@ -88,7 +89,10 @@ def read_roster(path: str | Path) -> list[Student]:
     """
     path = Path(path)
     text = read_text(path, "the roster")
-    rows = list(csv.reader(text.splitlines()))
+    try:  # quoted fields may hold line breaks: parse the text, not its lines
+        rows = list(csv.reader(io.StringIO(text, newline="")))
+    except csv.Error as exc:
+        raise InputError(f"not a valid CSV file ({exc})", source=path) from None
     if not rows or not any(c.strip() for c in rows[0]):
         raise InputError("empty roster; the first line must be the header student_id,name[,...]",
                          source=path)

@@ -134,19 +134,32 @@ def neutralise(value: Any) -> Any:
     return value
 
 
+def _is_text(col: pd.Series) -> bool:
+    return col.dtype == object or pd.api.types.is_string_dtype(col)
+
+
 def csv_safe(df: pd.DataFrame) -> pd.DataFrame:
     """A copy of ``df`` whose text cells (and column names) are neutralised for CSV output."""
     out = df.copy()
     for col in out.columns:
-        if out[col].dtype == object or pd.api.types.is_string_dtype(out[col]):
+        if _is_text(out[col]):
             out[col] = out[col].map(neutralise)
     out.columns = [neutralise(str(c)) for c in out.columns]
     return out
 
 
 def frame_to_csv(df: pd.DataFrame, **kwargs: Any) -> str:
-    """``df`` as CSV text, with every text field neutralised (see :func:`neutralise`)."""
-    return csv_safe(df).to_csv(index=False, **kwargs)
+    """``df`` as CSV text, with every text field neutralised (see :func:`neutralise`).
+
+    Lines end in LF; when a text field holds a carriage return, in CR LF (RFC 4180), so
+    that the field is quoted (Python's csv module quotes only the line terminator's
+    characters) and a spreadsheet cannot split the row there.
+    """
+    safe = csv_safe(df)
+    has_cr = any(safe[c].map(lambda v: isinstance(v, str) and "\r" in v).any()
+                 for c in safe.columns if _is_text(safe[c]))
+    kwargs.setdefault("lineterminator", "\r\n" if has_cr else "\n")
+    return safe.to_csv(index=False, **kwargs)
 
 
 def write_csv(df: pd.DataFrame, path: str | Path, *, force: bool = True, **kwargs: Any) -> None:

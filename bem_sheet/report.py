@@ -30,7 +30,7 @@ from .api import BETZ_LIMIT, build_problem, solve, sweep
 from .bem import solve_fixed_point
 from .case import Case, load_case
 from .errors import InputError
-from .fileio import atomic_path
+from .fileio import atomic_path, write_csv
 from .resources import templates_dir
 from .vawt import DarrieusRotor, load_vawt_case
 
@@ -647,8 +647,7 @@ def write_report(rep: Report, outdir: str | Path) -> list[Path]:
 
 
 def _write_csv(df: pd.DataFrame, path: Path) -> Path:
-    with atomic_path(path) as tmp:
-        df.to_csv(tmp, index=False, float_format="%.10g")
+    write_csv(df, path, float_format="%.10g")
     return path
 
 

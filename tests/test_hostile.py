@@ -1,0 +1,427 @@
+"""Hostile and careless inputs: each case reproduces a reported failure first.
+
+Grading must give every student a row whatever one file holds; nothing bem_sheet writes
+runs as a formula; every bad input is exit 2 with one line; outputs respect the umask and
+never clobber without --force. Archive bombs are built on the fly (a few MB of work).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import shutil
+import signal
+import stat
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import openpyxl
+import pandas as pd
+import pytest
+
+import bem_sheet
+from bem_sheet import assignment
+from bem_sheet.assignment import (
+    MAX_ARCHIVE_MEMBERS,
+    MAX_PART_BYTES,
+    check_archive,
+    generate,
+    grade,
+    read_roster,
+    read_submission,
+    unsaved_formulas,
+)
+from bem_sheet.cli import main, parse_range, to_json
+from bem_sheet.errors import InputError
+from bem_sheet.fileio import atomic_path, frame_to_csv, neutralise
+
+from .spreadsheet import need_libreoffice
+from .test_assignment import fill_from_key
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLE = (ROOT / "templates" / "swift_example1.toml").read_text(encoding="utf-8")
+HOSTILE_NAMES = ['=HYPERLINK("http://x","click")', "+cmd|' /C calc'!A0", "@SUM(1)", "-2+3",
+                 "\t=1+1", "\r=2+2"]
+
+
+def one_line_exit_2(capsys, argv: list[str]) -> str:
+    code = main(argv)
+    err = capsys.readouterr().err.strip()
+    assert code == 2, (code, err)
+    assert err.startswith("bem-sheet: error:") and "\n" not in err and "Traceback" not in err, err
+    return err
+
+
+@pytest.fixture(scope="module")
+def klass(tmp_path_factory):
+    """A class of four students (one with the id '..'), generated once for this module."""
+    tmp = tmp_path_factory.mktemp("klass")
+    roster = tmp / "roster.csv"
+    lines = ["student_id,name", "s01,Ada", "s02,Bea", "s03,Cy", "..,Dot"]
+    roster.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    res = generate("swift_example1", roster, tmp / "out",
+                   vary={"operating.wind_speed_m_s": (7, 11)}, seed=3)
+    manifest = json.loads((res.folder / "manifest.json").read_text())
+    return res.folder, manifest
+
+
+def key_of(folder: Path, stem: str) -> Path:
+    return folder / "keys" / f"{stem}_key.xlsx"
+
+
+def student_of(folder: Path, stem: str) -> Path:
+    return folder / "students" / f"{stem}.xlsx"
+
+
+# --------------------------------------------------------------------------- grading
+
+
+def test_xlsm_and_upper_case_submissions_needing_recalculation_are_graded(klass, tmp_path):
+    need_libreoffice()
+    folder, manifest = klass
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    fill_from_key(student_of(folder, "s01"), key_of(folder, "s01"), subs / "s01.xlsm",
+                  manifest["students"]["s01"]["graded"])
+    fill_from_key(student_of(folder, "s02"), key_of(folder, "s02"), subs / "S02.XLSX",
+                  manifest["students"]["s02"]["graded"])
+    # the student id '..' would name a folder above the temporary one
+    fill_from_key(student_of(folder, "student"), key_of(folder, "student"), subs / "x.xlsx",
+                  manifest["students"][".."]["graded"])
+    before = set(Path(os.environ.get("TMPDIR", "/tmp")).iterdir())
+    res = {r.student_id: r for r in grade(folder, subs, tmp_path / "g.xlsx")}
+    for sid in ("s01", "s02", ".."):
+        assert res[sid].status == "graded" and res[sid].score_pct == 100.0, res[sid]
+        assert "recalculated with LibreOffice" in res[sid].note
+    after = set(Path(os.environ.get("TMPDIR", "/tmp")).iterdir())
+    assert not [p for p in after - before if p.name.startswith(("bem_sheet_", "sub_"))]
+    assert sorted(p.name for p in subs.iterdir()) == ["S02.XLSX", "s01.xlsm", "x.xlsx"]
+
+
+def test_a_cell_at_xfd1048576_costs_nothing(klass, tmp_path):
+    folder, manifest = klass
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    wb = openpyxl.load_workbook(key_of(folder, "s01"))
+    wb["BEM.Basic"]["XFD1048576"] = "=1+1"  # a formula with no saved value, far away
+    wb.save(subs / "s01.xlsx")
+    assert (subs / "s01.xlsx").stat().st_size < 200_000
+    # only stored cells are looked at: the formulas of the key have values (openpyxl kept
+    # none of them, so all count), the far cell is one of them
+    n = unsaved_formulas(subs / "s01.xlsx")
+    formulas = sum(c.data_type == "f" for ws in wb.worksheets for row in ws.iter_rows(max_row=400, max_col=40) for c in row)
+    assert n == formulas + 1
+
+
+def _bomb(path: Path, part_bytes: int, members: int = 1) -> Path:
+    """A zip whose one sheet part expands to ``part_bytes`` of XML (compresses ~1000:1)."""
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("[Content_Types].xml", "<Types/>")
+        chunk = b"<c r=\"A1\"><v>0</v></c>" * 4096
+        with z.open("xl/worksheets/sheet1.xml", "w", force_zip64=True) as fh:
+            written = 0
+            while written < part_bytes:
+                fh.write(chunk)
+                written += len(chunk)
+        for i in range(members - 1):
+            z.writestr(f"xl/media/m{i}.bin", b"")
+    return path
+
+
+def test_archive_bombs_are_refused_before_parsing_and_grading_goes_on(klass, tmp_path,
+                                                                       monkeypatch):
+    folder, manifest = klass
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    _bomb(subs / "s01.xlsx", MAX_PART_BYTES + 2**20)  # over the per-part limit
+    _bomb(subs / "s02.xlsx", 4 * 2**20)  # under it, but expands far beyond the ratio limit
+    _bomb(subs / "s03.xlsx", 1000, members=MAX_ARCHIVE_MEMBERS + 5)
+    assert (subs / "s01.xlsx").stat().st_size < 1_000_000
+    shutil.copy(key_of(folder, "student"), subs / "student.xlsx")
+    parsed: list[str] = []
+    real = openpyxl.load_workbook
+
+    def counting(f, *a, **k):
+        parsed.append(getattr(f, "name", str(f)))
+        return real(f, *a, **k)
+
+    monkeypatch.setattr(assignment.openpyxl, "load_workbook", counting)
+    res = {r.student_id: r for r in grade(folder, subs, tmp_path / "g.xlsx")}
+    for sid, word in (("s01", "per part"), ("s02", "-fold"), ("s03", "parts")):
+        assert res[sid].status == "refused" and word in res[sid].note, res[sid]
+    assert res[".."].status == "graded" and res[".."].score_pct == 100.0
+    # no bomb was parsed; the good submission and its key once each
+    assert not [p for p in parsed if Path(p).name.startswith(("s01", "s02", "s03"))]
+    assert sum(Path(p).name == "student.xlsx" for p in parsed) == 1
+    assert "refused" in check_archive(subs / "s01.xlsx")
+
+
+def test_duplicates_and_name_id_conflicts_follow_the_stated_rule(klass, tmp_path):
+    folder, manifest = klass
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    # s01: an empty copy sorts first, the real work is "s01 (1).xlsx"
+    shutil.copy(student_of(folder, "s01"), subs / "s01.xlsx")
+    shutil.copy(key_of(folder, "s01"), subs / "s01 (1).xlsx")
+    # a file named for s02 holds s03's workbook
+    shutil.copy(key_of(folder, "s03"), subs / "s02.xlsx")
+    res = {r.student_id: r for r in grade(folder, subs, tmp_path / "g.xlsx")}
+    assert res["s01"].status == "graded" and res["s01"].score_pct == 100.0
+    assert res["s01"].file == "s01 (1).xlsx" and "duplicate: s01.xlsx" in res["s01"].note
+    assert res["s03"].status == "graded" and res["s03"].score_pct == 100.0
+    assert "named for student 's02'" in res["s03"].note
+    assert res["s02"].status == "missing" and "holds the workbook of student 's03'" in res["s02"].note
+    summary = pd.read_csv(tmp_path / "g.csv", keep_default_na=False)
+    assert "duplicate for student 's01'" in " ".join(summary.note)
+
+
+def test_missing_key_and_bad_manifests(klass, tmp_path, capsys):
+    folder, manifest = klass
+    copy = tmp_path / "copy"
+    shutil.copytree(folder, copy)
+    (copy / "keys" / "s01_key.xlsx").unlink()
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    shutil.copy(key_of(folder, "s01"), subs / "s01.xlsx")
+    shutil.copy(key_of(folder, "s02"), subs / "s02.xlsx")
+    res = {r.student_id: r for r in grade(copy, subs, tmp_path / "g.xlsx")}
+    assert res["s01"].status == "no key" and "s01_key.xlsx" in res["s01"].note
+    assert res["s02"].status == "graded" and res["s02"].score_pct == 100.0
+    for text, word in [("{not json", "not valid JSON"), ("[]", "JSON object"),
+                       ('{"sheet": "BEM.Basic", "students": {"a": {"key": "../../etc/passwd", '
+                        '"graded": []}}}', "inside the assignment folder"),
+                       ('{"sheet": "BEM.Basic", "students": {"a": {"key": "k.xlsx", '
+                        '"graded": [{"cell": "=A1"}]}}}', "graded"),
+                       ('{"sheet": "Nope", "students": {}}', "sheet")]:
+        (copy / "manifest.json").write_text(text, encoding="utf-8")
+        err = one_line_exit_2(capsys, ["grade", str(copy), str(subs), "-o",
+                                       str(tmp_path / "h.xlsx")])
+        assert word in err and "manifest.json" in err
+
+
+def test_grade_never_clobbers_the_report_or_its_csv(klass, tmp_path, capsys):
+    folder, _ = klass
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    (tmp_path / "R.csv").write_text("precious", encoding="utf-8")
+    err = one_line_exit_2(capsys, ["grade", str(folder), str(subs), "-o", str(tmp_path / "R.xlsx")])
+    assert "R.csv" in err and "--force" in err
+    assert (tmp_path / "R.csv").read_text() == "precious" and not (tmp_path / "R.xlsx").exists()
+    assert main(["grade", str(folder), str(subs), "-o", str(tmp_path / "R.xlsx"), "--force"]) == 0
+    assert (tmp_path / "R.csv").read_text() != "precious"
+
+
+def test_sigterm_leaves_no_temporary_files(tmp_path):
+    """A kill (SIGTERM) mid-write runs every clean-up: no hidden .X.tmp file stays."""
+    script = (
+        "import os, signal, sys\n"
+        "from pathlib import Path\n"
+        "from bem_sheet import cli\n"
+        "from bem_sheet.fileio import atomic_path\n"
+        "def job(args):\n"
+        f"    with atomic_path(Path({str(tmp_path)!r}) / 'out.xlsx') as tmp:\n"
+        "        tmp.write_text('half')\n"
+        "        os.kill(os.getpid(), signal.SIGTERM)\n"
+        "        signal.pause()\n"
+        "    return 0\n"
+        "cli.cmd_cases = job\n"
+        "sys.exit(cli.main(['cases']))\n")
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 143, proc.stderr
+    assert list(tmp_path.iterdir()) == [], list(tmp_path.iterdir())
+
+
+# --------------------------------------------------------------------------- no formulas
+
+
+def test_neutralise_rule():
+    for name in HOSTILE_NAMES:
+        assert neutralise(name) == "'" + name
+    assert neutralise("Ada") == "Ada" and neutralise(-2.5) == -2.5 and neutralise(3) == 3
+    df = pd.DataFrame({"name": HOSTILE_NAMES + ["ok"], "x": [-1.0, 2, 3, 4, 5, 6, 7]})
+    back = pd.read_csv(io.StringIO(frame_to_csv(df)), keep_default_na=False)
+    assert back.x.dtype.kind == "f" and back.x.iloc[0] == -1.0
+    assert all(v.startswith("'") for v in back.name.iloc[:-1]) and back.name.iloc[-1] == "ok"
+
+
+def test_answers_and_grade_csvs_never_hold_a_live_formula(tmp_path):
+    roster = tmp_path / "r.csv"
+    with roster.open("w", encoding="utf-8", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["student_id", "name"])
+        w.writerows([f"h{i}", n] for i, n in enumerate(HOSTILE_NAMES))
+        w.writerow(["h9", "Ann\u0007Bell"])
+    names = {s.student_id: s.name for s in read_roster(roster)}
+    assert names["h4"] == "\t=1+1"  # the tab that hides the '=' is kept
+    assert names["h9"] == "Ann\ufffdBell"  # the bell that openpyxl cannot store is replaced
+    res = generate("swift_example1", roster, tmp_path / "o")
+    assert (res.folder / "manifest.json").is_file()
+    subs = tmp_path / "s"
+    subs.mkdir()
+    grade(res.folder, subs, tmp_path / "g.xlsx")
+    for path in (res.folder / "answers.csv", tmp_path / "g.csv"):
+        text = path.read_text(encoding="utf-8")
+        df = pd.read_csv(path, keep_default_na=False, dtype=str)
+        for col in df.columns:
+            for v in df[col]:
+                assert not v.startswith(("=", "+", "@", "\t", "\r")), (path.name, col, v)
+                if v.startswith("-"):
+                    float(v)  # a negative number, not text
+        assert "'=HYPERLINK" in text and "'-2+3" in text and "'@SUM(1)" in text
+    answers = pd.read_csv(res.folder / "answers.csv")
+    assert answers.power_W.dtype.kind == "f"
+
+
+def test_control_characters_in_a_title_are_cleaned_in_the_workbook(tmp_path):
+    case = tmp_path / "c.toml"
+    case.write_text(EXAMPLE.replace('title = "Swift Example 1 (GE 1.5 MW)"',
+                                    'title = "bell\\u0007 =SUM(1)"'), encoding="utf-8")
+    path = bem_sheet.write_workbook(case, tmp_path / "w.xlsx", sweep_points=5)
+    c = openpyxl.load_workbook(path)["BEM.Basic"]["A1"]
+    assert c.value == "bell\ufffd =SUM(1)" and c.data_type == "s"
+
+
+# --------------------------------------------------------------------------- one line, exit 2
+
+
+def test_case_file_encodings(tmp_path, capsys):
+    bom = tmp_path / "bom.toml"
+    bom.write_bytes(b"\xef\xbb\xbf" + EXAMPLE.encode("utf-8"))
+    assert bem_sheet.load_case(bom).rotor.blades == 3
+    ansi = tmp_path / "ansi.toml"
+    ansi.write_bytes(EXAMPLE.replace("Swift Example 1", "Swift \u00c9xample").encode("cp1252"))
+    err = one_line_exit_2(capsys, ["solve", str(ansi)])
+    assert "ansi.toml" in err and "not UTF-8" in err and "CSV UTF-8" in err
+
+
+def test_stations_csv_encodings(tmp_path, capsys):
+    shutil.copy(ROOT / "templates" / "nrel5mw.toml", tmp_path / "n.toml")
+    text = (ROOT / "templates" / "nrel5mw_blade.csv").read_text(encoding="utf-8")
+    csv_text = "# Jos\u00e9's copy\n" + text  # airfoil names resolve to the bundled tables
+    (tmp_path / "nrel5mw_blade.csv").write_bytes(b"\xef\xbb\xbf" + csv_text.encode("utf-8"))
+    assert bem_sheet.load_case(tmp_path / "n.toml").blade.sections == 17
+    (tmp_path / "nrel5mw_blade.csv").write_bytes(csv_text.encode("cp1252"))
+    err = one_line_exit_2(capsys, ["solve", str(tmp_path / "n.toml")])
+    assert "nrel5mw_blade.csv" in err and "not UTF-8" in err
+
+
+def test_json_output_never_holds_nan():
+    text = to_json({"x": float("nan"), "y": [1.0, float("inf")], "z": {"w": -float("inf")}})
+    assert json.loads(text) == {"x": None, "y": [1.0, None], "z": {"w": None}}
+
+
+def test_a_full_disk_is_one_line(capsys):
+    if not Path("/dev/full").exists():
+        pytest.skip("no /dev/full")
+    err = one_line_exit_2(capsys, ["solve", "swift_example1", "-o", "/dev/full", "--force"])
+    assert "/dev/full" in err and "No space left" in err
+
+
+def test_cactus_block_with_nonpositive_reynolds(tmp_path, capsys):
+    polar = tmp_path / "p.dat"
+    polar.write_text("Reynolds Number: 0\n0 0 0.01 0\n5 0.5 0.01 0\n10 1 0.02 0\n",
+                     encoding="utf-8")
+    with pytest.raises(InputError, match=r"line 1.*finite number > 0"):
+        bem_sheet.load_polar(polar)
+    case = tmp_path / "c.toml"
+    case.write_text(EXAMPLE.replace('airfoil = "nominal"', 'airfoil = "p.dat"'), encoding="utf-8")
+    assert "p.dat" in one_line_exit_2(capsys, ["solve", str(case)])
+
+
+@pytest.mark.parametrize("argv,word", [
+    (["sweep", "swift_example1", "--tsr", "0:1e308:1e-308"], "too many points"),
+    (["sweep", "swift_example1", "--tsr", "1:1e309:1"], "finite"),
+    (["sweep", "swift_example1", "--tsr", "1:10:0.00001", "--pitch=-90:90:0.1"], "at most"),
+    (["sweep", "swift_example1", "--tsr", "4:8:1", "--pitch", "95"], "[-90, 90]"),
+    (["sweep", "swift_example1", "--tsr", "4:1000:100"], "tip speed ratio"),
+    (["solve", "swift_example1", "--wind-speed", "1e-300"], "tip speed ratio"),
+    (["solve", "swift_example1", "--wind-speed", "1e30"], "(0, 200]"),
+    (["solve", "swift_example1", "--pitch", "-91"], "[-90, 90]"),
+])
+def test_bad_ranges_are_one_line(capsys, argv, word):
+    assert word in one_line_exit_2(capsys, argv)
+
+
+def test_grids_come_out_as_written(capsys):
+    assert list(parse_range("4:8:2", "--tsr")) == [4.0, 6.0, 8.0]
+    assert list(parse_range("0.1:0.3:0.1", "--x")) == [0.1, 0.2, 0.3]
+    df = bem_sheet.sweep("swift_example1", tsr=parse_range("4:8:2", "--tsr"))
+    assert list(df.tsr) == [4.0, 6.0, 8.0]
+
+
+def test_error_messages_are_cut_to_a_sane_length(tmp_path, capsys):
+    case = tmp_path / "c.toml"
+    case.write_text(EXAMPLE.replace("[rotor]", "[rotor]\n" + "k" * 20000 + " = 1"),
+                    encoding="utf-8")
+    err = one_line_exit_2(capsys, ["solve", str(case)])
+    assert len(err) < 800 and "more characters" in err
+
+
+def test_internal_errors_exit_1_with_a_hint(capsys, monkeypatch):
+    from bem_sheet import cli
+
+    def broken(args):
+        raise ZeroDivisionError("float division by zero")
+
+    monkeypatch.setattr(cli, "cmd_cases", broken)
+    code = main(["cases"])
+    err = capsys.readouterr().err.strip()
+    assert code == 1 and "internal error" in err and "report" in err and "\n" not in err
+
+
+# --------------------------------------------------------------------------- umask, no-clobber
+
+
+@pytest.mark.parametrize("command", [
+    ["solve", "swift_example1"], ["sweep", "swift_example1", "--tsr", "4:6:1"],
+    ["vawt", "beans_base"]])
+def test_outputs_never_clobber_without_force(tmp_path, capsys, command):
+    out = tmp_path / "out.txt"
+    out.write_text("old", encoding="utf-8")
+    assert "--force" in one_line_exit_2(capsys, [*command, "-o", str(out)])
+    assert out.read_text() == "old"
+    assert main([*command, "-o", str(out), "--force"]) == 0 and out.read_text() != "old"
+
+
+def test_outputs_respect_the_umask_and_keep_a_private_mode(tmp_path):
+    old = os.umask(0o077)
+    try:
+        assert main(["solve", "swift_example1", "-o", str(tmp_path / "a.txt")]) == 0
+        bem_sheet.write_workbook(None, tmp_path / "w.xlsx", sweep_points=5)
+    finally:
+        os.umask(old)
+    for name in ("a.txt", "w.xlsx"):
+        assert stat.S_IMODE((tmp_path / name).stat().st_mode) == 0o600, name
+    os.umask(0o022)
+    try:
+        private = tmp_path / "b.txt"
+        private.write_text("x")
+        private.chmod(0o600)
+        assert main(["solve", "swift_example1", "-o", str(private), "--force"]) == 0
+        assert stat.S_IMODE(private.stat().st_mode) == 0o600  # --force keeps 0600
+        with atomic_path(tmp_path / "c.txt") as tmp:
+            tmp.write_text("y")
+        assert stat.S_IMODE((tmp_path / "c.txt").stat().st_mode) == 0o644
+    finally:
+        os.umask(old)
+
+
+def test_submission_reader_reads_eight_bytes_for_the_type(tmp_path):
+    big = tmp_path / "s.xlsx"
+    big.write_bytes(b"GIF89a" + b"\0" * 2_000_000)
+    sub = read_submission(big)
+    assert sub.values is None and "not an .xlsx" in sub.problem
+    ole = tmp_path / "o.xlsx"
+    ole.write_bytes(b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1" + b"\0" * 100)
+    assert "password-protected" in read_submission(ole).problem
+
+
+def test_sigterm_handler_is_installed_only_for_the_run():
+    before = signal.getsignal(signal.SIGTERM)
+    assert main(["cases"]) == 0
+    assert signal.getsignal(signal.SIGTERM) == before
