@@ -1,17 +1,22 @@
-"""bem_sheet: blade-element momentum rotor aerodynamics written out as live Excel workbooks."""
+"""bem_sheet: blade-element momentum rotor aerodynamics written out as live Excel workbooks.
+
+Layout: ``hawt`` (airfoil lookup, corrections, element kernel, solvers, case files, the
+pandas API), ``vawt`` (Beans' closed-form Darrieus model), ``sheets`` (the cell writer,
+charts and one module per workbook sheet), ``course`` (assignments and grading),
+``report`` (comparison reports); bundled data through :mod:`bem_sheet.resources`.
+"""
 
 __version__ = "0.1.0"
 
-from .api import BETZ_LIMIT, BemResult, solve, sweep
-from .case import Case, load_case
 from .errors import BemSheetError, InputError
-from .polar import NominalAirfoil, Polar, load_airfoil, load_polar
+from .hawt.airfoil import NominalAirfoil, Polar, load_airfoil, load_polar
+from .hawt.api import BETZ_LIMIT, BemResult, solve, sweep
+from .hawt.case import Case, load_case
+from .sheets.workbook import write_workbook
 from .vawt import DarrieusRotor, load_vawt_case
-from .workbook import write_workbook
 
 __all__ = [
     "BETZ_LIMIT", "BemResult", "BemSheetError", "Case", "DarrieusRotor", "InputError",
     "NominalAirfoil", "Polar", "load_airfoil", "load_case", "load_polar", "load_vawt_case",
     "solve", "sweep", "write_workbook",
 ]
-

@@ -142,7 +142,7 @@ def _progress_bar(total: int) -> Callable[[int, int], None] | None:
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
-    from .api import solve
+    from .hawt.api import solve
 
     overrides: dict[str, Any] = {}
     if args.wind_speed is not None:
@@ -184,8 +184,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from .api import sweep
-    from .case import load_case
+    from .hawt.api import sweep
+    from .hawt.case import load_case
 
     case = load_case(args.case)
     kwargs: dict[str, Any] = {}
@@ -219,7 +219,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_workbook(args: argparse.Namespace) -> int:
-    from .workbook import DEFAULT_OUTPUT, write_workbook
+    from .sheets.workbook import DEFAULT_OUTPUT, write_workbook
 
     if args.sweep_points < 2 or args.sweep_points > 2000:
         raise InputError("must be a whole number in [2, 2000]", key="--sweep-points",
@@ -285,7 +285,7 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 
 def cmd_assignment(args: argparse.Namespace) -> int:
-    from .assignment import generate, parse_vary
+    from .course.assignment import generate, parse_vary
 
     res = generate(args.case, args.roster, args.output, vary=parse_vary(args.vary), seed=args.seed,
                    sheet=args.sheet, force=args.force)
@@ -295,7 +295,7 @@ def cmd_assignment(args: argparse.Namespace) -> int:
 
 
 def cmd_grade(args: argparse.Namespace) -> int:
-    from .assignment import grade
+    from .course.grading import grade
 
     results = grade(args.key_dir, args.submissions_dir, args.output, rtol=args.rtol,
                     force=args.force)
@@ -310,7 +310,7 @@ def cmd_grade(args: argparse.Namespace) -> int:
 
 
 def cmd_cases(args: argparse.Namespace) -> int:
-    from .case import bundled_cases, read_toml
+    from .hawt.case import bundled_cases, read_toml
 
     rows = []
     for path in bundled_cases():

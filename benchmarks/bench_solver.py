@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 import bem_sheet
-from bem_sheet.polar import Polar
+from bem_sheet.hawt.airfoil import Polar
 
 
 def export(case, V, rpm) -> dict:

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 import bem_sheet
-from bem_sheet.workbook import DEFAULT_CASE, basic_model, refined_model, write_workbook
+from bem_sheet.sheets.workbook import DEFAULT_CASE, basic_model, refined_model, write_workbook
 
 
 def best(fn, repeats: int) -> float:

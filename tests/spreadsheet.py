@@ -9,7 +9,7 @@ from pathlib import Path
 import openpyxl
 import pytest
 
-from bem_sheet.libreoffice import recalculate, soffice_path
+from bem_sheet.sheets.libreoffice import recalculate, soffice_path
 
 
 def need_libreoffice() -> None:

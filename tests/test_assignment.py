@@ -13,8 +13,9 @@ import pandas as pd
 import pytest
 
 import bem_sheet
-from bem_sheet.assignment import generate, grade, parse_vary, read_roster, safe_file_stem
 from bem_sheet.cli import main
+from bem_sheet.course.assignment import generate, parse_vary, read_roster, safe_file_stem
+from bem_sheet.course.grading import grade
 from bem_sheet.errors import InputError
 
 from .spreadsheet import need_libreoffice

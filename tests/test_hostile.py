@@ -24,18 +24,17 @@ import pandas as pd
 import pytest
 
 import bem_sheet
-from bem_sheet import assignment
-from bem_sheet.assignment import (
+from bem_sheet.cli import main, parse_range, to_json
+from bem_sheet.course import grading
+from bem_sheet.course.assignment import generate, read_roster
+from bem_sheet.course.grading import (
     MAX_ARCHIVE_MEMBERS,
     MAX_PART_BYTES,
     check_archive,
-    generate,
     grade,
-    read_roster,
     read_submission,
     unsaved_formulas,
 )
-from bem_sheet.cli import main, parse_range, to_json
 from bem_sheet.errors import InputError
 from bem_sheet.fileio import atomic_path, frame_to_csv, neutralise
 
@@ -149,7 +148,7 @@ def test_archive_bombs_are_refused_before_parsing_and_grading_goes_on(klass, tmp
         parsed.append(getattr(f, "name", str(f)))
         return real(f, *a, **k)
 
-    monkeypatch.setattr(assignment.openpyxl, "load_workbook", counting)
+    monkeypatch.setattr(grading.openpyxl, "load_workbook", counting)
     res = {r.student_id: r for r in grade(folder, subs, tmp_path / "g.xlsx")}
     for sid, word in (("s01", "per part"), ("s02", "-fold"), ("s03", "parts")):
         assert res[sid].status == "refused" and word in res[sid].note, res[sid]

@@ -7,6 +7,7 @@ import math
 import subprocess
 import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,7 +15,7 @@ import pytest
 import bem_sheet
 from bem_sheet.cli import main
 from bem_sheet.errors import InputError
-from bem_sheet.polar import (
+from bem_sheet.hawt.airfoil import (
     NominalAirfoil,
     Polar,
     PolarWarning,
@@ -290,7 +291,8 @@ def test_package_does_not_need_shared():
     import bem_sheet.resources as res
 
     assert "shared" not in str(res.airfoils_dir()) and (ROOT / "airfoils").is_dir()
-    assert Polar is not None
+    polar = load_airfoil("DU21_A17")  # a bundled table, found inside the project
+    assert isinstance(polar, Polar) and Path(polar.source).parent == res.airfoils_dir()
 
 
 def test_original_naca0012_conflicting_duplicate_is_rejected_copy_is_corrected(shared):

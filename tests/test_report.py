@@ -3,7 +3,6 @@ and the committed reports/ are current."""
 
 from __future__ import annotations
 
-import math
 from html import escape as html_escape
 
 import matplotlib.image as mpimg
@@ -119,4 +118,3 @@ def test_bad_report_names_and_output_folders(tmp_path, capsys):
         write_report(build("hawt-vs-vawt"), f / "sub")
     assert main(["report", "--list"]) == 0
     assert capsys.readouterr().out.split() == list(REPORTS)
-    assert math.isfinite(1.0)

@@ -11,7 +11,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import bem_sheet
-from bem_sheet.case import case_from_dict
+from bem_sheet.hawt.case import case_from_dict
+
+from .conftest import ROOT
 
 SWIFT = "swift_example1"
 
@@ -137,7 +139,7 @@ def test_momentum_identities_all_corrections_nrel5mw():
 
 @pytest.mark.parametrize("hi", ["glauert", "spera", "buhl"])
 def test_high_induction_branches_are_continuous_and_satisfy_their_ct(hi):
-    from bem_sheet.bem import axial_induction
+    from bem_sheet.hawt.corrections import axial_induction
 
     k = np.linspace(0.01, 20, 4001)
     F = np.full_like(k, 0.8)
@@ -155,8 +157,19 @@ def test_high_induction_branches_are_continuous_and_satisfy_their_ct(hi):
     assert np.max(np.abs(np.diff(a))) < 5e-3  # no jump at the branch point
 
 
-def test_nrel5mw_cp_max_in_published_band(shared):
-    pub = pd.read_csv(shared / "data/nrel5mw/published_cp_ct_vs_tsr.csv", comment="#",
+PUBLISHED_CP = ROOT / "templates" / "data" / "nrel5mw_published_cp_ct_vs_tsr.csv"
+
+
+def test_shipped_published_table_is_the_shared_original(shared):
+    def rows(path):
+        return [ln for ln in path.read_text().splitlines() if not ln.startswith("#")]
+
+    assert rows(PUBLISHED_CP) == rows(shared / "data/nrel5mw/published_cp_ct_vs_tsr.csv")
+
+
+def test_nrel5mw_cp_max_in_published_band():
+    """Reads the copy the project ships (templates/data), so it runs without ../shared."""
+    pub = pd.read_csv(PUBLISHED_CP, comment="#",
                       skip_blank_lines=True)
     pub = pub[pd.to_numeric(pub.TSR, errors="coerce").notna()].astype(float)
     df = bem_sheet.sweep("nrel5mw", tsr=np.arange(3, 14.01, 0.05))
@@ -165,7 +178,7 @@ def test_nrel5mw_cp_max_in_published_band(shared):
     assert 0.465 <= best.cp <= 0.49, best.cp
     assert 7.0 <= best.tsr <= 8.5, best.tsr
     # against the band of the two published tables, TSR 4..12
-    text = (shared / "data/nrel5mw/published_cp_ct_vs_tsr.csv").read_text().split("# ")[1:]
+    text = PUBLISHED_CP.read_text().split("# ")[1:]
     tables = []
     for block in text:
         lines = [ln for ln in block.splitlines()[1:] if ln and not ln.startswith("TSR")]
@@ -294,7 +307,7 @@ def test_two_windmill_roots_bracket_takes_swifts_branch():
 
 
 def test_public_prandtl_functions_equal_the_solvers_factors():
-    from bem_sheet.bem import hub_loss, tip_loss
+    from bem_sheet.hawt.corrections import hub_loss, tip_loss
 
     t2 = bem_sheet.solve("nrel5mw").table2
     phi = np.radians(t2.phi_deg.to_numpy())

@@ -7,9 +7,9 @@ import json
 import pytest
 
 from bem_sheet.cli import main
-from bem_sheet.libreoffice import recalculate
+from bem_sheet.sheets.libreoffice import recalculate
+from bem_sheet.sheets.workbook import write_workbook
 from bem_sheet.vawt import load_vawt_case
-from bem_sheet.workbook import write_workbook
 
 from .spreadsheet import compare_recalculated, need_libreoffice, values
 from .test_workbook import _edit, name_cell

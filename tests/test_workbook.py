@@ -14,8 +14,8 @@ import pytest
 import bem_sheet
 from bem_sheet.cli import main
 from bem_sheet.errors import InputError
-from bem_sheet.libreoffice import recalculate
-from bem_sheet.workbook import basic_model, refined_model, write_workbook
+from bem_sheet.sheets.libreoffice import recalculate
+from bem_sheet.sheets.workbook import basic_model, refined_model, write_workbook
 
 from .spreadsheet import compare_recalculated, need_libreoffice, values
 
@@ -193,7 +193,7 @@ def test_refuses_to_overwrite_and_writes_atomically(tmp_path, monkeypatch):
     with pytest.raises(InputError, match="exists"):
         write_workbook(None, target)
     assert target.read_bytes() == b"old"
-    import bem_sheet.xlsx as x
+    import bem_sheet.sheets.cells as x
 
     def boom(*a, **k):
         raise RuntimeError("disk full")

@@ -32,8 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
-from .resources import airfoils_dir
+from ..errors import InputError
+from ..resources import airfoils_dir
 
 NOMINAL_NAME = "nominal"
 

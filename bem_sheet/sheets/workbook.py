@@ -26,16 +26,12 @@ from typing import Any
 
 import numpy as np
 from openpyxl import Workbook, load_workbook
-from openpyxl.chart import Reference, ScatterChart, Series
 from openpyxl.styles import PatternFill
 from openpyxl.worksheet.datavalidation import DataValidation
 
-from . import __version__
-from .api import build_problem, integration_weights, rotor_totals, solve, sweep
-from .bem import ElementProblem, element_state, section_loads_per_span, solve_fixed_point
-from .case import Case, load_case
-from .errors import InputError
-from .polar import (
+from .. import __version__
+from ..errors import InputError
+from ..hawt.airfoil import (
     NOMINAL_CD0,
     NOMINAL_CD2,
     NOMINAL_LIFT_SLOPE_PER_RAD,
@@ -44,7 +40,12 @@ from .polar import (
     NominalAirfoil,
     Polar,
 )
-from .xlsx import (
+from ..hawt.api import build_problem, integration_weights, rotor_totals, solve, sweep
+from ..hawt.case import Case, load_case
+from ..hawt.kernel import ElementProblem, element_state, section_loads_per_span
+from ..hawt.solvers import solve_fixed_point
+from .beans import write_vawt_sheet
+from .cells import (
     HEADER_FONT,
     INPUT_FILL,
     NOTE_FONT,
@@ -54,6 +55,7 @@ from .xlsx import (
     clean_text,
     save_workbook,
 )
+from .charts import _col, _scatter
 
 #: Fill of the cells a student is to complete.
 BLANK_FILL = PatternFill("solid", fgColor="DDEBF7")
@@ -224,7 +226,7 @@ class AirfoilSheet:
 def nominal_viterna_formulas(x: str) -> tuple[str, str]:
     """CL, CD of the nominal airfoil with Viterna post-stall, for an angle in cell ``x`` (deg).
 
-    The module convention (polar.py): wrap to [-180, 180), b = |x| or 180 - |x| past 90,
+    The module convention (hawt/airfoil.py): wrap to [-180, 180), b = |x| or 180 - |x| past 90,
     Viterna past the stall angle, CL odd, CL scaled by -0.7 past 90 deg.
     """
     w = f"(MOD({x}+180,360)-180)"
@@ -237,32 +239,6 @@ def nominal_viterna_formulas(x: str) -> tuple[str, str]:
             f"CD0_nominal+CD2_nominal*{rb}^2)")
     cl = f"IF({w}<0,-1,1)*IF({m}>90,-Reflected_lift,1)*{cl_b}"
     return cl, cd_b
-
-
-def _col(c: int) -> str:
-    from openpyxl.utils import get_column_letter
-
-    return get_column_letter(c)
-
-
-def _scatter(ws, title: str, x_title: str, y_title: str, x_col: int, r1: int, r2: int,
-             series: list[tuple[int, str]], anchor: str) -> None:
-    chart = ScatterChart()
-    chart.title = title
-    chart.style = 13
-    chart.x_axis.title = x_title
-    chart.y_axis.title = y_title
-    chart.x_axis.delete = False
-    chart.y_axis.delete = False
-    chart.height, chart.width = 8, 15
-    xs = Reference(ws, min_col=x_col, min_row=r1, max_row=r2)
-    for col, label in series:
-        ys = Reference(ws, min_col=col, min_row=r1, max_row=r2)
-        s = Series(ys, xs, title=label)
-        s.marker.symbol = "none"
-        s.smooth = False
-        chart.series.append(s)
-    ws.add_chart(chart, anchor)
 
 
 # --------------------------------------------------------------------------- BEM sheets
@@ -923,7 +899,7 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
     if default:
         case = load_case(DEFAULT_CASE)
     elif not isinstance(case, Case):
-        from .case import read_toml, resolve_case_path
+        from ..hawt.case import read_toml, resolve_case_path
 
         if "vawt" in read_toml(resolve_case_path(case)):
             return write_vawt_workbook(case, path, force=force)
@@ -933,7 +909,7 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
     path = Path(path)
     if path.suffix.lower() != ".xlsx":
         raise InputError("the workbook file name must end in .xlsx", key="-o", value=str(path))
-    from .fileio import check_writable
+    from ..fileio import check_writable
 
     check_writable(path, force=force)
     wb, writers, _ = build_workbook(case, iteration=iteration, sweep_points=sweep_points,
@@ -989,8 +965,6 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
         built.append(sheet)
     extra: list[tuple[str, str]] = []
     if include_vawt:
-        from .vawt_sheet import write_vawt_sheet
-
         writers.append(write_vawt_sheet(wb))
         extra.append(("Beans VAWT", "Beans (1987) closed-form Darrieus model, base case "
                                     "(templates/beans_base.toml): see its sheet"))
@@ -1023,9 +997,8 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
 
 def write_vawt_workbook(case: str | Path, path: str | Path, *, force: bool = False) -> Path:
     """A workbook of a VAWT case file: the Beans VAWT sheet and an About sheet."""
-    from .fileio import check_writable
-    from .vawt import load_vawt_case
-    from .vawt_sheet import write_vawt_sheet
+    from ..fileio import check_writable
+    from ..vawt.beans import load_vawt_case
 
     path = Path(path)
     if path.suffix.lower() != ".xlsx":

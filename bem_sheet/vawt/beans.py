@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .errors import InputError
+from ..errors import InputError
 
 MAX_BLADES = 6
 
@@ -460,7 +460,7 @@ VAWT_KEYS = ("blades", "chord_ratio", "phi_m_deg", "height_ratio", "gamma", "lif
 
 def load_vawt_case(path: str | Path) -> DarrieusRotor:
     """Read a VAWT case file (TOML with a [vawt] table); see templates/README.md."""
-    from .case import read_toml, resolve_case_path
+    from ..hawt.case import read_toml, resolve_case_path
 
     p = resolve_case_path(path)
     data = read_toml(p)
@@ -468,7 +468,7 @@ def load_vawt_case(path: str | Path) -> DarrieusRotor:
 
 
 def vawt_from_dict(data: dict[str, Any], source: str | Path | None = None) -> DarrieusRotor:
-    from .polar import load_airfoil
+    from ..hawt.airfoil import load_airfoil
 
     src = str(source) if source is not None else "case"
     for key in data:

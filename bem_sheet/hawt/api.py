@@ -15,14 +15,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .bem import (
-    ElementProblem,
-    ElementSolution,
-    Switches,
-    section_loads_per_span,
-    solve_bracket,
-    solve_fixed_point,
-)
+from ..errors import InputError
+from .airfoil import AirfoilSet
 from .case import (
     MAX_WIND_SPEED_M_S,
     Case,
@@ -31,8 +25,8 @@ from .case import (
     load_case,
     trapezoid_weights,
 )
-from .errors import InputError
-from .polar import AirfoilSet
+from .kernel import ElementProblem, Switches, section_loads_per_span
+from .solvers import ElementSolution, solve_bracket, solve_fixed_point
 
 #: Betz limit 16/27 (Swift eq. 3.8 at a = 1/3).
 BETZ_LIMIT = 16.0 / 27.0

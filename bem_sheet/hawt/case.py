@@ -17,10 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError, format_range
-from .fileio import read_text
-from .polar import NOMINAL_NAME, Airfoil, NominalAirfoil, Polar, load_airfoil
-from .resources import templates_dir
+from ..errors import InputError, format_range
+from ..fileio import read_text
+from ..resources import templates_dir
+from .airfoil import NOMINAL_NAME, Airfoil, NominalAirfoil, Polar, load_airfoil
 
 HIGH_INDUCTION = ("none", "glauert", "buhl", "spera")
 POST_STALL = ("none", "viterna")

@@ -24,8 +24,8 @@ from openpyxl.styles import Alignment, Font, PatternFill
 from openpyxl.utils import get_column_letter
 from openpyxl.workbook.defined_name import DefinedName
 
-from .errors import InternalError
-from .fileio import atomic_path
+from ..errors import InternalError
+from ..fileio import atomic_path
 
 HEADER_FONT = Font(bold=True)
 TITLE_FONT = Font(bold=True, size=14)

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 from openpyxl import Workbook
 
-from .vawt import DarrieusRotor, load_vawt_case
-from .xlsx import HEADER_FONT, NOTE_FONT, TITLE_FONT, SheetWriter
+from ..vawt.beans import DarrieusRotor, load_vawt_case
+from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, SheetWriter
+from .charts import _scatter
 
 SHEET = "Beans VAWT"
 DEFAULT_VAWT_CASE = "beans_base"
@@ -20,8 +21,6 @@ DEFAULT_VAWT_CASE = "beans_base"
 
 def write_vawt_sheet(wb: Workbook, rotor: DarrieusRotor | None = None) -> SheetWriter:
     """Add the Beans VAWT sheet for ``rotor`` (default: Beans' base case) to ``wb``."""
-    from .workbook import _scatter  # shared chart helper
-
     r = load_vawt_case(DEFAULT_VAWT_CASE) if rotor is None else rotor
     w = SheetWriter(wb, SHEET)
     w.text(1, 1, f"Beans (1987) closed-form Darrieus model: {r.title or 'VAWT'}", TITLE_FONT)

@@ -1,0 +1,1 @@
+"""Course assignments (per-student workbooks, answer keys) and grading of returned workbooks."""

@@ -1,0 +1,1 @@
+"""Horizontal-axis rotors: airfoil lookup, corrections, element kernel, solvers, case files, API."""

@@ -1,0 +1,214 @@
+"""The blade-element kernel (equations.md sections 1 and 3).
+
+Everything here works on flat numpy arrays: one entry per (operating point, blade
+element) pair, so a whole Cp-TSR sweep is one call with no Python loop per element.
+:func:`residual` is Ning's one-equation residual in the inflow angle phi (Ning 2014)
+that the bracketing solver drives to zero; :func:`element_state` evaluates Swift's
+Table 2 columns from the induction factors (a, a') exactly as the workbook formulas
+do, so the engine and the spreadsheet compute the same numbers in the same order.
+
+With every switch off the equations are Swift's basic spreadsheet:
+tan phi = V(1-a)/(omega r) (5.3), alpha = phi - theta (5.5), C_N (5.6),
+C_in-plane (5.7), a_new = 1/(1 + 4 sin^2 phi/(sigma' C_N)) (5.8).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .airfoil import AirfoilSet
+from .corrections import (
+    HIGH_INDUCTION,
+    axial_induction,
+    empirical_induction,
+    prandtl_factor,
+    tangential_induction,
+)
+
+
+@dataclass(frozen=True)
+class Switches:
+    """Named model corrections (CCBlade-style switches)."""
+
+    tangential_induction: bool = False
+    tip_loss: bool = False
+    hub_loss: bool = False
+    high_induction: str = "none"  # none | glauert | buhl | spera
+
+
+@dataclass(frozen=True, eq=False)
+class ElementProblem:
+    """Blade elements at operating points, flattened to 1-D arrays of equal length.
+
+    Units: r, chord, tip_radius, hub_radius in m; twist and pitch in deg; wind speed V
+    in m/s; omega in rad/s.
+    """
+
+    r: np.ndarray
+    chord: np.ndarray
+    twist_deg: np.ndarray
+    airfoil_index: np.ndarray
+    pitch_deg: np.ndarray
+    wind_speed: np.ndarray
+    omega: np.ndarray
+    blades: int
+    tip_radius: float
+    hub_radius: float
+    airfoils: AirfoilSet
+    switches: Switches
+
+    def __post_init__(self) -> None:
+        # per-element constants of the residual, computed once (take() slices them)
+        if "_const" not in self.__dict__:
+            const = {
+                "solidity": local_solidity(self.blades, self.chord, self.r),
+                "local_tsr": self.omega * self.r / self.wind_speed,
+                "theta_deg": self.twist_deg + self.pitch_deg,
+                "tip_factor": 0.5 * self.blades * (self.tip_radius - self.r) / self.r,
+            }
+            if self.hub_radius > 0:
+                const["hub_factor"] = 0.5 * self.blades * (self.r - self.hub_radius) / self.hub_radius
+            object.__setattr__(self, "_const", const)
+
+    @property
+    def size(self) -> int:
+        return int(self.r.size)
+
+    @property
+    def solidity(self) -> np.ndarray:
+        """Local solidity sigma' = B c / (2 pi r)."""
+        return self._const["solidity"]
+
+    @property
+    def local_tsr(self) -> np.ndarray:
+        """Local speed ratio lambda_r = omega r / V (eq. 2.7 at radius r)."""
+        return self._const["local_tsr"]
+
+    def take(self, mask: np.ndarray, *, residual_only: bool = False) -> ElementProblem:
+        """The sub-problem of the elements selected by ``mask`` (boolean or indices).
+
+        ``residual_only`` slices just what :func:`residual` reads (the root finder's
+        inner loop); the other per-element arrays are then left out.
+        """
+        sub = object.__new__(ElementProblem)
+        for name in ("r", "chord", "twist_deg", "airfoil_index", "pitch_deg", "wind_speed",
+                     "omega"):
+            if residual_only and name != "airfoil_index":
+                object.__setattr__(sub, name, None)
+                continue
+            object.__setattr__(sub, name, getattr(self, name)[mask])
+        for name in ("blades", "tip_radius", "hub_radius", "airfoils", "switches"):
+            object.__setattr__(sub, name, getattr(self, name))
+        object.__setattr__(sub, "_const", {k: v[mask] for k, v in self._const.items()})
+        return sub
+
+
+# --------------------------------------------------------------------------- equations
+
+
+def local_solidity(blades: int, chord: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """sigma' = B c / (2 pi r) (equations.md section 1)."""
+    return blades * chord / (2.0 * np.pi * r)
+
+
+def force_coefficients(cl: np.ndarray, cd: np.ndarray, phi: np.ndarray,
+                       sin_phi: np.ndarray | None = None,
+                       cos_phi: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """C_N = CL cos phi + CD sin phi (5.6); C_in-plane = CL sin phi - CD cos phi (5.7)."""
+    s = np.sin(phi) if sin_phi is None else sin_phi
+    c = np.cos(phi) if cos_phi is None else cos_phi
+    return cl * c + cd * s, cl * s - cd * c
+
+
+def section_loads_per_span(v_rel: np.ndarray, cn: np.ndarray, ct: np.ndarray, chord: np.ndarray,
+                           r: np.ndarray, blades: int,
+                           rho: float) -> tuple[np.ndarray, np.ndarray]:
+    """Thrust and torque per unit span (N/m, N m/m): B (1/2) rho V_rel^2 c C_N and
+    B (1/2) rho V_rel^2 c C_in-plane r (Swift eqs 5.10 and 5.11 without dr)."""
+    q = 0.5 * rho * v_rel ** 2 * chord * blades
+    return q * cn, q * ct * r
+
+
+# --------------------------------------------------------------------------- kernels
+
+
+def _aero(phi: np.ndarray, p: ElementProblem) -> dict[str, np.ndarray]:
+    """Everything that follows from phi: alpha, CL, CD, C_N, C_in-plane, F, k, kp."""
+    sw = p.switches
+    s, c = np.sin(phi), np.cos(phi)
+    const = p._const
+    abs_s = np.abs(s)
+    with np.errstate(divide="ignore"):
+        # Prandtl (section 3), as tip_loss() and hub_loss(), with the constants precomputed
+        F_tip = prandtl_factor(const["tip_factor"] / abs_s) if sw.tip_loss else None
+        F_hub = prandtl_factor(const["hub_factor"] / abs_s) if sw.hub_loss else None
+    if F_tip is None and F_hub is None:
+        F_tip = F_hub = F = np.ones_like(phi)
+    elif F_hub is None:
+        F_hub, F = np.ones_like(phi), F_tip
+    elif F_tip is None:
+        F_tip, F = np.ones_like(phi), F_hub
+    else:
+        F = F_tip * F_hub
+    alpha_deg = np.degrees(phi) - const["theta_deg"]  # eq. 5.5
+    cl, cd = p.airfoils.coefficients(alpha_deg, p.airfoil_index)
+    cn, ct = force_coefficients(cl, cd, phi, s, c)
+    sigma = const["solidity"]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        four_f_s = 4.0 * F * s
+        k = sigma * cn / (four_f_s * s)
+        kp = sigma * ct / (four_f_s * c) if sw.tangential_induction else np.zeros_like(phi)
+    return dict(F=F, F_tip=F_tip, F_hub=F_hub, alpha_deg=alpha_deg, cl=cl, cd=cd, cn=cn,
+                ct=ct, k=k, kp=kp, sin=s, cos=c)
+
+
+def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
+    """Ning's residual R(phi) = sin phi/(1-a) - cos phi (1 - kp)/lambda_r (phi > 0),
+    sin phi (1 - k) - cos phi (1 - kp)/lambda_r (phi < 0, propeller brake).
+
+    A root makes tan phi = V(1-a)/(omega r (1+a')) (eq. 7.1.a) with a, a' from the
+    element's own loads.
+    """
+    q = _aero(phi, p)
+    k, kp = q["k"], q["kp"]
+    s, c = q["sin"], q["cos"]
+    lam = p.local_tsr
+    hi = p.switches.high_induction
+    inv = 1.0 + k  # 1/(1-a) on the momentum branch, a = k/(1+k), without the pole at k = -1
+    if hi != "none":
+        m = k > HIGH_INDUCTION[hi].branch_k  # the empirical branch: the same a as axial_induction()
+        if m.any():
+            a = empirical_induction(k[m], q["F"][m], hi)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                inv[m] = 1.0 / (1.0 - a)
+    swirl = c * (1.0 - kp) / lam
+    out = s * inv - swirl
+    brake = phi <= 0
+    if brake.any():
+        out = np.where(brake, s * (1.0 - k) - swirl, out)
+    return out
+
+
+def element_state(a: np.ndarray, a_prime: np.ndarray, p: ElementProblem) -> dict[str, np.ndarray]:
+    """Swift's Table 2 columns from the induction factors, as the workbook computes them.
+
+    phi = atan2(V(1-a), omega r (1+a')) (5.3, 7.1.a); F from phi; alpha = phi - theta
+    (5.5); CL, CD; C_N, C_in-plane (5.6, 5.7); V_rel = V(1-a)/sin phi (5.4, evaluated as
+    the hypotenuse so that it stays finite at a = 1); a_new (5.8 with section 7);
+    error = a - a_new (5.9); thrust and torque per unit span,
+    B (1/2) rho V_rel^2 c C_N and B (1/2) rho V_rel^2 c C_in-plane r (5.10, 5.11)
+    without rho and dr (the caller applies them).
+    """
+    V, w, r = p.wind_speed, p.omega, p.r
+    ax = V * (1.0 - a)
+    tg = w * r * (1.0 + a_prime)
+    phi = np.arctan2(ax, tg)
+    q = _aero(phi, p)
+    del q["sin"], q["cos"]
+    a_new = axial_induction(q["k"], q["F"], phi, p.switches.high_induction)
+    ap_new = tangential_induction(q["kp"]) if p.switches.tangential_induction else np.zeros_like(a)
+    v_rel = np.hypot(ax, tg)
+    return dict(a=a, a_prime=a_prime, a_new=a_new, a_prime_new=ap_new, error=a - a_new,
+                error_prime=a_prime - ap_new, phi=phi, v_rel=v_rel, **q)

@@ -1,0 +1,271 @@
+"""The two solvers of the blade-element momentum equations (equations.md section 3).
+
+Both share the element equations of :mod:`bem_sheet.hawt.kernel`:
+
+* :func:`solve_bracket` -- Ning's one-equation residual in the inflow angle phi
+  (Ning 2014; equations.md section 3), solved with a bracketing root finder
+  (Chandrupatla's method, vectorized: :func:`chandrupatla`). It covers the
+  windmill region phi in (0, pi/2], the propeller-brake region phi in [-pi/4, 0)
+  and phi in (pi/2, pi).
+* :func:`solve_fixed_point` -- Swift's spreadsheet iteration: start from a = 0.333,
+  compute a_new (eq. 5.8, with the refinements of section 7), relax, repeat.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .corrections import axial_induction, tangential_induction
+from .kernel import ElementProblem, _aero, element_state, residual
+
+#: Small angle that keeps the bracket ends off sin(phi) = 0 and cos(phi) = 0 (rad).
+PHI_EPS = 1e-6
+
+
+# --------------------------------------------------------------------------- solvers
+
+
+@dataclass(frozen=True, eq=False)
+class ElementSolution:
+    """Per-element solution: Table 2 state, convergence flag, iterations, residual."""
+
+    state: dict[str, np.ndarray]
+    converged: np.ndarray
+    iterations: np.ndarray
+    residual: np.ndarray
+    method: str
+    history: np.ndarray | None = None  # fixed point: (steps + 1, 2, N) of (a, a')
+
+
+def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *,
+                  full_state: bool = True) -> ElementSolution:
+    """Solve every element with Ning's residual and a bracketing root finder.
+
+    Brackets are tried in Ning's order: (0, pi/2] (and, where its ends have the same
+    sign, the largest-phi sign change found by a scan inside it), then the
+    propeller-brake region [-pi/4, 0), then (pi/2, pi). Elements with no sign change in any of them are not
+    converged: they get the phi of least |residual| on a scan and are flagged.
+    """
+    n = p.size
+    lo = np.full(n, np.nan)
+    hi = np.full(n, np.nan)
+    r_lo = np.full(n, np.nan)
+    r_hi = np.full(n, np.nan)
+    found = np.zeros(n, dtype=bool)
+
+    def try_bracket(b_lo: float, b_hi: float) -> None:
+        todo = ~found
+        if not todo.any():
+            return
+        sub = p.take(todo)
+        f_lo = residual(np.full(sub.size, b_lo), sub)
+        f_hi = residual(np.full(sub.size, b_hi), sub)
+        ok = np.isfinite(f_lo) & np.isfinite(f_hi) & (np.sign(f_lo) * np.sign(f_hi) <= 0)
+        idx = np.flatnonzero(todo)[ok]
+        lo[idx], hi[idx] = b_lo, b_hi
+        r_lo[idx], r_hi[idx] = f_lo[ok], f_hi[ok]
+        found[idx] = True
+
+    try_bracket(PHI_EPS, np.pi / 2)
+    _narrow_windmill(p, found, lo, hi, r_lo, r_hi)
+    _scan_windmill(p, found, lo, hi, r_lo, r_hi)
+    try_bracket(-np.pi / 4, -PHI_EPS)
+    try_bracket(np.pi / 2, np.pi - PHI_EPS)
+
+    phi = np.zeros(n)
+    res = np.full(n, np.inf)
+    converged = np.zeros(n, dtype=bool)
+    iterations = np.zeros(n, dtype=int)
+    if found.any():
+        idx = np.flatnonzero(found)
+        def f(x: np.ndarray, sel: np.ndarray) -> np.ndarray:
+            return residual(x, p.take(idx[sel], residual_only=True))
+
+        x, ok, nit, fx = chandrupatla(f, lo[idx], hi[idx], r_lo[idx], r_hi[idx], xatol=xatol,
+                                      maxiter=maxiter)
+        phi[idx] = x
+        res[idx] = fx
+        converged[idx] = ok
+        iterations[idx] = nit
+    missing = ~found | ~converged
+    if missing.any():
+        sub = p.take(missing)
+        grid = np.linspace(-np.pi / 4, np.pi - PHI_EPS, 721)
+        grid = grid[np.abs(grid) > PHI_EPS]
+        best = np.full(sub.size, np.pi / 4)
+        best_val = np.full(sub.size, np.inf)
+        for g in grid:  # a loop over scan angles, vectorized across elements
+            val = np.abs(residual(np.full(sub.size, g), sub))
+            better = np.isfinite(val) & (val < best_val)
+            best[better], best_val[better] = g, val[better]
+        phi[missing] = best
+        res[missing] = best_val
+    q = _aero(phi, p)
+    a = axial_induction(q["k"], q["F"], phi, p.switches.high_induction)
+    ap = tangential_induction(q["kp"]) if p.switches.tangential_induction else np.zeros(n)
+    if full_state:
+        state = element_state(a, ap, p)
+    else:  # loads at the root itself (sweeps): skips re-evaluating Swift's chain from (a, a')
+        v_rel = np.hypot(p.wind_speed * (1.0 - a), p.omega * p.r * (1.0 + ap))
+        state = dict(a=a, a_prime=ap, phi=phi, v_rel=v_rel, cn=q["cn"], ct=q["ct"])
+    finite = np.all([np.isfinite(v) for v in state.values()], axis=0)
+    return ElementSolution(state, converged & finite, iterations, res, "bracket")
+
+
+def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = None,
+                 f_hi: np.ndarray | None = None, *, xatol: float = 1e-13, fatol: float = 1e-14,
+                 maxiter: int = 200) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Vectorized bracketing root finder (Chandrupatla 1997, Adv. Eng. Softw. 28, 145).
+
+    ``f(x, sel)`` evaluates the function at ``x`` for the elements ``sel`` (indices into
+    ``lo``); ``f(lo)`` and ``f(hi)`` (given, or computed here) must differ in sign.
+    A first step by linear interpolation, then inverse quadratic interpolation where it
+    is safe, bisection otherwise. Converged elements leave the active set, so each
+    iteration evaluates only the elements still open. Returns (root, converged,
+    iterations, f(root)); the root is the bracket end of least |f| once the bracket is
+    narrower than 2 tol or |f| <= ``fatol``.
+    """
+    n = lo.size
+    all_idx = np.arange(n)
+    f_lo = f(lo, all_idx) if f_lo is None else f_lo
+    f_hi = f(hi, all_idx) if f_hi is None else f_hi
+    root = np.where(np.abs(f_lo) <= np.abs(f_hi), lo, hi)
+    f_root = np.where(np.abs(f_lo) <= np.abs(f_hi), f_lo, f_hi)
+    done = np.zeros(n, dtype=bool)
+    nit = np.zeros(n, dtype=int)
+    exact = (f_lo == 0) | (f_hi == 0)
+    done |= exact
+    act = np.flatnonzero(~done)
+    x1, f1 = hi[act], f_hi[act]
+    x2, f2 = lo[act], f_lo[act]
+    x3, f3 = x2.copy(), f2.copy()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.clip(f1 / (f1 - f2), 0.05, 0.95)  # first step: linear interpolation
+    t = np.where(np.isfinite(t), t, 0.5)
+    # termination width: xatol plus the rounding of phi itself (|phi| <= pi)
+    tol = xatol + 4.0 * np.finfo(float).eps * np.pi
+    for it in range(1, maxiter + 1):
+        if act.size == 0:
+            break
+        xt = x1 + t * (x2 - x1)
+        ft = f(xt, act)
+        same = (ft > 0) == (f1 > 0)
+        x3 = np.where(same, x1, x2)
+        f3 = np.where(same, f1, f2)
+        x2 = np.where(same, x2, x1)
+        f2 = np.where(same, f2, f1)
+        x1, f1 = xt, ft
+        a1, a2 = np.abs(f1), np.abs(f2)
+        best1 = a1 < a2
+        am = np.where(best1, a1, a2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tl = tol / np.abs(x2 - x1)
+            stop = (tl > 0.5) | (am <= fatol) | ~np.isfinite(am)
+            xi = (x1 - x2) / (x3 - x2)
+            ph = (f1 - f2) / (f3 - f2)
+            iqi = (ph * ph < xi) & ((1.0 - ph) ** 2 < 1.0 - xi)
+            d21, d31, d23 = f2 - f1, f3 - f1, f2 - f3
+            t_iqi = f1 * (f3 / (d21 * d23) - (x3 - x1) / (x2 - x1) * f2 / (d31 * d23))
+        t = np.clip(np.where(iqi, t_iqi, 0.5), tl, 1.0 - tl)
+        if stop.any():
+            finished = act[stop]
+            st1 = best1[stop]
+            root[finished] = np.where(st1, x1[stop], x2[stop])
+            f_root[finished] = np.where(st1, f1[stop], f2[stop])
+            done[finished] = np.isfinite(am[stop])
+            nit[finished] = it
+            keep = ~stop
+            act = act[keep]
+            x1, f1, x2, f2, x3, f3, t = (v[keep] for v in (x1, f1, x2, f2, x3, f3, t))
+    nit[act] = maxiter
+    return root, done, nit, f_root
+
+
+def _narrow_windmill(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                     r_lo: np.ndarray, r_hi: np.ndarray) -> None:
+    """Halve the windmill brackets at phi0 = atan((1 - 1/3)/lambda_r), near most roots.
+
+    One residual evaluation that saves several root-finder iterations; the bracket
+    stays a bracket (the half with the sign change is kept).
+    """
+    idx = np.flatnonzero(found)
+    if idx.size == 0:
+        return
+    sub = p.take(idx)
+    phi0 = np.clip(np.arctan2(2.0 / 3.0, sub.local_tsr), lo[idx] + 1e-9, hi[idx] - 1e-9)
+    r0 = residual(phi0, sub)
+    ok = np.isfinite(r0)
+    left = ok & (np.sign(r0) != np.sign(r_lo[idx]))  # root in [lo, phi0]
+    right = ok & ~left
+    hi[idx[left]], r_hi[idx[left]] = phi0[left], r0[left]
+    lo[idx[right]], r_lo[idx[right]] = phi0[right], r0[right]
+
+
+def _scan_windmill(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                   r_lo: np.ndarray, r_hi: np.ndarray, points: int = 48) -> None:
+    """Where the ends of (0, pi/2] have the same sign, look inside for a pair of roots.
+
+    Both ends positive happens on lightly twisted, cambered sections without a
+    high-induction correction: the residual dips below zero between two roots. The
+    root at the larger phi (smaller a, the branch Swift's iteration converges to) is
+    bracketed. Updates ``found``, ``lo``, ``hi`` and the residuals there in place.
+    """
+    todo = ~found
+    if not todo.any():
+        return
+    sub = p.take(todo)
+    grid = np.linspace(PHI_EPS, np.pi / 2, points)
+    vals = np.array([residual(np.full(sub.size, g), sub) for g in grid])  # (points, m)
+    change = (np.sign(vals[:-1]) * np.sign(vals[1:]) <= 0) & np.isfinite(vals[:-1]) & \
+        np.isfinite(vals[1:])
+    has = change.any(axis=0)
+    if not has.any():
+        return
+    last = points - 2 - np.argmax(change[::-1], axis=0)  # the largest-phi sign change
+    idx = np.flatnonzero(todo)[has]
+    cols = np.flatnonzero(has)
+    lo[idx] = grid[last[has]]
+    hi[idx] = grid[last[has] + 1]
+    r_lo[idx] = vals[last[has], cols]
+    r_hi[idx] = vals[last[has] + 1, cols]
+    found[idx] = True
+
+
+def solve_fixed_point(p: ElementProblem, initial_a: float = 0.333, relaxation: float = 1.0,
+                      max_iterations: int = 500, tolerance: float = 1e-10,
+                      freeze: bool = True, keep_history: bool = False) -> ElementSolution:
+    """Swift's iteration: a <- a + w (a_new(a) - a), likewise a', from a = ``initial_a``.
+
+    An element has converged when |a - a_new| and |a' - a'_new| are below
+    ``tolerance``; with ``freeze`` it then stops changing. ``keep_history`` records
+    (a, a') before every step, as the workbook's unrolled iteration lays it out
+    (use ``freeze=False`` for that: every element takes every step).
+    """
+    n = p.size
+    a = np.full(n, float(initial_a))
+    ap = np.zeros(n)
+    active = np.ones(n, dtype=bool)
+    iterations = np.zeros(n, dtype=int)
+    history = [np.stack([a, ap])] if keep_history else None
+    for _ in range(max_iterations):
+        s = element_state(a, ap, p)
+        err = np.maximum(np.abs(s["error"]), np.abs(s["error_prime"]))
+        done = err < tolerance
+        if freeze:
+            active &= ~done
+            if not active.any():
+                break
+        step = active if freeze else np.ones(n, dtype=bool)
+        a = np.where(step, a + relaxation * (s["a_new"] - a), a)
+        ap = np.where(step, ap + relaxation * (s["a_prime_new"] - ap), ap)
+        iterations += step
+        if keep_history:
+            history.append(np.stack([a, ap]))
+    state = element_state(a, ap, p)
+    err = np.maximum(np.abs(state["error"]), np.abs(state["error_prime"]))
+    converged = np.isfinite(err) & (err < tolerance)
+    resid = residual(state["phi"], p)
+    return ElementSolution(state, converged, iterations, resid, "fixed-point",
+                           np.stack(history) if keep_history else None)

@@ -1,0 +1,1 @@
+"""Workbook sheets: the cell writer (formulas with cached values), charts, one module per sheet."""
