@@ -314,3 +314,28 @@ def test_public_prandtl_functions_equal_the_solvers_factors():
     np.testing.assert_allclose(tip_loss(3, t2.r_m.to_numpy(), 63.0, phi), t2.F_tip, rtol=1e-13)
     np.testing.assert_allclose(hub_loss(3, t2.r_m.to_numpy(), 1.5, phi), t2.F_hub, rtol=1e-13)
     assert (t2.F_tip < 1).any() and (t2.F_hub < 1).any()
+
+
+def test_glauert_newton_keeps_every_digit_up_to_k_1e6():
+    """The workbook's Glauert formula (start + 4 Newton steps on the cubic in b = 1 - a)
+    against scipy's brentq on the same cubic in a, for k from the branch point to 1e6."""
+    from scipy.optimize import brentq
+
+    from bem_sheet.hawt.corrections import glauert_induction, glauert_iterates
+
+    k = np.concatenate([np.linspace(0.5 + 1e-9, 3.0, 400), np.logspace(0.5, 6, 400)])
+    a = glauert_induction(k)
+
+    def cubic(x, kk):  # (3/4) a^3 - (5/4 + k) a^2 + (1 + 2k) a - k, Glauert's CT with 4Fk(1-a)^2
+        return ((0.75 * x - (1.25 + kk)) * x + (1.0 + 2.0 * kk)) * x - kk
+
+    def in_b(b, kk):  # the same cubic in b = 1 - a, times -4: no cancellation near a = 1
+        return ((3 * b + 4 * (kk - 1)) * b + 3) * b - 2
+
+    ref_b = np.array([brentq(in_b, 1e-12, 2 / 3, args=(kk,), xtol=1e-300) for kk in k])
+    np.testing.assert_allclose(glauert_iterates(k)[-1], ref_b, rtol=1e-14)
+    np.testing.assert_allclose(a, 1 - ref_b, rtol=5e-15)
+    assert np.abs(cubic(a, k) / k).max() < 1e-12  # a root of the cubic in a as well
+    assert (a > 1 / 3).all() and (a < 1).all() and np.all(np.diff(a) > 0)
+    # it meets momentum theory at the branch point k = 1/2, a = 1/3
+    assert glauert_induction(np.array([0.5]))[0] == pytest.approx(1 / 3, abs=1e-15)

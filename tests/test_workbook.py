@@ -101,6 +101,44 @@ def test_changed_input_reconverges_to_engines_new_answer(tmp_path, iteration, ca
         assert got[key] == pytest.approx(v, rel=1e-9), (key, got[key], v)
 
 
+def heavily_loaded(high_induction: str):
+    """Swift's refined Example 1 with a 4.5 m chord: a reaches 0.54-0.60."""
+    from bem_sheet.course.assignment import case_with
+
+    case = bem_sheet.load_case("swift_example1_refined")
+    return case_with(case, {"blade.chord_m": 4.5}, "test").with_overrides(
+        high_induction=high_induction)
+
+
+@pytest.mark.parametrize("iteration", ["solver", "unrolled"])
+@pytest.mark.parametrize("high_induction", ["glauert", "buhl", "spera"])
+def test_heavily_loaded_case_recalculates_with_every_high_induction_correction(
+        tmp_path, high_induction, iteration):
+    need_libreoffice()
+    case = heavily_loaded(high_induction)
+    res = bem_sheet.solve(case)
+    assert res.converged and res.table2.a.max() > 0.5  # the empirical branch is in use
+    path = write_workbook(case, tmp_path / "heavy.xlsx", iteration=iteration, sweep_points=5)
+    got = compare_recalculated(path, tmp_path / "lo", expect=expected(path, case))
+    a_cells = [(s, c) for (s, c) in got if s == "BEM.Refined" and c.startswith("K")
+               and c[1:].isdigit() and 15 <= int(c[1:]) <= 24]
+    assert len(a_cells) == 10
+
+
+def test_high_induction_switch_cell_moves_a_heavy_case_between_corrections(tmp_path):
+    need_libreoffice()
+    case = heavily_loaded("glauert")
+    path = write_workbook(case, tmp_path / "w.xlsx", iteration="unrolled", sweep_points=5)
+    cp_cell = name_cell(path, "Ref_CP_rotor")
+    cps = {}
+    for name in ("buhl", "spera", "glauert"):
+        edited = _edit(path, tmp_path / f"{name}.xlsx", {"Ref_High_induction": name})
+        got = values(recalculate([edited], tmp_path / f"lo_{name}")[0])
+        cps[name] = bem_sheet.solve(case.with_overrides(high_induction=name)).table3.cp.iloc[0]
+        assert got[cp_cell] == pytest.approx(cps[name], rel=1e-9), name
+    assert min(abs(cps["glauert"] - cps["buhl"]), abs(cps["glauert"] - cps["spera"])) > 0.02
+
+
 def test_refined_switch_cells_drive_the_formulas(tmp_path):
     need_libreoffice()
     path = write_workbook(None, tmp_path / "w.xlsx", iteration="unrolled", sweep_points=5)

@@ -21,8 +21,10 @@ from ..errors import InputError, format_range
 from ..fileio import read_text
 from ..resources import templates_dir
 from .airfoil import NOMINAL_NAME, Airfoil, NominalAirfoil, Polar, load_airfoil
+from .corrections import HIGH_INDUCTION as HIGH_INDUCTION_MODELS
 
-HIGH_INDUCTION = ("none", "glauert", "buhl", "spera")
+#: Names of the high-induction corrections (the table in corrections.py).
+HIGH_INDUCTION = tuple(HIGH_INDUCTION_MODELS)
 POST_STALL = ("none", "viterna")
 INTEGRATION = ("midpoint", "trapezoid")
 SOLVERS = ("bracket", "fixed-point")

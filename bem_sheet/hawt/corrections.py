@@ -118,6 +118,18 @@ def glauert_newton(b: np.ndarray, k: np.ndarray) -> np.ndarray:
     return b - g / dg
 
 
+def glauert_iterates(k: np.ndarray) -> list[np.ndarray]:
+    """b = 1 - a after each Newton step on Glauert's cubic (the workbook's helper cells),
+    for k taken as max(k, 1/2)."""
+    kk = np.maximum(np.asarray(k, dtype=float), 0.5)
+    b = glauert_start(kk)
+    out = []
+    for _ in range(GLAUERT_NEWTON_STEPS):
+        b = glauert_newton(b, kk)
+        out.append(b)
+    return out
+
+
 def glauert_induction(k: np.ndarray, F: np.ndarray | None = None) -> np.ndarray:
     """Axial induction on Glauert's empirical branch, CT = 4aF[1 - a(5 - 3a)/4], a > 1/3.
 
@@ -129,11 +141,7 @@ def glauert_induction(k: np.ndarray, F: np.ndarray | None = None) -> np.ndarray:
     :func:`glauert_start`, exactly as the workbook's helper cells do. k below 1/2 is
     taken as 1/2 (a = 1/3, where the branch meets momentum theory).
     """
-    kk = np.maximum(np.asarray(k, dtype=float), 0.5)
-    b = glauert_start(kk)
-    for _ in range(GLAUERT_NEWTON_STEPS):
-        b = glauert_newton(b, kk)
-    return 1.0 - b
+    return 1.0 - glauert_iterates(k)[-1]
 
 
 def _glauert_formula(k: str, F: str, cells: dict[str, str]) -> dict[str, str]:
@@ -170,6 +178,7 @@ class HighInduction:
     sheet: Callable[[str, str, dict[str, str]], dict[str, str]] | None = None
     helpers: tuple[tuple[str, str], ...] = ()  # (key, column header)
     branch_formula: str = ""  # the branch point as the sheet writes it
+    helper_values: Callable[[np.ndarray, np.ndarray], dict[str, np.ndarray]] | None = None
 
 
 #: The high-induction corrections by name (the case key ``model.high_induction``, the
@@ -180,7 +189,8 @@ HIGH_INDUCTION: dict[str, HighInduction] = {m.name: m for m in (
                   "(Hansen 2008 eq. 6.38), Newton on the cubic in 1 - a",
                   glauert_induction, _glauert_formula,
                   tuple((f"glauert_b{n}", f"Glauert: 1 - a, Newton step {n}")
-                        for n in range(1, GLAUERT_NEWTON_STEPS + 1)), "0.5"),
+                        for n in range(1, GLAUERT_NEWTON_STEPS + 1)), "0.5",
+                  lambda k, F: {f"glauert_b{n + 1}": b for n, b in enumerate(glauert_iterates(k))}),
     HighInduction("buhl", 2.0 / 3.0, "Buhl (2005), NREL/TP-500-36834: CT = 8/9 + (4F - 40/9)a "
                   "+ (50/9 - 4F)a^2 for a > 0.4", buhl_induction, _buhl_formula, (), "2/3"),
     HighInduction("spera", SPERA_AC / (1.0 - SPERA_AC), "Spera (1994): CT = 4F[a_c^2 + "

@@ -42,6 +42,7 @@ from ..hawt.airfoil import (
 )
 from ..hawt.api import build_problem, integration_weights, rotor_totals, solve, sweep
 from ..hawt.case import Case, load_case
+from ..hawt.corrections import HIGH_INDUCTION
 from ..hawt.kernel import ElementProblem, element_state, section_loads_per_span
 from ..hawt.solvers import solve_fixed_point
 from .beans import write_vawt_sheet
@@ -90,10 +91,6 @@ def refined_model(case: Case) -> Case:
         refined = case.with_overrides(tangential_induction=True, tip_loss=True,
                                       hub_loss=case.rotor.hub_radius_m > 0, high_induction="buhl",
                                       post_stall="viterna", solver="bracket")
-    if refined.model.high_induction == "glauert":
-        raise InputError("the classic Glauert correction is a cubic with no spreadsheet closed "
-                         "form; the workbook offers buhl or spera", key="model.high_induction",
-                         value="glauert")
     return refined
 
 
@@ -279,6 +276,8 @@ REFINED_COLUMNS = [
     ("F", "F = F_tip F_hub"),
     ("k", "k = sigma' CN/(4F sin^2 phi)"),
     ("kp", "k' = sigma' CIN-PL/(4F sin phi cos phi)"),
+    # helper cells of the high-induction corrections that need them (Glauert's Newton steps)
+    *[h for model in HIGH_INDUCTION.values() for h in model.helpers],
 ]
 
 
@@ -362,7 +361,8 @@ class BemSheet:
                 ("Tangential induction (1/0)", "Tangential", int(mm.tangential_induction), None),
                 ("Tip loss (1/0)", "Tip_loss", int(mm.tip_loss), None),
                 ("Hub loss (1/0)", "Hub_loss", int(mm.hub_loss), None),
-                ("High-induction: none | buhl | spera", "High_induction", mm.high_induction, None),
+                ("High-induction: " + " | ".join(HIGH_INDUCTION), "High_induction",
+                 mm.high_induction, None),
                 ("Post-stall: none | viterna", "Post_stall", mm.post_stall, None),
             ]
         row = self.T1_HEAD
@@ -383,7 +383,8 @@ class BemSheet:
             w.name(self.nm(name), row + 1, col)
         if m.refined:
             # drop-down lists on the five switch cells (the last five items of Table 1)
-            choices = ['"0,1"', '"0,1"', '"0,1"', '"none,buhl,spera"', '"none,viterna"']
+            choices = ['"0,1"', '"0,1"', '"0,1"', '"' + ",".join(HIGH_INDUCTION) + '"',
+                       '"none,viterna"']
             first = len(items) - len(choices) + 1
             for k, allowed in enumerate(choices):
                 dv = DataValidation(type="list", formula1=allowed, allow_blank=False)
@@ -439,16 +440,18 @@ class BemSheet:
             f["k"] = f"{s}*{ref['cn']}/(4*{F}*SIN({rad_phi})^2)"
             f["kp"] = (f"IF({nm('Tangential')}=1,{s}*{ref['ct']}/(4*{F}*SIN({rad_phi})*COS({rad_phi})),0)")
             k = ref["k"]
-            g1 = f"(2*{F}*{k}-(10/9-{F}))"
-            g2 = f"MAX(2*{F}*{k}-{F}*(4/3-{F}),0)"
-            g3 = f"(2*{F}*{k}-(25/9-2*{F}))"
-            buhl = f"IF(ABS({g3})<1E-6,(2*{F}*{k}-4/9)/(2*{g1}),({g1}-SQRT({g2}))/{g3})"
-            ac = 0.2
-            spera = (f"((2*{k}+1-2*{ac})-SQRT(4*{k}*(1-{ac})^2+(1-2*{ac})^2))/(2*{k})")
             hi = nm("High_induction")
-            f["a_new"] = (f'IF({ref["phi"]}<0,IF({k}>1,{k}/({k}-1),0),'
-                          f'IF(AND({hi}="buhl",{k}>2/3),{buhl},'
-                          f'IF(AND({hi}="spera",{k}>{ac}/(1-{ac})),{spera},{k}/(1+{k}))))')
+            # momentum theory, or past its branch point the correction named in the switch cell
+            a_new = f"{k}/(1+{k})"
+            for model in reversed(HIGH_INDUCTION.values()):
+                if model.sheet is None:
+                    continue
+                forms = model.sheet(k, F, {key: ref.get(key, "") for key, _ in model.helpers})
+                for key, _ in model.helpers:
+                    f[key] = forms[key]
+                a_new = (f'IF(AND({hi}="{model.name}",{k}>{model.branch_formula}),{forms["a"]},'
+                         f"{a_new})")
+            f["a_new"] = f'IF({ref["phi"]}<0,IF({k}>1,{k}/({k}-1),0),{a_new})'
             f["ap_new"] = f"IF({nm('Tangential')}=1,{ref['kp']}/(1-{ref['kp']}),0)"
         else:
             # Swift's eq. 5.8; for phi < 0 (propeller brake) Ning's branch, as the solver
@@ -506,6 +509,7 @@ class BemSheet:
             "F_hub": st["F_hub"], "F": st["F"], "k": st["k"], "kp": st["kp"],
             "ap_new": st["a_prime_new"], "error_p": st["error_prime"],
             "alook": alook, "row": rows, "sigma": m.problem.solidity,
+            **correction_helper_values(st),
         }
         t_span, q_span = self.loads_per_span()
         values["dT"] = t_span * m.weights
@@ -670,11 +674,13 @@ class BemSheet:
         self.iter_writer = wi
         m, nm = self.m, self.nm
         refined = m.refined
+        helpers = [key for model in HIGH_INDUCTION.values() for key, _ in model.helpers]
         keys = ["step", "SN", "a", "ap", "phi", "F_tip", "F_hub", "F", "alpha", "alook", "row",
-                "cl", "cd", "cn", "ct", "k", "kp", "a_new", "ap_new", "a_next", "ap_next"]
+                "cl", "cd", "cn", "ct", "k", "kp", *helpers, "a_new", "ap_new", "a_next",
+                "ap_next"]
         if not refined:
             keys = [k for k in keys if k not in ("ap", "F_tip", "F_hub", "F", "k", "kp", "ap_new",
-                                                 "ap_next")]
+                                                 "ap_next", *helpers)]
         col = {k: i + 1 for i, k in enumerate(keys)}
         wi.text(1, 1, f"Fixed-point iteration of {self.w.title} (Swift's iteration of a, relaxed): "
                       "a_next = a + w (a_new - a)", TITLE_FONT)
@@ -695,7 +701,8 @@ class BemSheet:
                     "F": st["F"], "alpha": st["alpha_deg"], "alook": alook, "row": rows,
                     "cl": st["cl"], "cd": st["cd"], "cn": st["cn"], "ct": st["ct"], "k": st["k"],
                     "kp": st["kp"], "a_new": st["a_new"], "ap_new": st["a_prime_new"],
-                    "a_next": history[j + 1, 0], "ap_next": history[j + 1, 1]}
+                    "a_next": history[j + 1, 0], "ap_next": history[j + 1, 1],
+                    **correction_helper_values(st)}
             for i in range(n):
                 row = 5 + j * n + i
                 ref = {k: f"{_col(c)}{row}" for k, c in col.items()}
@@ -727,6 +734,16 @@ class BemSheet:
                                   f"'{wi.title}'!{ref['ap_next']}" if refined else ""))
         self.iter_final = final
         wi.ws.freeze_panes = "C5"
+
+
+def correction_helper_values(state: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Cached values of the high-induction corrections' helper cells (e.g. Glauert's Newton
+    steps), computed by the same functions the solver uses."""
+    out: dict[str, np.ndarray] = {}
+    for model in HIGH_INDUCTION.values():
+        if model.helper_values is not None:
+            out.update(model.helper_values(state["k"], state["F"]))
+    return out
 
 
 def _lookup_values(m: SheetModel, state: dict[str, np.ndarray] | None = None):
