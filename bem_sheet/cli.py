@@ -310,7 +310,7 @@ def cmd_grade(args: argparse.Namespace) -> int:
 
 
 def cmd_cases(args: argparse.Namespace) -> int:
-    from .hawt.case import bundled_cases, read_toml
+    from .casefile import bundled_cases, read_toml
 
     rows = []
     for path in bundled_cases():

@@ -66,3 +66,23 @@ def test_vawt_case_workbook(tmp_path):
     rot = load_vawt_case("sandia_5m")
     compare_recalculated(path, tmp_path / "lo",
                          expect={name_cell(path, "VAWT_Cp_max"): rot.max_point()[1]})
+
+
+def test_sheet_takes_its_validity_region_from_the_model_without_a_cut_in(tmp_path):
+    """No drag: Cp has no cut-in, the model's valid region runs from x_m to a = 1; the sheet's
+    'valid' column, recomputed by LibreOffice, says the same for every row."""
+    need_libreoffice()
+    case = tmp_path / "nodrag.toml"
+    case.write_text("title = \"no drag\"\n[vawt]\nblades = 2\nchord_ratio = 0.1\nphi_m_deg = 60.0\n"
+                    "height_ratio = 1.0\nlift_slope_per_rad = 6.0\ndrag_coefficient = 0.0\n")
+    rotor = load_vawt_case(case)
+    assert rotor.cut_in() is None and rotor.valid_range() == (rotor.max_point()[0], rotor.x_limit())
+    path = write_workbook(case, tmp_path / "v.xlsx")
+    got = compare_recalculated(path, tmp_path / "lo")
+    rows = [(got[("Beans VAWT", f"E{r}")], got[("Beans VAWT", f"G{r}")]) for r in range(5, 200)
+            if isinstance(got.get(("Beans VAWT", f"E{r}")), float)]
+    assert len(rows) > 20
+    for x, valid in rows:
+        assert bool(valid) == bool(rotor.is_valid(x)), x
+    assert any(v for _, v in rows) and not all(v for _, v in rows)
+    assert rotor.curve().valid.any()

@@ -17,7 +17,13 @@ from bem_sheet.errors import InputError
 from bem_sheet.sheets.libreoffice import recalculate
 from bem_sheet.sheets.workbook import basic_model, refined_model, write_workbook
 
-from .spreadsheet import compare_recalculated, need_libreoffice, values
+from .spreadsheet import (
+    compare_recalculated,
+    compare_with_formulas,
+    need_formulas,
+    need_libreoffice,
+    values,
+)
 
 
 def name_cell(path: Path, name: str) -> tuple[str, str]:
@@ -139,6 +145,51 @@ def test_high_induction_switch_cell_moves_a_heavy_case_between_corrections(tmp_p
     assert min(abs(cps["glauert"] - cps["buhl"]), abs(cps["glauert"] - cps["spera"])) > 0.02
 
 
+def _resaved_without_values(path: Path, out: Path, edits: dict[str, float]) -> Path:
+    """The workbook written back by another tool (openpyxl drops every cached value), with
+    input cells changed: the circular sheet must recover from empty cells."""
+    wb = openpyxl.load_workbook(path)
+    for name, v in edits.items():
+        sheet, ref = name_cell(path, name)
+        wb[sheet][ref] = v
+    wb.save(out)
+    return out
+
+
+def test_circular_sheet_recovers_from_a_file_saved_without_values(tmp_path):
+    need_libreoffice()
+    path = write_workbook(None, tmp_path / "c.xlsx", iteration="circular", sweep_points=5)
+    case = bem_sheet.load_case("swift_example1")
+    V = 8.5
+    resaved = _resaved_without_values(path, tmp_path / "resaved.xlsx", {"U_inf": V, "Ref_U_inf": V})
+    got = values(recalculate([resaved], tmp_path / "lo")[0])
+    for key, v in expected(path, case.with_overrides(wind_speed_m_s=V)).items():
+        assert got[key] == pytest.approx(v, rel=1e-9), (key, got[key], v)
+    assert not any(isinstance(v, str) and v.startswith(("#", "Err:")) for v in got.values())
+
+
+def test_circular_guard_in_the_excel_semantics_engine(tmp_path):
+    """The `formulas` engine cuts each cycle once instead of iterating it (measured: the a
+    cells of a circular sheet come back 0), so the re-convergence above is LibreOffice's
+    alone. What Excel's semantics decide is the guard: an error or empty input gives the
+    start value, anything else the step. Checked on the guard as the sheet writes it."""
+    need_formulas()
+    from bem_sheet.sheets.workbook import circular_guard
+
+    from .spreadsheet import recalculate_with_formulas
+
+    wb = openpyxl.Workbook()
+    ws = wb.active
+    ws.title = "G"
+    inputs = {"A1": "=1/0", "A2": None, "A3": 0.5, "A4": "=SQRT(-1)"}
+    for ref, v in inputs.items():
+        ws[ref] = v
+        ws["B" + ref[1:]] = "=" + circular_guard(ref, "0.333", f"{ref}+1")
+    wb.save(tmp_path / "g.xlsx")
+    got = recalculate_with_formulas(tmp_path / "g.xlsx")
+    assert [got[("G", f"B{i}")] for i in range(1, 5)] == [0.333, 0.333, 1.5, 0.333]
+
+
 def test_refined_switch_cells_drive_the_formulas(tmp_path):
     need_libreoffice()
     path = write_workbook(None, tmp_path / "w.xlsx", iteration="unrolled", sweep_points=5)
@@ -156,6 +207,21 @@ def test_refined_switch_cells_drive_the_formulas(tmp_path):
         assert abs(want - bem_sheet.solve(ref).table3.cp.iloc[0]) > 1e-4  # the switch matters
 
 
+@pytest.mark.parametrize("case_name,iteration", [(None, "solver"), ("nrel5mw", "solver"),
+                                                 ("sandia_5m", "solver"),
+                                                 ("heavy-glauert", "solver")])
+def test_excel_semantics_engine_recomputes_every_formula(tmp_path, case_name, iteration):
+    """The `formulas` package (Excel's function semantics) recomputes the default workbook
+    (BEM.Basic, BEM.Refined, Beans VAWT, Airfoil), NREL 5MW (tabulated polars), a VAWT case
+    and the heavy Glauert case: every formula cell equals its cached value to 1e-9.
+    (The unrolled iteration sheets repeat the same element formulas thousands of times and
+    take formulas ~4 min each to compile, so they are recomputed by LibreOffice only.)"""
+    need_formulas()
+    case = heavily_loaded("glauert") if case_name == "heavy-glauert" else case_name
+    path = write_workbook(case, tmp_path / "w.xlsx", iteration=iteration, sweep_points=5)
+    compare_with_formulas(path)
+
+
 def test_wrong_cached_value_is_caught_by_the_check(tmp_path):
     """The LibreOffice comparison must be able to fail: plant a wrong cached value."""
     need_libreoffice()
@@ -169,6 +235,9 @@ def test_wrong_cached_value_is_caught_by_the_check(tmp_path):
             zout.writestr(item, data)
     with pytest.raises(AssertionError, match="differ"):
         compare_recalculated(bad, tmp_path / "lo")
+    need_formulas()
+    with pytest.raises(AssertionError, match="differ"):
+        compare_with_formulas(bad)
 
 
 def test_pandas_reads_numbers_for_every_table(tmp_path):
@@ -311,3 +380,22 @@ def test_untrusted_template_with_entity_expansion_is_refused(tmp_path):
             zout.writestr(item, data)
     with pytest.raises(InputError, match="refused, unsafe XML .EntitiesForbidden"):
         write_workbook(None, tmp_path / "a.xlsx", template=evil)
+
+
+def test_every_sheet_prints_one_page_wide_with_its_header(tmp_path):
+    """Page setup on every sheet: landscape, one page wide, table headers repeated. The
+    default workbook printed 27-28 pages with split charts before; LibreOffice's PDF
+    export of it now has at most 10 pages."""
+    path = write_workbook(None, tmp_path / "w.xlsx", iteration="unrolled", sweep_points=41)
+    wb = openpyxl.load_workbook(path)
+    for ws in wb.worksheets:
+        ps = ws.page_setup
+        assert ps.orientation == "landscape" and ps.fitToWidth == 1 and ps.fitToHeight == 0, ws.title
+        assert ws.sheet_properties.pageSetUpPr.fitToPage, ws.title
+    assert wb["BEM.Basic"].print_title_rows == "$14:$14"
+    assert wb["Iteration (Basic)"].print_title_rows == "$4:$4"
+    need_libreoffice()
+    plain = write_workbook(None, tmp_path / "p.xlsx", sweep_points=41)
+    pdf = recalculate([plain], tmp_path / "pdf", to="pdf")[0]
+    pages = len(re.findall(rb"/Type\s*/Page[^s]", pdf.read_bytes()))
+    assert 7 <= pages <= 10, pages  # one page per sheet, two for the long Airfoil table

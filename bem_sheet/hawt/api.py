@@ -25,7 +25,14 @@ from .case import (
     load_case,
     trapezoid_weights,
 )
-from .kernel import ElementProblem, Switches, section_loads_per_span
+from .kernel import (
+    ElementLoads,
+    ElementProblem,
+    ElementState,
+    Switches,
+    element_state,
+    section_loads_per_span,
+)
 from .solvers import ElementSolution, solve_bracket, solve_fixed_point
 
 #: Betz limit 16/27 (Swift eq. 3.8 at a = 1/3).
@@ -195,9 +202,9 @@ def result_from_solution(case: Case, problem: ElementProblem,
     b, op = case.blade, case.operating
     rho = op.air_density_kg_m3
     weights = integration_weights(case)
-    thrust_span, torque_span = section_loads_per_span(s["v_rel"], s["cn"], s["ct"], problem.chord,
+    thrust_span, torque_span = section_loads_per_span(s.v_rel, s.cn, s.ct, problem.chord,
                                                       problem.r, case.rotor.blades, rho)
-    in_table = problem.airfoils.in_range(s["alpha_deg"], problem.airfoil_index)
+    in_table = problem.airfoils.in_range(s.alpha_deg, problem.airfoil_index)
     t2 = pd.DataFrame({
         "section": np.arange(1, b.sections + 1),
         "r_m": b.r_m,
@@ -205,23 +212,23 @@ def result_from_solution(case: Case, problem: ElementProblem,
         "chord_m": b.chord_m,
         "twist_deg": b.twist_deg,
         "airfoil": list(b.airfoil_names),
-        "a": s["a"],
-        "a_prime": s["a_prime"],
+        "a": s.a,
+        "a_prime": s.a_prime,
         "local_solidity": problem.solidity,
         "local_tsr": problem.local_tsr,
-        "phi_deg": np.degrees(s["phi"]),
-        "v_rel_m_s": s["v_rel"],
-        "alpha_deg": s["alpha_deg"],
-        "cl": s["cl"],
-        "cd": s["cd"],
-        "cn": s["cn"],
-        "ct": s["ct"],
-        "F": s["F"],
-        "F_tip": s["F_tip"],
-        "F_hub": s["F_hub"],
-        "a_new": s["a_new"],
-        "a_prime_new": s["a_prime_new"],
-        "error": s["error"],
+        "phi_deg": np.degrees(s.phi),
+        "v_rel_m_s": s.v_rel,
+        "alpha_deg": s.alpha_deg,
+        "cl": s.cl,
+        "cd": s.cd,
+        "cn": s.cn,
+        "ct": s.ct,
+        "F": s.F,
+        "F_tip": s.F_tip,
+        "F_hub": s.F_hub,
+        "a_new": s.a_new,
+        "a_prime_new": s.a_prime_new,
+        "error": s.error,
         "thrust_per_span_N_m": thrust_span,
         "torque_per_span_Nm_m": torque_span,
         "thrust_N": thrust_span * weights,
@@ -337,7 +344,7 @@ def sweep(case: Case | str, *, tsr: Sequence[float] | np.ndarray | None = None,
         problem = build_problem(case, V_all[sl], omega_all[sl], pitch_all[sl])
         sol = run_solver(case, problem, full_state=False)
         s = sol.state
-        t_span, q_span = section_loads_per_span(s["v_rel"], s["cn"], s["ct"], problem.chord,
+        t_span, q_span = section_loads_per_span(s.v_rel, s.cn, s.ct, problem.chord,
                                                 problem.r, case.rotor.blades, rho)
         w = np.tile(weights, sl.stop - sl.start)
         shape = (sl.stop - sl.start, n_el)
@@ -368,3 +375,69 @@ def sweep(case: Case | str, *, tsr: Sequence[float] | np.ndarray | None = None,
                     f"elements (column unconverged_elements)")
     df.attrs["warnings"] = warn
     return df
+
+
+# --------------------------------------------------------------------------- for presentation
+
+
+def operating_problem(case: Case) -> ElementProblem:
+    """The elements of ``case`` at its own operating point."""
+    op = case.operating
+    return build_problem(case, op.wind_speed_m_s, op.omega_rad_s, op.pitch_deg)
+
+
+def state_at(case: Case, a: np.ndarray, a_prime: np.ndarray) -> ElementState:
+    """Swift's Table 2 at the case's operating point for given induction factors (a, a'),
+    computed in the order the workbook's formulas compute it."""
+    return element_state(np.asarray(a, dtype=float), np.asarray(a_prime, dtype=float),
+                         operating_problem(case))
+
+
+def loads_per_span(case: Case, state: ElementLoads) -> tuple[np.ndarray, np.ndarray]:
+    """Thrust and torque per unit span (N/m, N m/m) of each element in ``state`` (eqs 5.10
+    and 5.11 without dr)."""
+    b = case.blade
+    return section_loads_per_span(state.v_rel, state.cn, state.ct, b.chord_m, b.r_m,
+                                  case.rotor.blades, case.operating.air_density_kg_m3)
+
+
+@dataclass(frozen=True, eq=False)
+class FixedPointRun:
+    """Swift's fixed-point iteration of one operating point (``fixed_point``).
+
+    ``history[j]`` is (a, a') before step j (shape (steps + 1, 2, elements));
+    ``converged`` and ``iterations`` per element; :meth:`state` gives Table 2 at a step.
+    """
+
+    case: Case
+    history: np.ndarray
+    converged: np.ndarray
+    iterations: np.ndarray
+
+    @property
+    def steps(self) -> int:
+        return int(self.history.shape[0] - 1)
+
+    def state(self, step: int) -> ElementState:
+        """Table 2 from (a, a') before step ``step`` (``-1``: after the last)."""
+        return state_at(self.case, self.history[step, 0], self.history[step, 1])
+
+
+def fixed_point(case: Case | str, *, steps: int | None = None, relaxation: float | None = None,
+                initial_a: float | None = None, tolerance: float | None = None,
+                every_step: bool = False) -> FixedPointRun:
+    """Run Swift's iteration a <- a + w (a_new - a) (likewise a') at the case's operating
+    point, from ``initial_a`` (default the case's, 0.333), keeping every step.
+
+    ``every_step=True`` makes every element take all ``steps`` (as the workbook's unrolled
+    sheet lays them out) instead of stopping at ``tolerance``.
+    """
+    if not isinstance(case, Case):
+        case = load_case(case)
+    m = case.model
+    sol = solve_fixed_point(operating_problem(case), m.initial_a if initial_a is None else initial_a,
+                            m.relaxation if relaxation is None else relaxation,
+                            m.max_iterations if steps is None else steps,
+                            (0.0 if every_step else m.tolerance) if tolerance is None else tolerance,
+                            freeze=not every_step, keep_history=True)
+    return FixedPointRun(case, sol.history, sol.converged, sol.iterations)

@@ -10,16 +10,25 @@ from __future__ import annotations
 
 import csv
 import math
-import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, format_range
+from ..casefile import (
+    boolean,
+    choice,
+    integer,
+    number,
+    only_keys,
+    read_toml,
+    required,
+    resolve_case_path,
+    table,
+)
+from ..errors import InputError
 from ..fileio import read_text
-from ..resources import templates_dir
 from .airfoil import NOMINAL_NAME, Airfoil, NominalAirfoil, Polar, load_airfoil
 from .corrections import HIGH_INDUCTION as HIGH_INDUCTION_MODELS
 
@@ -152,7 +161,7 @@ class Case:
             if value is None:
                 continue
             if key == "rotor_speed_rpm":
-                op["omega_rad_s"] = _number(value, src, key, low=0.0, low_open=True) * math.pi / 30.0
+                op["omega_rad_s"] = number(value, src, key, low=0.0, low_open=True) * math.pi / 30.0
             elif key in Operating.__dataclass_fields__:
                 op[key] = value
             elif key in Model.__dataclass_fields__:
@@ -193,32 +202,6 @@ def trapezoid_weights(r: np.ndarray, hub: float, tip: float) -> np.ndarray:
 # --------------------------------------------------------------------------- loading
 
 
-def bundled_cases() -> list[Path]:
-    """The case templates shipped with bem_sheet."""
-    return sorted(templates_dir().glob("*.toml"))
-
-
-def resolve_case_path(spec: str | Path) -> Path:
-    """A case path as given, or the name of a bundled template (with or without .toml)."""
-    p = Path(spec)
-    if p.is_file():
-        return p
-    for candidate in (templates_dir() / p, templates_dir() / f"{spec}.toml"):
-        if candidate.is_file():
-            return candidate
-    names = ", ".join(c.stem for c in bundled_cases())
-    raise InputError(f"no such case file or bundled case (bundled: {names})", value=str(spec))
-
-
-def read_toml(path: Path) -> dict[str, Any]:
-    """Parse a TOML case file: UTF-8, with or without a byte-order mark."""
-    text = read_text(path, "the case file")
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"not valid TOML: {exc}", source=path) from None
-
-
 def load_case(path: str | Path) -> Case:
     """Read and validate a HAWT case file (TOML); see ``templates/README.md``.
 
@@ -233,34 +216,34 @@ def case_from_dict(data: dict[str, Any], source: Path | str | None = None) -> Ca
     """Validate a case given as a dictionary (the parsed TOML)."""
     src = str(source) if source is not None else "case"
     base_dir = Path(source).parent if isinstance(source, Path) else Path.cwd()
-    _only_keys(data, ("title", "rotor", "blade", "operating", "model"), src, "")
+    only_keys(data, ("title", "rotor", "blade", "operating", "model"), src, "")
     title = data.get("title", "")
     if not isinstance(title, str):
         raise InputError("must be a text string", source=src, key="title", value=title)
-    rotor_t = _table(data, "rotor", src)
-    blade_t = _table(data, "blade", src)
-    op_t = _table(data, "operating", src)
-    model_t = _table(data, "model", src, required=False)
+    rotor_t = table(data, "rotor", src)
+    blade_t = table(data, "blade", src)
+    op_t = table(data, "operating", src)
+    model_t = table(data, "model", src, required=False)
 
-    _only_keys(rotor_t, ("blades", "tip_radius_m", "hub_radius_m"), src, "rotor")
-    blades = _integer(_req(rotor_t, "blades", src, "rotor"), src, "rotor.blades", low=1, high=20)
-    tip = _number(_req(rotor_t, "tip_radius_m", src, "rotor"), src, "rotor.tip_radius_m",
+    only_keys(rotor_t, ("blades", "tip_radius_m", "hub_radius_m"), src, "rotor")
+    blades = integer(required(rotor_t, "blades", src, "rotor"), src, "rotor.blades", low=1, high=20)
+    tip = number(required(rotor_t, "tip_radius_m", src, "rotor"), src, "rotor.tip_radius_m",
                   low=0.0, low_open=True)
-    hub = _number(rotor_t.get("hub_radius_m", 0.0), src, "rotor.hub_radius_m", low=0.0)
+    hub = number(rotor_t.get("hub_radius_m", 0.0), src, "rotor.hub_radius_m", low=0.0)
     if hub >= tip:
         raise InputError(f"the hub radius must be smaller than the tip radius ({tip:g} m)",
                          source=src, key="rotor.hub_radius_m", value=hub)
     rotor = Rotor(blades, tip, hub)
     blade = _check_blade(blade_t, src, base_dir, rotor)
 
-    _only_keys(op_t, ("wind_speed_m_s", "omega_rad_s", "rotor_speed_rpm", "pitch_deg",
+    only_keys(op_t, ("wind_speed_m_s", "omega_rad_s", "rotor_speed_rpm", "pitch_deg",
                       "air_density_kg_m3"), src, "operating")
     op_values = dict(op_t)
     if "omega_rad_s" in op_values and "rotor_speed_rpm" in op_values:
         raise InputError("give omega_rad_s or rotor_speed_rpm, not both", source=src,
                          key="operating", show_value=False)
     if "rotor_speed_rpm" in op_values:
-        rpm = _number(op_values.pop("rotor_speed_rpm"), src, "operating.rotor_speed_rpm",
+        rpm = number(op_values.pop("rotor_speed_rpm"), src, "operating.rotor_speed_rpm",
                       low=0.0, low_open=True)
         op_values["omega_rad_s"] = rpm * math.pi / 30.0
     if "omega_rad_s" not in op_values:
@@ -269,7 +252,7 @@ def case_from_dict(data: dict[str, Any], source: Path | str | None = None) -> Ca
     if "wind_speed_m_s" not in op_values:
         raise InputError("missing key", source=src, key="operating.wind_speed_m_s")
     operating = _check_operating(op_values, src, rotor)
-    _only_keys(model_t, tuple(Model.__dataclass_fields__), src, "model")
+    only_keys(model_t, tuple(Model.__dataclass_fields__), src, "model")
     model = _check_model({**Model().__dict__, **model_t}, src, rotor)
     return Case(title, rotor, blade, operating, model, Path(source) if isinstance(source, Path)
                 else None, data)
@@ -279,9 +262,9 @@ def _check_blade(t: dict[str, Any], src: str, base_dir: Path, rotor: Rotor) -> B
     hub, tip = rotor.hub_radius_m, rotor.tip_radius_m
     reynolds = t.get("reynolds")
     if reynolds is not None:
-        reynolds = _number(reynolds, src, "blade.reynolds", low=0.0, low_open=True)
+        reynolds = number(reynolds, src, "blade.reynolds", low=0.0, low_open=True)
     if "stations" in t:
-        _only_keys(t, ("stations", "reynolds"), src, "blade")
+        only_keys(t, ("stations", "reynolds"), src, "blade")
         spec = t["stations"]
         if not isinstance(spec, str):
             raise InputError("must be a CSV file name (text)", source=src, key="blade.stations",
@@ -291,10 +274,10 @@ def _check_blade(t: dict[str, Any], src: str, base_dir: Path, rotor: Rotor) -> B
         airfoil_base = csv_path.parent
         layout, stations_file = "stations", str(csv_path)
     else:
-        _only_keys(t, ("sections", "chord_m", "twist_deg", "airfoil", "reynolds"), src, "blade")
-        n = _integer(_req(t, "sections", src, "blade"), src, "blade.sections", low=1, high=1000)
-        c = _number(_req(t, "chord_m", src, "blade"), src, "blade.chord_m", low=0.0, low_open=True)
-        tw = _number(t.get("twist_deg", 0.0), src, "blade.twist_deg", low=-180.0, high=180.0)
+        only_keys(t, ("sections", "chord_m", "twist_deg", "airfoil", "reynolds"), src, "blade")
+        n = integer(required(t, "sections", src, "blade"), src, "blade.sections", low=1, high=1000)
+        c = number(required(t, "chord_m", src, "blade"), src, "blade.chord_m", low=0.0, low_open=True)
+        tw = number(t.get("twist_deg", 0.0), src, "blade.twist_deg", low=-180.0, high=180.0)
         af = t.get("airfoil", NOMINAL_NAME)
         if not isinstance(af, str) or not af:
             raise InputError("must be an airfoil name or file path (text)", source=src,
@@ -342,11 +325,11 @@ def _read_stations(path: Path, hub: float, tip: float):
         if len(fields) != 4:
             raise InputError("expected 4 fields: r_m,chord_m,twist_deg,airfoil", source=path,
                              key=where, value=line)
-        ri = _number(_parse_float(fields[0], path, f"{where}: r_m"), path, f"{where}: r_m",
+        ri = number(_parse_float(fields[0], path, f"{where}: r_m"), path, f"{where}: r_m",
                      low=hub, high=tip, low_open=True, high_open=True)
-        ci = _number(_parse_float(fields[1], path, f"{where}: chord_m"), path,
+        ci = number(_parse_float(fields[1], path, f"{where}: chord_m"), path,
                      f"{where}: chord_m", low=0.0, low_open=True)
-        ti = _number(_parse_float(fields[2], path, f"{where}: twist_deg"), path,
+        ti = number(_parse_float(fields[2], path, f"{where}: twist_deg"), path,
                      f"{where}: twist_deg", low=-180.0, high=180.0)
         if r and ri <= r[-1]:
             raise InputError(f"radii must increase (previous station {r[-1]:g} m)", source=path,
@@ -389,13 +372,13 @@ def check_tip_speed_ratio(tsr: Any, src: str, key: str) -> None:
 
 def _check_operating(v: dict[str, Any], src: str, rotor: Rotor | None = None) -> Operating:
     op = Operating(
-        wind_speed_m_s=_number(v["wind_speed_m_s"], src, "operating.wind_speed_m_s", low=0.0,
+        wind_speed_m_s=number(v["wind_speed_m_s"], src, "operating.wind_speed_m_s", low=0.0,
                                high=MAX_WIND_SPEED_M_S, low_open=True),
-        omega_rad_s=_number(v["omega_rad_s"], src, "operating.omega_rad_s", low=0.0,
+        omega_rad_s=number(v["omega_rad_s"], src, "operating.omega_rad_s", low=0.0,
                             low_open=True),
-        pitch_deg=_number(v.get("pitch_deg", 0.0), src, "operating.pitch_deg", low=-90.0,
+        pitch_deg=number(v.get("pitch_deg", 0.0), src, "operating.pitch_deg", low=-90.0,
                           high=90.0),
-        air_density_kg_m3=_number(v.get("air_density_kg_m3", 1.225), src,
+        air_density_kg_m3=number(v.get("air_density_kg_m3", 1.225), src,
                                   "operating.air_density_kg_m3", low=0.0, low_open=True),
     )
     if rotor is not None:
@@ -406,87 +389,24 @@ def _check_operating(v: dict[str, Any], src: str, rotor: Rotor | None = None) ->
 
 def _check_model(v: dict[str, Any], src: str, rotor: Rotor) -> Model:
     m = Model(
-        tangential_induction=_boolean(v["tangential_induction"], src, "model.tangential_induction"),
-        tip_loss=_boolean(v["tip_loss"], src, "model.tip_loss"),
-        hub_loss=_boolean(v["hub_loss"], src, "model.hub_loss"),
-        high_induction=_choice(v["high_induction"], src, "model.high_induction", HIGH_INDUCTION),
-        post_stall=_choice(v["post_stall"], src, "model.post_stall", POST_STALL),
-        aspect_ratio=None if v["aspect_ratio"] is None else _number(
+        tangential_induction=boolean(v["tangential_induction"], src, "model.tangential_induction"),
+        tip_loss=boolean(v["tip_loss"], src, "model.tip_loss"),
+        hub_loss=boolean(v["hub_loss"], src, "model.hub_loss"),
+        high_induction=choice(v["high_induction"], src, "model.high_induction", HIGH_INDUCTION),
+        post_stall=choice(v["post_stall"], src, "model.post_stall", POST_STALL),
+        aspect_ratio=None if v["aspect_ratio"] is None else number(
             v["aspect_ratio"], src, "model.aspect_ratio", low=0.0, low_open=True),
-        integration=_choice(v["integration"], src, "model.integration", INTEGRATION),
-        solver=_choice(v["solver"], src, "model.solver", SOLVERS),
-        initial_a=_number(v["initial_a"], src, "model.initial_a", low=-1.0, high=1.0,
+        integration=choice(v["integration"], src, "model.integration", INTEGRATION),
+        solver=choice(v["solver"], src, "model.solver", SOLVERS),
+        initial_a=number(v["initial_a"], src, "model.initial_a", low=-1.0, high=1.0,
                           high_open=True),
-        relaxation=_number(v["relaxation"], src, "model.relaxation", low=0.0, high=1.0,
+        relaxation=number(v["relaxation"], src, "model.relaxation", low=0.0, high=1.0,
                            low_open=True),
-        max_iterations=_integer(v["max_iterations"], src, "model.max_iterations", low=1,
+        max_iterations=integer(v["max_iterations"], src, "model.max_iterations", low=1,
                                 high=100000),
-        tolerance=_number(v["tolerance"], src, "model.tolerance", low=0.0, low_open=True),
+        tolerance=number(v["tolerance"], src, "model.tolerance", low=0.0, low_open=True),
     )
     if m.hub_loss and rotor.hub_radius_m <= 0:
         raise InputError("hub loss needs rotor.hub_radius_m > 0", source=src,
                          key="model.hub_loss", value=True)
     return m
-
-
-# --------------------------------------------------------------------------- validators
-
-
-def _table(data: dict[str, Any], name: str, src: str, required: bool = True) -> dict[str, Any]:
-    if name not in data:
-        if required:
-            raise InputError(f"missing table [{name}]", source=src, key=name)
-        return {}
-    t = data[name]
-    if not isinstance(t, dict):
-        raise InputError(f"must be a table [{name}]", source=src, key=name, value=t)
-    return t
-
-
-def _req(t: dict[str, Any], key: str, src: str, table: str) -> Any:
-    if key not in t:
-        raise InputError("missing key", source=src, key=f"{table}.{key}")
-    return t[key]
-
-
-def _only_keys(t: dict[str, Any], allowed: tuple[str, ...], src: str, table: str) -> None:
-    for key in t:
-        if key not in allowed:
-            full = f"{table}.{key}" if table else key
-            raise InputError(f"unknown key; allowed here: {', '.join(allowed)}", source=src,
-                             key=full, show_value=False)
-
-
-def _number(v: Any, src: Any, key: str, *, low: float | None = None, high: float | None = None,
-            low_open: bool = False, high_open: bool = False) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-        raise InputError(f"must be {format_range(low, high, low_open=low_open, high_open=high_open)}",
-                         source=src, key=key, value=v)
-    x = float(v)
-    ok = math.isfinite(x)
-    if ok and low is not None:
-        ok = x > low if low_open else x >= low
-    if ok and high is not None:
-        ok = x < high if high_open else x <= high
-    if not ok:
-        raise InputError(f"must be {format_range(low, high, low_open=low_open, high_open=high_open)}",
-                         source=src, key=key, value=v)
-    return x
-
-
-def _integer(v: Any, src: Any, key: str, *, low: int, high: int) -> int:
-    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not (low <= v <= high):
-        raise InputError(f"must be a whole number in [{low}, {high}]", source=src, key=key, value=v)
-    return int(v)
-
-
-def _boolean(v: Any, src: str, key: str) -> bool:
-    if not isinstance(v, (bool, np.bool_)):
-        raise InputError("must be true or false", source=src, key=key, value=v)
-    return bool(v)
-
-
-def _choice(v: Any, src: str, key: str, allowed: tuple[str, ...]) -> str:
-    if v not in allowed:
-        raise InputError(f"must be one of: {', '.join(allowed)}", source=src, key=key, value=v)
-    return str(v)

@@ -105,6 +105,61 @@ class ElementProblem:
         return sub
 
 
+# --------------------------------------------------------------------------- element state
+
+
+@dataclass(frozen=True, eq=False)
+class ElementLoads:
+    """What the rotor totals need from each element (arrays, one entry per element)."""
+
+    a: np.ndarray
+    """Axial induction factor a (-)."""
+    a_prime: np.ndarray
+    """Tangential induction factor a' (-)."""
+    phi: np.ndarray
+    """Inflow angle phi (rad), Swift eq. 5.3 / 7.1.a."""
+    v_rel: np.ndarray
+    """Relative velocity V_rel (m/s), eq. 5.4."""
+    cn: np.ndarray
+    """Normal (thrust-wise) force coefficient C_N (-), eq. 5.6."""
+    ct: np.ndarray
+    """In-plane (torque-wise) force coefficient C_in-plane (-), eq. 5.7."""
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The fields by name (for checks that treat them all alike)."""
+        return {f: getattr(self, f) for f in self.__dataclass_fields__}
+
+
+@dataclass(frozen=True, eq=False)
+class ElementState(ElementLoads):
+    """Swift's Table 2 for every element: the loads and everything they follow from."""
+
+    a_new: np.ndarray
+    """a from the element's loads, eq. 5.8 (with F and the high-induction branch) (-)."""
+    a_prime_new: np.ndarray
+    """a' from the element's loads, eq. 7.1 (-)."""
+    error: np.ndarray
+    """a - a_new, eq. 5.9 (-)."""
+    error_prime: np.ndarray
+    """a' - a'_new (-)."""
+    F: np.ndarray
+    """Prandtl loss factor F = F_tip F_hub (-)."""
+    F_tip: np.ndarray
+    """Prandtl tip loss factor (-)."""
+    F_hub: np.ndarray
+    """Prandtl hub loss factor (-)."""
+    alpha_deg: np.ndarray
+    """Angle of attack alpha = phi - (twist + pitch) (deg), eq. 5.5."""
+    cl: np.ndarray
+    """Lift coefficient C_L (-)."""
+    cd: np.ndarray
+    """Drag coefficient C_D (-)."""
+    k: np.ndarray
+    """Load parameter k = sigma' C_N / (4 F sin^2 phi) (-)."""
+    kp: np.ndarray
+    """Load parameter k' = sigma' C_in-plane / (4 F sin phi cos phi) (-)."""
+
+
 # --------------------------------------------------------------------------- equations
 
 
@@ -191,7 +246,7 @@ def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
     return out
 
 
-def element_state(a: np.ndarray, a_prime: np.ndarray, p: ElementProblem) -> dict[str, np.ndarray]:
+def element_state(a: np.ndarray, a_prime: np.ndarray, p: ElementProblem) -> ElementState:
     """Swift's Table 2 columns from the induction factors, as the workbook computes them.
 
     phi = atan2(V(1-a), omega r (1+a')) (5.3, 7.1.a); F from phi; alpha = phi - theta
@@ -210,5 +265,5 @@ def element_state(a: np.ndarray, a_prime: np.ndarray, p: ElementProblem) -> dict
     a_new = axial_induction(q["k"], q["F"], phi, p.switches.high_induction)
     ap_new = tangential_induction(q["kp"]) if p.switches.tangential_induction else np.zeros_like(a)
     v_rel = np.hypot(ax, tg)
-    return dict(a=a, a_prime=a_prime, a_new=a_new, a_prime_new=ap_new, error=a - a_new,
-                error_prime=a_prime - ap_new, phi=phi, v_rel=v_rel, **q)
+    return ElementState(a=a, a_prime=a_prime, a_new=a_new, a_prime_new=ap_new, error=a - a_new,
+                        error_prime=a_prime - ap_new, phi=phi, v_rel=v_rel, **q)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .corrections import axial_induction, tangential_induction
-from .kernel import ElementProblem, _aero, element_state, residual
+from .kernel import ElementLoads, ElementProblem, _aero, element_state, residual
 
 #: Small angle that keeps the bracket ends off sin(phi) = 0 and cos(phi) = 0 (rad).
 PHI_EPS = 1e-6
@@ -31,7 +31,7 @@ PHI_EPS = 1e-6
 class ElementSolution:
     """Per-element solution: Table 2 state, convergence flag, iterations, residual."""
 
-    state: dict[str, np.ndarray]
+    state: ElementLoads  # an ElementState unless solved with full_state=False
     converged: np.ndarray
     iterations: np.ndarray
     residual: np.ndarray
@@ -109,8 +109,8 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
         state = element_state(a, ap, p)
     else:  # loads at the root itself (sweeps): skips re-evaluating Swift's chain from (a, a')
         v_rel = np.hypot(p.wind_speed * (1.0 - a), p.omega * p.r * (1.0 + ap))
-        state = dict(a=a, a_prime=ap, phi=phi, v_rel=v_rel, cn=q["cn"], ct=q["ct"])
-    finite = np.all([np.isfinite(v) for v in state.values()], axis=0)
+        state = ElementLoads(a=a, a_prime=ap, phi=phi, v_rel=v_rel, cn=q["cn"], ct=q["ct"])
+    finite = np.all([np.isfinite(v) for v in state.arrays().values()], axis=0)
     return ElementSolution(state, converged & finite, iterations, res, "bracket")
 
 
@@ -251,21 +251,21 @@ def solve_fixed_point(p: ElementProblem, initial_a: float = 0.333, relaxation: f
     history = [np.stack([a, ap])] if keep_history else None
     for _ in range(max_iterations):
         s = element_state(a, ap, p)
-        err = np.maximum(np.abs(s["error"]), np.abs(s["error_prime"]))
+        err = np.maximum(np.abs(s.error), np.abs(s.error_prime))
         done = err < tolerance
         if freeze:
             active &= ~done
             if not active.any():
                 break
         step = active if freeze else np.ones(n, dtype=bool)
-        a = np.where(step, a + relaxation * (s["a_new"] - a), a)
-        ap = np.where(step, ap + relaxation * (s["a_prime_new"] - ap), ap)
+        a = np.where(step, a + relaxation * (s.a_new - a), a)
+        ap = np.where(step, ap + relaxation * (s.a_prime_new - ap), ap)
         iterations += step
         if keep_history:
             history.append(np.stack([a, ap]))
     state = element_state(a, ap, p)
-    err = np.maximum(np.abs(state["error"]), np.abs(state["error_prime"]))
+    err = np.maximum(np.abs(state.error), np.abs(state.error_prime))
     converged = np.isfinite(err) & (err < tolerance)
-    resid = residual(state["phi"], p)
+    resid = residual(state.phi, p)
     return ElementSolution(state, converged, iterations, resid, "fixed-point",
                            np.stack(history) if keep_history else None)

@@ -21,9 +21,8 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
-from ..hawt.api import BETZ_LIMIT, build_problem, solve, sweep
+from ..hawt.api import BETZ_LIMIT, fixed_point, solve, sweep
 from ..hawt.case import Case, load_case
-from ..hawt.solvers import solve_fixed_point
 from ..resources import templates_dir
 from ..vawt.beans import DarrieusRotor, load_vawt_case
 from .document import (
@@ -129,8 +128,8 @@ def build_swift_example1() -> Report:
                                         span[["label", "section", "r_m", col]]))
     # Swift's fixed-point iteration against the bracketing solver, per element
     br = results["basic"]
-    problem = build_problem(case, 10.0, 2.2, 0.0)
-    fp = solve_fixed_point(problem, 0.333, 1.0, 30, 0.0, freeze=False, keep_history=True)
+    fp = fixed_point(case.with_overrides(wind_speed_m_s=10.0, omega_rad_s=2.2, pitch_deg=0.0),
+                     steps=30, relaxation=1.0, initial_a=0.333, every_step=True)
     hist = fp.history[:, 0, :]
     err = np.abs(hist - br.table2.a.to_numpy()[None, :])
     conv = pd.DataFrame({"iteration": np.repeat(np.arange(hist.shape[0]), hist.shape[1]),

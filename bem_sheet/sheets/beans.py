@@ -116,7 +116,8 @@ def write_vawt_sheet(wb: Workbook, rotor: DarrieusRotor | None = None) -> SheetW
     df = r.curve(x)
     t0 = 5
     col = 5
-    for j, h in enumerate(["x = omega r / V", "Cp [eq. 53]", "valid (x_m <= x <= x_0)",
+    for j, h in enumerate(["x = omega r / V", "Cp [eq. 53]", "valid (x_m <= x <= x_0, or the "
+                           "x of a = 1 without a cut-in)",
                            "largest a"]):
         w.text(t0 - 1, col + j, h, HEADER_FONT)
     for i, xi in enumerate(x):
@@ -126,23 +127,14 @@ def write_vawt_sheet(wb: Workbook, rotor: DarrieusRotor | None = None) -> SheetW
         w.formula(rr, col + 1, f"16*VAWT_beta*{xc}/VAWT_area_r2*(VAWT_K_0-VAWT_K_1*VAWT_beta*{xc}"
                   f"+VAWT_K_2*(VAWT_beta*{xc})^2-VAWT_K_3*VAWT_delta*{xc}^2)", df.cp[i],
                   fmt="0.000000")
-        w.formula(rr, col + 2, f"IF(ISNUMBER(VAWT_x_m),IF(ISNUMBER(VAWT_x_0),AND({xc}>=VAWT_x_m,"
-                  f"{xc}<=VAWT_x_0),{xc}>=VAWT_x_m),FALSE)", bool(_valid(df, i, mp, x0)))
+        w.formula(rr, col + 2, f"IF(ISNUMBER(VAWT_x_m),AND({xc}>=VAWT_x_m,{xc}<=IF("
+                  f"ISNUMBER(VAWT_x_0),VAWT_x_0,VAWT_x_a1)),FALSE)", bool(df.valid[i]))
         w.formula(rr, col + 3, f"IF(VAWT_m<=2,1,0.5)*VAWT_beta*{xc}", df.a_max[i], fmt="0.0000")
     last = t0 + len(x) - 1
     _scatter(w.ws, "Beans model: average power coefficient against tip speed ratio",
              "tip speed ratio x (-)", "Cp (-)", col, t0, last, [(col + 1, "Cp, eq. 53")], "J4")
     w.widths({1: 62, 2: 16, 5: 14, 6: 14, 7: 22, 8: 12})
     return w
-
-
-def _valid(df, i, mp, x0) -> bool:
-    xi = float(df.x[i])
-    if mp is None:
-        return False
-    if x0 is None:
-        return xi >= mp[0]
-    return mp[0] <= xi <= x0
 
 
 def _letter(c: int) -> str:

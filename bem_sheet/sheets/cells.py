@@ -51,6 +51,8 @@ class SheetWriter:
         self.wb = wb
         self.ws = wb.create_sheet(title=title, index=index)
         self.cached: dict[str, Any] = {}
+        #: rows repeated at the top of every printed page, e.g. "14:14" (a table's header)
+        self.title_rows: str | None = None
 
     @property
     def title(self) -> str:
@@ -126,6 +128,21 @@ def _plain(v: Any) -> Any:
     return v
 
 
+def print_setup(ws: Any, title_rows: str | None = None) -> None:
+    """Page setup for printing or PDF export: A4 landscape, fitted to one page wide (as
+    many pages tall as needed), the table header repeated on every page, centred."""
+    ws.page_setup.orientation = "landscape"
+    ws.page_setup.paperSize = ws.PAPERSIZE_A4
+    ws.page_setup.fitToWidth = 1
+    ws.page_setup.fitToHeight = 0
+    ws.sheet_properties.pageSetUpPr.fitToPage = True
+    ws.print_options.horizontalCentered = True
+    ws.page_margins.left = ws.page_margins.right = 0.5
+    ws.page_margins.top = ws.page_margins.bottom = 0.6
+    if title_rows:
+        ws.print_title_rows = title_rows
+
+
 def save_workbook(wb: Workbook, path: str | Path, writers: list[SheetWriter], *,
                   force: bool = False) -> Path:
     """Save ``wb`` with the writers' cached formula values, atomically.
@@ -134,6 +151,8 @@ def save_workbook(wb: Workbook, path: str | Path, writers: list[SheetWriter], *,
     values are put into its sheets, and only then is it renamed over ``path``.
     """
     path = Path(path)
+    for w in writers:
+        print_setup(w.ws, w.title_rows)
     cached = {w.title: w.cached for w in writers}
     with atomic_path(path, force=force) as tmp:
         with tempfile.TemporaryDirectory() as d:

@@ -36,9 +36,11 @@ def soffice_path() -> str | None:
     return None
 
 
-def recalculate(paths: list[Path], outdir: Path, *, timeout: float = 300.0) -> list[Path]:
+def recalculate(paths: list[Path], outdir: Path, *, timeout: float = 300.0,
+                to: str = "xlsx") -> list[Path]:
     """Open each workbook in LibreOffice, recalculate every formula, save as xlsx in ``outdir``.
 
+    ``to="pdf"`` exports (printed as the page setup says) instead of saving as xlsx.
     Returns the recalculated files: ``outdir / (stem + ".xlsx")`` for each input (LibreOffice
     names its output so, whatever the input's suffix: ``x.XLSX`` and ``x.xlsm`` give ``x.xlsx``).
     """
@@ -56,9 +58,9 @@ def recalculate(paths: list[Path], outdir: Path, *, timeout: float = 300.0) -> l
         (profile / "user" / "registrymodifications.xcu").write_text(_REGISTRY, encoding="utf-8")
         env = dict(os.environ, HOME=str(profile))
         cmd = [exe, "--headless", "--norestore", "--nologo", "--nodefault",
-               f"-env:UserInstallation={profile.as_uri()}", "--convert-to", "xlsx",
+               f"-env:UserInstallation={profile.as_uri()}", "--convert-to", to,
                "--outdir", str(outdir), *[str(p) for p in paths]]
-        started = {p: (outdir / (Path(p).stem + ".xlsx")) for p in paths}
+        started = {p: (outdir / (Path(p).stem + "." + to)) for p in paths}
         if len(set(started.values())) != len(started):
             raise BemSheetError("two inputs would give the same output name in " + str(outdir))
         for out in started.values():

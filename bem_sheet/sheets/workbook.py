@@ -40,11 +40,19 @@ from ..hawt.airfoil import (
     NominalAirfoil,
     Polar,
 )
-from ..hawt.api import build_problem, integration_weights, rotor_totals, solve, sweep
+from ..hawt.api import (
+    FixedPointRun,
+    fixed_point,
+    integration_weights,
+    loads_per_span,
+    operating_problem,
+    rotor_totals,
+    solve,
+    sweep,
+)
 from ..hawt.case import Case, load_case
 from ..hawt.corrections import HIGH_INDUCTION
-from ..hawt.kernel import ElementProblem, element_state, section_loads_per_span
-from ..hawt.solvers import solve_fixed_point
+from ..hawt.kernel import ElementProblem, ElementState
 from .beans import write_vawt_sheet
 from .cells import (
     HEADER_FONT,
@@ -166,6 +174,7 @@ class AirfoilSheet:
         w.text(t0 - 1, 3, "CD pre-stall", HEADER_FONT)
         w.text(t0 - 1, 4, "CL Viterna", HEADER_FONT)
         w.text(t0 - 1, 5, "CD Viterna", HEADER_FONT)
+        w.widths({1: 40, 2: 12, 3: 12, 4: 12, 5: 12})
         alphas = np.arange(-180.0, 180.1, 5.0)
         cl_p, cd_p = NominalAirfoil().coefficients(alphas)
         cl_v, cd_v = nom.coefficients(alphas)
@@ -289,7 +298,7 @@ class SheetModel:
     refined: bool
     prefix: str  # defined-name prefix: "" or "Ref_"
     problem: ElementProblem
-    state: dict[str, np.ndarray]
+    state: ElementState
     weights: np.ndarray
 
 
@@ -493,7 +502,8 @@ class BemSheet:
                    "sheet re-converges by itself when an input changes.", NOTE_FONT)
         else:
             w.text(self.T2_HEAD - 2, 1, "Each a cell refers to itself, a <- a + w (a_new(a) - a) "
-                   "with a_new written out (a circular reference); iterative calculation is "
+                   "with a_new written out (a circular reference; an empty or error cell restarts "
+                   "from Initial_a); iterative calculation is "
                    "switched on in this workbook (Excel: File > Options > Formulas; LibreOffice: "
                    "Tools > Options > Calc > Calculate), so the sheet re-converges when an input "
                    "changes.", NOTE_FONT)
@@ -501,13 +511,14 @@ class BemSheet:
             hc = w.text(self.T2_HEAD, col, self.headers[key], HEADER_FONT)
             hc.alignment = WRAP
         w.ws.row_dimensions[self.T2_HEAD].height = 60
+        w.title_rows = f"{self.T2_HEAD}:{self.T2_HEAD}"
         alook, rows = _lookup_values(m)
         values = {
-            "phi": np.degrees(st["phi"]), "vrel": st["v_rel"], "alpha": st["alpha_deg"],
-            "cl": st["cl"], "cd": st["cd"], "cn": st["cn"], "ct": st["ct"],
-            "a_new": st["a_new"], "error": st["error"], "F_tip": st["F_tip"],
-            "F_hub": st["F_hub"], "F": st["F"], "k": st["k"], "kp": st["kp"],
-            "ap_new": st["a_prime_new"], "error_p": st["error_prime"],
+            "phi": np.degrees(st.phi), "vrel": st.v_rel, "alpha": st.alpha_deg,
+            "cl": st.cl, "cd": st.cd, "cn": st.cn, "ct": st.ct,
+            "a_new": st.a_new, "error": st.error, "F_tip": st.F_tip,
+            "F_hub": st.F_hub, "F": st.F, "k": st.k, "kp": st.kp,
+            "ap_new": st.a_prime_new, "error_p": st.error_prime,
             "alook": alook, "row": rows, "sigma": m.problem.solidity,
             **correction_helper_values(st),
         }
@@ -587,14 +598,14 @@ class BemSheet:
         w, st = self.w, self.m.state
         a_ref, ap_ref = self.cell("a", i), (self.cell("ap", i) if self.m.refined else None)
         if self.iteration == "solver":
-            w.number(row, self.cols["a"], float(st["a"][i]), is_input=True, fmt=FMT)
+            w.number(row, self.cols["a"], float(st.a[i]), is_input=True, fmt=FMT)
             if ap_ref:
-                w.number(row, self.cols["ap"], float(st["a_prime"][i]), is_input=True, fmt=FMT)
+                w.number(row, self.cols["ap"], float(st.a_prime[i]), is_input=True, fmt=FMT)
         elif self.iteration == "unrolled":
             a_src, ap_src = self.iter_final[i]
-            w.formula(row, self.cols["a"], a_src, st["a"][i], fmt=FMT)
+            w.formula(row, self.cols["a"], a_src, st.a[i], fmt=FMT)
             if ap_ref:
-                w.formula(row, self.cols["ap"], ap_src, st["a_prime"][i], fmt=FMT)
+                w.formula(row, self.cols["ap"], ap_src, st.a_prime[i], fmt=FMT)
         else:
             # One self-referencing cell per element, a <- a + w (a_new(a) - a), with a_new
             # written out in full: LibreOffice iterates a cycle correctly only when it is
@@ -602,20 +613,22 @@ class BemSheet:
             # a -> phi -> alpha -> CL -> CN -> a_new, leaves the cells off its first path
             # at their first value).
             relax = self.nm("Relaxation")
+            start = self.nm("Initial_a")
             inline = self.inline_a_new(i)
-            text = f"{a_ref}+{relax}*({inline}-{a_ref})"
+            # guarded: a cell that is empty (0 in a cycle's first pass, as in a file saved
+            # without values) or holds an error restarts from Initial_a; an error inside a
+            # cycle would otherwise never leave it
+            text = circular_guard(a_ref, start, f"{a_ref}+{relax}*({inline}-{a_ref})")
             if len(text) > EXCEL_FORMULA_LIMIT:
                 raise InputError(
                     f"the circular formula of section {i + 1} would be {len(text)} characters, "
                     f"over Excel's limit of {EXCEL_FORMULA_LIMIT}; use --iteration unrolled",
                     key="--iteration circular", show_value=False)
-            w.formula(row, self.cols["a"], text, st["a"][i], fmt=FMT)
+            w.formula(row, self.cols["a"], text, st.a[i], fmt=FMT)
 
     def loads_per_span(self) -> tuple[np.ndarray, np.ndarray]:
         """The solver's thrust and torque per unit span at the sheet's state (eqs 5.10, 5.11)."""
-        st, c = self.m.state, self.m.case
-        return section_loads_per_span(st["v_rel"], st["cn"], st["ct"], c.blade.chord_m,
-                                      c.blade.r_m, c.rotor.blades, c.operating.air_density_kg_m3)
+        return loads_per_span(self.m.case, self.m.state)
 
     # ------------------------------------------------------------------ Table 3
     def write_table3(self) -> dict[str, float]:
@@ -631,7 +644,7 @@ class BemSheet:
         Q = float(np.sum(q_span * m.weights))
         tot = rotor_totals(m.case, op.wind_speed_m_s, op.omega_rad_s, T, Q)
         P, cp, ct = tot["power_W"], tot["cp"], tot["ct"]
-        sse = float(np.sum(st["error"] ** 2) + (np.sum(st["error_prime"] ** 2) if m.refined else 0))
+        sse = float(np.sum(st.error ** 2) + (np.sum(st.error_prime ** 2) if m.refined else 0))
         if m.refined:
             e2 = f"{_col(self.cols['error_p'])}{self.first}:{_col(self.cols['error_p'])}{self.last}"
             sse_f = f"SUMSQ({err})+SUMSQ({e2})"
@@ -668,7 +681,7 @@ class BemSheet:
     def iter_title(self) -> str:
         return "Iteration (Refined)" if self.m.refined else "Iteration (Basic)"
 
-    def write_iteration_sheet(self, history: np.ndarray) -> None:
+    def write_iteration_sheet(self, run: FixedPointRun) -> None:
         """Lay out ``steps`` fixed-point steps: a block of n rows per step."""
         wi = SheetWriter(self.wb, self.iter_title)
         self.iter_writer = wi
@@ -694,13 +707,14 @@ class BemSheet:
         relax = nm("Relaxation")
         final: list[tuple[str, str]] = []
         for j in range(self.steps):
+            history = run.history
             a_j, ap_j = history[j, 0], history[j, 1]
-            st = element_state(a_j, ap_j, m.problem)
+            st = run.state(j)
             alook, rows = _lookup_values(m, st)
-            vals = {"phi": np.degrees(st["phi"]), "F_tip": st["F_tip"], "F_hub": st["F_hub"],
-                    "F": st["F"], "alpha": st["alpha_deg"], "alook": alook, "row": rows,
-                    "cl": st["cl"], "cd": st["cd"], "cn": st["cn"], "ct": st["ct"], "k": st["k"],
-                    "kp": st["kp"], "a_new": st["a_new"], "ap_new": st["a_prime_new"],
+            vals = {"phi": np.degrees(st.phi), "F_tip": st.F_tip, "F_hub": st.F_hub,
+                    "F": st.F, "alpha": st.alpha_deg, "alook": alook, "row": rows,
+                    "cl": st.cl, "cd": st.cd, "cn": st.cn, "ct": st.ct, "k": st.k,
+                    "kp": st.kp, "a_new": st.a_new, "ap_new": st.a_prime_new,
                     "a_next": history[j + 1, 0], "ap_next": history[j + 1, 1],
                     **correction_helper_values(st)}
             for i in range(n):
@@ -734,6 +748,14 @@ class BemSheet:
                                   f"'{wi.title}'!{ref['ap_next']}" if refined else ""))
         self.iter_final = final
         wi.ws.freeze_panes = "C5"
+        wi.title_rows = "4:4"
+
+
+def circular_guard(cell: str, start: str, step: str) -> str:
+    """The formula of a self-referencing cell: ``step`` (which refers to ``cell``), but
+    ``start`` while ``cell`` is 0 (empty: a cycle's first pass in a file saved without
+    values) or an error. Without the guard an error inside a cycle never leaves it."""
+    return f"IFERROR(IF({cell}=0,{start},{step}),{start})"
 
 
 def correction_helper_values(state: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -742,7 +764,7 @@ def correction_helper_values(state: dict[str, np.ndarray]) -> dict[str, np.ndarr
     out: dict[str, np.ndarray] = {}
     for model in HIGH_INDUCTION.values():
         if model.helper_values is not None:
-            out.update(model.helper_values(state["k"], state["F"]))
+            out.update(model.helper_values(state.k, state.F))
     return out
 
 
@@ -755,7 +777,7 @@ def _lookup_values(m: SheetModel, state: dict[str, np.ndarray] | None = None):
     for i in range(n):
         af = m.problem.airfoils.airfoils[int(m.case.blade.airfoil_index[i])]
         if isinstance(af, Polar):
-            x = float(af.lookup_angle(np.array([st["alpha_deg"][i]]))[0])
+            x = float(af.lookup_angle(np.array([st.alpha_deg[i]]))[0])
             alook[i] = x
             idx = int(np.searchsorted(af.alpha_deg, x, side="right"))
             rows[i] = min(max(idx, 1), len(af.alpha_deg) - 1)
@@ -796,6 +818,7 @@ def write_sweep_sheet(wb: Workbook, basic: Case, refined: Case, points: int) -> 
     _scatter(w.ws, "Thrust coefficient CT against tip speed ratio", "tip speed ratio (-)",
              "CT (-)", 1, 5, last, [(3, "CT basic"), (5, "CT refined")], "I22")
     w.widths({c: 14 for c in range(1, 8)})
+    w.title_rows = "4:4"
     return w
 
 
@@ -844,18 +867,15 @@ def write_about_sheet(wb: Workbook, case: Case, refined: Case, iteration: str,
 
 def _sheet_model(case: Case, refined: bool, iteration: str, steps: int):
     res = solve(case)
-    problem = build_problem(case, case.operating.wind_speed_m_s, case.operating.omega_rad_s,
-                            case.operating.pitch_deg)
+    problem = operating_problem(case)
     state = res.solution.state
-    history = None
+    run = None
     if iteration == "unrolled":
-        fp = solve_fixed_point(problem, case.model.initial_a, case.model.relaxation, steps,
-                               0.0, freeze=False, keep_history=True)
-        history = fp.history
-        state = element_state(history[-1, 0], history[-1, 1], problem)
+        run = fixed_point(case, steps=steps, every_step=True)
+        state = run.state(-1)
     model = SheetModel(case, refined, "Ref_" if refined else "", problem, state,
                        integration_weights(case))
-    return model, res, history
+    return model, res, run
 
 
 def unrolled_iteration(case: Case, minimum: int = 40, maximum: int = 400) -> tuple[Case, int]:
@@ -864,11 +884,9 @@ def unrolled_iteration(case: Case, minimum: int = 40, maximum: int = 400) -> tup
     The case's relaxation is tried first, then 0.5, 0.3 and 0.2; the first that makes
     Swift's fixed point converge to 1e-13 is used, with twice the steps it needed.
     """
-    problem = build_problem(case, case.operating.wind_speed_m_s, case.operating.omega_rad_s,
-                            case.operating.pitch_deg)
     tried = []
     for w in dict.fromkeys([case.model.relaxation, 0.5, 0.3, 0.2]):
-        fp = solve_fixed_point(problem, case.model.initial_a, w, maximum, 1e-13)
+        fp = fixed_point(case, steps=maximum, relaxation=w, tolerance=1e-13)
         tried.append(w)
         if fp.converged.all():
             steps = int(min(maximum, max(minimum, 2 * fp.iterations.max())))
@@ -882,9 +900,7 @@ def unrolled_iteration(case: Case, minimum: int = 40, maximum: int = 400) -> tup
 
 def check_circular(case: Case, maximum: int = CIRCULAR_COUNT) -> None:
     """The circular sheet iterates a <- a + w (a_new - a): it must converge for this case."""
-    problem = build_problem(case, case.operating.wind_speed_m_s, case.operating.omega_rad_s,
-                            case.operating.pitch_deg)
-    fp = solve_fixed_point(problem, case.model.initial_a, case.model.relaxation, maximum, 1e-13)
+    fp = fixed_point(case, steps=maximum, tolerance=1e-13)
     if not fp.converged.all():
         bad = ", ".join(str(i + 1) for i in np.flatnonzero(~fp.converged))
         raise InputError(f"the iteration a <- a + w (a_new - a), w = {case.model.relaxation:g}, does "
@@ -916,7 +932,7 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
     if default:
         case = load_case(DEFAULT_CASE)
     elif not isinstance(case, Case):
-        from ..hawt.case import read_toml, resolve_case_path
+        from ..casefile import read_toml, resolve_case_path
 
         if "vawt" in read_toml(resolve_case_path(case)):
             return write_vawt_workbook(case, path, force=force)
@@ -969,12 +985,12 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
             c, steps = unrolled_iteration(c)
         elif mode == "circular":
             check_circular(c)
-        model, res, history = _sheet_model(c, is_ref, mode, steps)
+        model, res, run = _sheet_model(c, is_ref, mode, steps)
         sheet = BemSheet(wb, title, model, airfoil, mode, steps, blank=blank)
         sheet.requested_iteration = iteration
         sheet.write_table1()
         if mode == "unrolled":
-            sheet.write_iteration_sheet(history)
+            sheet.write_iteration_sheet(run)
             writers.append(sheet.iter_writer)
         sheet.write_table2()
         sheet.write_table3()

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ..casefile import number, only_keys, read_toml, required, resolve_case_path, table, text
 from ..errors import InputError
 
 MAX_BLADES = 6
@@ -384,17 +385,33 @@ class DarrieusRotor:
         top = min((x0 if x0 else 10.0) * 1.15, 0.98 * self.x_limit())
         return np.round(np.arange(0.0, top + step / 2, step), 10)
 
+    def valid_range(self) -> tuple[float, float] | None:
+        """The model's region of validity in x: from x_m (maximum Cp; below it the real
+        airfoil stalls) to the cut-in x_0, or, where Cp has no cut-in, to the x at which the
+        interference factor a reaches 1. None when there is no maximum."""
+        mp = self.max_point()
+        if mp is None:
+            return None
+        x0 = self.cut_in()
+        return mp[0], (x0 if x0 is not None else self.x_limit())
+
+    def is_valid(self, x: Any) -> np.ndarray:
+        """True where x lies in :meth:`valid_range` (the sheet's 'valid' column)."""
+        x = np.asarray(x, dtype=float)
+        rng = self.valid_range()
+        if rng is None:
+            return np.zeros(x.shape, dtype=bool)
+        return (x >= rng[0]) & (x <= rng[1])
+
     def curve(self, x: Any | None = None) -> pd.DataFrame:
-        """Cp against x, with the model's region of validity marked (x_m <= x <= x_0)."""
+        """Cp against x, with the model's region of validity marked (:meth:`valid_range`)."""
         x = self.default_x() if x is None else np.atleast_1d(np.asarray(x, dtype=float))
         self.check_x(x)
         mp, x0 = self.max_point(), self.cut_in()
-        valid = np.zeros(x.shape, dtype=bool)
-        if mp is not None and x0 is not None:
-            valid = (x >= mp[0] - 1e-12) & (x <= x0 + 1e-12)
+        valid = self.is_valid(x)
         region = np.where(valid, "valid", np.where(
             (mp is not None) & (x < (mp[0] if mp else np.inf)), "below x_m (airfoil stalls)",
-            "past cut-in x_0" if x0 is not None else "no power"))
+            "past cut-in x_0" if x0 is not None else ("past a = 1" if mp else "no power")))
         return pd.DataFrame({"x": x, "cp": self.cp(x), "valid": valid, "region": region,
                              "a_max": self.max_interference(x)})
 
@@ -403,8 +420,7 @@ class DarrieusRotor:
         self.check_x(np.array([x]))
         th = np.arange(0.0, 360.1, 5.0) if theta_deg is None else np.asarray(theta_deg, float)
         t = np.radians(th)
-        mp, x0 = self.max_point(), self.cut_in()
-        valid = bool(mp and x0 and mp[0] - 1e-12 <= x <= x0 + 1e-12)
+        valid = bool(self.is_valid(x))
         return pd.DataFrame({
             "theta_deg": th,
             "cn_blade": self.normal_force(x, t),
@@ -448,8 +464,7 @@ class DarrieusRotor:
 
 
 def _positive(v: Any, src: str | None, key: str) -> None:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v > 0):
-        raise InputError("must be a number > 0", source=src, key=key, value=v)
+    number(v, src, key, low=0.0, low_open=True)
 
 
 # --------------------------------------------------------------------------- case files
@@ -460,34 +475,25 @@ VAWT_KEYS = ("blades", "chord_ratio", "phi_m_deg", "height_ratio", "gamma", "lif
 
 def load_vawt_case(path: str | Path) -> DarrieusRotor:
     """Read a VAWT case file (TOML with a [vawt] table); see templates/README.md."""
-    from ..hawt.case import read_toml, resolve_case_path
-
     p = resolve_case_path(path)
     data = read_toml(p)
     return vawt_from_dict(data, source=p)
 
 
 def vawt_from_dict(data: dict[str, Any], source: str | Path | None = None) -> DarrieusRotor:
+    """Validate a VAWT case given as a dictionary (the parsed TOML), with the validators the
+    HAWT case reader uses; the model's own domain checks follow in ``from_planform``."""
     from ..hawt.airfoil import load_airfoil
 
     src = str(source) if source is not None else "case"
-    for key in data:
-        if key not in ("title", "vawt"):
-            raise InputError("unknown key; allowed here: title, vawt", source=src, key=key,
-                             show_value=False)
-    if "vawt" not in data or not isinstance(data["vawt"], dict):
+    only_keys(data, ("title", "vawt"), src, "")
+    if "vawt" not in data:
         raise InputError("missing table [vawt] (a Darrieus case)", source=src, key="vawt")
-    v = data["vawt"]
-    for key in v:
-        if key not in VAWT_KEYS:
-            raise InputError(f"unknown key; allowed here: {', '.join(VAWT_KEYS)}", source=src,
-                             key=f"vawt.{key}", show_value=False)
+    v = table(data, "vawt", src)
+    only_keys(v, VAWT_KEYS, src, "vawt")
     for key in ("blades", "chord_ratio", "phi_m_deg"):
-        if key not in v:
-            raise InputError("missing key", source=src, key=f"vawt.{key}")
-    title = data.get("title", "")
-    if not isinstance(title, str):
-        raise InputError("must be a text string", source=src, key="title", value=title)
+        required(v, key, src, "vawt")
+    title = text(data.get("title", ""), src, "title")
     airfoil = None
     if "airfoil" in v:
         spec = v["airfoil"]
@@ -496,8 +502,8 @@ def vawt_from_dict(data: dict[str, Any], source: str | Path | None = None) -> Da
                              key="vawt.airfoil", value=spec)
         base = Path(source).parent if isinstance(source, Path) else None
         re_ = v.get("reynolds")
-        if re_ is not None and (isinstance(re_, bool) or not isinstance(re_, (int, float))):
-            raise InputError("must be a number > 0", source=src, key="vawt.reynolds", value=re_)
+        if re_ is not None:
+            re_ = number(re_, src, "vawt.reynolds", low=0.0, low_open=True)
         try:
             polar = load_airfoil(spec, base_dir=base, reynolds=re_)
         except InputError as exc:
@@ -505,15 +511,12 @@ def vawt_from_dict(data: dict[str, Any], source: str | Path | None = None) -> Da
         if not hasattr(polar, "alpha_deg"):
             raise InputError("the nominal airfoil is for HAWT cases; give a table or SL and CD",
                              source=src, key="vawt.airfoil", value=spec)
-        fr = v.get("fit_range_deg", 6.0)
-        if isinstance(fr, bool) or not isinstance(fr, (int, float)):
-            raise InputError("must be a number in [0.5, 20] deg", source=src,
-                             key="vawt.fit_range_deg", value=fr)
-        airfoil = fit_airfoil(polar, float(fr))
+        fr = number(v.get("fit_range_deg", 6.0), src, "vawt.fit_range_deg", low=0.5, high=20.0)
+        airfoil = fit_airfoil(polar, fr)
     for key in ("chord_ratio", "phi_m_deg", "height_ratio", "gamma", "lift_slope_per_rad",
                 "drag_coefficient"):
-        if key in v and (isinstance(v[key], bool) or not isinstance(v[key], (int, float))):
-            raise InputError("must be a number", source=src, key=f"vawt.{key}", value=v[key])
+        if key in v:
+            number(v[key], src, f"vawt.{key}")  # the type; from_planform checks the range
     return DarrieusRotor.from_planform(
         v["blades"], v["chord_ratio"], v["phi_m_deg"], height_ratio=v.get("height_ratio"),
         gamma=v.get("gamma"), lift_slope_per_rad=v.get("lift_slope_per_rad"),
