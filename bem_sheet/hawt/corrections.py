@@ -21,14 +21,13 @@ SPERA_AC = 0.2
 def prandtl_factor(f: np.ndarray) -> np.ndarray:
     """F = (2/pi) arccos(exp(-f)), the Prandtl loss for the exponent f >= 0.
 
-    Where f >= 50, exp(-f) < 2e-22 and F is 1.0 to the last bit; only the elements with
-    f < 50 are evaluated (this also avoids slow floating-point underflow).
+    f is capped at 50 (also where it is inf or nan from a division by sin phi = 0): there
+    exp(-f) < 2e-22 and F is 1.0 to the last bit, and the cap keeps exp clear of slow
+    subnormal results. Every element is evaluated: no masks, gathers or scatters.
     """
-    out = np.ones(np.shape(f))
-    m = f < 50.0
-    if m.any():
-        out[m] = 2.0 / np.pi * np.arccos(np.exp(-f[m]))
-    return out
+    with np.errstate(invalid="ignore"):
+        capped = np.fmin(f, 50.0)  # fmin: nan -> 50, like inf
+    return (2.0 / np.pi) * np.arccos(np.exp(-capped))
 
 
 def tip_loss(blades: int, r: np.ndarray, tip_radius: float, phi: np.ndarray,

@@ -226,7 +226,11 @@ def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
     A root makes tan phi = V(1-a)/(omega r (1+a')) (eq. 7.1.a) with a, a' from the
     element's own loads.
     """
-    q = _aero(phi, p)
+    return residual_from(_aero(phi, p), phi, p)
+
+
+def residual_from(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem) -> np.ndarray:
+    """:func:`residual` from the element quantities ``q = _aero(phi, p)`` already computed."""
     k, kp = q["k"], q["kp"]
     s, c = q["sin"], q["cos"]
     lam = p.local_tsr

@@ -43,10 +43,20 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
                   full_state: bool = True) -> ElementSolution:
     """Solve every element with Ning's residual and a bracketing root finder.
 
-    Brackets are tried in Ning's order: (0, pi/2] (and, where its ends have the same
-    sign, the largest-phi sign change found by a scan inside it), then the
-    propeller-brake region [-pi/4, 0), then (pi/2, pi). Elements with no sign change in any of them are not
-    converged: they get the phi of least |residual| on a scan and are flagged.
+    Brackets are tried in Ning's order: (0, pi/2], in three pieces, the tightest first
+    (:func:`_windmill_brackets`: [atan((2/3)/lambda_r), atan(1/lambda_r)] holds every root
+    with 0 <= a <= 1/3, a' >= 0); where the ends of (0, pi/2] have the same sign, the
+    largest-phi sign change found by a scan inside it; then the
+    propeller-brake region [-pi/4, 0), then (pi/2, pi). Elements with no sign change in any
+    of them are not converged: they get the phi of least |residual| on a scan and are
+    flagged.
+
+    The root finder is this module's own vectorized Chandrupatla (:func:`chandrupatla`), not
+    ``scipy.optimize.elementwise.find_root`` (the same method, scipy >= 1.15): find_root
+    cannot take the residuals at the bracket ends that the bracketing already computed
+    (it evaluates them again) and its general machinery costs more per step; on the
+    1000-point NREL 5MW sweep it took 1.7x as long for the same roots (to 7e-14 rad).
+    benchmarks/bench_root_finder.py measures the two on the NREL 5MW sweep.
     """
     n = p.size
     lo = np.full(n, np.nan)
@@ -55,8 +65,8 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
     r_hi = np.full(n, np.nan)
     found = np.zeros(n, dtype=bool)
 
-    def try_bracket(b_lo: float, b_hi: float) -> None:
-        todo = ~found
+    def try_bracket(b_lo: float, b_hi: float, skip: np.ndarray | None = None) -> None:
+        todo = ~found if skip is None else ~found & ~skip
         if not todo.any():
             return
         sub = p.take(todo)
@@ -68,8 +78,8 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
         r_lo[idx], r_hi[idx] = f_lo[ok], f_hi[ok]
         found[idx] = True
 
-    try_bracket(PHI_EPS, np.pi / 2)
-    _narrow_windmill(p, found, lo, hi, r_lo, r_hi)
+    decided = _windmill_brackets(p, found, lo, hi, r_lo, r_hi)
+    try_bracket(PHI_EPS, np.pi / 2, skip=decided)  # a residual not finite at phi0 or phi_u
     _scan_windmill(p, found, lo, hi, r_lo, r_hi)
     try_bracket(-np.pi / 4, -PHI_EPS)
     try_bracket(np.pi / 2, np.pi - PHI_EPS)
@@ -80,8 +90,13 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
     iterations = np.zeros(n, dtype=int)
     if found.any():
         idx = np.flatnonzero(found)
+        last: dict[str, object] = {}
+
         def f(x: np.ndarray, sel: np.ndarray) -> np.ndarray:
-            return residual(x, p.take(idx[sel], residual_only=True))
+            # the active set changes only when elements finish: slice the problem then only
+            if last.get("sel") is not sel:
+                last["sel"], last["sub"] = sel, p.take(idx[sel], residual_only=True)
+            return residual(x, last["sub"])
 
         x, ok, nit, fx = chandrupatla(f, lo[idx], hi[idx], r_lo[idx], r_hi[idx], xatol=xatol,
                                       maxiter=maxiter)
@@ -159,15 +174,17 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
         x1, f1 = xt, ft
         a1, a2 = np.abs(f1), np.abs(f2)
         best1 = a1 < a2
-        am = np.where(best1, a1, a2)
+        am = np.minimum(a1, a2)
+        dx = x2 - x1
         with np.errstate(divide="ignore", invalid="ignore"):
-            tl = tol / np.abs(x2 - x1)
+            tl = tol / np.abs(dx)
             stop = (tl > 0.5) | (am <= fatol) | ~np.isfinite(am)
-            xi = (x1 - x2) / (x3 - x2)
-            ph = (f1 - f2) / (f3 - f2)
-            iqi = (ph * ph < xi) & ((1.0 - ph) ** 2 < 1.0 - xi)
             d21, d31, d23 = f2 - f1, f3 - f1, f2 - f3
-            t_iqi = f1 * (f3 / (d21 * d23) - (x3 - x1) / (x2 - x1) * f2 / (d31 * d23))
+            x32 = x3 - x2
+            xi = -dx / x32  # (x1 - x2) / (x3 - x2)
+            ph = d21 / d23  # (f1 - f2) / (f3 - f2)
+            iqi = (ph * ph < xi) & ((1.0 - ph) ** 2 < 1.0 - xi)
+            t_iqi = f1 * (f3 / (d21 * d23) - (x3 - x1) / dx * f2 / (d31 * d23))
         t = np.clip(np.where(iqi, t_iqi, 0.5), tl, 1.0 - tl)
         if stop.any():
             finished = act[stop]
@@ -183,24 +200,47 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
     return root, done, nit, f_root
 
 
-def _narrow_windmill(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                     r_lo: np.ndarray, r_hi: np.ndarray) -> None:
-    """Halve the windmill brackets at phi0 = atan((1 - 1/3)/lambda_r), near most roots.
+def _windmill_brackets(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                       r_lo: np.ndarray, r_hi: np.ndarray) -> np.ndarray:
+    """Bracket the windmill root in (0, pi/2] in three pieces, tightest first.
 
-    One residual evaluation that saves several root-finder iterations; the bracket
-    stays a bracket (the half with the sign change is kept).
+    phi0 = atan((1 - 1/3)/lambda_r) (a = 1/3, a' = 0) and phi_u = atan(1/lambda_r) (a = 0,
+    a' = 0) enclose every root with 0 <= a <= 1/3 and a' >= 0, the normal windmill state:
+    that bracket is some 30 times narrower than (0, pi/2] and saves the root finder about
+    two steps. Where the residual does not change sign there, [phi_u, pi/2] and then
+    [0, phi0] are tried (together they are (0, pi/2], as Ning's bracket). The residual is
+    evaluated at phi0 and phi_u for every element, and at pi/2 and 0 only as needed.
+    Returns the elements for which (0, pi/2] is decided (the others: a residual that is
+    not finite at phi0 or phi_u, left to the plain bracket).
     """
-    idx = np.flatnonzero(found)
-    if idx.size == 0:
-        return
-    sub = p.take(idx)
-    phi0 = np.clip(np.arctan2(2.0 / 3.0, sub.local_tsr), lo[idx] + 1e-9, hi[idx] - 1e-9)
-    r0 = residual(phi0, sub)
-    ok = np.isfinite(r0)
-    left = ok & (np.sign(r0) != np.sign(r_lo[idx]))  # root in [lo, phi0]
-    right = ok & ~left
-    hi[idx[left]], r_hi[idx[left]] = phi0[left], r0[left]
-    lo[idx[right]], r_lo[idx[right]] = phi0[right], r0[right]
+    top = np.pi / 2 - 1e-9
+    phi0 = np.clip(np.arctan2(2.0 / 3.0, p.local_tsr), PHI_EPS + 1e-9, top)
+    phi_u = np.clip(np.arctan2(1.0, p.local_tsr), PHI_EPS + 2e-9, top)
+    r0 = residual(phi0, p)
+    r_u = residual(phi_u, p)
+    decided = np.isfinite(r0) & np.isfinite(r_u) & (phi_u > phi0)
+
+    def take(cand: np.ndarray, a: np.ndarray, ra: np.ndarray, b: np.ndarray,
+             rb: np.ndarray) -> None:
+        ok = np.isfinite(ra) & np.isfinite(rb) & (np.sign(ra) * np.sign(rb) <= 0)
+        idx = cand[ok]
+        lo[idx], hi[idx], r_lo[idx], r_hi[idx] = a[ok], b[ok], ra[ok], rb[ok]
+        found[idx] = True
+
+    cand = np.flatnonzero(decided)
+    take(cand, phi0[cand], r0[cand], phi_u[cand], r_u[cand])
+    for piece in ("upper", "lower"):
+        cand = np.flatnonzero(decided & ~found)
+        if cand.size == 0:
+            break
+        sub = p.take(cand, residual_only=True)
+        if piece == "upper":
+            r_top = residual(np.full(cand.size, np.pi / 2), sub)
+            take(cand, phi_u[cand], r_u[cand], np.full(cand.size, np.pi / 2), r_top)
+        else:
+            r_eps = residual(np.full(cand.size, PHI_EPS), sub)
+            take(cand, np.full(cand.size, PHI_EPS), r_eps, phi0[cand], r0[cand])
+    return decided
 
 
 def _scan_windmill(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.ndarray,
