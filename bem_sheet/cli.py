@@ -218,6 +218,69 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_power_curve(args: argparse.Namespace) -> int:
+    from .hawt.case import load_case
+    from .hawt.operation import aep, power_curve
+
+    case = load_case(args.case)
+    V = parse_range(args.wind, "--wind") if args.wind else None
+    if (args.mean_wind is None) and args.weibull_k is not None:
+        raise InputError("--weibull-k needs --mean-wind", key="--weibull-k", value=args.weibull_k)
+    n = V.size if V is not None else 0
+    df = power_curve(case, V, progress=_progress_bar(n * case.blade.sections // 20))
+    energy = None
+    if args.mean_wind is not None:
+        energy = aep(df, mean_wind_m_s=args.mean_wind,
+                     weibull_k=2.0 if args.weibull_k is None else args.weibull_k)
+    rated = df.attrs["rated_wind_speed_m_s"]
+    if args.format == "json":
+        out: dict[str, Any] = {"curve": df.to_dict(orient="records"),
+                               "rated_wind_speed_m_s": rated,
+                               "optimal_tsr": df.attrs["optimal_tsr"],
+                               "warnings": df.attrs["warnings"]}
+        if energy is not None:
+            out.update({"aep_MWh": energy.aep_MWh, "capacity_factor": energy.capacity_factor,
+                        "mean_wind_m_s": energy.mean_wind_m_s, "weibull_k": energy.weibull_k})
+        text = to_json(out)
+    elif args.format == "csv":
+        text = frame_to_csv(df)
+    else:
+        head = [case.title or "(untitled case)",
+                f"rated wind speed {_show(rated) if rated is not None else 'not reached'} m/s, "
+                f"optimal TSR {_show(df.attrs['optimal_tsr'])}"]
+        if energy is not None:
+            head.append(f"AEP {energy.aep_MWh:,.1f} MWh, capacity factor "
+                        f"{energy.capacity_factor:.4f} (mean wind {energy.mean_wind_m_s:g} m/s, "
+                        f"Weibull k {energy.weibull_k:g})")
+        text = "\n".join(head) + "\n\n" + df.to_string(
+            index=False, float_format=lambda x: f"{x:.6g}") + "\n"
+    for w in df.attrs.get("warnings", []):
+        print(f"{PROG}: warning: {w}", file=sys.stderr)
+    _emit(text, args.output, args.force)
+    return 0
+
+
+def cmd_cp_surface(args: argparse.Namespace) -> int:
+    from .hawt.case import load_case
+    from .hawt.operation import cp_surface, write_rosco
+
+    case = load_case(args.case)
+    tsr = parse_range(args.tsr, "--tsr")
+    pitch = parse_range(args.pitch, "--pitch")
+    surface = cp_surface(case, tsr=tsr, pitch_deg=pitch,
+                         progress=_progress_bar(tsr.size * pitch.size))
+    out = args.output
+    if out is None:
+        text = frame_to_csv(surface)
+        _emit(text, None)
+    elif Path(out).suffix.lower() == ".csv":
+        _emit(frame_to_csv(surface), out, args.force)
+    else:
+        write_rosco(surface, out, title=case.title or "bem_sheet", force=args.force)
+        print(f"{PROG}: wrote {out}", file=sys.stderr)
+    return 0
+
+
 def cmd_workbook(args: argparse.Namespace) -> int:
     from .sheets.workbook import DEFAULT_OUTPUT, write_workbook
 
@@ -353,6 +416,30 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", metavar="FILE")
     s.add_argument("--force", action="store_true", help="overwrite an existing -o file")
     s.set_defaults(func=cmd_sweep, stdout_or_file=True)
+
+    s = sub.add_parser("power-curve", help="power curve under the case's [control], and AEP")
+    s.add_argument("case", help="case file (TOML, with a [control] table) or bundled case name")
+    s.add_argument("--wind", metavar="START:STOP:STEP", help="wind speeds, m/s (default: cut-in "
+                   "to cut-out by 0.5)")
+    s.add_argument("--mean-wind", type=float, metavar="V", help="annual mean wind speed, m/s: "
+                   "adds AEP and capacity factor")
+    s.add_argument("--weibull-k", type=float, metavar="K", help="Weibull shape (default 2, "
+                   "Rayleigh)")
+    s.add_argument("--format", choices=["table", "csv", "json"], default="table")
+    s.add_argument("-o", "--output", metavar="FILE")
+    s.add_argument("--force", action="store_true", help="overwrite an existing -o file")
+    s.set_defaults(func=cmd_power_curve, stdout_or_file=True)
+
+    s = sub.add_parser("cp-surface", help="Cp, Ct, Cq against TSR and pitch (ROSCO Cp_Ct_Cq.txt "
+                       "or CSV)")
+    s.add_argument("case", help="case file (TOML) or bundled case name")
+    s.add_argument("--tsr", required=True, metavar="A:B:S")
+    s.add_argument("--pitch", required=True, metavar="A:B:S", help="deg (write --pitch=-5:10:1 "
+                   "for a negative start)")
+    s.add_argument("-o", "--output", metavar="FILE.txt|FILE.csv", help="a ROSCO performance file "
+                   "(.txt) or CSV (default: CSV on stdout)")
+    s.add_argument("--force", action="store_true", help="overwrite an existing -o file")
+    s.set_defaults(func=cmd_cp_surface, stdout_or_file=True)
 
     s = sub.add_parser("workbook", help="write the live Excel workbook of a case")
     s.add_argument("case", nargs="?", help="case file or bundled name (default: Swift's Example 1 "

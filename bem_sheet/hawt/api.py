@@ -284,6 +284,40 @@ def _as_array(name: str, v: Any) -> np.ndarray:
     return arr
 
 
+def point_loads(case: Case, wind_speed: np.ndarray, omega: np.ndarray, pitch_deg: np.ndarray, *,
+                progress: Callable[[int, int], None] | None = None,
+                chunk: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rotor thrust (N) and torque (N m) at each operating point (arrays of equal length:
+    wind speed m/s, omega rad/s, pitch deg), and how many elements did not converge there.
+
+    One solve over every (point, element) pair; chunks only to report progress or bound
+    memory. The core of :func:`sweep` and of the power curve.
+    """
+    n_op, n_el = wind_speed.size, case.blade.sections
+    weights = integration_weights(case)
+    thrust = np.empty(n_op)
+    torque = np.empty(n_op)
+    bad = np.zeros(n_op, dtype=int)
+    rho = case.operating.air_density_kg_m3
+    if chunk is None:
+        chunk = 512 if progress is not None else max(1, 200_000 // n_el)
+    for start in range(0, n_op, chunk):
+        sl = slice(start, min(start + chunk, n_op))
+        problem = build_problem(case, wind_speed[sl], omega[sl], pitch_deg[sl])
+        sol = run_solver(case, problem, full_state=False)
+        s = sol.state
+        t_span, q_span = section_loads_per_span(s.v_rel, s.cn, s.ct, problem.chord,
+                                                problem.r, case.rotor.blades, rho)
+        w = np.tile(weights, sl.stop - sl.start)
+        shape = (sl.stop - sl.start, n_el)
+        thrust[sl] = (t_span * w).reshape(shape).sum(axis=1)
+        torque[sl] = (q_span * w).reshape(shape).sum(axis=1)
+        bad[sl] = (~sol.converged).reshape(shape).sum(axis=1)
+        if progress is not None:
+            progress(sl.stop, n_op)
+    return thrust, torque, bad
+
+
 def sweep(case: Case | str, *, tsr: Sequence[float] | np.ndarray | None = None,
           wind_speed: Sequence[float] | np.ndarray | None = None,
           pitch_deg: float | Sequence[float] | np.ndarray | None = None,
@@ -331,28 +365,9 @@ def sweep(case: Case | str, *, tsr: Sequence[float] | np.ndarray | None = None,
     V_all = np.tile(V, pitches.size)
     omega_all = np.tile(omega, pitches.size)
     pitch_all = np.repeat(pitches, V.size)
-    n_op, n_el = V_all.size, case.blade.sections
-    weights = integration_weights(case)
-    thrust = np.empty(n_op)
-    torque = np.empty(n_op)
-    bad = np.zeros(n_op, dtype=int)
-    rho = op.air_density_kg_m3
-    if chunk is None:  # one solve for everything; chunks only to report progress or bound memory
-        chunk = 512 if progress is not None else max(1, 200_000 // n_el)
-    for start in range(0, n_op, chunk):
-        sl = slice(start, min(start + chunk, n_op))
-        problem = build_problem(case, V_all[sl], omega_all[sl], pitch_all[sl])
-        sol = run_solver(case, problem, full_state=False)
-        s = sol.state
-        t_span, q_span = section_loads_per_span(s.v_rel, s.cn, s.ct, problem.chord,
-                                                problem.r, case.rotor.blades, rho)
-        w = np.tile(weights, sl.stop - sl.start)
-        shape = (sl.stop - sl.start, n_el)
-        thrust[sl] = (t_span * w).reshape(shape).sum(axis=1)
-        torque[sl] = (q_span * w).reshape(shape).sum(axis=1)
-        bad[sl] = (~sol.converged).reshape(shape).sum(axis=1)
-        if progress is not None:
-            progress(sl.stop, n_op)
+    thrust, torque, bad = point_loads(case, V_all, omega_all, pitch_all, progress=progress,
+                                      chunk=chunk)
+    n_op = V_all.size
     totals = rotor_totals(case, V_all, omega_all, thrust, torque)
     df = pd.DataFrame({
         # the tip speed ratios as given (not recomputed from omega, which rounds 8 to 7.999...)

@@ -111,6 +111,63 @@ class Model:
     tolerance: float = 1e-10
 
 
+@dataclass(frozen=True)
+class Control:
+    """The turbine's controller (the optional ``[control]`` table): variable speed below
+    rated, pitch to feather above (equations.md section 6). Powers in W, speeds in m/s and
+    rpm, pitch in deg. ``rated_power_W`` is the electrical power held in region 3
+    (aerodynamic power x ``drivetrain_efficiency``; with the default efficiency 1 the two
+    are the same). ``optimal_tsr`` None: the TSR of maximum Cp at fine pitch, found."""
+
+    rated_power_W: float
+    cut_in_wind_m_s: float
+    cut_out_wind_m_s: float
+    min_rotor_speed_rpm: float
+    max_rotor_speed_rpm: float
+    optimal_tsr: float | None = None
+    fine_pitch_deg: float = 0.0
+    drivetrain_efficiency: float = 1.0
+
+
+CONTROL_KEYS = tuple(Control.__dataclass_fields__)
+
+
+def check_control(t: dict[str, Any], src: str) -> Control:
+    """Validate a ``[control]`` table: every key, its range, and the pairs that must agree."""
+    only_keys(t, CONTROL_KEYS, src, "control")
+    for key in ("rated_power_W", "cut_in_wind_m_s", "cut_out_wind_m_s", "min_rotor_speed_rpm",
+                "max_rotor_speed_rpm"):
+        required(t, key, src, "control")
+    c = Control(
+        rated_power_W=number(t["rated_power_W"], src, "control.rated_power_W", low=0.0,
+                             low_open=True),
+        cut_in_wind_m_s=number(t["cut_in_wind_m_s"], src, "control.cut_in_wind_m_s", low=0.0,
+                               high=MAX_WIND_SPEED_M_S, low_open=True),
+        cut_out_wind_m_s=number(t["cut_out_wind_m_s"], src, "control.cut_out_wind_m_s",
+                                low=0.0, high=MAX_WIND_SPEED_M_S, low_open=True),
+        min_rotor_speed_rpm=number(t["min_rotor_speed_rpm"], src, "control.min_rotor_speed_rpm",
+                                   low=0.0, low_open=True),
+        max_rotor_speed_rpm=number(t["max_rotor_speed_rpm"], src, "control.max_rotor_speed_rpm",
+                                   low=0.0, low_open=True),
+        optimal_tsr=None if t.get("optimal_tsr") is None else number(
+            t["optimal_tsr"], src, "control.optimal_tsr", low=0.0, high=MAX_TIP_SPEED_RATIO,
+            low_open=True),
+        fine_pitch_deg=number(t.get("fine_pitch_deg", 0.0), src, "control.fine_pitch_deg",
+                              low=-90.0, high=90.0),
+        drivetrain_efficiency=number(t.get("drivetrain_efficiency", 1.0), src,
+                                     "control.drivetrain_efficiency", low=0.0, high=1.0,
+                                     low_open=True),
+    )
+    if c.min_rotor_speed_rpm > c.max_rotor_speed_rpm:
+        raise InputError(f"must not exceed control.max_rotor_speed_rpm ({c.max_rotor_speed_rpm:g})",
+                         source=src, key="control.min_rotor_speed_rpm",
+                         value=c.min_rotor_speed_rpm)
+    if c.cut_in_wind_m_s >= c.cut_out_wind_m_s:
+        raise InputError(f"must be below control.cut_out_wind_m_s ({c.cut_out_wind_m_s:g})",
+                         source=src, key="control.cut_in_wind_m_s", value=c.cut_in_wind_m_s)
+    return c
+
+
 @dataclass(frozen=True, eq=False)
 class Case:
     """A validated case: title, rotor, blade, operating point and model."""
@@ -122,6 +179,7 @@ class Case:
     model: Model
     path: Path | None = None
     raw: dict[str, Any] = field(default_factory=dict)
+    control: Control | None = None
 
     @property
     def tip_speed_ratio(self) -> float:
@@ -216,7 +274,7 @@ def case_from_dict(data: dict[str, Any], source: Path | str | None = None) -> Ca
     """Validate a case given as a dictionary (the parsed TOML)."""
     src = str(source) if source is not None else "case"
     base_dir = Path(source).parent if isinstance(source, Path) else Path.cwd()
-    only_keys(data, ("title", "rotor", "blade", "operating", "model"), src, "")
+    only_keys(data, ("title", "rotor", "blade", "operating", "model", "control"), src, "")
     title = data.get("title", "")
     if not isinstance(title, str):
         raise InputError("must be a text string", source=src, key="title", value=title)
@@ -254,8 +312,9 @@ def case_from_dict(data: dict[str, Any], source: Path | str | None = None) -> Ca
     operating = _check_operating(op_values, src, rotor)
     only_keys(model_t, tuple(Model.__dataclass_fields__), src, "model")
     model = _check_model({**Model().__dict__, **model_t}, src, rotor)
+    control = check_control(table(data, "control", src), src) if "control" in data else None
     return Case(title, rotor, blade, operating, model, Path(source) if isinstance(source, Path)
-                else None, data)
+                else None, data, control)
 
 
 def _check_blade(t: dict[str, Any], src: str, base_dir: Path, rotor: Rotor) -> Blade:

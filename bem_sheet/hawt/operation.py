@@ -1,0 +1,401 @@
+"""Operating a HAWT across the wind range (equations.md section 6).
+
+* :func:`power_curve` -- the power curve the turbine delivers under its controller
+  (the case's ``[control]`` table): region 1 and 4 parked below cut-in and above
+  cut-out; region 2 at the optimal tip speed ratio and fine pitch; 1.5 and 2.5 at the
+  lower and upper rotor-speed limits, fine pitch; region 3 pitched to feather until the
+  electrical power equals the rated power (a bracketing root find in pitch, every wind
+  speed at once). The rated wind speed is found, not given.
+* :func:`aep` -- annual energy by the IEC 61400-12-1 bin formula with a Weibull (or
+  Rayleigh) wind distribution, and the capacity factor.
+* :func:`cp_surface` -- Cp, Ct, Cq against tip speed ratio and pitch (the tables a
+  controller is tuned on), and :func:`write_rosco` / :func:`read_rosco` for the
+  ROSCO-style ``Cp_Ct_Cq.txt`` file that controller tools read.
+
+Every number comes from the one solver core (:func:`bem_sheet.hawt.api.point_loads`).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import brentq, minimize_scalar
+from scipy.special import gamma as gamma_function
+
+from ..errors import InputError
+from ..fileio import atomic_write_text, read_text
+from .api import MAX_SWEEP_POINTS, point_loads, rotor_totals, sweep
+from .case import MAX_WIND_SPEED_M_S, Case, Control, load_case
+from .solvers import chandrupatla
+
+#: Hours in a year (IEC 61400-12-1: N_h = 8760 h).
+HOURS_PER_YEAR = 8760.0
+#: Regions of the power curve (the ``region`` column).
+REGION_PARKED_LOW, REGION_MIN_SPEED, REGION_2, REGION_MAX_SPEED, REGION_3, REGION_PARKED_HIGH = (
+    1.0, 1.5, 2.0, 2.5, 3.0, 4.0)
+#: Pitch of a parked rotor (feathered), deg.
+PARKED_PITCH_DEG = 90.0
+#: Relative tolerance on the electrical power held in region 3.
+RATED_RTOL = 1e-9
+
+POWER_CURVE_COLUMNS = ["wind_speed_m_s", "region", "rotor_speed_rpm", "pitch_deg", "tsr",
+                       "power_W", "electrical_power_W", "cp", "ct", "cq", "thrust_N",
+                       "torque_Nm", "converged", "parked", "note"]
+
+
+def _control(case: Case) -> Control:
+    if case.control is None:
+        raise InputError("the case has no [control] table (rated_power_W, cut_in_wind_m_s, "
+                         "cut_out_wind_m_s, min_rotor_speed_rpm, max_rotor_speed_rpm); see "
+                         "templates/README.md", source=case.path or "case", key="control")
+    return case.control
+
+
+def _case(case: Case | str) -> Case:
+    return case if isinstance(case, Case) else load_case(case)
+
+
+def optimal_tsr(case: Case | str, pitch_deg: float | None = None) -> tuple[float, float]:
+    """The tip speed ratio of maximum Cp at ``pitch_deg`` (default: the fine pitch) and that
+    Cp: a 0.05 grid over TSR 1-20, refined by a bounded scalar minimisation to 1e-7."""
+    case = _case(case)
+    if pitch_deg is None:
+        pitch_deg = case.control.fine_pitch_deg if case.control else case.operating.pitch_deg
+    grid = np.round(np.arange(1.0, 20.0 + 1e-9, 0.05), 10)
+    df = sweep(case, tsr=grid, pitch_deg=pitch_deg)
+    i = int(np.argmax(df.cp.to_numpy()))
+    lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+
+    def neg_cp(x: float) -> float:
+        return -float(sweep(case, tsr=[x], pitch_deg=pitch_deg).cp.iloc[0])
+
+    res = minimize_scalar(neg_cp, bounds=(lo, hi), method="bounded",
+                          options={"xatol": 1e-7})
+    best = float(res.x) if -res.fun >= df.cp.iloc[i] else float(grid[i])
+    return best, -neg_cp(best)
+
+
+def _points(case: Case, V: np.ndarray, omega: np.ndarray, pitch: np.ndarray,
+            progress: Callable[[int, int], None] | None = None) -> dict[str, np.ndarray]:
+    thrust, torque, bad = point_loads(case, V, omega, pitch, progress=progress)
+    tot = rotor_totals(case, V, omega, thrust, torque)
+    tot["converged"] = bad == 0
+    return tot
+
+
+def power_curve(case: Case | str, wind_speed_m_s: Sequence[float] | np.ndarray | None = None,
+                *, progress: Callable[[int, int], None] | None = None) -> pd.DataFrame:
+    """The power curve under the case's controller, one row per wind speed.
+
+    Columns: wind_speed_m_s, region (1, 1.5, 2, 2.5, 3, 4), rotor_speed_rpm, pitch_deg, tsr,
+    power_W (aerodynamic), electrical_power_W (= drivetrain_efficiency x power_W), cp, ct,
+    cq, thrust_N, torque_Nm, converged, parked, note (why a point is flagged).
+    ``df.attrs``: rated_wind_speed_m_s (found: where the fine-pitch power at the speed
+    schedule reaches rated), optimal_tsr, rated_power_W, drivetrain_efficiency, warnings.
+    Default wind speeds: cut-in to cut-out by 0.5 m/s.
+    """
+    case = _case(case)
+    ctrl = _control(case)
+    if wind_speed_m_s is None:
+        n = int(math.floor((ctrl.cut_out_wind_m_s - ctrl.cut_in_wind_m_s) / 0.5 + 1e-9)) + 1
+        V = np.round(ctrl.cut_in_wind_m_s + 0.5 * np.arange(n), 10)
+    else:
+        V = np.atleast_1d(np.asarray(wind_speed_m_s, dtype=float))
+    if V.ndim != 1 or V.size == 0 or not np.all(np.isfinite(V)) or np.any(V < 0) or \
+            np.any(V > MAX_WIND_SPEED_M_S):
+        raise InputError(f"wind speeds must be finite numbers in [0, {MAX_WIND_SPEED_M_S:g}] m/s",
+                         key="wind_speed_m_s", value=V.tolist()[:5])
+    if V.size > MAX_SWEEP_POINTS:
+        raise InputError(f"{V.size} wind speeds; at most {MAX_SWEEP_POINTS:,}",
+                         key="wind_speed_m_s", show_value=False)
+    R = case.rotor.tip_radius_m
+    eff = ctrl.drivetrain_efficiency
+    lam_opt = ctrl.optimal_tsr if ctrl.optimal_tsr is not None else optimal_tsr(case)[0]
+    n = V.size
+    running = (V >= ctrl.cut_in_wind_m_s) & (V <= ctrl.cut_out_wind_m_s)
+    # the speed schedule in rpm (so the limits come out exactly as given), then rad/s
+    wanted = lam_opt * V / R * 30.0 / math.pi
+    rpm_run = np.clip(wanted, ctrl.min_rotor_speed_rpm, ctrl.max_rotor_speed_rpm)
+    omega = rpm_run * math.pi / 30.0
+    region = np.where(wanted < ctrl.min_rotor_speed_rpm, REGION_MIN_SPEED,
+                      np.where(wanted > ctrl.max_rotor_speed_rpm, REGION_MAX_SPEED, REGION_2))
+    region = np.where(V < ctrl.cut_in_wind_m_s, REGION_PARKED_LOW,
+                      np.where(V > ctrl.cut_out_wind_m_s, REGION_PARKED_HIGH, region))
+    pitch = np.full(n, ctrl.fine_pitch_deg)
+    out = {k: np.zeros(n) for k in ("power_W", "thrust_N", "torque_Nm", "cp", "ct", "cq")}
+    converged = np.ones(n, dtype=bool)
+    note = np.array([""] * n, dtype=object)
+    idx = np.flatnonzero(running)
+    if idx.size:
+        tot = _points(case, V[idx], omega[idx], pitch[idx], progress)
+        for k in out:
+            out[k][idx] = tot[k]
+        converged[idx] = tot["converged"]
+    # region 3: pitch to feather until the electrical power equals the rated power
+    above = np.flatnonzero(running & (eff * out["power_W"] > ctrl.rated_power_W))
+    if above.size:
+        p3 = _pitch_to_rated(case, ctrl, V[above], omega[above])
+        pitch[above] = p3["pitch"]
+        region[above] = REGION_3
+        tot = _points(case, V[above], omega[above], pitch[above])
+        for k in out:
+            out[k][above] = tot[k]
+        held = p3["held"] & tot["converged"]
+        converged[above] = held
+        note[above[~p3["held"]]] = "rated power cannot be held: power stays above it even " \
+                                   "at 90 deg pitch"
+        note[above[p3["held"] & ~tot["converged"]]] = "elements did not converge"
+    note[running & ~converged & (note == "")] = "elements did not converge"
+    rpm = np.where(running, rpm_run, 0.0)
+    df = pd.DataFrame({
+        "wind_speed_m_s": V,
+        "region": region,
+        "rotor_speed_rpm": rpm,
+        "pitch_deg": np.where(running, pitch, PARKED_PITCH_DEG),
+        "tsr": np.where(running, omega * R / np.where(V > 0, V, 1.0), 0.0),
+        "power_W": out["power_W"],
+        "electrical_power_W": eff * out["power_W"],
+        "cp": out["cp"],
+        "ct": out["ct"],
+        "cq": out["cq"],
+        "thrust_N": out["thrust_N"],
+        "torque_Nm": out["torque_Nm"],
+        "converged": converged,
+        "parked": ~running,
+        "note": note.astype(str),
+    })
+    rated_V = rated_wind_speed(case, lam_opt)
+    warn = []
+    if (~converged).any():
+        warn.append(f"{int((~converged).sum())} of {n} wind speeds are flagged (column note)")
+    df.attrs.update({"rated_wind_speed_m_s": rated_V, "optimal_tsr": lam_opt,
+                     "rated_power_W": ctrl.rated_power_W, "drivetrain_efficiency": eff,
+                     "warnings": warn})
+    return df
+
+
+def _pitch_to_rated(case: Case, ctrl: Control, V: np.ndarray,
+                    omega: np.ndarray) -> dict[str, np.ndarray]:
+    """The pitch (deg) in [fine pitch, 90] at which eff x P_aero = rated, for every wind
+    speed at once (vectorized Chandrupatla on the power residual). ``held`` is False where
+    the power stays above rated even at 90 deg."""
+    eff, rated = ctrl.drivetrain_efficiency, ctrl.rated_power_W
+    lo = np.full(V.size, ctrl.fine_pitch_deg)
+    hi = np.full(V.size, 90.0)
+
+    def excess(x: np.ndarray, sel: np.ndarray) -> np.ndarray:
+        tot = _points(case, V[sel], omega[sel], x)
+        return (eff * tot["power_W"] - rated) / rated
+
+    all_idx = np.arange(V.size)
+    f_lo = excess(lo, all_idx)
+    f_hi = excess(hi, all_idx)
+    held = f_hi <= 0
+    pitch = np.full(V.size, 90.0)
+    ok = np.flatnonzero(held & (f_lo > 0))
+    if ok.size:
+        def f(x: np.ndarray, sel: np.ndarray) -> np.ndarray:
+            return excess(x, ok[sel])
+
+        x, _, _, _ = chandrupatla(f, lo[ok], hi[ok], f_lo[ok], f_hi[ok], xatol=1e-10,
+                                  fatol=RATED_RTOL * 1e-3)
+        pitch[ok] = x
+    return {"pitch": pitch, "held": held}
+
+
+def rated_wind_speed(case: Case | str, optimal: float | None = None) -> float | None:
+    """The wind speed (m/s) at which the electrical power at fine pitch, on the controller's
+    speed schedule, reaches the rated power (brentq on a single operating point); None when
+    it does not between cut-in and cut-out."""
+    case = _case(case)
+    ctrl = _control(case)
+    lam = optimal if optimal is not None else (ctrl.optimal_tsr or optimal_tsr(case)[0])
+    R = case.rotor.tip_radius_m
+    w_min = ctrl.min_rotor_speed_rpm * math.pi / 30.0
+    w_max = ctrl.max_rotor_speed_rpm * math.pi / 30.0
+
+    def excess(v: float) -> float:
+        w = float(np.clip(lam * v / R, w_min, w_max))
+        tot = _points(case, np.array([v]), np.array([w]), np.array([ctrl.fine_pitch_deg]))
+        return float(ctrl.drivetrain_efficiency * tot["power_W"][0] - ctrl.rated_power_W)
+
+    a, b = ctrl.cut_in_wind_m_s, ctrl.cut_out_wind_m_s
+    if excess(a) >= 0:
+        return a
+    if excess(b) < 0:
+        return None
+    return float(brentq(excess, a, b, xtol=1e-10, rtol=1e-14))
+
+
+# --------------------------------------------------------------------------- energy
+
+
+def weibull_cdf(v: np.ndarray, *, mean_wind_m_s: float | None = None, k: float = 2.0,
+                a_m_s: float | None = None) -> np.ndarray:
+    """Weibull F(V) = 1 - exp(-(V/A)^k), A = V_ave / Gamma(1 + 1/k); k = 2 is Rayleigh,
+    F = 1 - exp(-(pi/4)(V/V_ave)^2) (IEC 61400-12-1). F = 0 for V <= 0."""
+    A = a_m_s if a_m_s is not None else mean_wind_m_s / gamma_function(1.0 + 1.0 / k)
+    v = np.asarray(v, dtype=float)
+    return np.where(v > 0, 1.0 - np.exp(-(np.clip(v, 0.0, None) / A) ** k), 0.0)
+
+
+@dataclass(frozen=True)
+class AepResult:
+    """Annual energy production (IEC 61400-12-1 bin method, availability 100 %)."""
+
+    aep_MWh: float
+    capacity_factor: float
+    mean_wind_m_s: float
+    weibull_k: float
+    weibull_a_m_s: float
+    bins: pd.DataFrame
+
+
+def aep(curve: pd.DataFrame, *, mean_wind_m_s: float | None = None, weibull_k: float = 2.0,
+        weibull_a_m_s: float | None = None, rated_power_W: float | None = None,
+        power_column: str = "electrical_power_W") -> AepResult:
+    """Annual energy of a power curve (IEC 61400-12-1, the bin formula):
+
+        AEP = N_h sum_{i=1..N} [F(V_i) - F(V_{i-1})] (P_{i-1} + P_i) / 2,  N_h = 8760 h,
+
+    over the curve's wind speeds V_1 < ... < V_N with, as the standard has it,
+    V_0 = V_1 - 0.5 m/s and P_0 = 0; F is the Weibull distribution of :func:`weibull_cdf`
+    (give the mean wind, or the scale ``weibull_a_m_s``; k = 2 is Rayleigh). Availability
+    100 %. Capacity factor = AEP / (N_h x rated power) (rated power from the curve's
+    attrs, or given). Returns AEP in MWh.
+    """
+    if (mean_wind_m_s is None) == (weibull_a_m_s is None):
+        raise InputError("give exactly one of mean_wind_m_s and weibull_a_m_s", key="aep")
+    for name, value in (("mean_wind_m_s", mean_wind_m_s), ("weibull_a_m_s", weibull_a_m_s)):
+        if value is not None and not (isinstance(value, (int, float)) and math.isfinite(value)
+                                      and 0 < value <= 100):
+            raise InputError("must be a number in (0, 100] m/s", key=name, value=value)
+    if not (isinstance(weibull_k, (int, float)) and math.isfinite(weibull_k)
+            and 0.5 <= weibull_k <= 10):
+        raise InputError("must be a number in [0.5, 10]", key="weibull_k", value=weibull_k)
+    if "wind_speed_m_s" not in curve or power_column not in curve:
+        raise InputError(f"the curve needs columns wind_speed_m_s and {power_column}",
+                         key="aep", show_value=False)
+    order = np.argsort(curve["wind_speed_m_s"].to_numpy(), kind="stable")
+    V = curve["wind_speed_m_s"].to_numpy(dtype=float)[order]
+    P = curve[power_column].to_numpy(dtype=float)[order]
+    if V.size == 0 or np.any(np.diff(V) <= 0) or not np.all(np.isfinite(P)):
+        raise InputError("the curve's wind speeds must be distinct and its powers finite",
+                         key="aep", show_value=False)
+    A = weibull_a_m_s if weibull_a_m_s is not None else \
+        mean_wind_m_s / gamma_function(1.0 + 1.0 / weibull_k)
+    v_all = np.concatenate([[V[0] - 0.5], V])
+    p_all = np.concatenate([[0.0], P])
+    F = weibull_cdf(v_all, k=weibull_k, a_m_s=A)
+    energy_Wh = HOURS_PER_YEAR * (np.diff(F) * 0.5 * (p_all[:-1] + p_all[1:]))
+    rated = rated_power_W if rated_power_W is not None else curve.attrs.get("rated_power_W")
+    if rated is None or not rated > 0:
+        raise InputError("the rated power is not known: give rated_power_W", key="aep")
+    total = float(energy_Wh.sum())
+    bins = pd.DataFrame({"wind_speed_m_s": V, "probability": np.diff(F),
+                         "mean_power_W": 0.5 * (p_all[:-1] + p_all[1:]),
+                         "energy_MWh": energy_Wh / 1e6})
+    mean = mean_wind_m_s if mean_wind_m_s is not None else A * gamma_function(1 + 1 / weibull_k)
+    return AepResult(total / 1e6, total / (HOURS_PER_YEAR * rated), float(mean),
+                     float(weibull_k), float(A), bins)
+
+
+# --------------------------------------------------------------------------- Cp surface
+
+
+def cp_surface(case: Case | str, *, tsr: Sequence[float] | np.ndarray,
+               pitch_deg: Sequence[float] | np.ndarray,
+               progress: Callable[[int, int], None] | None = None) -> pd.DataFrame:
+    """Cp, Ct and Cq against tip speed ratio and pitch (a tidy table: one row per pair,
+    pitch-major, TSRs as given): columns tsr, pitch_deg, cp, ct, cq, converged. The same
+    numbers as :func:`~bem_sheet.hawt.api.sweep` at those points."""
+    df = sweep(case, tsr=tsr, pitch_deg=pitch_deg, progress=progress)
+    out = df[["tsr", "pitch_deg", "cp", "ct", "cq", "converged"]].reset_index(drop=True)
+    out.attrs["wind_speed_m_s"] = float(df.wind_speed_m_s.iloc[0])
+    return out
+
+
+def _matrices(surface: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    tsr = np.unique(surface.tsr.to_numpy())
+    pitch = np.unique(surface.pitch_deg.to_numpy())
+    mats = {}
+    for q in ("cp", "ct", "cq"):
+        table = surface.pivot(index="tsr", columns="pitch_deg", values=q)
+        mats[q] = table.loc[tsr, pitch].to_numpy()
+    return tsr, pitch, mats
+
+
+def write_rosco(surface: pd.DataFrame, path: str | Path, *, wind_speed_m_s: float | None = None,
+                title: str = "bem_sheet", force: bool = False) -> Path:
+    """Write a Cp surface as a ROSCO-style performance file (``Cp_Ct_Cq.txt``): the pitch
+    vector (matrix columns, deg), the TSR vector (matrix rows), the wind speed, then the
+    power, thrust and torque coefficient matrices."""
+    tsr, pitch, mats = _matrices(surface)
+    V = wind_speed_m_s if wind_speed_m_s is not None else surface.attrs.get("wind_speed_m_s", 0.0)
+
+    def row(values: np.ndarray) -> str:
+        return " ".join(f"{v:.10g}" for v in values)
+
+    safe_title = re.sub(r"[\x00-\x1f]", " ", title)
+    lines = [f"# ----- Rotor performance tables for the wind turbine: {safe_title} -----",
+             "# ------------ Written by bem_sheet (blade-element momentum) ------------", "",
+             f"# Pitch angle vector, {pitch.size} entries - x axis (matrix columns) (deg)",
+             row(pitch),
+             f"# TSR vector, {tsr.size} entries - y axis (matrix rows) (-)", row(tsr),
+             "# Wind speed vector - z axis (m/s)", f"{V:.10g}", ""]
+    for label, q in (("Power", "cp"), ("Thrust", "ct"), ("Torque", "cq")):
+        lines += [f"# {label} coefficient", ""]
+        lines += [row(r) for r in mats[q]]
+        lines.append("")
+    path = Path(path)
+    atomic_write_text(path, "\n".join(lines), force=force)
+    return path
+
+
+def read_rosco(path: str | Path) -> dict[str, Any]:
+    """Read a ROSCO-style ``Cp_Ct_Cq.txt``: {"pitch_deg", "tsr", "wind_speed_m_s", "cp", "ct",
+    "cq"} (matrices of shape (TSRs, pitches))."""
+    path = Path(path)
+    text = read_text(path, "the performance file")
+    blocks: list[tuple[str, list[list[float]]]] = []
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        s = line.strip()
+        if not s:
+            continue
+        if s.startswith("#"):
+            blocks.append((s.lower(), []))
+            continue
+        if not blocks:
+            raise InputError("numbers before the first '#' heading", source=path,
+                             key=f"line {lineno}")
+        try:
+            blocks[-1][1].append([float(x) for x in s.split()])
+        except ValueError:
+            raise InputError("not a row of numbers", source=path, key=f"line {lineno}",
+                             value=s[:80]) from None
+
+    def find(word: str) -> list[list[float]]:
+        for head, rows in blocks:
+            if word in head and rows:
+                return rows
+        raise InputError(f"no '{word}' block", source=path, show_value=False)
+
+    pitch = np.array(find("pitch angle vector")[0])
+    tsr = np.array(find("tsr vector")[0])
+    wind = np.array(find("wind speed vector")[0])
+    out: dict[str, Any] = {"pitch_deg": pitch, "tsr": tsr, "wind_speed_m_s": wind}
+    for word, q in (("power coefficient", "cp"), ("thrust coefficient", "ct"),
+                    ("torque coefficient", "cq")):
+        m = np.array(find(word), dtype=float)
+        if m.shape != (tsr.size, pitch.size):
+            raise InputError(f"the {word} matrix is {m.shape}, expected ({tsr.size}, "
+                             f"{pitch.size})", source=path, show_value=False)
+        out[q] = m
+    return out

@@ -1,0 +1,178 @@
+"""Operating a HAWT: power curve under the controller, AEP, Cp surface and ROSCO file."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import bem_sheet
+from bem_sheet.cli import main
+from bem_sheet.hawt.operation import (
+    HOURS_PER_YEAR,
+    REGION_3,
+    aep,
+    cp_surface,
+    optimal_tsr,
+    power_curve,
+    read_rosco,
+    write_rosco,
+)
+
+from .conftest import ROOT
+
+NREL = (ROOT / "templates" / "nrel5mw.toml").read_text(encoding="utf-8")
+
+
+@pytest.fixture(scope="module")
+def curve():
+    return power_curve("nrel5mw", np.arange(0.0, 30.01, 0.5))
+
+
+def test_regions_and_the_physics_of_the_curve(curve):
+    case = bem_sheet.load_case("nrel5mw")
+    ctrl = case.control
+    df = curve
+    assert df.converged.all() and (df.note == "").all()
+    parked = df[df.parked]
+    assert set(parked.region) == {1.0, 4.0} and (parked.power_W == 0).all()
+    assert (parked.wind_speed_m_s < 3).sum() + (parked.wind_speed_m_s > 25).sum() == len(parked)
+    run = df[~df.parked]
+    assert run.rotor_speed_rpm.between(ctrl.min_rotor_speed_rpm, ctrl.max_rotor_speed_rpm).all()
+    assert (run.cp < bem_sheet.BETZ_LIMIT).all()
+    r3 = df[df.region == REGION_3]
+    assert len(r3) >= 25
+    np.testing.assert_allclose(r3.electrical_power_W, ctrl.rated_power_W, rtol=1e-6)
+    assert (np.diff(r3.pitch_deg) > 0).all()  # pitch rises with wind in region 3
+    below = df[(~df.parked) & (df.region != REGION_3)]
+    assert (below.electrical_power_W < ctrl.rated_power_W).all()
+    assert (below.pitch_deg == ctrl.fine_pitch_deg).all()
+    np.testing.assert_allclose(df.electrical_power_W, ctrl.drivetrain_efficiency * df.power_W,
+                               rtol=1e-15)
+    rated = df.attrs["rated_wind_speed_m_s"]
+    assert 11.0 < rated < 11.6  # the definition report gives 11.4 m/s (precone, tilt modelled)
+    assert df[df.wind_speed_m_s < rated].region.max() < REGION_3
+    assert df[(df.wind_speed_m_s > rated) & ~df.parked].region.min() == REGION_3
+
+
+def test_region_2_cp_equals_the_fine_pitch_sweep(curve):
+    r2 = curve[curve.region == 2.0]
+    assert len(r2) >= 5
+    sw = bem_sheet.sweep("nrel5mw", tsr=[7.55], pitch_deg=0.0)
+    np.testing.assert_allclose(r2.tsr, 7.55, rtol=1e-13)
+    np.testing.assert_allclose(r2.cp, sw.cp.iloc[0], rtol=1e-12)
+
+
+def test_optimal_tsr_is_the_sweeps_maximum():
+    lam, cp = optimal_tsr("nrel5mw")
+    grid = bem_sheet.sweep("nrel5mw", tsr=np.linspace(lam - 0.3, lam + 0.3, 61))
+    assert cp >= grid.cp.max() - 1e-12 and 7.0 < lam < 8.5
+
+
+def test_aep_of_a_step_curve_by_hand():
+    """P = 0 below 5 m/s, 1 MW from 5 to 10 m/s, on 1 m/s bins; Rayleigh, mean 6 m/s."""
+    V = np.arange(0.0, 11.0)
+    P = np.where(V >= 5, 1e6, 0.0)
+    step = pd.DataFrame({"wind_speed_m_s": V, "electrical_power_W": P})
+    got = aep(step, mean_wind_m_s=6.0, rated_power_W=1e6)
+
+    def F(v):
+        return 1 - math.exp(-(math.pi / 4) * (v / 6.0) ** 2) if v > 0 else 0.0
+
+    # bins (4, 5]: half power; (5, 10]: full power; V_0 = -0.5 with P_0 = 0 adds nothing
+    hand = HOURS_PER_YEAR * ((F(5) - F(4)) * 0.5e6 + (F(10) - F(5)) * 1e6) / 1e6
+    assert got.aep_MWh == pytest.approx(hand, rel=1e-14)
+    assert got.capacity_factor == pytest.approx(hand / (8760 * 1.0), rel=1e-14)
+    # Weibull k = 2 with the scale A = V_ave / Gamma(1.5) is the same distribution
+    same = aep(step, weibull_a_m_s=6.0 / math.gamma(1.5), rated_power_W=1e6)
+    assert same.aep_MWh == pytest.approx(hand, rel=1e-13)
+
+
+def test_engine_aep_is_the_bin_formula_on_the_returned_columns(curve):
+    ctrl = bem_sheet.load_case("nrel5mw").control
+    for mean in (6.0, 7.5, 8.5, 10.0):
+        got = aep(curve, mean_wind_m_s=mean)
+        V = curve.wind_speed_m_s.to_numpy()
+        P = curve.electrical_power_W.to_numpy()
+        A = mean / math.gamma(1.5)
+        Vx = np.concatenate([[V[0] - 0.5], V])
+        Px = np.concatenate([[0.0], P])
+        F = np.where(Vx > 0, 1 - np.exp(-(np.clip(Vx, 0, None) / A) ** 2), 0)
+        want = 8760 * np.sum(np.diff(F) * (Px[1:] + Px[:-1]) / 2) / 1e6
+        assert got.aep_MWh == pytest.approx(want, rel=1e-12)
+        assert got.capacity_factor == pytest.approx(want / (8760 * ctrl.rated_power_W / 1e6))
+    assert 0.3 < aep(curve, mean_wind_m_s=7.5).capacity_factor < 0.5
+    with pytest.raises(bem_sheet.InputError, match="exactly one"):
+        aep(curve)
+
+
+def test_cp_surface_at_fine_pitch_equals_the_sweep_and_rosco_round_trips(tmp_path):
+    tsr = np.array([4.0, 6.0, 8.0, 10.0])
+    pitch = np.array([-2.0, 0.0, 2.0, 5.0])
+    surf = cp_surface("nrel5mw", tsr=tsr, pitch_deg=pitch)
+    sw = bem_sheet.sweep("nrel5mw", tsr=tsr, pitch_deg=0.0)
+    at0 = surf[surf.pitch_deg == 0.0]
+    assert list(at0.tsr) == list(sw.tsr) == [4.0, 6.0, 8.0, 10.0]
+    assert (at0.cp.to_numpy() == sw.cp.to_numpy()).all()  # exactly
+    path = write_rosco(surf, tmp_path / "Cp_Ct_Cq.txt", title="NREL 5MW")
+    back = read_rosco(path)
+    assert list(back["tsr"]) == [4.0, 6.0, 8.0, 10.0] and list(back["pitch_deg"]) == list(pitch)
+    for q in ("cp", "ct", "cq"):
+        want = surf.pivot(index="tsr", columns="pitch_deg", values=q).to_numpy()
+        np.testing.assert_allclose(back[q], want, rtol=1e-9)
+    assert back["wind_speed_m_s"][0] == 8.0
+
+
+def test_cli_power_curve_and_cp_surface(tmp_path, capsys):
+    assert main(["power-curve", "nrel5mw", "--mean-wind", "7.5", "--format", "json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {"curve", "rated_wind_speed_m_s", "aep_MWh", "capacity_factor"} <= set(out)
+    assert set(out["curve"][0]) >= {"wind_speed_m_s", "region", "rotor_speed_rpm", "pitch_deg",
+                                    "tsr", "power_W", "electrical_power_W", "cp", "ct", "cq",
+                                    "thrust_N", "torque_Nm", "converged"}
+    assert out["curve"][0]["wind_speed_m_s"] == 3.0
+    assert main(["power-curve", "nrel5mw", "--wind", "4:8:2", "--format", "csv"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[1].startswith("4.0,") and lines[3].startswith("8.0,")
+    txt = tmp_path / "Cp_Ct_Cq.txt"
+    assert main(["cp-surface", "nrel5mw", "--tsr", "4:8:2", "--pitch=-2:2:2", "-o", str(txt)]) == 0
+    back = read_rosco(txt)
+    assert list(back["tsr"]) == [4.0, 6.0, 8.0] and list(back["pitch_deg"]) == [-2.0, 0.0, 2.0]
+    assert main(["cp-surface", "nrel5mw", "--tsr", "4:8:2", "--pitch", "0", "-o",
+                 str(tmp_path / "s.csv")]) == 0
+    assert pd.read_csv(tmp_path / "s.csv").tsr.tolist() == [4.0, 6.0, 8.0]
+
+
+@pytest.mark.parametrize("old,new,word", [
+    ("rated_power_W = 5.0e6", "rated_power_W = 0.0", "control.rated_power_W: 0.0: must be a number > 0"),
+    ("min_rotor_speed_rpm = 6.9", "min_rotor_speed_rpm = 13.0", "must not exceed control.max_rotor_speed_rpm"),
+    ("cut_in_wind_m_s = 3.0", "cut_in_wind_m_s = 30.0", "must be below control.cut_out_wind_m_s"),
+    ("drivetrain_efficiency = 0.944", "drivetrain_efficiency = 1.5", "drivetrain_efficiency: 1.5"),
+    ("optimal_tsr = 7.55", "optimal_tsr = -1.0", "control.optimal_tsr"),
+    ("fine_pitch_deg = 0.0", "fine_pitch_deg = 120.0", "control.fine_pitch_deg"),
+    ("optimal_tsr = 7.55", "optimal_tsr = 7.55\ngain = 3", "control.gain: unknown key"),
+    ("cut_out_wind_m_s = 25.0\n", "", "control.cut_out_wind_m_s: missing key"),
+])
+def test_bad_control_values_are_one_line_and_write_nothing(tmp_path, capsys, old, new, word):
+    shutil_copy_blade(tmp_path)
+    case = tmp_path / "n.toml"
+    case.write_text(NREL.replace(old, new, 1), encoding="utf-8")
+    out = tmp_path / "pc.csv"
+    assert main(["power-curve", str(case), "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert word in err and "\n" not in err and "n.toml" in err
+    assert not out.exists()
+
+
+def test_power_curve_without_control_is_an_error(capsys):
+    assert main(["power-curve", "swift_example1"]) == 2
+    assert "no [control] table" in capsys.readouterr().err
+
+
+def shutil_copy_blade(tmp_path):
+    import shutil
+
+    shutil.copy(ROOT / "templates" / "nrel5mw_blade.csv", tmp_path / "nrel5mw_blade.csv")
