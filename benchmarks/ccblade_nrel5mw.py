@@ -41,15 +41,37 @@ def main() -> None:
                     derivatives=False)
     V = np.array(spec["V"])
     rpm = np.array(spec["rpm"])
-    pitch = np.zeros_like(V)
+    pitch = np.array(spec.get("pitch", np.zeros_like(V)))
     best = np.inf
     cp = None
     for _ in range(repeats):
         t0 = time.perf_counter()
-        out, _ = rotor.evaluate(V, rpm, pitch, coefficients=True)
+        if "rated_power_W" in spec:  # a power curve: pitch to rated where above it
+            cp = power_curve(rotor, V, rpm, spec)
+        else:
+            out, _ = rotor.evaluate(V, rpm, pitch, coefficients=True)
+            cp = out["CP"]
         best = min(best, time.perf_counter() - t0)
-        cp = out["CP"]
     print(json.dumps({"seconds": best, "cp": np.asarray(cp).tolist()}))
+
+
+def power_curve(rotor, V, rpm, spec):
+    """Point by point: fine pitch, and where the electrical power exceeds rated, brentq on
+    pitch in [fine, 90] for eff x P = rated (the work bem_sheet.power_curve does)."""
+    from scipy.optimize import brentq
+
+    eff, rated, fine = spec["efficiency"], spec["rated_power_W"], spec["fine_pitch_deg"]
+    cps = []
+    for v, n in zip(V, rpm):
+        out, _ = rotor.evaluate([v], [n], [fine], coefficients=True)
+        if eff * out["P"][0] > rated:
+            def excess(p, v=v, n=n):
+                o, _ = rotor.evaluate([v], [n], [p], coefficients=True)
+                return (eff * o["P"][0] - rated) / rated
+            p = brentq(excess, fine, 90.0, xtol=1e-10)
+            out, _ = rotor.evaluate([v], [n], [p], coefficients=True)
+        cps.append(out["CP"][0])
+    return cps
 
 
 if __name__ == "__main__":

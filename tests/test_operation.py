@@ -176,3 +176,27 @@ def shutil_copy_blade(tmp_path):
     import shutil
 
     shutil.copy(ROOT / "templates" / "nrel5mw_blade.csv", tmp_path / "nrel5mw_blade.csv")
+
+
+def test_power_curve_sheet_recalculates_and_follows_the_mean_wind(tmp_path):
+    """The Power curve sheet: cached = LibreOffice = engine to 1e-9, also after the mean
+    wind speed and the Weibull shape are changed in the sheet."""
+    from bem_sheet.sheets.libreoffice import recalculate
+
+    from .spreadsheet import compare_recalculated, need_libreoffice, values
+    from .test_workbook import _edit, name_cell
+
+    need_libreoffice()
+    path = bem_sheet.write_workbook("nrel5mw", tmp_path / "n.xlsx", sweep_points=5)
+    curve = power_curve("nrel5mw")
+    a75 = aep(curve, mean_wind_m_s=7.5)
+    cells = {k: name_cell(path, k) for k in ("PC_AEP_MWh", "PC_Capacity_factor")}
+    compare_recalculated(path, tmp_path / "lo", expect={
+        cells["PC_AEP_MWh"]: a75.aep_MWh, cells["PC_Capacity_factor"]: a75.capacity_factor})
+    for mean, k in ((8.5, 2.0), (6.0, 2.5)):
+        edited = _edit(path, tmp_path / f"e{mean}.xlsx", {"PC_Mean_wind": mean, "PC_Weibull_k": k})
+        got = values(recalculate([edited], tmp_path / f"lo{mean}")[0])
+        want = aep(curve, mean_wind_m_s=mean, weibull_k=k)
+        assert got[cells["PC_AEP_MWh"]] == pytest.approx(want.aep_MWh, rel=1e-9)
+        assert got[cells["PC_Capacity_factor"]] == pytest.approx(want.capacity_factor, rel=1e-9)
+        assert abs(want.aep_MWh - a75.aep_MWh) > 100

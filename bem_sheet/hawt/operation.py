@@ -138,6 +138,7 @@ def power_curve(case: Case | str, wind_speed_m_s: Sequence[float] | np.ndarray |
         for k in out:
             out[k][idx] = tot[k]
         converged[idx] = tot["converged"]
+    fine_power = out["power_W"].copy()
     # region 3: pitch to feather until the electrical power equals the rated power
     above = np.flatnonzero(running & (eff * out["power_W"] > ctrl.rated_power_W))
     if above.size:
@@ -171,7 +172,14 @@ def power_curve(case: Case | str, wind_speed_m_s: Sequence[float] | np.ndarray |
         "parked": ~running,
         "note": note.astype(str),
     })
-    rated_V = rated_wind_speed(case, lam_opt)
+    # rated wind speed: between the last wind speed below rated and the first above it
+    fine = eff * fine_power
+    below = np.flatnonzero(running & (fine < ctrl.rated_power_W))
+    over = np.flatnonzero(running & (fine >= ctrl.rated_power_W))
+    bracket = None
+    if below.size and over.size and V[below].max() < V[over].min():
+        bracket = (float(V[below].max()), float(V[over].min()))
+    rated_V = rated_wind_speed(case, lam_opt, bracket)
     warn = []
     if (~converged).any():
         warn.append(f"{int((~converged).sum())} of {n} wind speeds are flagged (column note)")
@@ -187,13 +195,13 @@ def _pitch_to_rated(case: Case, ctrl: Control, V: np.ndarray,
     speed at once (vectorized Chandrupatla on the power residual). ``held`` is False where
     the power stays above rated even at 90 deg."""
     eff, rated = ctrl.drivetrain_efficiency, ctrl.rated_power_W
-    lo = np.full(V.size, ctrl.fine_pitch_deg)
-    hi = np.full(V.size, 90.0)
 
     def excess(x: np.ndarray, sel: np.ndarray) -> np.ndarray:
         tot = _points(case, V[sel], omega[sel], x)
         return (eff * tot["power_W"] - rated) / rated
 
+    lo = np.full(V.size, ctrl.fine_pitch_deg)
+    hi = np.full(V.size, 90.0)
     all_idx = np.arange(V.size)
     f_lo = excess(lo, all_idx)
     f_hi = excess(hi, all_idx)
@@ -210,10 +218,11 @@ def _pitch_to_rated(case: Case, ctrl: Control, V: np.ndarray,
     return {"pitch": pitch, "held": held}
 
 
-def rated_wind_speed(case: Case | str, optimal: float | None = None) -> float | None:
+def rated_wind_speed(case: Case | str, optimal: float | None = None,
+                     bracket: tuple[float, float] | None = None) -> float | None:
     """The wind speed (m/s) at which the electrical power at fine pitch, on the controller's
-    speed schedule, reaches the rated power (brentq on a single operating point); None when
-    it does not between cut-in and cut-out."""
+    speed schedule, reaches the rated power (brentq on a single operating point, in
+    ``bracket`` when given); None when it does not between cut-in and cut-out."""
     case = _case(case)
     ctrl = _control(case)
     lam = optimal if optimal is not None else (ctrl.optimal_tsr or optimal_tsr(case)[0])
@@ -226,6 +235,10 @@ def rated_wind_speed(case: Case | str, optimal: float | None = None) -> float | 
         tot = _points(case, np.array([v]), np.array([w]), np.array([ctrl.fine_pitch_deg]))
         return float(ctrl.drivetrain_efficiency * tot["power_W"][0] - ctrl.rated_power_W)
 
+    if bracket is not None:
+        fa, fb = excess(bracket[0]), excess(bracket[1])
+        if fa < 0 <= fb:
+            return float(brentq(excess, bracket[0], bracket[1], xtol=1e-10, rtol=1e-14))
     a, b = ctrl.cut_in_wind_m_s, ctrl.cut_out_wind_m_s
     if excess(a) >= 0:
         return a

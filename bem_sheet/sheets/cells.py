@@ -30,6 +30,7 @@ from ..fileio import atomic_path
 HEADER_FONT = Font(bold=True)
 TITLE_FONT = Font(bold=True, size=14)
 INPUT_FILL = PatternFill("solid", fgColor="FFF2CC")  # inputs: pale yellow
+BLANK_FILL = PatternFill("solid", fgColor="DDEBF7")  # a student's cells to fill: pale blue
 NOTE_FONT = Font(italic=True, color="555555")
 WRAP = Alignment(wrap_text=True, vertical="top")
 

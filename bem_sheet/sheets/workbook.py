@@ -26,7 +26,6 @@ from typing import Any
 
 import numpy as np
 from openpyxl import Workbook, load_workbook
-from openpyxl.styles import PatternFill
 from openpyxl.worksheet.datavalidation import DataValidation
 
 from .. import __version__
@@ -55,6 +54,7 @@ from ..hawt.corrections import HIGH_INDUCTION
 from ..hawt.kernel import ElementProblem, ElementState
 from .beans import write_vawt_sheet
 from .cells import (
+    BLANK_FILL,
     HEADER_FONT,
     INPUT_FILL,
     NOTE_FONT,
@@ -65,9 +65,7 @@ from .cells import (
     save_workbook,
 )
 from .charts import _col, _scatter
-
-#: Fill of the cells a student is to complete.
-BLANK_FILL = PatternFill("solid", fgColor="DDEBF7")
+from .power import write_power_sheet
 
 ITERATION_MODES = ("solver", "unrolled", "circular")
 DEFAULT_OUTPUT = "bem_sheet_example1.xlsx"
@@ -997,12 +995,19 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
         writers.append(sheet.w)
         built.append(sheet)
     extra: list[tuple[str, str]] = []
+    power_sheet = None
     if include_vawt:
         writers.append(write_vawt_sheet(wb))
         extra.append(("Beans VAWT", "Beans (1987) closed-form Darrieus model, base case "
                                     "(templates/beans_base.toml): see its sheet"))
     if not blank:
         writers.append(write_sweep_sheet(wb, basic, refined, sweep_points))
+    if case.control is not None and (not blank or "power" in sheets):
+        pw, power_blanked = write_power_sheet(wb, case, blank=blank and "power" in sheets)
+        writers.append(pw)
+        power_sheet = PowerSheet(pw, power_blanked)
+        extra.append(("Power curve", "the power curve under the case's [control] and live "
+                                     "IEC 61400-12-1 AEP formulas (Power curve sheet)"))
     writers.append(airfoil.w)
     about = write_about_sheet(wb, case, refined, iteration, extra)
     if student is not None:
@@ -1015,7 +1020,7 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
     writers.append(about)
     # order: template sheets first, then ours in a readable order
     order = ["BEM.Basic", "BEM.Refined", "Iteration (Basic)", "Iteration (Refined)", "Beans VAWT",
-             "Cp-TSR", "Airfoil", "About"]
+             "Cp-TSR", "Power curve", "Airfoil", "About"]
     ours = {ws.title: ws for ws in wb.worksheets if ws.title in order}
     others = [ws for ws in wb.worksheets if ws.title not in order]
     wb._sheets = others + [ours[t] for t in order if t in ours]
@@ -1025,7 +1030,18 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
         wb.calculation.iterateCount = CIRCULAR_COUNT
         wb.calculation.iterateDelta = CIRCULAR_DELTA
     wb.calculation.fullCalcOnLoad = True
+    if power_sheet is not None and "power" in sheets:
+        built.append(power_sheet)  # type: ignore[arg-type]  # graded like a BEM sheet
     return wb, writers, built
+
+
+@dataclass
+class PowerSheet:
+    """The Power curve sheet as ``build_workbook`` reports it: its writer and, in a
+    student's copy, the graded cells left empty."""
+
+    w: SheetWriter
+    blanked: list[tuple[str, str, int | None]]
 
 
 def write_vawt_workbook(case: str | Path, path: str | Path, *, force: bool = False) -> Path:

@@ -1,0 +1,163 @@
+"""The Power curve sheet: the controller's schedule and live annual-energy formulas.
+
+The schedule (one row per wind speed: region, rotor speed, pitch, power, Cp, Ct, thrust)
+comes from :func:`bem_sheet.hawt.operation.power_curve` as numbers; the energy is live:
+the mean wind speed and the Weibull shape are input cells (defined names ``PC_Mean_wind``,
+``PC_Weibull_k``), and the Weibull CDF column, the IEC 61400-12-1 bin sum, the AEP and the
+capacity factor are formulas, so changing the mean wind recomputes them in any
+spreadsheet (equations.md section 6).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+from openpyxl import Workbook
+
+from ..hawt.case import Case
+from ..hawt.operation import HOURS_PER_YEAR, aep, power_curve
+from .cells import BLANK_FILL, HEADER_FONT, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter
+from .charts import _col, _scatter
+
+SHEET = "Power curve"
+#: The mean wind speed and Weibull shape the sheet starts with (inputs a user changes).
+DEFAULT_MEAN_WIND_M_S = 7.5
+DEFAULT_WEIBULL_K = 2.0
+FIRST_ROW = 14
+
+#: Table columns: key, header, number format.
+COLUMNS = [
+    ("V", "Wind speed V (m/s)", "0.00"),
+    ("region", "Region (1, 4 parked; 1.5, 2.5 speed limit; 2 optimal TSR; 3 pitch to rated)",
+     "0.0"),
+    ("rpm", "Rotor speed (rpm)", "0.000"),
+    ("pitch", "Pitch (deg)", "0.000"),
+    ("P", "Aerodynamic power (W)", "#,##0"),
+    ("Pel", "Electrical power P_i (W)", "#,##0"),
+    ("cp", "Cp", "0.0000"),
+    ("ct", "Ct", "0.0000"),
+    ("T", "Thrust (N)", "#,##0"),
+    ("F", "Weibull F(V_i) = 1 - exp(-(V/A)^k)", "0.000000"),
+    ("E", "Bin energy (MWh): N_h [F(V_i) - F(V_i-1)] (P_i-1 + P_i)/2", "#,##0.000"),
+]
+
+
+def write_power_sheet(wb: Workbook, case: Case, *, blank: bool = False,
+                      mean_wind_m_s: float = DEFAULT_MEAN_WIND_M_S,
+                      weibull_k: float = DEFAULT_WEIBULL_K) -> tuple[SheetWriter, list]:
+    """Add the Power curve sheet; returns the writer and (for a student's copy, ``blank``)
+    the graded cells left empty: [(cell, quantity, None)]."""
+    curve = power_curve(case)
+    energy = aep(curve, mean_wind_m_s=mean_wind_m_s, weibull_k=weibull_k)
+    ctrl = case.control
+    w = SheetWriter(wb, SHEET)
+    blanked: list[tuple[str, str, int | None]] = []
+    w.text(1, 1, f"Power curve and annual energy: {case.title or 'HAWT'}", TITLE_FONT)
+    w.text(2, 1, "The schedule is bem_sheet's solver under the case's [control] (numbers); the "
+                 "energy columns are live formulas of the yellow inputs (IEC 61400-12-1 bin "
+                 "method, availability 100 %, V_0 = V_1 - 0.5 m/s with P_0 = 0).", NOTE_FONT)
+    rated_V = curve.attrs["rated_wind_speed_m_s"]
+    w.text(3, 1, f"Rated wind speed {rated_V:.4f} m/s (found by the solver), optimal TSR "
+                 f"{curve.attrs['optimal_tsr']:.4g}; precone, tilt and shear are not modelled."
+           if rated_V is not None else "Rated power is not reached below cut-out.", NOTE_FONT)
+    # inputs and results (column A labels, column B values)
+    A = mean_wind_m_s / math.gamma(1.0 + 1.0 / weibull_k)
+    items = [
+        ("Annual mean wind speed V_ave (m/s)", "PC_Mean_wind", mean_wind_m_s, None, True),
+        ("Weibull shape k (2 = Rayleigh)", "PC_Weibull_k", weibull_k, None, True),
+        ("Weibull scale A = V_ave / Gamma(1 + 1/k) (m/s)", "PC_Weibull_A", A,
+         "PC_Mean_wind/EXP(GAMMALN(1+1/PC_Weibull_k))", False),
+        ("Rated (electrical) power (W)", "PC_Rated_power", ctrl.rated_power_W, None, False),
+        ("Hours per year N_h", "PC_Hours", HOURS_PER_YEAR, None, False),
+    ]
+    for i, (label, name, value, formula, is_input) in enumerate(items):
+        r = 5 + i
+        w.text(r, 1, label, HEADER_FONT)
+        if formula:
+            w.formula(r, 2, formula, value, fmt="0.000000")
+        else:
+            w.number(r, 2, value, is_input=is_input)
+        w.name(name, r, 2)
+    cols = {key: j + 1 for j, (key, _, _) in enumerate(COLUMNS)}
+    head = FIRST_ROW - 1
+    for key, label, _ in COLUMNS:
+        c = w.text(head, cols[key], label, HEADER_FONT)
+        c.alignment = WRAP
+    w.ws.row_dimensions[head].height = 60
+    w.title_rows = f"{head}:{head}"
+    # row V_0 = V_1 - 0.5 m/s, P_0 = 0 (IEC 61400-12-1)
+    r0 = FIRST_ROW
+    v = lambda key, r: f"{_col(cols[key])}{r}"  # noqa: E731
+    w.formula(r0, cols["V"], f"{v('V', r0 + 1)}-0.5", float(curve.wind_speed_m_s.iloc[0]) - 0.5,
+              fmt="0.00")
+    w.text(r0, cols["region"], "V_0: P_0 = 0")
+    w.number(r0, cols["Pel"], 0.0)
+    rows = len(curve)
+    F = _cdf_values(curve, A, weibull_k)
+    _f_formula(w, r0, cols, F[0], blank, blanked)
+    for i, row in enumerate(curve.itertuples(index=False)):
+        r = r0 + 1 + i
+        w.number(r, cols["V"], float(row.wind_speed_m_s), fmt="0.00")
+        w.number(r, cols["region"], float(row.region), fmt="0.0")
+        w.number(r, cols["rpm"], float(row.rotor_speed_rpm), fmt="0.000")
+        w.number(r, cols["pitch"], float(row.pitch_deg), fmt="0.000")
+        w.number(r, cols["P"], float(row.power_W), fmt="#,##0")
+        w.number(r, cols["Pel"], float(row.electrical_power_W), fmt="#,##0")
+        w.number(r, cols["cp"], float(row.cp), fmt="0.0000")
+        w.number(r, cols["ct"], float(row.ct), fmt="0.0000")
+        w.number(r, cols["T"], float(row.thrust_N), fmt="#,##0")
+        _f_formula(w, r, cols, F[i + 1], blank, blanked)
+        e_formula = (f"PC_Hours*({v('F', r)}-{v('F', r - 1)})*({v('Pel', r - 1)}+{v('Pel', r)})"
+                     f"/2/1000000")
+        _put(w, r, cols["E"], e_formula, float(energy.bins.energy_MWh.iloc[i]), "#,##0.000",
+             blank, blanked, "Bin energy (MWh)")
+    last = r0 + rows
+    e_rng = f"{v('E', r0 + 1)}:{v('E', last)}"
+    for i, (label, name, formula, value, fmt) in enumerate([
+            ("Annual energy AEP (MWh)", "PC_AEP_MWh", f"SUM({e_rng})", energy.aep_MWh,
+             "#,##0.000"),
+            ("Capacity factor AEP / (N_h P_rated)", "PC_Capacity_factor",
+             "PC_AEP_MWh*1000000/(PC_Hours*PC_Rated_power)", energy.capacity_factor,
+             "0.000000")]):
+        r = 10 + i
+        w.text(r, 1, label, HEADER_FONT)
+        _put(w, r, 2, formula, value, fmt, blank, blanked, label)
+        w.name(name, r, 2)
+    first_data = r0 + 1
+    _scatter(w.ws, "Power against wind speed", "wind speed (m/s)", "power (W)", cols["V"],
+             first_data, last, [(cols["P"], "aerodynamic"), (cols["Pel"], "electrical")],
+             f"{_col(len(COLUMNS) + 2)}4")
+    _scatter(w.ws, "Cp against wind speed", "wind speed (m/s)", "Cp (-)", cols["V"], first_data,
+             last, [(cols["cp"], "Cp")], f"{_col(len(COLUMNS) + 2)}21")
+    _scatter(w.ws, "Pitch and rotor speed against wind speed", "wind speed (m/s)",
+             "pitch (deg), rotor speed (rpm)", cols["V"], first_data, last,
+             [(cols["pitch"], "pitch (deg)"), (cols["rpm"], "rotor speed (rpm)")],
+             f"{_col(len(COLUMNS) + 2)}38")
+    w.widths({1: 16, 2: 16, **{c: 14 for c in range(3, len(COLUMNS) + 1)}})
+    w.ws.column_dimensions["A"].width = 44
+    return w, blanked
+
+
+def _cdf_values(curve: pd.DataFrame, A: float, k: float) -> np.ndarray:
+    V = np.concatenate([[curve.wind_speed_m_s.iloc[0] - 0.5], curve.wind_speed_m_s.to_numpy()])
+    return np.where(V > 0, 1.0 - np.exp(-(np.clip(V, 0.0, None) / A) ** k), 0.0)
+
+
+def _f_formula(w: SheetWriter, r: int, cols: dict[str, int], value: float, blank: bool,
+               blanked: list) -> None:
+    vref = f"{_col(cols['V'])}{r}"
+    # Excel's unary minus binds tighter than ^: the power is bracketed before the sign
+    formula = f"IF({vref}>0,1-EXP(-(({vref}/PC_Weibull_A)^PC_Weibull_k)),0)"
+    _put(w, r, cols["F"], formula, float(value), "0.000000", blank, blanked, "Weibull F(V)")
+
+
+def _put(w: SheetWriter, r: int, c: int, formula: str, value: float, fmt: str, blank: bool,
+         blanked: list, quantity: str) -> None:
+    if blank:
+        cell = f"{_col(c)}{r}"
+        w.ws[cell].fill = BLANK_FILL
+        blanked.append((cell, quantity, None))
+    else:
+        w.formula(r, c, formula, value, fmt=fmt)
