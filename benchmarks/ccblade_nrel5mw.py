@@ -62,7 +62,7 @@ def power_curve(rotor, V, rpm, spec):
 
     eff, rated, fine = spec["efficiency"], spec["rated_power_W"], spec["fine_pitch_deg"]
     cps = []
-    for v, n in zip(V, rpm):
+    for v, n in zip(V, rpm, strict=True):
         out, _ = rotor.evaluate([v], [n], [fine], coefficients=True)
         if eff * out["P"][0] > rated:
             def excess(p, v=v, n=n):

@@ -200,3 +200,46 @@ def test_power_curve_sheet_recalculates_and_follows_the_mean_wind(tmp_path):
         assert got[cells["PC_AEP_MWh"]] == pytest.approx(want.aep_MWh, rel=1e-9)
         assert got[cells["PC_Capacity_factor"]] == pytest.approx(want.capacity_factor, rel=1e-9)
         assert abs(want.aep_MWh - a75.aep_MWh) > 100
+
+
+def test_power_assignment_hands_out_the_aep_cells_and_grades_them(tmp_path):
+    """--sheet power: the students get the schedule and the inputs, the F(V), bin energy,
+    AEP and capacity-factor cells blank; a student who fills them with the key's formulas
+    (saved without values, so LibreOffice recalculates) scores 100 %, one who forgets the
+    brackets of -(V/A)^k does not."""
+    import shutil
+
+    import openpyxl
+
+    from bem_sheet.course.assignment import generate
+    from bem_sheet.course.grading import grade
+
+    from .spreadsheet import need_libreoffice
+
+    roster = tmp_path / "r.csv"
+    roster.write_text("student_id,name\np1,Pat\np2,Sam\n", encoding="utf-8")
+    res = generate("nrel5mw", roster, tmp_path / "o", sheet="power")
+    manifest = json.loads((res.folder / "manifest.json").read_text())
+    assert manifest["sheet"] == "Power curve"
+    graded = manifest["students"]["p1"]["graded"]
+    quantities = {g["quantity"] for g in graded}
+    assert {"Weibull F(V)", "Bin energy (MWh)", "Annual energy AEP (MWh)"} <= quantities
+    stu = openpyxl.load_workbook(res.folder / "students" / "p1.xlsx")
+    assert "Power curve" in stu.sheetnames and "BEM.Basic" not in stu.sheetnames
+    assert all(stu["Power curve"][g["cell"]].value is None for g in graded)
+    need_libreoffice()
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    for sid, broken in (("p1", False), ("p2", True)):
+        key = openpyxl.load_workbook(res.folder / "keys" / f"{sid}_key.xlsx")
+        sw = openpyxl.load_workbook(res.folder / "students" / f"{sid}.xlsx")
+        for g in manifest["students"][sid]["graded"]:
+            f = key["Power curve"][g["cell"]].value
+            if broken and "EXP(-((" in str(f):
+                f = f.replace("EXP(-((", "EXP(-(").replace(")^PC_Weibull_k))", ")^PC_Weibull_k)")
+            sw["Power curve"][g["cell"]].value = f
+        sw.save(subs / f"{sid}.xlsx")
+    results = {r.student_id: r for r in grade(res.folder, subs, tmp_path / "g.xlsx")}
+    assert results["p1"].status == "graded" and results["p1"].score_pct == 100.0
+    assert results["p2"].score_pct < 50.0
+    shutil.rmtree(subs)

@@ -43,7 +43,7 @@ ASSIGNABLE = {
     "rotor.hub_radius_m": float, "blade.sections": int, "blade.chord_m": float,
     "blade.twist_deg": float,
 }
-SHEETS = {"basic": "BEM.Basic", "refined": "BEM.Refined"}
+SHEETS = {"basic": "BEM.Basic", "refined": "BEM.Refined", "power": "Power curve"}
 DEFAULT_RTOL = 1e-3
 _UNSAFE = re.compile(r"[^A-Za-z0-9_-]+")
 
@@ -216,6 +216,9 @@ def generate(case: Case | str, roster: str | Path, outdir: str | Path, *,
     if sheet not in SHEETS:
         raise InputError(f"must be one of: {', '.join(SHEETS)}", key="--sheet", value=sheet)
     case = case if isinstance(case, Case) else load_case(case)
+    if sheet == "power" and case.control is None:
+        raise InputError("--sheet power needs a case with a [control] table", key="--sheet",
+                         value=sheet)
     students = read_roster(roster)
     vary = vary or {}
     out = Path(outdir)
@@ -265,9 +268,9 @@ def generate(case: Case | str, roster: str | Path, outdir: str | Path, *,
             "name": st.name, "key": f"keys/{key_path.name}", "student": f"students/"
             f"{stu_path.name}", "inputs": values,
             "graded": [{"cell": c, "quantity": q, "section": s} for c, q, s in bem.blanked]}
-        res = solve(bem.m.case)
+        res = solve(scase)
         t3 = res.table3.iloc[0]
-        inputs = _inputs_of(bem.m.case)
+        inputs = _inputs_of(scase)
         answer_rows.append({"student_id": st.student_id, "name": st.name, **inputs,
                             "power_W": t3.power_W, "cp": t3.cp, "ct": t3.ct,
                             "thrust_N": t3.thrust_N, "torque_Nm": t3.torque_Nm})
@@ -322,6 +325,14 @@ def _inputs_of(case: Case) -> dict[str, Any]:
 
 def _instructions(bem, st: Student, sheet: str) -> None:
     w = bem.w
+    if sheet == "power":
+        w.text(2, 1, f"Assignment for {st.name} (id {st.student_id}). Fill every shaded cell: the "
+                     "Weibull F(V) column, the bin energies, AEP and the capacity factor, with "
+                     "formulas of the yellow inputs (IEC 61400-12-1; equations in the headers).",
+               NOTE_FONT)
+        w.text(3, 1, "F(V) = 1 - EXP(-((V/A)^k)) for V > 0 (mind the brackets: in a spreadsheet "
+                     "-x^2 means (-x)^2). Save as .xlsx and return this file.", NOTE_FONT)
+        return
     w.text(2, 1, f"Assignment for {st.name} (id {st.student_id}). Fill every shaded cell of "
                  "Table 2 and Table 3 with formulas, using the equations named in the headers "
                  "(Swift 2011, section 5) and your inputs in Table 1.", NOTE_FONT)
