@@ -12,13 +12,14 @@ from .errors import BemSheetError, InputError
 from .hawt.airfoil import NominalAirfoil, Polar, load_airfoil, load_polar
 from .hawt.api import BETZ_LIMIT, BemResult, solve, sweep
 from .hawt.case import Case, Control, load_case
+from .hawt.design import RotorDesign, design_rotor, ideal_cp
 from .hawt.operation import aep, cp_surface, power_curve, read_rosco, write_rosco
 from .sheets.workbook import write_workbook
 from .vawt import DarrieusRotor, load_vawt_case
 
 __all__ = [
     "BETZ_LIMIT", "BemResult", "BemSheetError", "Case", "Control", "DarrieusRotor", "InputError",
-    "NominalAirfoil", "Polar", "aep", "cp_surface", "load_airfoil", "load_case", "load_polar",
-    "load_vawt_case", "power_curve", "read_rosco", "solve", "sweep", "write_rosco",
-    "write_workbook",
+    "NominalAirfoil", "Polar", "RotorDesign", "aep", "cp_surface", "design_rotor", "ideal_cp",
+    "load_airfoil", "load_case", "load_polar", "load_vawt_case", "power_curve", "read_rosco",
+    "solve", "sweep", "write_rosco", "write_workbook",
 ]

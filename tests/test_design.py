@@ -1,0 +1,123 @@
+"""Rotor design: Betz, Schmitz and Glauert-with-tip-loss-and-drag blades, the ideal CP."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import bem_sheet
+from bem_sheet.cli import main
+from bem_sheet.hawt.design import design_rotor, ideal_cp, write_design_case
+
+SLOPE = 0.9 * 2 * math.pi
+
+
+@pytest.fixture
+def dragless(tmp_path):
+    """Linear lift and no drag, as a table (alpha -30..30 deg): the ideal designs' airfoil."""
+    alpha = np.arange(-30.0, 30.01, 1.0)
+    df = pd.DataFrame({"alpha_deg": alpha, "cl": SLOPE * np.radians(alpha), "cd": 0.0})
+    path = tmp_path / "dragless.csv"
+    df.to_csv(path, index=False)
+    return path
+
+
+def test_ideal_cp_against_its_tabulated_values():
+    """Glauert's ideal Cp with wake rotation (equations.md sec. 5; Manwell Table 3.2 gives
+    them rounded): 0.4155, 0.5454, 0.5795, 0.5852 at lambda 1, 3, 7, 10; Betz as lambda grows."""
+    got = ideal_cp([1.0, 3.0, 7.0, 10.0])
+    np.testing.assert_allclose(got, [0.4155, 0.5454, 0.5795, 0.5852], atol=6e-5)
+    assert np.all(np.diff(ideal_cp([0.5, 1, 2, 4, 8, 16, 32])) > 0)
+    assert ideal_cp([50.0])[0] < 16 / 27 and ideal_cp([50.0])[0] > 0.592
+
+
+def test_betz_design_gives_a_one_third_everywhere(dragless):
+    d = design_rotor(blades=3, tip_radius_m=40.0, design_tsr=7.0, airfoil=str(dragless),
+                     sections=25, hub_radius_m=2.0, method="betz", cl_design=SLOPE *
+                     math.radians(5.0), alpha_design_deg=5.0)
+    case = d.case.with_overrides(tangential_induction=False, tip_loss=False, hub_loss=False,
+                                 high_induction="none")
+    res = bem_sheet.solve(case)
+    assert res.converged
+    np.testing.assert_allclose(res.table2.a, 1 / 3, atol=1e-9)
+    np.testing.assert_allclose(res.table2.alpha_deg, 5.0, atol=1e-7)
+
+
+@pytest.mark.parametrize("lam,gap", [(1.0, 5e-6), (3.0, 5e-6), (6.0, 5e-6), (10.0, 5e-6)])
+def test_schmitz_design_approaches_the_ideal_cp(dragless, lam, gap):
+    """The Glauert-optimum (Schmitz) blade at its design TSR, analysed with C_D = 0, no tip
+    loss, 200 sections: CP within ``gap`` of the ideal CP(lambda) (measured 1.2e-6 to 1.3e-6
+    below it; 2e-5 with 50 sections: the gap falls as 1/n^2)."""
+    d = design_rotor(blades=3, tip_radius_m=40.0, design_tsr=lam, airfoil=str(dragless),
+                     sections=200, method="schmitz", cl_design=SLOPE * math.radians(6.0),
+                     alpha_design_deg=6.0)
+    case = d.case.with_overrides(tangential_induction=True, tip_loss=False, hub_loss=False,
+                                 high_induction="none")
+    res = bem_sheet.solve(case)
+    assert res.converged
+    cp, ideal = res.table3.cp.iloc[0], ideal_cp([lam])[0]
+    assert abs(cp - ideal) < gap, (lam, cp, ideal, cp - ideal)
+
+
+def test_drag_and_tip_loss_lower_the_designed_cp():
+    d = design_rotor(blades=3, tip_radius_m=40.0, design_tsr=7.0, sections=60, method="schmitz")
+    base = dict(tangential_induction=True, hub_loss=False, high_induction="none")
+    with_drag = bem_sheet.solve(d.case.with_overrides(tip_loss=False, **base)).table3.cp.iloc[0]
+    with_both = bem_sheet.solve(d.case.with_overrides(tip_loss=True, **base)).table3.cp.iloc[0]
+    assert with_both < with_drag < ideal_cp([7.0])[0]
+
+
+def test_tiploss_design_beats_the_schmitz_blade_with_tip_loss_on():
+    kw = dict(blades=3, tip_radius_m=40.0, design_tsr=7.0, sections=60, hub_radius_m=2.0)
+    on = dict(tangential_induction=True, tip_loss=True, hub_loss=False, high_induction="buhl")
+    cps = {m: bem_sheet.solve(design_rotor(method=m, **kw).case.with_overrides(**on))
+           .table3.cp.iloc[0] for m in ("schmitz", "glauert-tiploss-drag")}
+    assert cps["glauert-tiploss-drag"] > cps["schmitz"] - 1e-3, cps
+
+
+def test_max_chord_clips_and_marks(tmp_path):
+    d = design_rotor(blades=3, tip_radius_m=40.0, design_tsr=7.0, sections=20, max_chord_m=3.0)
+    assert d.table.chord_m.max() == 3.0 and d.table.clipped.any() and not d.table.clipped.all()
+    assert (d.table.chord_m[~d.table.clipped] < 3.0).all()
+
+
+def test_design_case_file_round_trip(tmp_path, capsys):
+    out = tmp_path / "rotor.toml"
+    assert main(["design", "--blades", "3", "--radius", "40", "--tsr", "7", "--hub-radius", "2",
+                 "--sections", "15", "-o", str(out)]) == 0
+    assert (tmp_path / "rotor_blade.csv").is_file()
+    d = design_rotor(blades=3, tip_radius_m=40.0, design_tsr=7.0, hub_radius_m=2.0, sections=15)
+    case = bem_sheet.load_case(out)
+    np.testing.assert_allclose(case.blade.chord_m, d.table.chord_m, rtol=1e-11)
+    np.testing.assert_allclose(case.blade.twist_deg, d.table.twist_deg, rtol=1e-11)
+    assert case.tip_speed_ratio == pytest.approx(7.0, rel=1e-14)
+    cp_file = bem_sheet.solve(case).table3.cp.iloc[0]
+    assert cp_file == pytest.approx(bem_sheet.solve(d.case).table3.cp.iloc[0], rel=1e-10)
+    assert main(["solve", str(out), "--format", "json"]) == 0
+    assert json.loads(capsys.readouterr().out)["table3"]["cp"] == pytest.approx(cp_file)
+    assert main(["workbook", str(out), "-o", str(tmp_path / "r.xlsx"), "--sweep-points", "5"]) == 0
+    # never clobbers
+    assert main(["design", "--blades", "3", "--radius", "40", "--tsr", "7", "-o", str(out)]) == 2
+    assert "--force" in capsys.readouterr().err
+    assert main(["design", "--blades", "3", "--radius", "40", "--tsr", "7", "--format",
+                 "json"]) == 0
+    assert set(json.loads(capsys.readouterr().out)["stations"][0]) == {
+        "r_m", "r_over_R", "local_tsr", "phi_deg", "chord_m", "twist_deg", "cl", "alpha_deg",
+        "a", "a_prime", "clipped"}
+
+
+@pytest.mark.parametrize("argv,word", [
+    (["--blades", "0", "--radius", "40", "--tsr", "7"], "--blades"),
+    (["--blades", "3", "--radius", "40", "--tsr", "0"], "--tsr"),
+    (["--blades", "3", "--radius", "40", "--tsr", "7", "--cl", "-1", "--alpha", "5"], "--cl"),
+    (["--blades", "3", "--radius", "40", "--tsr", "7", "--hub-radius", "40"], "--hub-radius"),
+    (["--blades", "3", "--radius", "40", "--tsr", "7", "--cl", "1.0"], "both --cl and --alpha"),
+])
+def test_bad_design_inputs_are_one_line(capsys, argv, word):
+    assert main(["design", *argv, "--format", "table"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert word in err and "\n" not in err
