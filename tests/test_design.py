@@ -11,7 +11,7 @@ import pytest
 
 import bem_sheet
 from bem_sheet.cli import main
-from bem_sheet.hawt.design import design_rotor, ideal_cp, write_design_case
+from bem_sheet.hawt.design import design_rotor, ideal_cp
 
 SLOPE = 0.9 * 2 * math.pi
 
