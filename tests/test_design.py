@@ -121,3 +121,57 @@ def test_bad_design_inputs_are_one_line(capsys, argv, word):
     assert main(["design", *argv, "--format", "table"]) == 2
     err = capsys.readouterr().err.strip()
     assert word in err and "\n" not in err
+
+
+def test_glauert_optimum_closed_form_is_the_cubics_root():
+    """The closed form (from phi = (2/3) atan(1/x)) against brentq on Hansen's cubic."""
+    from scipy.optimize import brentq
+
+    from bem_sheet.hawt.design import glauert_optimum_a
+
+    x = np.concatenate([np.linspace(0.01, 2, 100), np.linspace(2, 50, 100)])
+    ref = [brentq(lambda a, x=x: 16 * a**3 - 24 * a**2 + a * (9 - 3 * x**2) - 1 + x**2,
+                  0.25, 1 / 3, xtol=1e-16) for x in x]
+    np.testing.assert_allclose(glauert_optimum_a(x), ref, rtol=0, atol=2e-15)
+
+
+@pytest.mark.parametrize("method", ["betz", "schmitz", "glauert-tiploss-drag"])
+def test_design_sheet_recomputes_and_follows_its_inputs(tmp_path, method):
+    """The Design sheet of a designed case: LibreOffice recomputes every formula to its
+    cached value (1e-9); after the design TSR (and the method) change in the sheet, the
+    chord and twist columns equal design_rotor's for the new inputs."""
+    from bem_sheet.sheets.libreoffice import recalculate
+
+    from .spreadsheet import compare_recalculated, need_libreoffice, values
+    from .test_workbook import _edit
+
+    need_libreoffice()
+    out = tmp_path / "rotor.toml"
+    assert main(["design", "--blades", "3", "--radius", "40", "--tsr", "7", "--hub-radius", "2",
+                 "--sections", "12", "--max-chord", "3.5", "--method", method, "-o", str(out)]) == 0
+    path = bem_sheet.write_workbook(out, tmp_path / "rotor.xlsx", sweep_points=5)
+    got = compare_recalculated(path, tmp_path / "lo")
+    rows = range(20, 32)
+    want = design_rotor(blades=3, tip_radius_m=40.0, design_tsr=7.0, hub_radius_m=2.0,
+                        sections=12, max_chord_m=3.5, method=method).table
+    np.testing.assert_allclose([got[("Design", f"J{r}")] for r in rows], want.chord_m, rtol=1e-9)
+    other = "schmitz" if method != "schmitz" else "betz"
+    edited = _edit(path, tmp_path / "e.xlsx", {"Des_TSR": 5.0, "Des_Method": other})
+    got = values(recalculate([edited], tmp_path / "lo2")[0])
+    want = design_rotor(blades=3, tip_radius_m=40.0, design_tsr=5.0, hub_radius_m=2.0,
+                        sections=12, max_chord_m=3.5, method=other,
+                        cl_design=want.cl.iloc[0], alpha_design_deg=want.alpha_deg.iloc[0]).table
+    np.testing.assert_allclose([got[("Design", f"J{r}")] for r in rows], want.chord_m, rtol=1e-9)
+    np.testing.assert_allclose([got[("Design", f"M{r}")] for r in rows], want.twist_deg,
+                               rtol=1e-9, atol=1e-9)
+    assert [bool(got[("Design", f"N{r}")]) for r in rows] == list(want.clipped)
+
+
+def test_design_sheet_in_the_excel_semantics_engine(tmp_path):
+    from .spreadsheet import compare_with_formulas, need_formulas
+
+    need_formulas()
+    out = tmp_path / "rotor.toml"
+    assert main(["design", "--blades", "3", "--radius", "40", "--tsr", "7", "--sections", "10",
+                 "--method", "glauert-tiploss-drag", "-o", str(out)]) == 0
+    compare_with_formulas(bem_sheet.write_workbook(out, tmp_path / "r.xlsx", sweep_points=5))

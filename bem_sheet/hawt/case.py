@@ -131,6 +131,42 @@ class Control:
 
 CONTROL_KEYS = tuple(Control.__dataclass_fields__)
 
+DESIGN_METHODS = ("betz", "schmitz", "glauert-tiploss-drag")
+
+
+@dataclass(frozen=True)
+class DesignSpec:
+    """How a station blade was designed (the optional ``[design]`` table that ``bem-sheet
+    design`` writes): the workbook then adds a live Design sheet. Angles in deg."""
+
+    method: str
+    design_tsr: float
+    cl_design: float
+    alpha_design_deg: float
+    cd_design: float
+    pitch_deg: float = 0.0
+    max_chord_m: float | None = None
+
+
+def check_design(t: dict[str, Any], src: str) -> DesignSpec:
+    """Validate a ``[design]`` table."""
+    only_keys(t, tuple(DesignSpec.__dataclass_fields__), src, "design")
+    for key in ("method", "design_tsr", "cl_design", "alpha_design_deg", "cd_design"):
+        required(t, key, src, "design")
+    return DesignSpec(
+        method=choice(t["method"], src, "design.method", DESIGN_METHODS),
+        design_tsr=number(t["design_tsr"], src, "design.design_tsr", low=0.0,
+                          high=MAX_TIP_SPEED_RATIO, low_open=True),
+        cl_design=number(t["cl_design"], src, "design.cl_design", low=0.0, high=3.0,
+                         low_open=True),
+        alpha_design_deg=number(t["alpha_design_deg"], src, "design.alpha_design_deg",
+                                low=-30.0, high=30.0),
+        cd_design=number(t["cd_design"], src, "design.cd_design", low=0.0, high=1.0),
+        pitch_deg=number(t.get("pitch_deg", 0.0), src, "design.pitch_deg", low=-90.0, high=90.0),
+        max_chord_m=None if t.get("max_chord_m") is None else number(
+            t["max_chord_m"], src, "design.max_chord_m", low=0.0, low_open=True),
+    )
+
 
 def check_control(t: dict[str, Any], src: str) -> Control:
     """Validate a ``[control]`` table: every key, its range, and the pairs that must agree."""
@@ -180,6 +216,7 @@ class Case:
     path: Path | None = None
     raw: dict[str, Any] = field(default_factory=dict)
     control: Control | None = None
+    design: DesignSpec | None = None
 
     @property
     def tip_speed_ratio(self) -> float:
@@ -274,7 +311,8 @@ def case_from_dict(data: dict[str, Any], source: Path | str | None = None) -> Ca
     """Validate a case given as a dictionary (the parsed TOML)."""
     src = str(source) if source is not None else "case"
     base_dir = Path(source).parent if isinstance(source, Path) else Path.cwd()
-    only_keys(data, ("title", "rotor", "blade", "operating", "model", "control"), src, "")
+    only_keys(data, ("title", "rotor", "blade", "operating", "model", "control", "design"), src,
+              "")
     title = data.get("title", "")
     if not isinstance(title, str):
         raise InputError("must be a text string", source=src, key="title", value=title)
@@ -313,8 +351,12 @@ def case_from_dict(data: dict[str, Any], source: Path | str | None = None) -> Ca
     only_keys(model_t, tuple(Model.__dataclass_fields__), src, "model")
     model = _check_model({**Model().__dict__, **model_t}, src, rotor)
     control = check_control(table(data, "control", src), src) if "control" in data else None
+    design = check_design(table(data, "design", src), src) if "design" in data else None
+    if design is not None and blade.layout != "stations":
+        raise InputError("a [design] table goes with a station blade (blade.stations)",
+                         source=src, key="design", show_value=False)
     return Case(title, rotor, blade, operating, model, Path(source) if isinstance(source, Path)
-                else None, data, control)
+                else None, data, control, design)
 
 
 def _check_blade(t: dict[str, Any], src: str, base_dir: Path, rotor: Rotor) -> Blade:

@@ -30,22 +30,23 @@ from typing import Any
 import numpy as np
 import pandas as pd
 from scipy.integrate import quad
-from scipy.optimize import brentq
 
 from ..errors import InputError
 from ..fileio import atomic_write_text, check_writable, write_csv
 from .airfoil import NOMINAL_NAME, NominalAirfoil, Polar, load_airfoil
 from .case import (
+    DESIGN_METHODS,
     MAX_TIP_SPEED_RATIO,
     Blade,
     Case,
+    DesignSpec,
     Model,
     Operating,
     Rotor,
 )
 from .corrections import tip_loss
 
-METHODS = ("betz", "schmitz", "glauert-tiploss-drag")
+METHODS = DESIGN_METHODS
 #: Wind speed (m/s) of the case a design hands to the solver (Cp does not depend on it).
 DESIGN_WIND_SPEED_M_S = 10.0
 
@@ -83,17 +84,17 @@ def best_lift_to_drag(airfoil: Any, alpha_range: tuple[float, float] = (0.0, 20.
 
 
 def glauert_optimum_a(x: np.ndarray) -> np.ndarray:
-    """a of Glauert's optimum rotor at local speed ratio x: the root in (1/4, 1/3) of
-    16a^3 - 24a^2 + a(9 - 3x^2) - 1 + x^2 = 0 (equivalently x^2 = (1-a)(4a-1)^2/(1-3a))."""
-    x = np.atleast_1d(np.asarray(x, dtype=float))
-    out = np.empty(x.shape)
-    for i, xi in enumerate(x.ravel()):  # stations, not a hot path: brentq each
-        def f(a: float, xi: float = xi) -> float:
-            return 16 * a**3 - 24 * a**2 + a * (9 - 3 * xi**2) - 1 + xi**2
-
-        out.flat[i] = brentq(f, 0.25, 1.0 / 3.0, xtol=1e-15, rtol=4 * np.finfo(float).eps) \
-            if xi > 0 else 0.25
-    return out
+    """a of Glauert's optimum rotor at local speed ratio x, the root in [1/4, 1/3) of
+    16a^3 - 24a^2 + a(9 - 3x^2) - 1 + x^2 = 0 (Hansen 2008 eq. 6.33; x^2 = (1-a)(4a-1)^2 /
+    (1-3a)), in closed form: with the optimum's inflow angle phi = (2/3) atan(1/x) and
+    a' = (1-3a)/(4a-1), tan phi = (1-a)/((1+a') x) becomes 4a^2 + (y - 5)a + 1 = 0,
+    y = x tan phi, so a = ((5 - y) - sqrt((5 - y)^2 - 16)) / 8. No cancellation: y < 2/3
+    keeps the square root above 1.6. (The workbook's Design sheet uses the same formula.)"""
+    x = np.asarray(x, dtype=float)
+    with np.errstate(divide="ignore"):
+        phi = (2.0 / 3.0) * np.arctan(1.0 / x)
+    y = x * np.tan(phi)
+    return ((5.0 - y) - np.sqrt((5.0 - y) ** 2 - 16.0)) / 8.0
 
 
 def ideal_cp(tsr: float | np.ndarray) -> np.ndarray:
@@ -105,7 +106,9 @@ def ideal_cp(tsr: float | np.ndarray) -> np.ndarray:
     out = np.empty(lam.shape)
     for i, L in enumerate(lam.ravel()):
         def integrand(x: float) -> float:
-            a = float(glauert_optimum_a(np.array([x]))[0])
+            if x == 0.0:
+                return 0.0
+            a = float(glauert_optimum_a(x))
             ap = (1 - 3 * a) / (4 * a - 1)
             return ap * (1 - a) * x**3
 
@@ -130,6 +133,7 @@ def design_rotor(*, blades: int, tip_radius_m: float, design_tsr: float,
     af = load_airfoil(airfoil, base_dir=base_dir)
     if cl_design is None:
         alpha_design_deg, cl_design = best_lift_to_drag(af)
+    cd_design = float(af.coefficients(np.array([alpha_design_deg]))[1][0])
     B, R, lam = int(blades), float(tip_radius_m), float(design_tsr)
     i = np.arange(1, sections + 1)
     r = hub_radius_m + (i - 0.5) * (R - hub_radius_m) / sections
@@ -151,8 +155,7 @@ def design_rotor(*, blades: int, tip_radius_m: float, design_tsr: float,
         ap = (1 - 3 * a) / (4 * a - 1)
         phi = np.arctan2(1 - a, (1 + ap) * x)
         F = tip_loss(B, r, R, phi)
-        cd = float(af.coefficients(np.array([alpha_design_deg]))[1][0])
-        cn = cl * np.cos(phi) + cd * np.sin(phi)
+        cn = cl * np.cos(phi) + cd_design * np.sin(phi)
         sigma = 4 * F * np.sin(phi) ** 2 * a / ((1 - a) * cn)
         chord = 2 * np.pi * r * sigma / B
     clipped = np.zeros(r.size, dtype=bool)
@@ -165,7 +168,9 @@ def design_rotor(*, blades: int, tip_radius_m: float, design_tsr: float,
                           "chord_m": chord, "twist_deg": twist, "cl": cl,
                           "alpha_deg": float(alpha_design_deg), "a": a, "a_prime": ap,
                           "clipped": clipped})
-    case = _design_case(table, B, R, hub_radius_m, lam, pitch_deg, af, airfoil, method)
+    spec = DesignSpec(method, lam, cl, float(alpha_design_deg), cd_design, float(pitch_deg),
+                      max_chord_m)
+    case = _design_case(table, B, R, hub_radius_m, lam, pitch_deg, af, airfoil, method, spec)
     return RotorDesign(table, case, method, lam, cl, float(alpha_design_deg), airfoil)
 
 
@@ -201,7 +206,7 @@ def _check(blades, R, lam, sections, hub, method, cl, alpha, max_chord, pitch) -
 
 
 def _design_case(table: pd.DataFrame, B: int, R: float, hub: float, lam: float, pitch: float,
-                 af: Any, airfoil: str, method: str) -> Case:
+                 af: Any, airfoil: str, method: str, spec: DesignSpec) -> Case:
     n = len(table)
     blade = Blade(table.r_m.to_numpy(), table.chord_m.to_numpy(), table.twist_deg.to_numpy(),
                   tuple([airfoil] * n), (af,), np.zeros(n, dtype=np.intp), "stations", None)
@@ -211,7 +216,7 @@ def _design_case(table: pd.DataFrame, B: int, R: float, hub: float, lam: float, 
                   tip_loss=method == "glauert-tiploss-drag",
                   high_induction="buhl" if method == "glauert-tiploss-drag" else "none")
     title = f"{method} design: B = {B}, R = {R:g} m, design TSR {lam:g}"
-    return Case(title, Rotor(B, R, hub), blade, op, model)
+    return Case(title, Rotor(B, R, hub), blade, op, model, design=spec)
 
 
 def write_design_case(design: RotorDesign, path: str | Path, *, force: bool = False) -> Path:
@@ -245,7 +250,11 @@ def write_design_case(design: RotorDesign, path: str | Path, *, force: bool = Fa
         f"pitch_deg = {c.operating.pitch_deg!r}",
         f"air_density_kg_m3 = {c.operating.air_density_kg_m3!r}", "", "[model]",
         f"tangential_induction = {str(m.tangential_induction).lower()}",
-        f"tip_loss = {str(m.tip_loss).lower()}", f"high_induction = {q(m.high_induction)}", ""])
+        f"tip_loss = {str(m.tip_loss).lower()}", f"high_induction = {q(m.high_induction)}", "",
+        "[design]", f"method = {q(design.method)}", f"design_tsr = {design.design_tsr!r}",
+        f"cl_design = {design.cl_design!r}", f"alpha_design_deg = {design.alpha_design_deg!r}",
+        f"cd_design = {c.design.cd_design!r}", f"pitch_deg = {c.design.pitch_deg!r}",
+        *([f"max_chord_m = {c.design.max_chord_m!r}"] if c.design.max_chord_m else []), ""])
     write_csv(stations, csv_path, force=force, float_format="%.12g")
     atomic_write_text(path, toml, force=force)
     return path

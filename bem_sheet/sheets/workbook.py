@@ -65,6 +65,7 @@ from .cells import (
     save_workbook,
 )
 from .charts import _col, _scatter
+from .design import write_design_sheet
 from .power import write_power_sheet
 
 ITERATION_MODES = ("solver", "unrolled", "circular")
@@ -996,6 +997,10 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
         built.append(sheet)
     extra: list[tuple[str, str]] = []
     power_sheet = None
+    if case.design is not None and not blank:
+        writers.append(write_design_sheet(wb, case))
+        extra.append(("Design", f"the blade as designed ({case.design.method}), live formulas "
+                                "(Design sheet)"))
     if include_vawt:
         writers.append(write_vawt_sheet(wb))
         extra.append(("Beans VAWT", "Beans (1987) closed-form Darrieus model, base case "
@@ -1019,8 +1024,8 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
             about.name(name, r0 + k, 2)
     writers.append(about)
     # order: template sheets first, then ours in a readable order
-    order = ["BEM.Basic", "BEM.Refined", "Iteration (Basic)", "Iteration (Refined)", "Beans VAWT",
-             "Cp-TSR", "Power curve", "Airfoil", "About"]
+    order = ["Design", "BEM.Basic", "BEM.Refined", "Iteration (Basic)", "Iteration (Refined)",
+             "Beans VAWT", "Cp-TSR", "Power curve", "Airfoil", "About"]
     ours = {ws.title: ws for ws in wb.worksheets if ws.title in order}
     others = [ws for ws in wb.worksheets if ws.title not in order]
     wb._sheets = others + [ours[t] for t in order if t in ours]
@@ -1106,7 +1111,7 @@ def _open_template(template: str | Path) -> Workbook:
                          f"'{TEMPLATE_SHEET}' sheet; missing: {', '.join(missing)}",
                          key="--template", value=str(p))
     clash = [ws.title for ws in wb.worksheets if ws.title in
-             ("BEM.Basic", "BEM.Refined", "Airfoil", "Cp-TSR", "About", "Beans VAWT",
+             ("BEM.Basic", "BEM.Refined", "Airfoil", "Cp-TSR", "About", "Beans VAWT", "Design", "Power curve",
               "Iteration (Basic)", "Iteration (Refined)")]
     if clash:
         raise InputError(f"the template already has sheet(s) {', '.join(clash)}; a template "

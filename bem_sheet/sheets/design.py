@@ -1,0 +1,165 @@
+"""The Design sheet: the ideal blade of a designed case as live formulas.
+
+Inputs (defined names ``Des_*``): blades, radii, sections, design TSR, design C_L, alpha
+and C_D, pitch, the method (a drop-down: betz | schmitz | glauert-tiploss-drag) and an
+optional maximum chord. One row per station: r, r/R, local TSR, phi, Prandtl F, C_N, the
+Glauert-optimum a, the ideal and the (clipped) chord, a, a' and twist, every one a formula
+(equations.md section 5; the formulas of :mod:`bem_sheet.hawt.design`). Beside it, Glauert's
+ideal CP with wake rotation against TSR (computed by the engine from its integral) and the
+Betz limit, and a chart of chord and twist against r/R.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from openpyxl import Workbook
+from openpyxl.worksheet.datavalidation import DataValidation
+
+from ..hawt.case import DESIGN_METHODS, Case
+from ..hawt.design import design_rotor, glauert_optimum_a, ideal_cp
+from .cells import HEADER_FONT, INPUT_FILL, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter
+from .charts import _col, _scatter
+
+SHEET = "Design"
+FIRST_ROW = 20
+COLUMNS = [
+    ("SN", "Station"),
+    ("r", "r (m) [Swift 5.2]"),
+    ("rR", "r/R"),
+    ("x", "Local TSR lambda_r = lambda r/R"),
+    ("phi", "phi (deg): betz atan(2/(3 lambda_r)); else (2/3) atan(1/lambda_r)"),
+    ("F", "Prandtl tip loss F at phi"),
+    ("cn", "C_N = C_L cos phi + C_D sin phi"),
+    ("aG", "Glauert-optimum a = ((5-y) - sqrt((5-y)^2 - 16))/8, y = lambda_r tan((2/3) "
+           "atan(1/lambda_r))"),
+    ("c_ideal", "Ideal chord (m): betz 8 pi r sin phi/(3 B C_L lambda_r); schmitz 8 pi r "
+                "(1 - cos phi)/(B C_L); glauert-tiploss-drag 2 pi r sigma'/B, sigma' = 4 F "
+                "sin^2 phi a/((1-a) C_N)"),
+    ("chord", "Chord (m), at most the maximum chord"),
+    ("a", "a"),
+    ("ap", "a' = (1-3a)/(4a-1) (betz: 0)"),
+    ("twist", "Twist (deg) = phi - alpha - pitch"),
+    ("clipped", "Clipped"),
+]
+
+
+def write_design_sheet(wb: Workbook, case: Case) -> SheetWriter:
+    """Add the Design sheet of a designed case (one with a ``[design]`` table)."""
+    spec = case.design
+    rot, blade = case.rotor, case.blade
+    n = blade.sections
+    d = design_rotor(blades=rot.blades, tip_radius_m=rot.tip_radius_m,
+                     design_tsr=spec.design_tsr, airfoil=blade.airfoil_names[0], sections=n,
+                     hub_radius_m=rot.hub_radius_m, method=spec.method,
+                     cl_design=spec.cl_design, alpha_design_deg=spec.alpha_design_deg,
+                     max_chord_m=spec.max_chord_m, pitch_deg=spec.pitch_deg,
+                     base_dir=case.path.parent if case.path else None)
+    t = d.table
+    B, R, cl, cd = rot.blades, rot.tip_radius_m, spec.cl_design, spec.cd_design
+    r, x, phi = t.r_m.to_numpy(), t.local_tsr.to_numpy(), np.radians(t.phi_deg.to_numpy())
+    F = 2 / np.pi * np.arccos(np.exp(-B / 2 * (R - r) / (r * np.abs(np.sin(phi)))))
+    cn = cl * np.cos(phi) + cd * np.sin(phi)
+    aG = glauert_optimum_a(x)
+    if spec.method == "betz":
+        c_ideal = 8 * np.pi * r * np.sin(phi) / (3 * B * cl * x)
+    elif spec.method == "schmitz":
+        c_ideal = 8 * np.pi * r * (1 - np.cos(phi)) / (B * cl)
+    else:
+        c_ideal = 2 * np.pi * r / B * 4 * F * np.sin(phi) ** 2 * aG / ((1 - aG) * cn)
+
+    w = SheetWriter(wb, SHEET)
+    w.text(1, 1, f"Rotor design: {case.title}", TITLE_FONT)
+    w.text(2, 1, "Yellow cells are inputs; every station column is a formula (equations.md "
+                 "section 5; Manwell, McGowan & Rogers 2009 sec. 3.7; Hansen 2008 ch. 6). The "
+                 "station table of BEM.Refined holds the blade as designed.", NOTE_FONT)
+    items = [
+        ("Blades B", "Des_Blades", B), ("Tip radius R (m)", "Des_R_tip", R),
+        ("Hub radius (m)", "Des_R_hub", rot.hub_radius_m), ("Sections", "Des_Sections", n),
+        ("Design tip speed ratio lambda", "Des_TSR", spec.design_tsr),
+        ("Design C_L", "Des_CL", cl), ("Design alpha (deg)", "Des_alpha", spec.alpha_design_deg),
+        ("C_D at the design alpha", "Des_CD", cd), ("Pitch (deg)", "Des_pitch", spec.pitch_deg),
+        ("Method: " + " | ".join(DESIGN_METHODS), "Des_Method", spec.method),
+        ("Maximum chord (m; 'none': no limit)", "Des_Max_chord",
+         spec.max_chord_m if spec.max_chord_m is not None else "none"),
+    ]
+    for i, (label, name, value) in enumerate(items):
+        row = 4 + i
+        w.text(row, 1, label, HEADER_FONT)
+        if isinstance(value, str):
+            c = w.text(row, 2, value)
+            c.fill = INPUT_FILL
+        else:
+            w.number(row, 2, value, is_input=True)
+        w.name(name, row, 2)
+    dv = DataValidation(type="list", formula1='"' + ",".join(DESIGN_METHODS) + '"',
+                        allow_blank=False)
+    dv.add("B13")
+    w.ws.add_data_validation(dv)
+    cols = {k: j + 1 for j, (k, _) in enumerate(COLUMNS)}
+    head = FIRST_ROW - 1
+    for k, label in COLUMNS:
+        c = w.text(head, cols[k], label, HEADER_FONT)
+        c.alignment = WRAP
+    w.ws.row_dimensions[head].height = 90
+    w.title_rows = f"{head}:{head}"
+
+    def ref(k: str, row: int) -> str:
+        return f"{_col(cols[k])}{row}"
+
+    values = {"r": r, "rR": t.r_over_R.to_numpy(), "x": x, "phi": t.phi_deg.to_numpy(),
+              "F": F, "cn": cn, "aG": aG, "c_ideal": c_ideal, "chord": t.chord_m.to_numpy(),
+              "a": t.a.to_numpy(), "ap": t.a_prime.to_numpy(), "twist": t.twist_deg.to_numpy(),
+              "clipped": t.clipped.to_numpy()}
+    for i in range(n):
+        row = FIRST_ROW + i
+        g = {k: ref(k, row) for k in cols}
+        rad = f"RADIANS({g['phi']})"
+        y = f"{g['x']}*TAN(2/3*ATAN(1/{g['x']}))"  # lambda_r tan phi at Glauert's optimum
+        f = {
+            "r": f"Des_R_hub+({g['SN']}-0.5)*(Des_R_tip-Des_R_hub)/Des_Sections",
+            "rR": f"{g['r']}/Des_R_tip",
+            "x": f"Des_TSR*{g['rR']}",
+            "phi": f'IF(Des_Method="betz",DEGREES(ATAN2(3*{g["x"]},2)),'
+                   f"DEGREES(2/3*ATAN(1/{g['x']})))",
+            "F": f"2/PI()*ACOS(EXP(-Des_Blades/2*(Des_R_tip-{g['r']})/({g['r']}*ABS(SIN({rad})))))",
+            "cn": f"Des_CL*COS({rad})+Des_CD*SIN({rad})",
+            "aG": f"((5-{y})-SQRT((5-{y})^2-16))/8",
+            "c_ideal": (f'IF(Des_Method="betz",8*PI()*{g["r"]}*SIN({rad})/(3*Des_Blades*Des_CL*'
+                        f'{g["x"]}),IF(Des_Method="schmitz",8*PI()*{g["r"]}*(1-COS({rad}))/'
+                        f"(Des_Blades*Des_CL),2*PI()*{g['r']}/Des_Blades*4*{g['F']}*SIN({rad})^2*"
+                        f"{g['aG']}/((1-{g['aG']})*{g['cn']})))"),
+            "chord": f"IF(ISNUMBER(Des_Max_chord),MIN({g['c_ideal']},Des_Max_chord),"
+                     f"{g['c_ideal']})",
+            "a": (f'IF(Des_Method="betz",1/3,IF(Des_Method="schmitz",1/(1+4*SIN({rad})^2/'
+                  f"(Des_Blades*{g['c_ideal']}/(2*PI()*{g['r']})*Des_CL*COS({rad}))),{g['aG']}))"),
+            "ap": f'IF(Des_Method="betz",0,(1-3*{g["a"]})/(4*{g["a"]}-1))',
+            "twist": f"{g['phi']}-Des_alpha-Des_pitch",
+            "clipped": f"{g['chord']}<{g['c_ideal']}",
+        }
+        w.number(row, cols["SN"], i + 1)
+        for k, text in f.items():
+            v = values[k][i]
+            w.formula(row, cols[k], text, bool(v) if k == "clipped" else float(v),
+                      fmt=None if k == "clipped" else "0.000000")
+    last = FIRST_ROW + n - 1
+    _scatter(w.ws, "Designed chord and twist against r/R", "r/R (-)", "chord (m), twist (deg)",
+             cols["rR"], FIRST_ROW, last, [(cols["chord"], "chord (m)"),
+                                           (cols["twist"], "twist (deg)")], "D3")
+    # Glauert's ideal CP with wake rotation, from the engine's integral, beside the Betz limit
+    c0 = len(COLUMNS) + 2
+    w.text(head, c0, "TSR lambda", HEADER_FONT)
+    w.text(head, c0 + 1, "Ideal CP with wake rotation (Glauert; Manwell eq. 3.91, by the engine)",
+           HEADER_FONT).alignment = WRAP
+    w.text(head, c0 + 2, "Betz limit 16/27", HEADER_FONT)
+    lams = np.round(np.arange(0.5, 15.01, 0.5), 10)
+    cps = ideal_cp(lams)
+    for i, (lam, cp) in enumerate(zip(lams, cps, strict=True)):
+        row = FIRST_ROW + i
+        w.number(row, c0, float(lam))
+        w.number(row, c0 + 1, float(cp), fmt="0.000000")
+        w.formula(row, c0 + 2, "16/27", 16 / 27, fmt="0.000000")
+    _scatter(w.ws, "Ideal CP with wake rotation against TSR", "tip speed ratio (-)", "CP (-)",
+             c0, FIRST_ROW, FIRST_ROW + lams.size - 1,
+             [(c0 + 1, "ideal CP (Glauert)"), (c0 + 2, "Betz 16/27")], "K3")
+    w.widths({1: 34, 2: 12, **{c: 13 for c in range(3, c0 + 3)}})
+    return w
