@@ -531,9 +531,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="draw KEY uniformly from [LOW, HIGH] for students the roster leaves "
                    "unset (repeatable)")
     s.add_argument("--seed", type=int, default=0, metavar="N")
-    s.add_argument("--sheet", choices=["basic", "refined", "power"], default="basic",
-                   help="the sheet to hand out (power: the Power curve sheet's AEP cells; needs "
-                   "a case with [control])")
+    s.add_argument("--sheet", choices=["basic", "refined", "power", "design"], default="basic",
+                   help="the sheet to hand out (power: the Power curve sheet's AEP cells, needs a "
+                   "case with [control]; design: the Design sheet, needs a designed case)")
     s.add_argument("--force", action="store_true", help="write into a non-empty folder")
     s.set_defaults(func=cmd_assignment)
 

@@ -175,3 +175,85 @@ def test_design_sheet_in_the_excel_semantics_engine(tmp_path):
     assert main(["design", "--blades", "3", "--radius", "40", "--tsr", "7", "--sections", "10",
                  "--method", "glauert-tiploss-drag", "-o", str(out)]) == 0
     compare_with_formulas(bem_sheet.write_workbook(out, tmp_path / "r.xlsx", sweep_points=5))
+
+
+def test_changing_the_design_tsr_reshapes_the_blade_and_its_cp(tmp_path):
+    """The designed case's BEM.Refined sheet takes chord and twist from the Design sheet:
+    after Des_TSR changes, the unrolled iteration re-converges to the engine's CP of the
+    blade designed for the new TSR (at the sheet's own operating point), to 1e-9. The sheet
+    lays out twice the steps the original design needed: enough for TSR 7 -> 6.5; for
+    7 -> 6 it stops 2e-7 short (measured), and --iteration circular has no such limit."""
+    import dataclasses
+
+    from bem_sheet.sheets.libreoffice import recalculate
+    from bem_sheet.sheets.workbook import refined_model
+
+    from .spreadsheet import compare_recalculated, need_libreoffice, values
+    from .test_workbook import _edit, name_cell
+
+    need_libreoffice()
+    out = tmp_path / "rotor.toml"
+    # a hub of 6 m keeps the inner stations at lambda_r > 1.3, where Swift's iteration
+    # (which the unrolled sheet lays out) does not pass through phi ~ 90 deg on its way
+    assert main(["design", "--blades", "3", "--radius", "40", "--tsr", "7", "--hub-radius", "6",
+                 "--sections", "10", "-o", str(out)]) == 0
+    path = bem_sheet.write_workbook(out, tmp_path / "rotor.xlsx", iteration="unrolled",
+                                    sweep_points=5)
+    compare_recalculated(path, tmp_path / "lo")
+    edited = _edit(path, tmp_path / "e.xlsx", {"Des_TSR": 6.5})
+    got = values(recalculate([edited], tmp_path / "lo2")[0])
+    case = bem_sheet.load_case(out)
+    new = design_rotor(blades=3, tip_radius_m=40.0, design_tsr=6.5, hub_radius_m=6.0,
+                       sections=10, cl_design=case.design.cl_design,
+                       alpha_design_deg=case.design.alpha_design_deg).table
+    blade = dataclasses.replace(case.blade, chord_m=new.chord_m.to_numpy(),
+                                twist_deg=new.twist_deg.to_numpy())
+    want = bem_sheet.solve(refined_model(dataclasses.replace(case, blade=blade))).table3
+    before = bem_sheet.solve(refined_model(case)).table3.cp.iloc[0]
+    cp_cell = name_cell(path, "Ref_CP_rotor")
+    assert got[cp_cell] == pytest.approx(want.cp.iloc[0], rel=1e-9)
+    assert abs(want.cp.iloc[0] - before) > 1e-3
+
+
+def test_design_assignment_grades_phi_chord_and_twist(tmp_path):
+    """--sheet design: the station columns from phi on are blank; a student who copies the
+    key's formulas scores 100 %, one who writes r/R for r in the chord is told so."""
+    import openpyxl
+
+    from bem_sheet.course.assignment import generate
+    from bem_sheet.course.grading import grade
+
+    from .spreadsheet import need_libreoffice
+
+    case = tmp_path / "rotor.toml"
+    assert main(["design", "--blades", "3", "--radius", "40", "--tsr", "7", "--hub-radius", "4",
+                 "--sections", "8", "-o", str(case)]) == 0
+    roster = tmp_path / "r.csv"
+    roster.write_text("student_id,name\nd1,Dee\nd2,Eve\n", encoding="utf-8")
+    res = generate(case, roster, tmp_path / "o", sheet="design")
+    manifest = json.loads((res.folder / "manifest.json").read_text())
+    assert manifest["sheet"] == "Design"
+    graded = manifest["students"]["d1"]["graded"]
+    assert len(graded) == 3 * 8
+    stu = openpyxl.load_workbook(res.folder / "students" / "d1.xlsx")
+    assert all(stu["Design"][g["cell"]].value is None for g in graded)
+    assert stu["Design"]["D20"].data_type == "f"  # local TSR stays a given formula
+    need_libreoffice()
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    for sid, slip in (("d1", False), ("d2", True)):
+        key = openpyxl.load_workbook(res.folder / "keys" / f"{sid}_key.xlsx")
+        sw = openpyxl.load_workbook(res.folder / "students" / f"{sid}.xlsx")
+        for row in range(20, 28):
+            for col in "EFGHIJKLMN":
+                f = key["Design"][f"{col}{row}"].value
+                if slip and col == "I":
+                    f = f.replace(f"8*PI()*B{row}", f"8*PI()*C{row}")
+                sw["Design"][f"{col}{row}"].value = f
+        sw.save(subs / f"{sid}.xlsx")
+    results = {r.student_id: r for r in grade(res.folder, subs, tmp_path / "g.xlsx")}
+    assert results["d1"].score_pct == 100.0
+    fb = results["d2"].feedback
+    chord = fb[fb.quantity.str.startswith("Chord")]
+    assert (chord.status == "wrong").all()
+    assert chord.likely_cause.str.contains("r/R used where the radius").all()

@@ -43,7 +43,8 @@ ASSIGNABLE = {
     "rotor.hub_radius_m": float, "blade.sections": int, "blade.chord_m": float,
     "blade.twist_deg": float,
 }
-SHEETS = {"basic": "BEM.Basic", "refined": "BEM.Refined", "power": "Power curve"}
+SHEETS = {"basic": "BEM.Basic", "refined": "BEM.Refined", "power": "Power curve",
+          "design": "Design"}
 DEFAULT_RTOL = 1e-3
 _UNSAFE = re.compile(r"[^A-Za-z0-9_-]+")
 
@@ -219,6 +220,9 @@ def generate(case: Case | str, roster: str | Path, outdir: str | Path, *,
     if sheet == "power" and case.control is None:
         raise InputError("--sheet power needs a case with a [control] table", key="--sheet",
                          value=sheet)
+    if sheet == "design" and case.design is None:
+        raise InputError("--sheet design needs a designed case (written by 'bem-sheet design')",
+                         key="--sheet", value=sheet)
     students = read_roster(roster)
     vary = vary or {}
     out = Path(outdir)
@@ -267,7 +271,8 @@ def generate(case: Case | str, roster: str | Path, outdir: str | Path, *,
         manifest["students"][st.student_id] = {
             "name": st.name, "key": f"keys/{key_path.name}", "student": f"students/"
             f"{stu_path.name}", "inputs": values,
-            "graded": [{"cell": c, "quantity": q, "section": s} for c, q, s in bem.blanked]}
+            "graded": [{"cell": c, "quantity": q, "section": s} for c, q, s in bem.blanked],
+            "tip_radius_m": scase.rotor.tip_radius_m}
         res = solve(scase)
         t3 = res.table3.iloc[0]
         inputs = _inputs_of(scase)
@@ -325,6 +330,13 @@ def _inputs_of(case: Case) -> dict[str, Any]:
 
 def _instructions(bem, st: Student, sheet: str) -> None:
     w = bem.w
+    if sheet == "design":
+        w.text(2, 1, f"Assignment for {st.name} (id {st.student_id}). Fill every shaded cell of "
+                     "the station table with formulas of the yellow inputs (equations in the "
+                     "headers): phi, chord and twist are graded.", NOTE_FONT)
+        w.text(3, 1, "Angles in the table are in degrees; Excel's SIN, COS, TAN, ATAN use "
+                     "radians (RADIANS, DEGREES). Save as .xlsx and return this file.", NOTE_FONT)
+        return
     if sheet == "power":
         w.text(2, 1, f"Assignment for {st.name} (id {st.student_id}). Fill every shaded cell: the "
                      "Weibull F(V) column, the bin energies, AEP and the capacity factor, with "

@@ -193,10 +193,16 @@ def _student_id_of(wb: openpyxl.Workbook) -> str | None:
 _ANGLE = ("phi", "alpha", "Inflow Angle", "Angle of Attack")
 
 
-def _likely_cause(quantity: str, expected: float, given: float, rtol: float) -> str:
+def _likely_cause(quantity: str, expected: float, given: float, rtol: float,
+                  radius: float | None = None) -> str:
     if expected == 0 or given == 0:
         return ""
     ratio = given / expected
+    if radius and radius != 1.0:
+        if math.isclose(ratio, 1.0 / radius, rel_tol=10 * rtol):
+            return "r/R used where the radius r (m) was expected"
+        if math.isclose(ratio, radius, rel_tol=10 * rtol):
+            return "the radius r (m) used where r/R was expected"
     if math.isclose(ratio, math.pi / 180, rel_tol=10 * rtol):
         return "degrees expected, radians given (use DEGREES())"
     if math.isclose(ratio, 180 / math.pi, rel_tol=10 * rtol):
@@ -251,7 +257,8 @@ def grade_values(key: openpyxl.Workbook, sub: openpyxl.Workbook, entry: dict[str
             elif section in first_bad_in_row:
                 cause = cause or f"may follow from {first_bad_in_row[section]} in this row"
             elif status == "wrong" and not cause:
-                cause = _likely_cause(quantity, float(expected), float(given), rtol)
+                cause = _likely_cause(quantity, float(expected), float(given), rtol,
+                                      entry.get("tip_radius_m"))
             first_bad_in_row.setdefault(section, quantity.split(" [")[0])
             table2_wrong = table2_wrong or section is not None
         rows.append({"cell": cell, "quantity": quantity, "section": section,
@@ -333,6 +340,11 @@ def read_manifest(mpath: Path) -> tuple[str, dict[str, dict[str, Any]]]:
         key = e.get("key")
         if not isinstance(key, str) or not (base / key).resolve().is_relative_to(base):
             raise bad(f"{where}.key", "must be a file path inside the assignment folder")
+        radius = e.get("tip_radius_m")
+        if radius is not None and not (isinstance(radius, (int, float))
+                                       and not isinstance(radius, bool)
+                                       and math.isfinite(radius) and radius > 0):
+            raise bad(f"{where}.tip_radius_m", "must be a number > 0")
         graded = e.get("graded")
         if not isinstance(graded, list) or not all(
                 isinstance(g, dict) and isinstance(g.get("cell"), str) and _CELL.match(g["cell"])

@@ -17,7 +17,15 @@ from openpyxl.worksheet.datavalidation import DataValidation
 
 from ..hawt.case import DESIGN_METHODS, Case
 from ..hawt.design import design_rotor, glauert_optimum_a, ideal_cp
-from .cells import HEADER_FONT, INPUT_FILL, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter
+from .cells import (
+    BLANK_FILL,
+    HEADER_FONT,
+    INPUT_FILL,
+    NOTE_FONT,
+    TITLE_FONT,
+    WRAP,
+    SheetWriter,
+)
 from .charts import _col, _scatter
 
 SHEET = "Design"
@@ -42,9 +50,21 @@ COLUMNS = [
     ("clipped", "Clipped"),
 ]
 
+#: Column letter of each station column (the BEM sheets refer to chord and twist).
+COLUMN = {k: _col(j + 1) for j, (k, _) in enumerate(COLUMNS)}
 
-def write_design_sheet(wb: Workbook, case: Case) -> SheetWriter:
-    """Add the Design sheet of a designed case (one with a ``[design]`` table)."""
+
+#: Station columns a student fills in a design assignment (``blank``); the first three of
+#: them are graded.
+STUDENT_COLUMNS = ("phi", "chord", "twist", "F", "cn", "aG", "c_ideal", "a", "ap", "clipped")
+GRADED_COLUMNS = ("phi", "chord", "twist")
+
+
+def write_design_sheet(wb: Workbook, case: Case, *, blank: bool = False
+                       ) -> tuple[SheetWriter, list[tuple[str, str, int | None]]]:
+    """Add the Design sheet of a designed case (one with a ``[design]`` table). With
+    ``blank`` (a student's copy) the station columns from phi on are left empty and the
+    graded cells are returned: [(cell, quantity, station)]."""
     spec = case.design
     rot, blade = case.rotor, case.blade
     n = blade.sections
@@ -68,6 +88,7 @@ def write_design_sheet(wb: Workbook, case: Case) -> SheetWriter:
         c_ideal = 2 * np.pi * r / B * 4 * F * np.sin(phi) ** 2 * aG / ((1 - aG) * cn)
 
     w = SheetWriter(wb, SHEET)
+    blanked: list[tuple[str, str, int | None]] = []
     w.text(1, 1, f"Rotor design: {case.title}", TITLE_FONT)
     w.text(2, 1, "Yellow cells are inputs; every station column is a formula (equations.md "
                  "section 5; Manwell, McGowan & Rogers 2009 sec. 3.7; Hansen 2008 ch. 6). The "
@@ -139,6 +160,11 @@ def write_design_sheet(wb: Workbook, case: Case) -> SheetWriter:
         w.number(row, cols["SN"], i + 1)
         for k, text in f.items():
             v = values[k][i]
+            if blank and k in STUDENT_COLUMNS:
+                w.ws[g[k]].fill = BLANK_FILL
+                if k in GRADED_COLUMNS:
+                    blanked.append((g[k], dict(COLUMNS)[k], i + 1))
+                continue
             w.formula(row, cols[k], text, bool(v) if k == "clipped" else float(v),
                       fmt=None if k == "clipped" else "0.000000")
     last = FIRST_ROW + n - 1
@@ -162,4 +188,4 @@ def write_design_sheet(wb: Workbook, case: Case) -> SheetWriter:
              c0, FIRST_ROW, FIRST_ROW + lams.size - 1,
              [(c0 + 1, "ideal CP (Glauert)"), (c0 + 2, "Betz 16/27")], "K3")
     w.widths({1: 34, 2: 12, **{c: 13 for c in range(3, c0 + 3)}})
-    return w
+    return w, blanked

@@ -65,6 +65,9 @@ from .cells import (
     save_workbook,
 )
 from .charts import _col, _scatter
+from .design import COLUMN as DESIGN_COLUMN
+from .design import FIRST_ROW as DESIGN_FIRST_ROW
+from .design import SHEET as DESIGN_SHEET
 from .design import write_design_sheet
 from .power import write_power_sheet
 
@@ -327,6 +330,8 @@ class BemSheet:
         self.first = self.T2_HEAD + 1
         self.last = self.first + self.n - 1
         self.iter_writer: SheetWriter | None = None
+        #: first station row of the Design sheet when the blade follows it (designed cases)
+        self.design_first_row: int | None = None
 
     def nm(self, name: str) -> str:
         return self.m.prefix + name
@@ -546,6 +551,15 @@ class BemSheet:
                           f"{nm('N_sections')}", b.r_m[i], fmt=FMT)
                 w.formula(row, self.cols["c"], nm("Chord_m"), b.chord_m[i])
                 w.formula(row, self.cols["twist"], nm("Twist_deg"), b.twist_deg[i])
+            elif self.design_first_row is not None:
+                # a designed blade: chord and twist follow the Design sheet's formulas
+                d_row = self.design_first_row + i
+                w.number(row, self.cols["r"], float(b.r_m[i]), is_input=True)
+                src = f"'{DESIGN_SHEET}'!"
+                w.formula(row, self.cols["c"], f"{src}{DESIGN_COLUMN['chord']}{d_row}",
+                          b.chord_m[i], fmt=FMT)
+                w.formula(row, self.cols["twist"], f"{src}{DESIGN_COLUMN['twist']}{d_row}",
+                          b.twist_deg[i], fmt=FMT)
             else:
                 w.number(row, self.cols["r"], float(b.r_m[i]), is_input=True)
                 w.number(row, self.cols["c"], float(b.chord_m[i]), is_input=True)
@@ -987,6 +1001,8 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
         model, res, run = _sheet_model(c, is_ref, mode, steps)
         sheet = BemSheet(wb, title, model, airfoil, mode, steps, blank=blank)
         sheet.requested_iteration = iteration
+        if case.design is not None and not blank:
+            sheet.design_first_row = DESIGN_FIRST_ROW
         sheet.write_table1()
         if mode == "unrolled":
             sheet.write_iteration_sheet(run)
@@ -997,8 +1013,11 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
         built.append(sheet)
     extra: list[tuple[str, str]] = []
     power_sheet = None
-    if case.design is not None and not blank:
-        writers.append(write_design_sheet(wb, case))
+    design_sheet = None
+    if case.design is not None and (not blank or "design" in sheets):
+        dw, design_blanked = write_design_sheet(wb, case, blank=blank and "design" in sheets)
+        writers.append(dw)
+        design_sheet = PowerSheet(dw, design_blanked)
         extra.append(("Design", f"the blade as designed ({case.design.method}), live formulas "
                                 "(Design sheet)"))
     if include_vawt:
@@ -1035,15 +1054,16 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
         wb.calculation.iterateCount = CIRCULAR_COUNT
         wb.calculation.iterateDelta = CIRCULAR_DELTA
     wb.calculation.fullCalcOnLoad = True
-    if power_sheet is not None and "power" in sheets:
-        built.append(power_sheet)  # type: ignore[arg-type]  # graded like a BEM sheet
+    for key, extra_sheet in (("power", power_sheet), ("design", design_sheet)):
+        if extra_sheet is not None and key in sheets:
+            built.append(extra_sheet)  # type: ignore[arg-type]  # graded like a BEM sheet
     return wb, writers, built
 
 
 @dataclass
 class PowerSheet:
-    """The Power curve sheet as ``build_workbook`` reports it: its writer and, in a
-    student's copy, the graded cells left empty."""
+    """The Power curve or Design sheet as ``build_workbook`` reports it: its writer and, in
+    a student's copy, the graded cells left empty."""
 
     w: SheetWriter
     blanked: list[tuple[str, str, int | None]]
