@@ -182,7 +182,7 @@ def test_changing_the_design_tsr_reshapes_the_blade_and_its_cp(tmp_path):
     after Des_TSR changes, the unrolled iteration re-converges to the engine's CP of the
     blade designed for the new TSR (at the sheet's own operating point), to 1e-9. The sheet
     lays out twice the steps the original design needed: enough for TSR 7 -> 6.5; for
-    7 -> 6 it stops 2e-7 short (measured), and --iteration circular has no such limit."""
+    7 -> 6 it stops 2e-7 short (measured), as any unrolled sheet does after a large change."""
     import dataclasses
 
     from bem_sheet.sheets.libreoffice import recalculate
