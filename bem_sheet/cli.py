@@ -117,6 +117,14 @@ def _emit(text: str, output: str | None, force: bool = False) -> None:
             raise write_error(Path("<standard output>"), exc) from None
 
 
+def _finish(text: str, args: argparse.Namespace, warnings_: Sequence[str] = ()) -> int:
+    """Print the command's warnings on stderr, then its output (to -o FILE or stdout)."""
+    for w in warnings_:
+        print(f"{PROG}: warning: {w}", file=sys.stderr)
+    _emit(text, args.output, args.force)
+    return 0
+
+
 def _check_output(args: argparse.Namespace) -> None:
     """Refuse an existing -o file without --force before any work is done."""
     if getattr(args, "stdout_or_file", False) and args.output:
@@ -177,10 +185,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
             result.table3.to_string(index=False, float_format=lambda x: f"{x:.6g}"),
             "",
         ])
-    for w in result.warnings:
-        print(f"{PROG}: warning: {w}", file=sys.stderr)
-    _emit(text, args.output, args.force)
-    return 0
+    return _finish(text, args, result.warnings)
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
@@ -212,10 +217,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         text = frame_to_csv(df)
     else:
         text = df.to_string(index=False, float_format=lambda x: f"{x:.6g}") + "\n"
-    for w in df.attrs.get("warnings", []):
-        print(f"{PROG}: warning: {w}", file=sys.stderr)
-    _emit(text, args.output, args.force)
-    return 0
+    return _finish(text, args, df.attrs.get("warnings", []))
 
 
 def cmd_power_curve(args: argparse.Namespace) -> int:
@@ -254,10 +256,7 @@ def cmd_power_curve(args: argparse.Namespace) -> int:
                         f"Weibull k {energy.weibull_k:g})")
         text = "\n".join(head) + "\n\n" + df.to_string(
             index=False, float_format=lambda x: f"{x:.6g}") + "\n"
-    for w in df.attrs.get("warnings", []):
-        print(f"{PROG}: warning: {w}", file=sys.stderr)
-    _emit(text, args.output, args.force)
-    return 0
+    return _finish(text, args, df.attrs.get("warnings", []))
 
 
 def cmd_cp_surface(args: argparse.Namespace) -> int:
