@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -77,6 +78,14 @@ def test_tiploss_design_beats_the_schmitz_blade_with_tip_loss_on():
     cps = {m: bem_sheet.solve(design_rotor(method=m, **kw).case.with_overrides(**on))
            .table3.cp.iloc[0] for m in ("schmitz", "glauert-tiploss-drag")}
     assert cps["glauert-tiploss-drag"] > cps["schmitz"] - 1e-3, cps
+
+
+def test_an_airfoil_file_relative_to_the_working_folder(dragless, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(dragless.parent)
+    assert main(["design", "--blades", "3", "--radius", "40", "--tsr", "7", "--airfoil",
+                 dragless.name, "--cl", "0.5", "--alpha", "5", "-o", str(tmp_path / "d.toml")]) == 0
+    case = bem_sheet.load_case(tmp_path / "d.toml")
+    assert Path(case.blade.airfoil_names[0]).is_absolute()
 
 
 def test_max_chord_clips_and_marks(tmp_path):

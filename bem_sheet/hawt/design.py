@@ -130,7 +130,7 @@ def design_rotor(*, blades: int, tip_radius_m: float, design_tsr: float,
     """
     _check(blades, tip_radius_m, design_tsr, sections, hub_radius_m, method, cl_design,
            alpha_design_deg, max_chord_m, pitch_deg)
-    af = load_airfoil(airfoil, base_dir=base_dir)
+    af = load_airfoil(airfoil, base_dir=base_dir if base_dir is not None else Path.cwd())
     if cl_design is None:
         alpha_design_deg, cl_design = best_lift_to_drag(af)
     cd_design = float(af.coefficients(np.array([alpha_design_deg]))[1][0])
