@@ -16,6 +16,7 @@ import signal
 import stat
 import subprocess
 import sys
+import tempfile
 import zipfile
 from pathlib import Path
 
@@ -79,7 +80,8 @@ def student_of(folder: Path, stem: str) -> Path:
 # --------------------------------------------------------------------------- grading
 
 
-def test_xlsm_and_upper_case_submissions_needing_recalculation_are_graded(klass, tmp_path):
+def test_xlsm_and_upper_case_submissions_needing_recalculation_are_graded(klass, tmp_path,
+                                                                          monkeypatch):
     need_libreoffice()
     folder, manifest = klass
     subs = tmp_path / "subs"
@@ -91,13 +93,14 @@ def test_xlsm_and_upper_case_submissions_needing_recalculation_are_graded(klass,
     # the student id '..' would name a folder above the temporary one
     fill_from_key(student_of(folder, "student"), key_of(folder, "student"), subs / "x.xlsx",
                   manifest["students"][".."]["graded"])
-    before = set(Path(os.environ.get("TMPDIR", "/tmp")).iterdir())
+    private = tmp_path / "tmp"  # the temporary folders grading makes go here, and must go
+    private.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(private))
     res = {r.student_id: r for r in grade(folder, subs, tmp_path / "g.xlsx")}
     for sid in ("s01", "s02", ".."):
         assert res[sid].status == "graded" and res[sid].score_pct == 100.0, res[sid]
         assert "recalculated with LibreOffice" in res[sid].note
-    after = set(Path(os.environ.get("TMPDIR", "/tmp")).iterdir())
-    assert not [p for p in after - before if p.name.startswith(("bem_sheet_", "sub_"))]
+    assert list(private.iterdir()) == []
     assert sorted(p.name for p in subs.iterdir()) == ["S02.XLSX", "s01.xlsm", "x.xlsx"]
 
 
