@@ -335,3 +335,64 @@ def test_output_to_a_device_writes_through_and_never_replaces_it(tmp_path):
     assert got == ["hello\n"]
     assert stat.S_ISFIFO(os.stat(fifo).st_mode)  # still a pipe
     assert sorted(p.name for p in tmp_path.iterdir()) == ["pipe"]
+
+
+AIRFOILINFO = """! ------------ AirfoilInfo v1.01.x Input File ----------------------------------
+! test polar
+DEFAULT                  InterpOrd   ! Interpolation order
+@"coords.txt"            NumCoords   ! coordinates (not read)
+{ntabs}                  NumTabs     ! Number of airfoil tables in this file.
+! data for table 1
+{re1}                    Re          ! Reynolds number in millions
+0                        Ctrl        ! Control setting
+True                     InclUAdata  ! unsteady data follows
+-2.5                     alpha0      ! 0-lift angle of attack
+14.1                     alpha1      ! stall
+Default                  T_f0        ! time constant
+! Table of aerodynamics coefficients
+{numalf}                 NumAlf      ! Number of data lines in the following table
+!    Alpha      Cl      Cd        Cm
+-180.0  0.0   0.02   0.0
+0.0     0.25  0.01   -0.05
+10.0    1.2   0.02   -0.05
+180.0   0.0   0.02   0.0
+! data for table 2
+6.0                      Re          ! Reynolds number in millions
+0                        Ctrl        ! Control setting
+False                    InclUAdata  ! no unsteady data
+4                        NumAlf      ! Number of data lines
+-180.0  0.0   0.02   0.0
+0.0     0.30  0.009  -0.05
+10.0    1.3   0.018  -0.05
+180.0   0.0   0.02   0.0
+"""
+
+
+def test_openfast_airfoilinfo_polars(tmp_path, shared):
+    """AirfoilInfo v1 (AeroDyn 15): every IEA 15-MW polar loads (its 30-line unsteady block
+    skipped, NumAlf rows read), and a two-table file picks the table nearest in Re."""
+    import glob
+
+    files = sorted(glob.glob(str(shared / "data/iea15mw/openfast/IEA-15-240-RWT/Airfoils/"
+                                          "*Polar*.dat")))
+    assert len(files) == 50
+    for f in files:
+        p = load_polar(f)
+        assert p.full_circle and p.reynolds == 3e6 and p.alpha_deg.size == 200, f
+    path = write(tmp_path / "two.dat", AIRFOILINFO.format(ntabs=2, re1="3.0", numalf=4))
+    with pytest.raises(InputError, match=r"holds 2 tables; choose one with reynolds.*3e\+06, 6e\+06"):
+        load_polar(path)
+    p = load_polar(path, reynolds=5e6)
+    assert p.reynolds == 6e6 and p.cl[1] == 0.30 and "line 24" in p.source
+    assert load_polar(path, reynolds=1e6).cl[1] == 0.25
+    for kw, match in [(dict(ntabs=2, re1="3.0", numalf=6), r"line 14: NumAlf says 6 rows, found 4"),
+                      (dict(ntabs=2, re1="-1", numalf=4), r"line 7: .*Re \(in millions\) must be"),
+                      (dict(ntabs=3, re1="3.0", numalf=4), "NumTabs says 3 tables, found 2"),
+                      (dict(ntabs="x", re1="3.0", numalf=4), "NumTabs must be a whole number")]:
+        bad = write(tmp_path / "bad.dat", AIRFOILINFO.format(**kw))
+        with pytest.raises(InputError, match=match):
+            load_polar(bad)
+    nan = write(tmp_path / "nan.dat", AIRFOILINFO.format(ntabs=2, re1="3.0", numalf=4)
+                .replace("0.25  0.01", "nan  0.01"))
+    with pytest.raises(InputError, match="line 17.*NaN"):
+        load_polar(nan)

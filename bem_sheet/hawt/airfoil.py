@@ -329,7 +329,104 @@ def load_polar(path: str | Path, *, reynolds: float | None = None) -> Polar:
         return _parse_csv(path, lines)
     if any(line.strip().lower().startswith("reynolds number:") for line in lines):
         return _parse_cactus(path, lines, reynolds)
+    if any(_label(line) == "numtabs" for line in lines[:60]):
+        return _parse_airfoilinfo(path, lines, reynolds)
     return _parse_aerodyn(path, lines)
+
+
+def _is_float(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _label(line: str) -> str | None:
+    """The label of an OpenFAST input line ``value label [- or ! comment]`` (lower case)."""
+    s = line.strip()
+    if not s or s.startswith("!"):
+        return None
+    parts = s.split()
+    return parts[1].lower() if len(parts) >= 2 else None
+
+
+def _parse_airfoilinfo(path: Path, lines: list[str], reynolds: float | None) -> Polar:
+    """OpenFAST AirfoilInfo v1 (AeroDyn 15): ``value label`` lines, ``!`` comments,
+    ``NumTabs`` tables, each with ``Re`` (millions), ``Ctrl`` or ``UserProp``, ``InclUAdata``
+    and the unsteady-aero block (skipped), then ``NumAlf`` rows ``alpha cl cd [cm ...]``;
+    the ``NumCoords`` ``@"file"`` reference is not read. Several tables: the one nearest in
+    log Re to ``reynolds`` (which must then be given)."""
+    tables: list[tuple[float, int, list[tuple[int, list[float]]]]] = []
+    n_tabs = None
+    re_value: float | None = None
+    i = 0
+    while i < len(lines):
+        lab = _label(lines[i])
+        lineno = i + 1
+        value = lines[i].split()[0] if lab else ""
+        if lab == "numtabs":
+            try:
+                n_tabs = int(value)
+                if n_tabs < 1:
+                    raise ValueError
+            except ValueError:
+                raise InputError("NumTabs must be a whole number >= 1", source=path,
+                                 key=f"line {lineno}", value=value) from None
+        elif lab == "re":
+            try:
+                re_value = float(value) * 1e6
+                if not (math.isfinite(re_value) and re_value > 0):
+                    raise ValueError
+            except ValueError:
+                raise InputError("Re (in millions) must be a finite number > 0", source=path,
+                                 key=f"line {lineno}", value=value) from None
+        elif lab == "numalf":
+            try:
+                n_alf = int(value)
+                if n_alf < 2:
+                    raise ValueError
+            except ValueError:
+                raise InputError("NumAlf must be a whole number >= 2", source=path,
+                                 key=f"line {lineno}", value=value) from None
+            rows: list[tuple[int, list[float]]] = []
+            j = i + 1
+            while len(rows) < n_alf and j < len(lines):
+                s = lines[j].strip()
+                if s and not s.startswith("!"):
+                    fields = s.split()
+                    if len(fields) < 3 or not all(_is_float(f) for f in fields[:3]):
+                        break  # a labelled line: the table ended early
+                    rows.append((j + 1, _floats(path, j + 1, fields[:4] if len(fields) >= 4
+                                               else fields, (3, 4))))
+                j += 1
+            if len(rows) != n_alf:
+                raise InputError(f"NumAlf says {n_alf} rows, found {len(rows)}", source=path,
+                                 key=f"line {lineno}", show_value=False)
+            if re_value is None:
+                raise InputError("a table without its Re line", source=path,
+                                 key=f"line {lineno}", show_value=False)
+            tables.append((re_value, lineno, rows))
+            re_value = None
+            i = j
+            continue
+        i += 1
+    if n_tabs is None or not tables:
+        raise InputError("no NumTabs / NumAlf table found (an AirfoilInfo v1 file?)",
+                         source=path, show_value=False)
+    if len(tables) != n_tabs:
+        raise InputError(f"NumTabs says {n_tabs} tables, found {len(tables)}", source=path,
+                         show_value=False)
+    if len(tables) == 1:
+        re_value, lineno, rows = tables[0]
+    elif reynolds is None:
+        raise InputError(f"this file holds {len(tables)} tables; choose one with reynolds = ... "
+                         f"(available: {', '.join(f'{t[0]:.3g}' for t in tables)})",
+                         source=path, show_value=False)
+    else:
+        re_value, lineno, rows = min(tables, key=lambda t: abs(math.log(t[0] / reynolds)))
+    source = f"{path}, AirfoilInfo table at line {lineno} (Re {re_value:.3g})"
+    return _finish(path, path.stem, rows, re_value, source)
 
 
 _NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
