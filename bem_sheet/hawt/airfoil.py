@@ -342,6 +342,18 @@ def _is_float(text: str) -> bool:
     return True
 
 
+def _field(value: str, kind: type, low: float, path: Path, lineno: int, why: str, *,
+           open_low: bool = False) -> float:
+    """A numeric field of an OpenFAST line, at least (or, ``open_low``, above) ``low``."""
+    try:
+        x = kind(value)
+    except ValueError:
+        x = None
+    if x is None or not math.isfinite(x) or x < low or (open_low and x == low):
+        raise InputError(why, source=path, key=f"line {lineno}", value=value)
+    return float(x)
+
+
 def _label(line: str) -> str | None:
     """The label of an OpenFAST input line ``value label [- or ! comment]`` (lower case)."""
     s = line.strip()
@@ -366,29 +378,12 @@ def _parse_airfoilinfo(path: Path, lines: list[str], reynolds: float | None) -> 
         lineno = i + 1
         value = lines[i].split()[0] if lab else ""
         if lab == "numtabs":
-            try:
-                n_tabs = int(value)
-                if n_tabs < 1:
-                    raise ValueError
-            except ValueError:
-                raise InputError("NumTabs must be a whole number >= 1", source=path,
-                                 key=f"line {lineno}", value=value) from None
+            n_tabs = int(_field(value, int, 1, path, lineno, "NumTabs must be a whole number >= 1"))
         elif lab == "re":
-            try:
-                re_value = float(value) * 1e6
-                if not (math.isfinite(re_value) and re_value > 0):
-                    raise ValueError
-            except ValueError:
-                raise InputError("Re (in millions) must be a finite number > 0", source=path,
-                                 key=f"line {lineno}", value=value) from None
+            re_value = 1e6 * _field(value, float, 0.0, path, lineno,
+                                    "Re (in millions) must be a finite number > 0", open_low=True)
         elif lab == "numalf":
-            try:
-                n_alf = int(value)
-                if n_alf < 2:
-                    raise ValueError
-            except ValueError:
-                raise InputError("NumAlf must be a whole number >= 2", source=path,
-                                 key=f"line {lineno}", value=value) from None
+            n_alf = int(_field(value, int, 2, path, lineno, "NumAlf must be a whole number >= 2"))
             rows: list[tuple[int, list[float]]] = []
             j = i + 1
             while len(rows) < n_alf and j < len(lines):
