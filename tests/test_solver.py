@@ -306,6 +306,33 @@ def test_two_windmill_roots_bracket_takes_swifts_branch():
     np.testing.assert_allclose(br.table2.a, fp.table2.a, atol=1e-11)
 
 
+def test_heavily_loaded_elements_roots_equal_brentq_on_the_whole_windmill_bracket():
+    """At high TSR the outer NREL 5MW sections run past a = 1/3 (Buhl): the solver brackets
+    them in [atan(0.2/lambda_r), phi0] with a third point; each root must be brentq's on
+    Ning's residual over the whole (0, phi0] it searched before."""
+    from scipy.optimize import brentq
+
+    from bem_sheet.hawt.api import build_problem
+    from bem_sheet.hawt.kernel import residual
+    from bem_sheet.hawt.solvers import PHI_EPS, solve_bracket
+
+    case = bem_sheet.load_case("nrel5mw_flat")
+    R, V = case.rotor.tip_radius_m, 8.0
+    tsr = np.array([9.0, 11.0, 12.5, 14.0, 16.0])
+    p = build_problem(case, np.full(tsr.size, V), tsr * V / R, np.zeros(tsr.size))
+    sol = solve_bracket(p, full_state=False)
+    assert sol.converged.all()
+    loaded = np.flatnonzero(sol.state.a > 1.0 / 3.0)
+    assert loaded.size >= 20
+    phi0 = np.arctan2(2.0 / 3.0, p.local_tsr)
+    for i in loaded:
+        one = p.take(np.array([i]))
+        want = brentq(lambda x, q=one: residual(np.array([x]), q)[0], PHI_EPS, phi0[i],
+                      xtol=1e-15)
+        assert sol.state.phi[i] == pytest.approx(want, abs=1e-12)
+    assert np.abs(sol.residual[loaded]).max() < 1e-12
+
+
 def test_public_prandtl_functions_equal_the_solvers_factors():
     from bem_sheet.hawt.corrections import hub_loss, tip_loss
 

@@ -65,6 +65,8 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
     r_lo = np.full(n, np.nan)
     r_hi = np.full(n, np.nan)
     found = np.zeros(n, dtype=bool)
+    x3 = np.full(n, np.nan)  # a third point for the root finder's first step, where known
+    f3 = np.full(n, np.nan)
 
     def try_bracket(b_lo: float, b_hi: float, skip: np.ndarray | None = None,
                     rising: bool = False) -> None:
@@ -82,7 +84,7 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
         r_lo[idx], r_hi[idx] = f_lo[ok], f_hi[ok]
         found[idx] = True
 
-    decided = _windmill_brackets(p, found, lo, hi, r_lo, r_hi)
+    decided = _windmill_brackets(p, found, lo, hi, r_lo, r_hi, x3, f3)
     try_bracket(PHI_EPS, np.pi / 2, skip=decided)  # a residual not finite at phi0 or phi_u
     _scan_windmill(p, found, lo, hi, r_lo, r_hi)
     # Ning 2014 (and CCBlade): the propeller-brake root only where R(-pi/4) < 0 < R(-eps);
@@ -105,7 +107,7 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
             return residual(x, last["sub"])
 
         x, ok, nit, fx = chandrupatla(f, lo[idx], hi[idx], r_lo[idx], r_hi[idx], xatol=xatol,
-                                      maxiter=maxiter)
+                                      maxiter=maxiter, x3=x3[idx], f3=f3[idx])
         phi[idx] = x
         res[idx] = fx
         converged[idx] = ok
@@ -226,17 +228,24 @@ def _iqi_step(x1: np.ndarray, f1: np.ndarray, x2: np.ndarray, f2: np.ndarray, x3
 
 
 def _windmill_brackets(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                       r_lo: np.ndarray, r_hi: np.ndarray) -> np.ndarray:
-    """Bracket the windmill root in (0, pi/2] in three pieces, tightest first.
+                       r_lo: np.ndarray, r_hi: np.ndarray, x3: np.ndarray, f3: np.ndarray
+                       ) -> np.ndarray:
+    """Bracket the windmill root in (0, pi/2] in pieces, the tightest first.
 
     phi0 = atan((1 - 1/3)/lambda_r) (a = 1/3, a' = 0) and phi_u = atan(1/lambda_r) (a = 0,
     a' = 0) enclose every root with 0 <= a <= 1/3 and a' >= 0, the normal windmill state:
     that bracket is some 30 times narrower than (0, pi/2] and saves the root finder about
-    two steps. Where the residual does not change sign there, [phi_u, pi/2] and then
-    [0, phi0] are tried (together they are (0, pi/2], as Ning's bracket). The residual is
-    evaluated at phi0 and phi_u for every element, and at pi/2 and 0 only as needed.
-    Returns the elements for which (0, pi/2] is decided (the others: a residual that is
-    not finite at phi0 or phi_u, left to the plain bracket).
+    two steps. Where the residual does not change sign there, its signs say where the
+    root lies (R < 0 below a root, R > 0 above it): both negative, above phi_u, so
+    [phi_u, pi/2] is tried first and then (0, phi0]; both positive (a heavily loaded
+    element, a > 1/3), below phi0, so [phi_a, phi0] with phi_a = atan(0.2/lambda_r)
+    (a = 0.8) is tried, then (0, phi_a], then [phi_u, pi/2]. Together the pieces are
+    (0, pi/2], as Ning's bracket; where more than one holds a root, the one tried first
+    gives it. For [phi_a, phi0], phi_u is kept in ``x3``, ``f3`` as a third point for
+    the root finder's first step. The residual is evaluated at phi0 and phi_u for every
+    element, and at the other ends only as needed. Returns the elements for which
+    (0, pi/2] is decided (the others: a residual that is not finite at phi0 or phi_u,
+    left to the plain bracket).
     """
     top = np.pi / 2 - 1e-9
     phi0 = np.clip(np.arctan2(2.0 / 3.0, p.local_tsr), PHI_EPS + 1e-9, top)
@@ -246,25 +255,44 @@ def _windmill_brackets(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi:
     decided = np.isfinite(r0) & np.isfinite(r_u) & (phi_u > phi0)
 
     def take(cand: np.ndarray, a: np.ndarray, ra: np.ndarray, b: np.ndarray,
-             rb: np.ndarray) -> None:
+             rb: np.ndarray) -> np.ndarray:
         ok = np.isfinite(ra) & np.isfinite(rb) & (np.sign(ra) * np.sign(rb) <= 0)
         idx = cand[ok]
         lo[idx], hi[idx], r_lo[idx], r_hi[idx] = a[ok], b[ok], ra[ok], rb[ok]
         found[idx] = True
+        return ok
+
+    def at(cand: np.ndarray, phi: np.ndarray | float) -> np.ndarray:
+        phi = np.broadcast_to(np.asarray(phi, float), cand.shape).copy()
+        return phi, residual(phi, p.take(cand, residual_only=True))
 
     cand = np.flatnonzero(decided)
     take(cand, phi0[cand], r0[cand], phi_u[cand], r_u[cand])
+    rest = decided & ~found
+    loaded = np.flatnonzero(rest & (r0 > 0) & (r_u > 0))  # the root lies below phi0
+    if loaded.size:
+        phi_a, r_a = at(loaded, np.clip(np.arctan2(0.2, p.local_tsr[loaded]), PHI_EPS + 5e-10,
+                                        phi0[loaded] - 1e-9))
+        ok = take(loaded, phi_a, r_a, phi0[loaded], r0[loaded])
+        got = loaded[ok]
+        x3[got], f3[got] = phi_u[got], r_u[got]
+        below = ~ok & np.isfinite(r_a)
+        if below.any():
+            cand = loaded[below]
+            phi_e, r_e = at(cand, PHI_EPS)
+            take(cand, phi_e, r_e, phi_a[below], r_a[below])
     for piece in ("upper", "lower"):
         cand = np.flatnonzero(decided & ~found)
+        if piece == "lower":  # not the loaded elements: (0, phi0] is already searched there
+            cand = cand[~((r0[cand] > 0) & (r_u[cand] > 0))]
         if cand.size == 0:
-            break
-        sub = p.take(cand, residual_only=True)
+            continue
         if piece == "upper":
-            r_top = residual(np.full(cand.size, np.pi / 2), sub)
-            take(cand, phi_u[cand], r_u[cand], np.full(cand.size, np.pi / 2), r_top)
+            phi_t, r_t = at(cand, np.pi / 2)
+            take(cand, phi_u[cand], r_u[cand], phi_t, r_t)
         else:
-            r_eps = residual(np.full(cand.size, PHI_EPS), sub)
-            take(cand, np.full(cand.size, PHI_EPS), r_eps, phi0[cand], r0[cand])
+            phi_e, r_e = at(cand, PHI_EPS)
+            take(cand, phi_e, r_e, phi0[cand], r0[cand])
     return decided
 
 
