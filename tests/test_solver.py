@@ -404,6 +404,27 @@ def test_root_finder_against_brentq_and_its_third_point_first_step():
     np.testing.assert_allclose(x_3, r, atol=1e-14)
     assert (nit_3 == 1).all() and (nit == 2).all()
 
+    # on_stop: the root is the last point evaluated, and each element is reported once,
+    # where it sat in that last evaluation
+    seen, calls = np.zeros(r.size, dtype=int), []
+
+    def g_kept(x, sel):
+        calls.append((x.copy(), sel.copy()))
+        return g(x, sel)
+
+    def on_stop(finished, stop):
+        x_last, sel_last = calls[-1]
+        np.testing.assert_array_equal(sel_last[stop], finished)
+        kept[finished] = x_last[stop]
+        seen[finished] += 1
+
+    kept = np.full(r.size, np.nan)
+    x_s, done_s, _, f_s = chandrupatla(g_kept, lo, hi, xatol=1e-13, on_stop=on_stop)
+    assert done_s.all() and (seen == 1).all()
+    np.testing.assert_array_equal(x_s, kept)
+    np.testing.assert_allclose(x_s, r, atol=1e-13)
+    np.testing.assert_array_equal(f_s, g(x_s, np.arange(r.size)))
+
 
 def test_bucketed_airfoil_lookup_is_searchsorteds_row_exactly():
     """AirfoilSet finds table rows through a uniform bucket index; every row (and so every

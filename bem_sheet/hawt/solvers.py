@@ -13,12 +13,16 @@ Both share the element equations of :mod:`bem_sheet.hawt.kernel`:
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from .corrections import axial_induction, tangential_induction
-from .kernel import ElementLoads, ElementProblem, _aero, element_state, residual
+from .kernel import ElementLoads, ElementProblem, _aero, element_state, residual, residual_from
+
+#: What :func:`solve_bracket` keeps of the element quantities (kernel._aero) at each root.
+_KEPT = ("k", "F", "kp", "cn", "ct")
 
 #: Small angle that keeps the bracket ends off sin(phi) = 0 and cos(phi) = 0 (rad).
 PHI_EPS = 1e-6
@@ -96,6 +100,9 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
     res = np.full(n, np.inf)
     converged = np.zeros(n, dtype=bool)
     iterations = np.zeros(n, dtype=int)
+    # the loads at each root, kept from the root finder's last evaluation there
+    kept = {name: np.full(n, np.nan) for name in _KEPT}
+    have = np.zeros(n, dtype=bool)
     if found.any():
         idx = np.flatnonzero(found)
         last: dict[str, object] = {}
@@ -104,10 +111,17 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
             # the active set changes only when elements finish: slice the problem then only
             if last.get("sel") is not sel:
                 last["sel"], last["sub"] = sel, p.take(idx[sel], residual_only=True)
-            return residual(x, last["sub"])
+            q = last["q"] = _aero(x, last["sub"])
+            return residual_from(q, x, last["sub"])
+
+        def keep(finished: np.ndarray, stop: np.ndarray) -> None:
+            q, at = last["q"], idx[finished]
+            for name in _KEPT:
+                kept[name][at] = q[name][stop]
+            have[at] = True
 
         x, ok, nit, fx = chandrupatla(f, lo[idx], hi[idx], r_lo[idx], r_hi[idx], xatol=xatol,
-                                      maxiter=maxiter, x3=x3[idx], f3=f3[idx])
+                                      maxiter=maxiter, x3=x3[idx], f3=f3[idx], on_stop=keep)
         phi[idx] = x
         res[idx] = fx
         converged[idx] = ok
@@ -125,14 +139,19 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
             best[better], best_val[better] = g, val[better]
         phi[missing] = best
         res[missing] = best_val
-    q = _aero(phi, p)
-    a = axial_induction(q["k"], q["F"], phi, p.switches.high_induction)
-    ap = tangential_induction(q["kp"]) if p.switches.tangential_induction else np.zeros(n)
+    redo = np.flatnonzero(missing | ~have)  # roots at a bracket end, and the scanned ones
+    if redo.size:
+        q = _aero(phi[redo], p.take(redo, residual_only=True))
+        for name in _KEPT:
+            kept[name][redo] = q[name]
+    a = axial_induction(kept["k"], kept["F"], phi, p.switches.high_induction)
+    ap = tangential_induction(kept["kp"]) if p.switches.tangential_induction else np.zeros(n)
     if full_state:
         state = element_state(a, ap, p)
     else:  # loads at the root itself (sweeps): skips re-evaluating Swift's chain from (a, a')
         v_rel = np.hypot(p.vx * (1.0 - a), p.vy * (1.0 + ap))
-        state = ElementLoads(a=a, a_prime=ap, phi=phi, v_rel=v_rel, cn=q["cn"], ct=q["ct"])
+        state = ElementLoads(a=a, a_prime=ap, phi=phi, v_rel=v_rel, cn=kept["cn"],
+                             ct=kept["ct"])
     finite = np.all([np.isfinite(v) for v in state.arrays().values()], axis=0)
     return ElementSolution(state, converged & finite, iterations, res, "bracket")
 
@@ -140,7 +159,8 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
 def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = None,
                  f_hi: np.ndarray | None = None, *, xatol: float = 1e-13, fatol: float = 1e-14,
                  maxiter: int = 200, x3: np.ndarray | None = None,
-                 f3: np.ndarray | None = None
+                 f3: np.ndarray | None = None,
+                 on_stop: Callable[[np.ndarray, np.ndarray], None] | None = None
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Vectorized bracketing root finder (Chandrupatla 1997, Adv. Eng. Softw. 28, 145).
 
@@ -153,6 +173,11 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
     iteration evaluates only the elements still open. Returns (root, converged,
     iterations, f(root)); the root is the bracket end of least |f| once the bracket is
     narrower than 2 tol or |f| <= ``fatol``.
+
+    With ``on_stop`` the root is instead the last point evaluated (within 2 tol of the
+    root, or |f| <= ``fatol`` there), and ``on_stop(finished, stop)`` is called as elements
+    finish: ``finished`` their indices, ``stop`` where they sit in the last call of ``f``,
+    so the caller can keep what it computed with f at the root.
     """
     n = lo.size
     all_idx = np.arange(n)
@@ -192,9 +217,12 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
             x2 = np.where(same, x2, x1)
             f2 = np.where(same, f2, f1)
             x1, f1 = xt, ft
-            a1, a2 = np.abs(f1), np.abs(f2)
-            best1 = a1 < a2
-            am = np.minimum(a1, a2)
+            if on_stop is None:
+                a1, a2 = np.abs(f1), np.abs(f2)
+                best1 = a1 < a2
+                am = np.minimum(a1, a2)
+            else:  # the root is x1: stop on its own |f|
+                am = np.abs(f1)
             dx = x2 - x1
             tl = tol / np.abs(dx)
             stop = (tl > 0.5) | (am <= fatol) | ~np.isfinite(am)
@@ -202,9 +230,13 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
             t = np.minimum(np.maximum(_iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5), tl), 1.0 - tl)
             if stop.any():
                 finished = act[stop]
-                st1 = best1[stop]
-                root[finished] = np.where(st1, x1[stop], x2[stop])
-                f_root[finished] = np.where(st1, f1[stop], f2[stop])
+                if on_stop is None:
+                    st1 = best1[stop]
+                    root[finished] = np.where(st1, x1[stop], x2[stop])
+                    f_root[finished] = np.where(st1, f1[stop], f2[stop])
+                else:
+                    root[finished], f_root[finished] = x1[stop], f1[stop]
+                    on_stop(finished, stop)
                 done[finished] = np.isfinite(am[stop])
                 nit[finished] = it
                 keep = np.flatnonzero(~stop)  # indices gather faster than a mask
