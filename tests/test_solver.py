@@ -448,3 +448,56 @@ def test_bucketed_airfoil_lookup_is_searchsorteds_row_exactly():
     assert np.array_equal(got, ref)
     cl, cd = af.coefficients(np.array([np.nan, 5.0]), np.array([0, 0]))
     assert np.isnan(cl[0]) and np.isnan(cd[0]) and np.isfinite(cl[1])
+
+
+def test_branch_free_select_and_in_place_step_are_bit_exact():
+    """The root finder's in-place helpers give numpy.where's and the allocating step's
+    numbers bit for bit, including nan, inf and -0.0, and with the output aliasing an
+    input."""
+    from bem_sheet.hawt.solvers import _iqi_step, _select
+
+    rng = np.random.default_rng(3)
+    a = rng.normal(size=400)
+    b = rng.normal(size=400)
+    a[:4] = [np.nan, np.inf, -0.0, -np.inf]
+    b[4:8] = [np.nan, -0.0, np.inf, 0.0]
+    cond = rng.random(400) < 0.5
+    mask = -cond.astype(np.int64)
+    want = np.where(cond, a, b)
+    out = np.empty(400)
+    _select(mask, a, b, out)
+    assert out.tobytes() == want.tobytes()
+    for alias in ("a", "b"):
+        x, y = a.copy(), b.copy()
+        _select(mask, x, y, x if alias == "a" else y)
+        assert (x if alias == "a" else y).tobytes() == want.tobytes()
+
+    # the root finder's geometry, x2 < root < x1 < x3, on curved functions of either slope
+    root = rng.random(400)
+    x2 = root - rng.random(400)
+    x1 = root + rng.random(400) * 0.5
+    x3 = x1 + rng.random(400) * rng.choice([0.01, 3.0], 400)
+    curve, sign = rng.normal(size=400), rng.choice([-1.0, 1.0], 400)
+    f1, f2, f3 = (sign * ((x - root) + curve * (x - root) ** 2) for x in (x1, x2, x3))
+    f3[:5] = f2[:5]  # d23 = 0: inf/nan steps, which the test must reject
+    dx = x2 - x1
+    want = _iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5)
+    work = tuple(np.empty(400) for _ in range(3))
+    got = _iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5, out=np.empty(400), work=work,
+                    flags=(np.empty(400, dtype=bool), np.empty(400, dtype=np.int64)))
+    assert got.tobytes() == want.tobytes()
+    assert 0.05 < (want != 0.5).mean() < 0.95  # both branches taken
+
+
+def test_solves_in_threads_equal_the_serial_solve():
+    """The solver's work arrays are per thread: concurrent sweeps of different rotors give
+    the serial numbers exactly."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    cases = [bem_sheet.load_case(n) for n in ("nrel5mw_flat", "swift_example1", "iea15mw")]
+    tsr = np.linspace(3.0, 12.0, 400)
+    serial = [bem_sheet.sweep(c, tsr=tsr) for c in cases]
+    with ThreadPoolExecutor(3) as pool:
+        threaded = list(pool.map(lambda c: bem_sheet.sweep(c, tsr=tsr), cases * 2))
+    for k, df in enumerate(threaded):
+        pd.testing.assert_frame_equal(df, serial[k % 3])

@@ -27,6 +27,7 @@ import csv
 import math
 import re
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -681,6 +682,11 @@ def load_reynolds_polars(path: str | Path) -> ReynoldsPolars:
 # --------------------------------------------------------------------------- many airfoils
 
 
+def _new_array(name: str, m: int, dtype: type = float) -> np.ndarray:
+    """A new work array (what the solver's Scratch hands out, kept)."""
+    return np.empty(m, dtype)
+
+
 class AirfoilSet:
     """Several airfoils evaluated in one vectorized call.
 
@@ -761,29 +767,56 @@ class AirfoilSet:
         return np.asarray(index, dtype=np.intp) * self._bucket_per
 
     def keyed_coefficients(self, alpha_deg: np.ndarray, offsets: np.ndarray,
-                           bases: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                           bases: np.ndarray, scratch: Callable[..., np.ndarray] | None = None
+                           ) -> tuple[np.ndarray, np.ndarray]:
         """(CL, CD) when :attr:`keyed`, with ``offsets`` = :meth:`key_offsets` and ``bases``
         = :meth:`bucket_bases` of the elements' airfoil index (the solver computes them once
-        per problem)."""
+        per problem). ``scratch(name, m, dtype)`` (the solver's reusable work arrays, see
+        kernel.Scratch) supplies the temporaries and the results when given."""
         if alpha_deg.size and -180.0 <= alpha_deg.min() and alpha_deg.max() < 180.0:
             wrapped = alpha_deg  # wrap_deg would return the same numbers
         else:
             wrapped = wrap_deg(alpha_deg)
-        key = wrapped + offsets
-        return self._lookup(key, self._locate(wrapped, key, bases))
+        m = alpha_deg.size
+        w = scratch if scratch is not None else _new_array
+        key = np.add(wrapped, offsets, out=w("af_key", m))
+        i = self._locate(wrapped, key, bases, w)
+        # linear interpolation of CL and CD between rows i and i + 1
+        x = w("af_x", m)
+        frac = np.take(self._keys, i, out=w("af_frac", m))
+        np.subtract(key, frac, out=frac)
+        frac /= np.take(self._dk, i, out=x)
+        cl = np.take(self._dcl, i, out=w("af_cl", m))
+        cl *= frac
+        cl += np.take(self._cl, i, out=x)
+        cd = np.take(self._dcd, i, out=w("af_cd", m))
+        cd *= frac
+        cd += np.take(self._cd, i, out=x)
+        return cl, cd
 
-    def _locate(self, wrapped: np.ndarray, key: np.ndarray, bases: np.ndarray) -> np.ndarray:
+    def _locate(self, wrapped: np.ndarray, key: np.ndarray, bases: np.ndarray,
+                scratch: Callable[..., np.ndarray] | None = None) -> np.ndarray:
         """The table row of each key: numpy.searchsorted(keys, key, "right") - 1 clipped to
         [0, n - 2], found through the bucket index (:meth:`_build_buckets`)."""
+        m = key.size
+        w = scratch if scratch is not None else _new_array
+        b = w("af_bucket", m, np.intp)
+        x = w("af_x", m)
         with np.errstate(invalid="ignore"):  # nan (alpha nan): any bucket; its row gives nan
-            b = ((wrapped + 180.0) * (1.0 / self._BUCKET_DEG)).astype(np.intp)
+            np.add(wrapped, 180.0, out=x)
+            x *= 1.0 / self._BUCKET_DEG
+            np.copyto(b, x, casting="unsafe")  # truncation toward zero, as astype(intp)
         np.maximum(b, 0, out=b)
         np.minimum(b, self._bucket_per - 1, out=b)
         b += bases
-        i = self._bucket_start[b]
+        i = np.take(self._bucket_start, b, out=w("af_row", m, np.intp))
         kp = self._keys_padded
+        up = w("af_up", m, bool)
+        nxt = b  # reused: the bucket numbers are no longer needed
         for _ in range(self._bucket_steps):
-            i += kp[i + 1] <= key
+            np.add(i, 1, out=nxt)
+            np.less_equal(np.take(kp, nxt, out=x), key, out=up)
+            i += up
         np.minimum(i, self._keys.size - 2, out=i)
         return i
 

@@ -18,16 +18,17 @@ import numpy as np
 SPERA_AC = 0.2
 
 
-def prandtl_factor(f: np.ndarray) -> np.ndarray:
+def prandtl_factor(f: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """F = (2/pi) arccos(exp(-f)), the Prandtl loss for the exponent f >= 0.
 
     f is capped at 50 (also where it is inf or nan from a division by sin phi = 0): there
     exp(-f) < 2e-22 and F is 1.0 to the last bit, and the cap keeps exp clear of slow
     subnormal results. Every element is evaluated: no masks, gathers or scatters.
+    ``out`` (an array of f's shape, possibly f itself) receives F.
     """
-    capped = np.fmin(f, 50.0)  # fmin: nan -> 50, like inf (and no warning)
-    if not isinstance(capped, np.ndarray):  # a scalar
-        return (2.0 / np.pi) * np.arccos(np.exp(-capped))
+    if not isinstance(f, np.ndarray) or f.ndim == 0:  # a scalar
+        return (2.0 / np.pi) * np.arccos(np.exp(-np.fmin(f, 50.0)))
+    capped = np.fmin(f, 50.0, out=out)  # fmin: nan -> 50, like inf (and no warning)
     np.negative(capped, out=capped)
     np.exp(capped, out=capped)
     np.arccos(capped, out=capped)

@@ -14,6 +14,7 @@ C_in-plane (5.7), a_new = 1/(1 + 4 sin^2 phi/(sigma' C_N)) (5.8).
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +27,39 @@ from .corrections import (
     prandtl_factor,
     tangential_induction,
 )
+
+
+class Scratch:
+    """Work arrays that the root finder's inner loop reuses from one evaluation to the next.
+
+    Every residual evaluation needs some twenty temporaries the size of the active set;
+    allocated afresh, each large one costs the operating system's page faults again once
+    freed memory is returned to it (measured: a fifth of the 1000-point sweep). Each
+    thread keeps one (:func:`thread_scratch`); ``scratch(name, m)`` is the first ``m``
+    entries of the array kept under ``name``, grown when a larger one is asked for.
+    """
+
+    def __init__(self) -> None:
+        self._arrays: dict[str, np.ndarray] = {}
+
+    def __call__(self, name: str, m: int, dtype: type = float, rows: int = 1) -> np.ndarray:
+        a = self._arrays.get(name)
+        if a is None or a.size < rows * m:
+            a = self._arrays[name] = np.empty(rows * m, dtype)
+        a = a[:rows * m]
+        return a if rows == 1 else a.reshape(rows, m)
+
+
+_local = threading.local()
+
+
+def thread_scratch() -> Scratch:
+    """This thread's :class:`Scratch`, kept from one solve to the next (a solve runs its
+    evaluations one after another, so one set of work arrays per thread serves them all)."""
+    s = getattr(_local, "scratch", None)
+    if s is None:
+        s = _local.scratch = Scratch()
+    return s
 
 
 @dataclass(frozen=True)
@@ -98,11 +132,13 @@ class ElementProblem:
         radius r)."""
         return self._const["local_tsr"]
 
-    def take(self, mask: np.ndarray, *, residual_only: bool = False) -> ElementProblem:
+    def take(self, mask: np.ndarray, *, residual_only: bool = False,
+             scratch: Scratch | None = None) -> ElementProblem:
         """The sub-problem of the elements selected by ``mask`` (boolean or indices).
 
         ``residual_only`` slices just what :func:`residual` reads (the root finder's
-        inner loop); the other per-element arrays are then left out.
+        inner loop); the other per-element arrays are then left out. With ``scratch`` the
+        constants are gathered into its arrays (valid until its next such take).
         """
         sub = object.__new__(ElementProblem)
         idx = np.asarray(mask)
@@ -117,8 +153,13 @@ class ElementProblem:
         for name in ("blades", "tip_radius", "hub_radius", "airfoils", "switches"):
             object.__setattr__(sub, name, getattr(self, name))
         # np.take along the last axis: the stacked loss factors are (2, n)
-        object.__setattr__(sub, "_const", {k: np.take(v, idx, axis=-1)
-                                           for k, v in self._const.items()})
+        if scratch is None:
+            const = {k: np.take(v, idx, axis=-1) for k, v in self._const.items()}
+        else:
+            const = {k: np.take(v, idx, axis=-1, out=scratch(
+                "take_" + k, idx.size, v.dtype, v.shape[0] if v.ndim > 1 else 1))
+                for k, v in self._const.items()}
+        object.__setattr__(sub, "_const", const)
         return sub
 
 
@@ -211,17 +252,25 @@ def section_loads_per_span(v_rel: np.ndarray, cn: np.ndarray, ct: np.ndarray, ch
 # --------------------------------------------------------------------------- kernels
 
 
-def _aero(phi: np.ndarray, p: ElementProblem) -> dict[str, np.ndarray]:
-    """Everything that follows from phi: alpha, CL, CD, C_N, C_in-plane, F, k, kp."""
+def _aero(phi: np.ndarray, p: ElementProblem, reuse: bool = False) -> dict[str, np.ndarray]:
+    """Everything that follows from phi: alpha, CL, CD, C_N, C_in-plane, F, k, kp.
+
+    With ``reuse`` the arrays are this thread's :class:`Scratch` (valid until the next
+    evaluation with ``reuse``): the root finder's inner loop.
+    """
     sw = p.switches
-    s, c = np.sin(phi), np.cos(phi)
+    m = phi.size
     const = p._const
+    w = thread_scratch() if reuse else _fresh
     with np.errstate(divide="ignore", invalid="ignore"):
-        abs_s = np.abs(s)
+        s = np.sin(phi, out=w("sin", m))
+        c = np.cos(phi, out=w("cos", m))
+        abs_s = np.abs(s, out=w("abs_sin", m))
         # Prandtl (section 3), as tip_loss() and hub_loss(), with the constants precomputed
         if "loss_factors" in const:  # tip and hub in one evaluation
-            F_tip, F_hub = prandtl_factor(const["loss_factors"] / abs_s)
-            F = F_tip * F_hub
+            f = np.divide(const["loss_factors"], abs_s, out=w("loss", m, rows=2))
+            F_tip, F_hub = prandtl_factor(f, out=f)
+            F = np.multiply(F_tip, F_hub, out=w("F", m))
         else:
             F_tip = prandtl_factor(const["tip_factor"] / abs_s) if sw.tip_loss else None
             F_hub = prandtl_factor(const["hub_factor"] / abs_s) if sw.hub_loss else None
@@ -233,19 +282,36 @@ def _aero(phi: np.ndarray, p: ElementProblem) -> dict[str, np.ndarray]:
                 F_tip, F = np.ones_like(phi), F_hub
             else:
                 F = F_tip * F_hub
-        alpha_deg = np.degrees(phi) - const["theta_deg"]  # eq. 5.5
+        alpha_deg = np.degrees(phi, out=w("alpha", m))
+        alpha_deg -= const["theta_deg"]  # eq. 5.5
         if "key_offset" in const:
             cl, cd = p.airfoils.keyed_coefficients(alpha_deg, const["key_offset"],
-                                                   const["bucket_base"])
+                                                   const["bucket_base"], w if reuse else None)
         else:
             cl, cd = p.airfoils.coefficients(alpha_deg, p.airfoil_index)
-        cn, ct = force_coefficients(cl, cd, phi, s, c)
+        # C_N = CL cos phi + CD sin phi (5.6), C_in-plane = CL sin phi - CD cos phi (5.7)
+        tmp = w("tmp", m)
+        cn = np.multiply(cl, c, out=w("cn", m))
+        cn += np.multiply(cd, s, out=tmp)
+        ct = np.multiply(cl, s, out=w("ct", m))
+        ct -= np.multiply(cd, c, out=tmp)
         sigma = const["solidity"]
-        four_f_s = 4.0 * F * s
-        k = sigma * cn / (four_f_s * s)
-        kp = sigma * ct / (four_f_s * c) if sw.tangential_induction else np.zeros_like(phi)
+        four_f_s = np.multiply(F, s, out=w("four_f_s", m))
+        four_f_s *= 4.0
+        k = np.multiply(sigma, cn, out=w("k", m))
+        k /= np.multiply(four_f_s, s, out=tmp)  # k = sigma' C_N / (4 F sin^2 phi)
+        if sw.tangential_induction:
+            kp = np.multiply(sigma, ct, out=w("kp", m))
+            kp /= np.multiply(four_f_s, c, out=tmp)  # k' = sigma' C_T / (4 F sin cos)
+        else:
+            kp = np.zeros_like(phi)
     return dict(F=F, F_tip=F_tip, F_hub=F_hub, alpha_deg=alpha_deg, cl=cl, cd=cd, cn=cn,
                 ct=ct, k=k, kp=kp, sin=s, cos=c)
+
+
+def _fresh(name: str, m: int, dtype: type = float, rows: int = 1) -> np.ndarray:
+    """A new array, as :class:`Scratch` hands out a kept one."""
+    return np.empty(m if rows == 1 else (rows, m), dtype)
 
 
 def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
@@ -255,24 +321,30 @@ def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
     A root makes tan phi = V(1-a)/(omega r (1+a')) (eq. 7.1.a) with a, a' from the
     element's own loads.
     """
-    return residual_from(_aero(phi, p), phi, p)
+    return residual_from(_aero(phi, p, reuse=True), phi, p)
 
 
-def residual_from(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem) -> np.ndarray:
-    """:func:`residual` from the element quantities ``q = _aero(phi, p)`` already computed."""
+def residual_from(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem,
+                  out: np.ndarray | None = None) -> np.ndarray:
+    """:func:`residual` from the element quantities ``q = _aero(phi, p)`` already computed
+    (into ``out`` when given)."""
     k, kp = q["k"], q["kp"]
     s, c = q["sin"], q["cos"]
     lam = p.local_tsr
     hi = p.switches.high_induction
-    inv = 1.0 + k  # 1/(1-a) on the momentum branch, a = k/(1+k), without the pole at k = -1
+    # 1/(1-a) on the momentum branch, a = k/(1+k), without the pole at k = -1
+    inv = np.add(k, 1.0, out=thread_scratch()("inv", k.size))
     if hi != "none":
         m = k > HIGH_INDUCTION[hi].branch_k  # the empirical branch: the same a as axial_induction()
         if m.any():
             a = empirical_induction(k[m], q["F"][m], hi)
             with np.errstate(divide="ignore", invalid="ignore"):
                 inv[m] = 1.0 / (1.0 - a)
-    swirl = c * (1.0 - kp) / lam
-    out = s * inv - swirl
+    out = np.multiply(s, inv, out=out)
+    swirl = np.subtract(1.0, kp, out=inv)
+    swirl *= c
+    swirl /= lam
+    out -= swirl
     brake = phi <= 0
     if brake.any():
         out = np.where(brake, s * (1.0 - k) - swirl, out)

@@ -19,7 +19,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from .corrections import axial_induction, tangential_induction
-from .kernel import ElementLoads, ElementProblem, _aero, element_state, residual, residual_from
+from .kernel import (
+    ElementLoads,
+    ElementProblem,
+    Scratch,
+    _aero,
+    element_state,
+    residual,
+    residual_from,
+    thread_scratch,
+)
 
 #: What :func:`solve_bracket` keeps of the element quantities (kernel._aero) at each root.
 _KEPT = ("k", "F", "kp", "cn", "ct")
@@ -106,13 +115,15 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
     if found.any():
         idx = np.flatnonzero(found)
         last: dict[str, object] = {}
+        work = thread_scratch()
 
         def f(x: np.ndarray, sel: np.ndarray) -> np.ndarray:
             # the active set changes only when elements finish: slice the problem then only
             if last.get("sel") is not sel:
-                last["sel"], last["sub"] = sel, p.take(idx[sel], residual_only=True)
-            q = last["q"] = _aero(x, last["sub"])
-            return residual_from(q, x, last["sub"])
+                last["sel"], last["sub"] = sel, p.take(idx[sel], residual_only=True,
+                                                       scratch=work)
+            q = last["q"] = _aero(x, last["sub"], reuse=True)
+            return residual_from(q, x, last["sub"], out=work("residual", x.size))
 
         def keep(finished: np.ndarray, stop: np.ndarray) -> None:
             q, at = last["q"], idx[finished]
@@ -121,7 +132,8 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
             have[at] = True
 
         x, ok, nit, fx = chandrupatla(f, lo[idx], hi[idx], r_lo[idx], r_hi[idx], xatol=xatol,
-                                      maxiter=maxiter, x3=x3[idx], f3=f3[idx], on_stop=keep)
+                                      maxiter=maxiter, x3=x3[idx], f3=f3[idx], on_stop=keep,
+                                      scratch=work)
         phi[idx] = x
         res[idx] = fx
         converged[idx] = ok
@@ -160,7 +172,8 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
                  f_hi: np.ndarray | None = None, *, xatol: float = 1e-13, fatol: float = 1e-14,
                  maxiter: int = 200, x3: np.ndarray | None = None,
                  f3: np.ndarray | None = None,
-                 on_stop: Callable[[np.ndarray, np.ndarray], None] | None = None
+                 on_stop: Callable[[np.ndarray, np.ndarray], None] | None = None,
+                 scratch: Scratch | None = None
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Vectorized bracketing root finder (Chandrupatla 1997, Adv. Eng. Softw. 28, 145).
 
@@ -178,6 +191,11 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
     root, or |f| <= ``fatol`` there), and ``on_stop(finished, stop)`` is called as elements
     finish: ``finished`` their indices, ``stop`` where they sit in the last call of ``f``,
     so the caller can keep what it computed with f at the root.
+
+    The iteration works in place in work arrays (``scratch``, a new
+    :class:`~bem_sheet.hawt.kernel.Scratch` unless given; ``f`` must not use the same
+    one for names starting ``chandrupatla_``), with branch-free selects: a fresh
+    array per operation costs page faults, and ``numpy.where`` on a random mask mispredicts.
     """
     n = lo.size
     all_idx = np.arange(n)
@@ -190,44 +208,80 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
     exact = (f_lo == 0) | (f_hi == 0)
     done |= exact
     act = np.flatnonzero(~done)
-    x1, f1 = hi[act], f_hi[act]
-    x2, f2 = lo[act], f_lo[act]
+    m = act.size
+    w = scratch if scratch is not None else Scratch()
+    # the state (x1, f1 the newest point; x2, f2 the other bracket end; x3, f3 the point
+    # before; t the next step) and work arrays, as views of length m of kept arrays
+    base = {k: w("chandrupatla_" + k, m) for k in _CH_STATE + _CH_WORK}
+    flags = {k: w("chandrupatla_" + k, m, bool) for k in ("same", "b", "stop", "best1")}
+    mask = w("chandrupatla_mask", m, np.int64)
+    v = {k: a[:m] for k, a in base.items()}
+    np.take(hi, act, out=v["x1"])
+    np.take(f_hi, act, out=v["f1"])
+    np.take(lo, act, out=v["x2"])
+    np.take(f_lo, act, out=v["f2"])
+    x1, f1, x2, f2 = v["x1"], v["f1"], v["x2"], v["f2"]
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.clip(f1 / (f1 - f2), 0.05, 0.95)  # first step: linear interpolation
     t = np.where(np.isfinite(t), t, 0.5)
     # termination width: xatol plus the rounding of phi itself (|phi| <= pi)
     tol = xatol + 4.0 * np.finfo(float).eps * np.pi
     if x3 is None:
-        x3, f3 = x2.copy(), f2.copy()
+        np.copyto(v["x3"], x2)
+        np.copyto(v["f3"], f2)
     else:
-        x3, f3 = np.asarray(x3, float)[act], np.asarray(f3, float)[act]
+        np.take(np.asarray(x3, float), act, out=v["x3"])
+        np.take(np.asarray(f3, float), act, out=v["f3"])
         with np.errstate(divide="ignore", invalid="ignore"):
-            t_iqi = _iqi_step(x1, f1, x2, f2, x3, f3, x2 - x1, np.nan)
+            t_iqi = _iqi_step(x1, f1, x2, f2, v["x3"], v["f3"], x2 - x1, np.nan)
         ok = np.isfinite(t_iqi) & (t_iqi > 0.0) & (t_iqi < 1.0)
         t = np.where(ok, np.clip(t_iqi, 0.01, 0.99), t)
+    np.copyto(v["t"], t)
     with np.errstate(divide="ignore", invalid="ignore"):
         for it in range(1, maxiter + 1):
-            if act.size == 0:
+            if m == 0:
                 break
-            xt = x1 + t * (x2 - x1)
+            x1, f1, x2, f2, x3, f3, t = (v[k] for k in _CH_STATE)
+            xt, dx, tl, am, u = v["xt"], v["dx"], v["tl"], v["am"], v["u"]
+            same, b, stop, best1 = (a[:m] for a in flags.values())
+            mk = mask[:m]
+            np.subtract(x2, x1, out=xt)  # xt = x1 + t (x2 - x1)
+            xt *= t
+            xt += x1
             ft = f(xt, act)
-            same = (ft > 0) == (f1 > 0)
-            x3 = np.where(same, x1, x2)
-            f3 = np.where(same, f1, f2)
-            x2 = np.where(same, x2, x1)
-            f2 = np.where(same, f2, f1)
-            x1, f1 = xt, ft
+            np.greater(ft, 0, out=b)
+            np.greater(f1, 0, out=same)
+            np.equal(b, same, out=same)  # the new point on x1's side
+            np.copyto(mk, same)
+            np.negative(mk, out=mk)  # all bits set where same
+            _select(mk, x1, x2, x3)  # x3 = where(same, x1, x2)
+            _select(mk, f1, f2, f3)
+            _select(mk, x2, x1, x2)  # x2 = where(same, x2, x1)
+            _select(mk, f2, f1, f2)
+            # x1 <- xt: swap the two arrays rather than copy
+            base["x1"], base["xt"] = base["xt"], base["x1"]
+            v["x1"], v["xt"] = xt, x1
+            x1 = xt
+            np.copyto(f1, ft)
             if on_stop is None:
-                a1, a2 = np.abs(f1), np.abs(f2)
-                best1 = a1 < a2
-                am = np.minimum(a1, a2)
+                np.abs(f1, out=am)
+                np.abs(f2, out=u)
+                np.less(am, u, out=best1)
+                np.minimum(am, u, out=am)
             else:  # the root is x1: stop on its own |f|
-                am = np.abs(f1)
-            dx = x2 - x1
-            tl = tol / np.abs(dx)
-            stop = (tl > 0.5) | (am <= fatol) | ~np.isfinite(am)
+                np.abs(f1, out=am)
+            np.subtract(x2, x1, out=dx)
+            np.abs(dx, out=tl)
+            np.divide(tol, tl, out=tl)
+            np.greater(tl, 0.5, out=stop)
+            stop |= np.less_equal(am, fatol, out=b)
+            stop |= np.logical_not(np.isfinite(am, out=b), out=b)
             # the next step, kept at least tol from x1 and x2 (np.clip with array bounds)
-            t = np.minimum(np.maximum(_iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5), tl), 1.0 - tl)
+            _iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5, out=t, work=(u, v["u2"], v["u3"]),
+                      flags=(b, mk))
+            np.maximum(t, tl, out=t)
+            np.subtract(1.0, tl, out=u)
+            np.minimum(t, u, out=t)
             if stop.any():
                 finished = act[stop]
                 if on_stop is None:
@@ -241,22 +295,78 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
                 nit[finished] = it
                 keep = np.flatnonzero(~stop)  # indices gather faster than a mask
                 act = act[keep]
-                x1, f1, x2, f2, x3, f3, t = (v[keep] for v in (x1, f1, x2, f2, x3, f3, t))
+                m = keep.size
+                for k in _CH_STATE:  # compact the state to the elements still open
+                    np.take(v[k], keep, out=v["u"][:m])
+                    np.copyto(base[k][:m], v["u"][:m])
+                v = {k: a[:m] for k, a in base.items()}
     nit[act] = maxiter
     return root, done, nit, f_root
 
 
+#: Chandrupatla's state and work arrays (names in the Scratch, after "chandrupatla_").
+_CH_STATE = ("x1", "f1", "x2", "f2", "x3", "f3", "t")
+_CH_WORK = ("xt", "dx", "tl", "am", "u", "u2", "u3")
+
+
+def _select(mask: np.ndarray, a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    """out = where(mask, a, b), exactly (bit for bit) and without branches: ``mask`` is
+    int64, all bits set (-1) or none (0); ``out`` may be ``a`` or ``b``."""
+    o, bi = out.view(np.int64), b.view(np.int64)
+    if out is not a and np.may_share_memory(out, b):  # b is overwritten first: keep its bits
+        bi = bi.copy()
+    np.bitwise_xor(a.view(np.int64), bi, out=o)
+    o &= mask
+    o ^= bi
+
+
 def _iqi_step(x1: np.ndarray, f1: np.ndarray, x2: np.ndarray, f2: np.ndarray, x3: np.ndarray,
-              f3: np.ndarray, dx: np.ndarray, default: float) -> np.ndarray:
+              f3: np.ndarray, dx: np.ndarray, default: float, out: np.ndarray | None = None,
+              work: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+              flags: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """Chandrupatla's next step t (x = x1 + t (x2 - x1), ``dx`` = x2 - x1) by inverse
     quadratic interpolation through the three points, where his test finds it safe;
-    ``default`` elsewhere (0.5: bisect). Where the test passes, t is finite."""
-    d21, d31, d23 = f2 - f1, f3 - f1, f2 - f3
-    xi = -dx / (x3 - x2)  # (x1 - x2) / (x3 - x2)
-    ph = d21 / d23  # (f1 - f2) / (f3 - f2)
-    iqi = (ph * ph < xi) & ((1.0 - ph) ** 2 < 1.0 - xi)
-    t = f1 * (f3 / (d21 * d23) - (x3 - x1) / dx * f2 / (d31 * d23))
-    return np.where(iqi, t, default)
+    ``default`` elsewhere (0.5: bisect). Where the test passes, t is finite.
+
+    ``out``, ``work`` (three float arrays) and ``flags`` (a bool and an int64 array), all
+    of x1's length, make it allocation-free; the numbers are the same either way."""
+    if out is None:
+        d21, d31, d23 = f2 - f1, f3 - f1, f2 - f3
+        xi = -dx / (x3 - x2)  # (x1 - x2) / (x3 - x2)
+        ph = d21 / d23  # (f1 - f2) / (f3 - f2)
+        iqi = (ph * ph < xi) & ((1.0 - ph) ** 2 < 1.0 - xi)
+        t = f1 * (f3 / (d21 * d23) - (x3 - x1) / dx * f2 / (d31 * d23))
+        return np.where(iqi, t, default)
+    d21, d23, xi = work
+    ok, mk = flags
+    t = out
+    np.subtract(f2, f1, out=d21)
+    np.subtract(f2, f3, out=d23)
+    np.subtract(x3, x2, out=xi)
+    np.divide(dx, xi, out=xi)
+    np.negative(xi, out=xi)  # (x1 - x2) / (x3 - x2)
+    np.divide(d21, d23, out=t)  # ph = (f1 - f2) / (f3 - f2)
+    np.less(np.multiply(t, t, out=mk.view(float)), xi, out=ok)  # ph^2 < xi
+    np.subtract(1.0, xi, out=xi)
+    np.subtract(1.0, t, out=t)
+    np.multiply(t, t, out=t)
+    ok &= np.less(t, xi, out=mk.view(bool)[: ok.size])  # (1 - ph)^2 < 1 - xi
+    # t = f1 (f3 / (d21 d23) - (x3 - x1) / dx f2 / (d31 d23)), in that order of operations
+    np.subtract(x3, x1, out=xi)
+    xi /= dx
+    xi *= f2
+    np.multiply(d21, d23, out=t)
+    np.divide(f3, t, out=t)
+    np.subtract(f3, f1, out=d21)  # d31
+    d21 *= d23
+    xi /= d21
+    t -= xi
+    t *= f1
+    np.copyto(mk, ok)
+    np.negative(mk, out=mk)
+    np.copyto(d23, default)
+    _select(mk, t, d23, t)
+    return t
 
 
 def _windmill_brackets(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.ndarray,
