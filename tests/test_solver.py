@@ -462,15 +462,14 @@ def test_branch_free_select_and_in_place_step_are_bit_exact():
     a[:4] = [np.nan, np.inf, -0.0, -np.inf]
     b[4:8] = [np.nan, -0.0, np.inf, 0.0]
     cond = rng.random(400) < 0.5
-    mask = -cond.astype(np.int64)
     want = np.where(cond, a, b)
-    out = np.empty(400)
-    _select(mask, a, b, out)
-    assert out.tobytes() == want.tobytes()
-    for alias in ("a", "b"):
+    for mask in (-cond.astype(np.int64), None):  # by bits, and by numpy.where
+        out = np.empty(400)
+        _select(cond, mask, a, b, out)
+        assert out.tobytes() == want.tobytes()
         x, y = a.copy(), b.copy()
-        _select(mask, x, y, x if alias == "a" else y)
-        assert (x if alias == "a" else y).tobytes() == want.tobytes()
+        _select(cond, mask, x, y, x)  # out aliasing a
+        assert x.tobytes() == want.tobytes()
 
     # the root finder's geometry, x2 < root < x1 < x3, on curved functions of either slope
     root = rng.random(400)
@@ -482,10 +481,11 @@ def test_branch_free_select_and_in_place_step_are_bit_exact():
     f3[:5] = f2[:5]  # d23 = 0: inf/nan steps, which the test must reject
     dx = x2 - x1
     want = _iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5)
-    work = tuple(np.empty(400) for _ in range(3))
-    got = _iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5, out=np.empty(400), work=work,
-                    flags=(np.empty(400, dtype=bool), np.empty(400, dtype=np.int64)))
-    assert got.tobytes() == want.tobytes()
+    for mk in (np.empty(400, dtype=np.int64), None):
+        work = tuple(np.empty(400) for _ in range(4))
+        got = _iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5, out=np.empty(400), work=work,
+                        flags=(np.empty(400, dtype=bool), np.empty(400, dtype=bool), mk))
+        assert got.tobytes() == want.tobytes()
     assert 0.05 < (want != 0.5).mean() < 0.95  # both branches taken
 
 

@@ -27,7 +27,7 @@ import csv
 import math
 import re
 import warnings
-from collections.abc import Callable
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -682,9 +682,19 @@ def load_reynolds_polars(path: str | Path) -> ReynoldsPolars:
 # --------------------------------------------------------------------------- many airfoils
 
 
-def _new_array(name: str, m: int, dtype: type = float) -> np.ndarray:
-    """A new work array (what the solver's Scratch hands out, kept)."""
-    return np.empty(m, dtype)
+class _NewArrays(dict):
+    """Name -> a new work array of length m (what the solver's kernel.WorkViews hands out,
+    kept): the row numbers are integers, one flag is boolean."""
+
+    _DTYPES = {"af_bucket": np.intp, "af_row": np.intp, "af_up": bool}
+
+    def __init__(self, m: int) -> None:
+        super().__init__()
+        self._m = m
+
+    def __missing__(self, name: str) -> np.ndarray:
+        a = self[name] = np.empty(self._m, self._DTYPES.get(name, float))
+        return a
 
 
 class AirfoilSet:
@@ -767,55 +777,61 @@ class AirfoilSet:
         return np.asarray(index, dtype=np.intp) * self._bucket_per
 
     def keyed_coefficients(self, alpha_deg: np.ndarray, offsets: np.ndarray,
-                           bases: np.ndarray, scratch: Callable[..., np.ndarray] | None = None
+                           bases: np.ndarray, scratch: Mapping[str, np.ndarray] | None = None
                            ) -> tuple[np.ndarray, np.ndarray]:
         """(CL, CD) when :attr:`keyed`, with ``offsets`` = :meth:`key_offsets` and ``bases``
         = :meth:`bucket_bases` of the elements' airfoil index (the solver computes them once
-        per problem). ``scratch(name, m, dtype)`` (the solver's reusable work arrays, see
-        kernel.Scratch) supplies the temporaries and the results when given."""
+        per problem). ``scratch`` (name -> work array of alpha's length, the solver's
+        kernel.WorkViews) supplies the temporaries and the results when given; the caller
+        then holds ``np.errstate(invalid="ignore")`` (nan angles)."""
+        if scratch is None:
+            with np.errstate(invalid="ignore"):
+                return self.keyed_coefficients(alpha_deg, offsets, bases,
+                                               _NewArrays(alpha_deg.size))
+        w = scratch
         if alpha_deg.size and -180.0 <= alpha_deg.min() and alpha_deg.max() < 180.0:
             wrapped = alpha_deg  # wrap_deg would return the same numbers
         else:
             wrapped = wrap_deg(alpha_deg)
-        m = alpha_deg.size
-        w = scratch if scratch is not None else _new_array
-        key = np.add(wrapped, offsets, out=w("af_key", m))
+        key = np.add(wrapped, offsets, out=w["af_key"])
         i = self._locate(wrapped, key, bases, w)
         # linear interpolation of CL and CD between rows i and i + 1
-        x = w("af_x", m)
-        frac = np.take(self._keys, i, out=w("af_frac", m))
+        x = w["af_x"]
+        frac = self._keys.take(i, out=w["af_frac"], mode="wrap")
         np.subtract(key, frac, out=frac)
-        frac /= np.take(self._dk, i, out=x)
-        cl = np.take(self._dcl, i, out=w("af_cl", m))
+        frac /= self._dk.take(i, out=x, mode="wrap")
+        cl = self._dcl.take(i, out=w["af_cl"], mode="wrap")
         cl *= frac
-        cl += np.take(self._cl, i, out=x)
-        cd = np.take(self._dcd, i, out=w("af_cd", m))
+        cl += self._cl.take(i, out=x, mode="wrap")
+        cd = self._dcd.take(i, out=w["af_cd"], mode="wrap")
         cd *= frac
-        cd += np.take(self._cd, i, out=x)
+        cd += self._cd.take(i, out=x, mode="wrap")
         return cl, cd
 
     def _locate(self, wrapped: np.ndarray, key: np.ndarray, bases: np.ndarray,
-                scratch: Callable[..., np.ndarray] | None = None) -> np.ndarray:
+                scratch: Mapping[str, np.ndarray] | None = None) -> np.ndarray:
         """The table row of each key: numpy.searchsorted(keys, key, "right") - 1 clipped to
         [0, n - 2], found through the bucket index (:meth:`_build_buckets`)."""
-        m = key.size
-        w = scratch if scratch is not None else _new_array
-        b = w("af_bucket", m, np.intp)
-        x = w("af_x", m)
-        with np.errstate(invalid="ignore"):  # nan (alpha nan): any bucket; its row gives nan
-            np.add(wrapped, 180.0, out=x)
-            x *= 1.0 / self._BUCKET_DEG
-            np.copyto(b, x, casting="unsafe")  # truncation toward zero, as astype(intp)
+        w = scratch if scratch is not None else _NewArrays(key.size)
+        b = w["af_bucket"]
+        x = w["af_x"]
+        np.add(wrapped, 180.0, out=x)
+        x *= 1.0 / self._BUCKET_DEG
+        if scratch is None:
+            with np.errstate(invalid="ignore"):  # nan (alpha nan): any bucket; its row: nan
+                np.copyto(b, x, casting="unsafe")  # truncation toward zero, as astype(intp)
+        else:  # the solver's inner loop, which holds np.errstate itself
+            np.copyto(b, x, casting="unsafe")
         np.maximum(b, 0, out=b)
         np.minimum(b, self._bucket_per - 1, out=b)
         b += bases
-        i = np.take(self._bucket_start, b, out=w("af_row", m, np.intp))
+        i = self._bucket_start.take(b, out=w["af_row"], mode="wrap")
         kp = self._keys_padded
-        up = w("af_up", m, bool)
+        up = w["af_up"]
         nxt = b  # reused: the bucket numbers are no longer needed
         for _ in range(self._bucket_steps):
             np.add(i, 1, out=nxt)
-            np.less_equal(np.take(kp, nxt, out=x), key, out=up)
+            np.less_equal(kp.take(nxt, out=x, mode="wrap"), key, out=up)
             i += up
         np.minimum(i, self._keys.size - 2, out=i)
         return i

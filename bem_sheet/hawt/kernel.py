@@ -35,19 +35,58 @@ class Scratch:
     Every residual evaluation needs some twenty temporaries the size of the active set;
     allocated afresh, each large one costs the operating system's page faults again once
     freed memory is returned to it (measured: a fifth of the 1000-point sweep). Each
-    thread keeps one (:func:`thread_scratch`); ``scratch(name, m)`` is the first ``m``
-    entries of the array kept under ``name``, grown when a larger one is asked for.
+    thread keeps one (:func:`thread_scratch`). ``scratch(name, m)`` is the first ``m``
+    entries of the array kept under ``name``, grown when a larger one is asked for;
+    ``scratch.at(m)`` maps names to those views (``at(m)["sin"]``), the form the kernel
+    uses: a dictionary lookup costs less than a call, which matters on small problems.
+    Gathers into them use ``take(..., out=..., mode="wrap")``: with the default
+    mode="raise" numpy buffers ``out`` (16 us against 8 us at 17,000 elements); the
+    indices are in range, where "wrap" changes nothing.
     """
 
     def __init__(self) -> None:
         self._arrays: dict[str, np.ndarray] = {}
+        self._views: dict[int, WorkViews] = {}
 
     def __call__(self, name: str, m: int, dtype: type = float, rows: int = 1) -> np.ndarray:
         a = self._arrays.get(name)
         if a is None or a.size < rows * m:
             a = self._arrays[name] = np.empty(rows * m, dtype)
+            self._views.clear()  # views of the old array would no longer be this one
         a = a[:rows * m]
         return a if rows == 1 else a.reshape(rows, m)
+
+    def at(self, m: int) -> WorkViews:
+        """The work arrays of length ``m`` by name (see :data:`WORK_ARRAYS`)."""
+        v = self._views.get(m)
+        if v is None:
+            if len(self._views) > 64:
+                self._views.clear()
+            v = self._views[m] = WorkViews(self, m)
+        return v
+
+
+#: Work arrays that are not one row of floats: name -> (dtype, rows).
+WORK_ARRAYS: dict[str, tuple[type, int]] = {
+    "loss": (float, 2), "af_bucket": (np.intp, 1), "af_row": (np.intp, 1),
+    "af_up": (bool, 1), "ch_same": (bool, 1), "ch_b": (bool, 1), "ch_stop": (bool, 1),
+    "ch_best1": (bool, 1), "ch_mask": (np.int64, 1)}
+
+
+class WorkViews(dict):
+    """Name -> work array of one length (:meth:`Scratch.at`), made on first use; with no
+    Scratch, new arrays (the same code then allocates as usual)."""
+
+    def __init__(self, scratch: Scratch | None, m: int) -> None:
+        super().__init__()
+        self._scratch, self._m = scratch, m
+
+    def __missing__(self, name: str) -> np.ndarray:
+        dtype, rows = WORK_ARRAYS.get(name, (float, 1))
+        if self._scratch is None:
+            return np.empty(self._m if rows == 1 else (rows, self._m), dtype)
+        a = self[name] = self._scratch(name, self._m, dtype, rows)
+        return a
 
 
 _local = threading.local()
@@ -70,6 +109,11 @@ class Switches:
     tip_loss: bool = False
     hub_loss: bool = False
     high_induction: str = "none"  # none | glauert | buhl | spera
+
+
+#: ElementProblem's per-element arrays other than the residual's constants.
+_PER_ELEMENT = ("r", "chord", "twist_deg", "airfoil_index", "pitch_deg", "wind_speed",
+                "omega", "vx", "vy")
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,22 +188,18 @@ class ElementProblem:
         idx = np.asarray(mask)
         if idx.dtype == bool:  # indices gather faster than a mask, once for all arrays
             idx = np.flatnonzero(idx)
-        for name in ("r", "chord", "twist_deg", "airfoil_index", "pitch_deg", "wind_speed",
-                     "omega", "vx", "vy"):
-            if residual_only and name != "airfoil_index":
-                object.__setattr__(sub, name, None)
-                continue
-            object.__setattr__(sub, name, getattr(self, name)[idx])
-        for name in ("blades", "tip_radius", "hub_radius", "airfoils", "switches"):
-            object.__setattr__(sub, name, getattr(self, name))
+        d = sub.__dict__  # frozen: filled directly (one update costs less than setattrs)
+        d.update(self.__dict__)
+        for name in _PER_ELEMENT:
+            d[name] = None if residual_only and name != "airfoil_index" else d[name][idx]
         # np.take along the last axis: the stacked loss factors are (2, n)
         if scratch is None:
-            const = {k: np.take(v, idx, axis=-1) for k, v in self._const.items()}
+            const = {k: v.take(idx, axis=-1) for k, v in self._const.items()}
         else:
-            const = {k: np.take(v, idx, axis=-1, out=scratch(
-                "take_" + k, idx.size, v.dtype, v.shape[0] if v.ndim > 1 else 1))
+            const = {k: v.take(idx, axis=-1, out=scratch(
+                "take_" + k, idx.size, v.dtype, v.shape[0] if v.ndim > 1 else 1), mode="wrap")
                 for k, v in self._const.items()}
-        object.__setattr__(sub, "_const", const)
+        d["_const"] = const
         return sub
 
 
@@ -256,62 +296,64 @@ def _aero(phi: np.ndarray, p: ElementProblem, reuse: bool = False) -> dict[str, 
     """Everything that follows from phi: alpha, CL, CD, C_N, C_in-plane, F, k, kp.
 
     With ``reuse`` the arrays are this thread's :class:`Scratch` (valid until the next
-    evaluation with ``reuse``): the root finder's inner loop.
+    evaluation with ``reuse``): the root finder's inner loop, whose caller holds
+    ``np.errstate(divide="ignore", invalid="ignore")``.
     """
+    if not reuse:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return _aero_in(phi, p, WorkViews(None, phi.size), False)
+    return _aero_in(phi, p, thread_scratch().at(phi.size), True)
+
+
+def _aero_in(phi: np.ndarray, p: ElementProblem, w: WorkViews,
+             reuse: bool) -> dict[str, np.ndarray]:
+    """:func:`_aero` with the work arrays from ``w`` and errstate already set."""
     sw = p.switches
-    m = phi.size
     const = p._const
-    w = thread_scratch() if reuse else _fresh
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.sin(phi, out=w("sin", m))
-        c = np.cos(phi, out=w("cos", m))
-        abs_s = np.abs(s, out=w("abs_sin", m))
-        # Prandtl (section 3), as tip_loss() and hub_loss(), with the constants precomputed
-        if "loss_factors" in const:  # tip and hub in one evaluation
-            f = np.divide(const["loss_factors"], abs_s, out=w("loss", m, rows=2))
-            F_tip, F_hub = prandtl_factor(f, out=f)
-            F = np.multiply(F_tip, F_hub, out=w("F", m))
+    s = np.sin(phi, out=w["sin"])
+    c = np.cos(phi, out=w["cos"])
+    abs_s = np.abs(s, out=w["abs_sin"])
+    # Prandtl (section 3), as tip_loss() and hub_loss(), with the constants precomputed
+    if "loss_factors" in const:  # tip and hub in one evaluation
+        f = np.divide(const["loss_factors"], abs_s, out=w["loss"])
+        F_tip, F_hub = prandtl_factor(f, out=f)
+        F = np.multiply(F_tip, F_hub, out=w["F"])
+    else:
+        F_tip = prandtl_factor(const["tip_factor"] / abs_s) if sw.tip_loss else None
+        F_hub = prandtl_factor(const["hub_factor"] / abs_s) if sw.hub_loss else None
+        if F_tip is None and F_hub is None:
+            F_tip = F_hub = F = np.ones_like(phi)
+        elif F_hub is None:
+            F_hub, F = np.ones_like(phi), F_tip
+        elif F_tip is None:
+            F_tip, F = np.ones_like(phi), F_hub
         else:
-            F_tip = prandtl_factor(const["tip_factor"] / abs_s) if sw.tip_loss else None
-            F_hub = prandtl_factor(const["hub_factor"] / abs_s) if sw.hub_loss else None
-            if F_tip is None and F_hub is None:
-                F_tip = F_hub = F = np.ones_like(phi)
-            elif F_hub is None:
-                F_hub, F = np.ones_like(phi), F_tip
-            elif F_tip is None:
-                F_tip, F = np.ones_like(phi), F_hub
-            else:
-                F = F_tip * F_hub
-        alpha_deg = np.degrees(phi, out=w("alpha", m))
-        alpha_deg -= const["theta_deg"]  # eq. 5.5
-        if "key_offset" in const:
-            cl, cd = p.airfoils.keyed_coefficients(alpha_deg, const["key_offset"],
-                                                   const["bucket_base"], w if reuse else None)
-        else:
-            cl, cd = p.airfoils.coefficients(alpha_deg, p.airfoil_index)
-        # C_N = CL cos phi + CD sin phi (5.6), C_in-plane = CL sin phi - CD cos phi (5.7)
-        tmp = w("tmp", m)
-        cn = np.multiply(cl, c, out=w("cn", m))
-        cn += np.multiply(cd, s, out=tmp)
-        ct = np.multiply(cl, s, out=w("ct", m))
-        ct -= np.multiply(cd, c, out=tmp)
-        sigma = const["solidity"]
-        four_f_s = np.multiply(F, s, out=w("four_f_s", m))
-        four_f_s *= 4.0
-        k = np.multiply(sigma, cn, out=w("k", m))
-        k /= np.multiply(four_f_s, s, out=tmp)  # k = sigma' C_N / (4 F sin^2 phi)
-        if sw.tangential_induction:
-            kp = np.multiply(sigma, ct, out=w("kp", m))
-            kp /= np.multiply(four_f_s, c, out=tmp)  # k' = sigma' C_T / (4 F sin cos)
-        else:
-            kp = np.zeros_like(phi)
+            F = F_tip * F_hub
+    alpha_deg = np.degrees(phi, out=w["alpha"])
+    alpha_deg -= const["theta_deg"]  # eq. 5.5
+    if "key_offset" in const:
+        cl, cd = p.airfoils.keyed_coefficients(alpha_deg, const["key_offset"],
+                                               const["bucket_base"], w if reuse else None)
+    else:
+        cl, cd = p.airfoils.coefficients(alpha_deg, p.airfoil_index)
+    # C_N = CL cos phi + CD sin phi (5.6), C_in-plane = CL sin phi - CD cos phi (5.7)
+    tmp = w["tmp"]
+    cn = np.multiply(cl, c, out=w["cn"])
+    cn += np.multiply(cd, s, out=tmp)
+    ct = np.multiply(cl, s, out=w["ct"])
+    ct -= np.multiply(cd, c, out=tmp)
+    sigma = const["solidity"]
+    four_f_s = np.multiply(F, s, out=w["four_f_s"])
+    four_f_s *= 4.0
+    k = np.multiply(sigma, cn, out=w["k"])
+    k /= np.multiply(four_f_s, s, out=tmp)  # k = sigma' C_N / (4 F sin^2 phi)
+    if sw.tangential_induction:
+        kp = np.multiply(sigma, ct, out=w["kp"])
+        kp /= np.multiply(four_f_s, c, out=tmp)  # k' = sigma' C_T / (4 F sin cos)
+    else:
+        kp = np.zeros_like(phi)
     return dict(F=F, F_tip=F_tip, F_hub=F_hub, alpha_deg=alpha_deg, cl=cl, cd=cd, cn=cn,
                 ct=ct, k=k, kp=kp, sin=s, cos=c)
-
-
-def _fresh(name: str, m: int, dtype: type = float, rows: int = 1) -> np.ndarray:
-    """A new array, as :class:`Scratch` hands out a kept one."""
-    return np.empty(m if rows == 1 else (rows, m), dtype)
 
 
 def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
@@ -321,7 +363,8 @@ def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
     A root makes tan phi = V(1-a)/(omega r (1+a')) (eq. 7.1.a) with a, a' from the
     element's own loads.
     """
-    return residual_from(_aero(phi, p, reuse=True), phi, p)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return residual_from(_aero(phi, p, reuse=True), phi, p)
 
 
 def residual_from(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem,
@@ -333,7 +376,7 @@ def residual_from(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem,
     lam = p.local_tsr
     hi = p.switches.high_induction
     # 1/(1-a) on the momentum branch, a = k/(1+k), without the pole at k = -1
-    inv = np.add(k, 1.0, out=thread_scratch()("inv", k.size))
+    inv = np.add(k, 1.0, out=thread_scratch().at(k.size)["inv"])
     if hi != "none":
         m = k > HIGH_INDUCTION[hi].branch_k  # the empirical branch: the same a as axial_induction()
         if m.any():

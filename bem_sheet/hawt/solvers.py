@@ -119,11 +119,12 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
 
         def f(x: np.ndarray, sel: np.ndarray) -> np.ndarray:
             # the active set changes only when elements finish: slice the problem then only
+            big = sel.size >= SELECT_BITS_MIN  # work arrays pay off on many elements only
             if last.get("sel") is not sel:
                 last["sel"], last["sub"] = sel, p.take(idx[sel], residual_only=True,
-                                                       scratch=work)
+                                                       scratch=work if big else None)
             q = last["q"] = _aero(x, last["sub"], reuse=True)
-            return residual_from(q, x, last["sub"], out=work("residual", x.size))
+            return residual_from(q, x, last["sub"], out=work("residual", x.size) if big else None)
 
         def keep(finished: np.ndarray, stop: np.ndarray) -> None:
             q, at = last["q"], idx[finished]
@@ -194,7 +195,7 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
 
     The iteration works in place in work arrays (``scratch``, a new
     :class:`~bem_sheet.hawt.kernel.Scratch` unless given; ``f`` must not use the same
-    one for names starting ``chandrupatla_``), with branch-free selects: a fresh
+    one for names starting ``ch_``), with branch-free selects: a fresh
     array per operation costs page faults, and ``numpy.where`` on a random mask mispredicts.
     """
     n = lo.size
@@ -211,40 +212,38 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
     m = act.size
     w = scratch if scratch is not None else Scratch()
     # the state (x1, f1 the newest point; x2, f2 the other bracket end; x3, f3 the point
-    # before; t the next step) and work arrays, as views of length m of kept arrays
-    base = {k: w("chandrupatla_" + k, m) for k in _CH_STATE + _CH_WORK}
-    flags = {k: w("chandrupatla_" + k, m, bool) for k in ("same", "b", "stop", "best1")}
-    mask = w("chandrupatla_mask", m, np.int64)
-    v = {k: a[:m] for k, a in base.items()}
-    np.take(hi, act, out=v["x1"])
-    np.take(f_hi, act, out=v["f1"])
-    np.take(lo, act, out=v["x2"])
-    np.take(f_lo, act, out=v["f2"])
-    x1, f1, x2, f2 = v["x1"], v["f1"], v["x2"], v["f2"]
+    # before; t the next step) and work arrays: views of length m of kept arrays
+    v = w.at(m)
+    x1, f1, x2, f2, x3_, f3_, t_ = (v[k] for k in _CH_STATE)
+    hi.take(act, out=x1, mode="wrap")
+    f_hi.take(act, out=f1, mode="wrap")
+    lo.take(act, out=x2, mode="wrap")
+    f_lo.take(act, out=f2, mode="wrap")
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.clip(f1 / (f1 - f2), 0.05, 0.95)  # first step: linear interpolation
     t = np.where(np.isfinite(t), t, 0.5)
     # termination width: xatol plus the rounding of phi itself (|phi| <= pi)
     tol = xatol + 4.0 * np.finfo(float).eps * np.pi
     if x3 is None:
-        np.copyto(v["x3"], x2)
-        np.copyto(v["f3"], f2)
+        np.copyto(x3_, x2)
+        np.copyto(f3_, f2)
     else:
-        np.take(np.asarray(x3, float), act, out=v["x3"])
-        np.take(np.asarray(f3, float), act, out=v["f3"])
+        np.asarray(x3, float).take(act, out=x3_, mode="wrap")
+        np.asarray(f3, float).take(act, out=f3_, mode="wrap")
         with np.errstate(divide="ignore", invalid="ignore"):
-            t_iqi = _iqi_step(x1, f1, x2, f2, v["x3"], v["f3"], x2 - x1, np.nan)
+            t_iqi = _iqi_step(x1, f1, x2, f2, x3_, f3_, x2 - x1, np.nan)
         ok = np.isfinite(t_iqi) & (t_iqi > 0.0) & (t_iqi < 1.0)
         t = np.where(ok, np.clip(t_iqi, 0.01, 0.99), t)
-    np.copyto(v["t"], t)
+    np.copyto(t_, t)
+    x3, f3, t = x3_, f3_, t_
+    xt, dx, tl, am, u, u2, u3, u4 = (v[k] for k in _CH_WORK)
+    same, b, stop, best1 = (v[k] for k in _CH_FLAGS)
+    mask = v["ch_mask"]
+    mk = mask if m >= SELECT_BITS_MIN else None
     with np.errstate(divide="ignore", invalid="ignore"):
         for it in range(1, maxiter + 1):
             if m == 0:
                 break
-            x1, f1, x2, f2, x3, f3, t = (v[k] for k in _CH_STATE)
-            xt, dx, tl, am, u = v["xt"], v["dx"], v["tl"], v["am"], v["u"]
-            same, b, stop, best1 = (a[:m] for a in flags.values())
-            mk = mask[:m]
             np.subtract(x2, x1, out=xt)  # xt = x1 + t (x2 - x1)
             xt *= t
             xt += x1
@@ -252,16 +251,17 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
             np.greater(ft, 0, out=b)
             np.greater(f1, 0, out=same)
             np.equal(b, same, out=same)  # the new point on x1's side
-            np.copyto(mk, same)
-            np.negative(mk, out=mk)  # all bits set where same
-            _select(mk, x1, x2, x3)  # x3 = where(same, x1, x2)
-            _select(mk, f1, f2, f3)
-            _select(mk, x2, x1, x2)  # x2 = where(same, x2, x1)
-            _select(mk, f2, f1, f2)
-            # x1 <- xt: swap the two arrays rather than copy
-            base["x1"], base["xt"] = base["xt"], base["x1"]
-            v["x1"], v["xt"] = xt, x1
-            x1 = xt
+            if mk is None:  # few elements: numpy.where's new arrays cost less
+                x3, f3 = np.where(same, x1, x2), np.where(same, f1, f2)
+                x2, f2 = np.where(same, x2, x1), np.where(same, f2, f1)
+            else:
+                np.copyto(mk, same)
+                np.negative(mk, out=mk)  # all bits set where same
+                _select(same, mk, x1, x2, x3)  # x3 = where(same, x1, x2)
+                _select(same, mk, f1, f2, f3)
+                _select(same, mk, x2, x1, x2)  # x2 = where(same, x2, x1)
+                _select(same, mk, f2, f1, f2)
+            x1, xt = xt, x1  # x1 <- xt: the two arrays swap roles
             np.copyto(f1, ft)
             if on_stop is None:
                 np.abs(f1, out=am)
@@ -277,8 +277,11 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
             stop |= np.less_equal(am, fatol, out=b)
             stop |= np.logical_not(np.isfinite(am, out=b), out=b)
             # the next step, kept at least tol from x1 and x2 (np.clip with array bounds)
-            _iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5, out=t, work=(u, v["u2"], v["u3"]),
-                      flags=(b, mk))
+            if mk is None:
+                t = _iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5)
+            else:
+                _iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5, out=t, work=(u, u2, u3, u4),
+                          flags=(b, same, mk))
             np.maximum(t, tl, out=t)
             np.subtract(1.0, tl, out=u)
             np.minimum(t, u, out=t)
@@ -296,25 +299,43 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
                 keep = np.flatnonzero(~stop)  # indices gather faster than a mask
                 act = act[keep]
                 m = keep.size
-                for k in _CH_STATE:  # compact the state to the elements still open
-                    np.take(v[k], keep, out=v["u"][:m])
-                    np.copyto(base[k][:m], v["u"][:m])
-                v = {k: a[:m] for k, a in base.items()}
+                # compact the state to the elements still open, each into the first m
+                # entries of its own array (through u, which is free here)
+                state = []
+                for arr in (x1, f1, x2, f2, x3, f3, t):
+                    arr.take(keep, out=u[:m], mode="wrap")
+                    arr = arr[:m]
+                    np.copyto(arr, u[:m])
+                    state.append(arr)
+                x1, f1, x2, f2, x3, f3, t = state
+                xt, dx, tl, am, u, u2, u3, u4 = (a[:m] for a in (xt, dx, tl, am, u, u2, u3,
+                                                                  u4))
+                same, b, stop, best1 = (a[:m] for a in (same, b, stop, best1))
+                mk = mask[:m] if m >= SELECT_BITS_MIN else None
     nit[act] = maxiter
     return root, done, nit, f_root
 
 
-#: Chandrupatla's state and work arrays (names in the Scratch, after "chandrupatla_").
-_CH_STATE = ("x1", "f1", "x2", "f2", "x3", "f3", "t")
-_CH_WORK = ("xt", "dx", "tl", "am", "u", "u2", "u3")
+#: Chandrupatla's state, work arrays and flags (names in the Scratch; kernel.WORK_ARRAYS
+#: gives the flags' and the mask's types).
+_CH_STATE = ("ch_x1", "ch_f1", "ch_x2", "ch_f2", "ch_x3", "ch_f3", "ch_t")
+_CH_WORK = ("ch_xt", "ch_dx", "ch_tl", "ch_am", "ch_u", "ch_u2", "ch_u3", "ch_u4")
+_CH_FLAGS = ("ch_same", "ch_b", "ch_stop", "ch_best1")
+
+#: From this many elements up the root finder works in place and selects with bit masks
+#: (numpy.where mispredicts its branches on a random mask: 44 us against 10 us at 14,000
+#: elements); below, numpy.where and new arrays cost less than the extra calls.
+SELECT_BITS_MIN = 4096
 
 
-def _select(mask: np.ndarray, a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
-    """out = where(mask, a, b), exactly (bit for bit) and without branches: ``mask`` is
-    int64, all bits set (-1) or none (0); ``out`` may be ``a`` or ``b``."""
+def _select(cond: np.ndarray, mask: np.ndarray | None, a: np.ndarray, b: np.ndarray,
+            out: np.ndarray) -> None:
+    """out = where(cond, a, b), bit for bit; ``out`` may be ``a`` but not ``b``. With
+    ``mask`` (int64, -1 where cond, 0 elsewhere) branch-free, by bits."""
+    if mask is None:
+        np.copyto(out, np.where(cond, a, b))
+        return
     o, bi = out.view(np.int64), b.view(np.int64)
-    if out is not a and np.may_share_memory(out, b):  # b is overwritten first: keep its bits
-        bi = bi.copy()
     np.bitwise_xor(a.view(np.int64), bi, out=o)
     o &= mask
     o ^= bi
@@ -322,14 +343,16 @@ def _select(mask: np.ndarray, a: np.ndarray, b: np.ndarray, out: np.ndarray) -> 
 
 def _iqi_step(x1: np.ndarray, f1: np.ndarray, x2: np.ndarray, f2: np.ndarray, x3: np.ndarray,
               f3: np.ndarray, dx: np.ndarray, default: float, out: np.ndarray | None = None,
-              work: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
-              flags: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+              work: tuple[np.ndarray, ...] | None = None,
+              flags: tuple[np.ndarray, np.ndarray, np.ndarray | None] | None = None
+              ) -> np.ndarray:
     """Chandrupatla's next step t (x = x1 + t (x2 - x1), ``dx`` = x2 - x1) by inverse
     quadratic interpolation through the three points, where his test finds it safe;
     ``default`` elsewhere (0.5: bisect). Where the test passes, t is finite.
 
-    ``out``, ``work`` (three float arrays) and ``flags`` (a bool and an int64 array), all
-    of x1's length, make it allocation-free; the numbers are the same either way."""
+    ``out``, ``work`` (four float arrays) and ``flags`` (two bool arrays and an int64 one
+    or None, see :func:`_select`), all of x1's length, make it work in place; the numbers
+    are the same either way."""
     if out is None:
         d21, d31, d23 = f2 - f1, f3 - f1, f2 - f3
         xi = -dx / (x3 - x2)  # (x1 - x2) / (x3 - x2)
@@ -337,8 +360,8 @@ def _iqi_step(x1: np.ndarray, f1: np.ndarray, x2: np.ndarray, f2: np.ndarray, x3
         iqi = (ph * ph < xi) & ((1.0 - ph) ** 2 < 1.0 - xi)
         t = f1 * (f3 / (d21 * d23) - (x3 - x1) / dx * f2 / (d31 * d23))
         return np.where(iqi, t, default)
-    d21, d23, xi = work
-    ok, mk = flags
+    d21, d23, xi, sq = work
+    ok, ok2, mk = flags
     t = out
     np.subtract(f2, f1, out=d21)
     np.subtract(f2, f3, out=d23)
@@ -346,11 +369,11 @@ def _iqi_step(x1: np.ndarray, f1: np.ndarray, x2: np.ndarray, f2: np.ndarray, x3
     np.divide(dx, xi, out=xi)
     np.negative(xi, out=xi)  # (x1 - x2) / (x3 - x2)
     np.divide(d21, d23, out=t)  # ph = (f1 - f2) / (f3 - f2)
-    np.less(np.multiply(t, t, out=mk.view(float)), xi, out=ok)  # ph^2 < xi
+    np.less(np.multiply(t, t, out=sq), xi, out=ok)  # ph^2 < xi
     np.subtract(1.0, xi, out=xi)
     np.subtract(1.0, t, out=t)
     np.multiply(t, t, out=t)
-    ok &= np.less(t, xi, out=mk.view(bool)[: ok.size])  # (1 - ph)^2 < 1 - xi
+    ok &= np.less(t, xi, out=ok2)  # (1 - ph)^2 < 1 - xi
     # t = f1 (f3 / (d21 d23) - (x3 - x1) / dx f2 / (d31 d23)), in that order of operations
     np.subtract(x3, x1, out=xi)
     xi /= dx
@@ -362,10 +385,13 @@ def _iqi_step(x1: np.ndarray, f1: np.ndarray, x2: np.ndarray, f2: np.ndarray, x3
     xi /= d21
     t -= xi
     t *= f1
+    if mk is None:
+        np.copyto(t, np.where(ok, t, default))
+        return t
     np.copyto(mk, ok)
     np.negative(mk, out=mk)
     np.copyto(d23, default)
-    _select(mk, t, d23, t)
+    _select(ok, mk, t, d23, t)
     return t
 
 
