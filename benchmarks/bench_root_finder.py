@@ -1,7 +1,8 @@
 """Benchmark: bem_sheet's own vectorized Chandrupatla against scipy.optimize.elementwise.find_root.
 
 Both solve Ning's residual for every element of a 1000-point NREL 5MW TSR sweep from the
-same brackets (the ones ``solve_bracket`` finds). Prints the time of each, their ratio
+same brackets (the ones ``solve_bracket`` finds; ours also takes the third point it keeps
+for the heavily loaded elements, which find_root has no way to accept). Prints the time of each, their ratio
 measured in this run, and the largest difference in phi. This is why the solver keeps its
 own root finder (see the docstring of ``bem_sheet.hawt.solvers.solve_bracket``).
 
@@ -19,7 +20,7 @@ from scipy.optimize import elementwise
 
 import bem_sheet
 from bem_sheet.hawt.api import build_problem
-from bem_sheet.hawt.kernel import residual
+from bem_sheet.hawt.kernel import residual, thread_scratch
 from bem_sheet.hawt.solvers import _windmill_brackets, chandrupatla
 
 
@@ -35,12 +36,13 @@ def main() -> None:
     V = np.full(tsr.size, case.operating.wind_speed_m_s)
     p = build_problem(case, V, tsr * V / case.rotor.tip_radius_m, np.zeros(tsr.size))
     n = p.size
-    lo, hi, r_lo, r_hi = (np.full(n, np.nan) for _ in range(4))
+    lo, hi, r_lo, r_hi, x3, f3 = (np.full(n, np.nan) for _ in range(6))
     found = np.zeros(n, dtype=bool)
-    _windmill_brackets(p, found, lo, hi, r_lo, r_hi)
+    _windmill_brackets(p, found, lo, hi, r_lo, r_hi, x3, f3)
     idx = np.flatnonzero(found)
     sub = p.take(idx, residual_only=True)
     a, b, fa, fb = lo[idx], hi[idx], r_lo[idx], r_hi[idx]
+    c, fc = x3[idx], f3[idx]  # the third point of the heavily loaded elements
 
     def ours() -> np.ndarray:
         last: dict[str, object] = {}
@@ -50,7 +52,8 @@ def main() -> None:
                 last["sel"], last["sub"] = sel, sub.take(sel, residual_only=True)
             return residual(x, last["sub"])
 
-        return chandrupatla(f, a, b, fa, fb, xatol=1e-13)[0]
+        return chandrupatla(f, a, b, fa, fb, xatol=1e-13, x3=c, f3=fc,
+                            scratch=thread_scratch())[0]
 
     def theirs() -> np.ndarray:
         # find_root passes only the elements still open, and the matching slice of args:
