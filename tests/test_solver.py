@@ -500,4 +500,23 @@ def test_solves_in_threads_equal_the_serial_solve():
     with ThreadPoolExecutor(3) as pool:
         threaded = list(pool.map(lambda c: bem_sheet.sweep(c, tsr=tsr), cases * 2))
     for k, df in enumerate(threaded):
-        pd.testing.assert_frame_equal(df, serial[k % 3])
+        pd.testing.assert_frame_equal(df, serial[k % 3], check_exact=True)
+
+
+def test_work_arrays_are_kept_up_to_a_size_and_reused():
+    """The solver's per-thread work arrays are reused (the same memory on a second request
+    of a length) but not kept past Scratch.MAX_KEPT elements; a large solve still gives
+    the numbers of the same points solved in small pieces."""
+    from bem_sheet.hawt.kernel import Scratch
+
+    w = Scratch()
+    a = w.at(1000)["sin"]
+    assert w.at(1000)["sin"] is a and w("sin", 500).base is a.base
+    big = Scratch.MAX_KEPT + 1
+    assert w.at(big)["sin"].size == big and "sin" in w._arrays
+    assert w._arrays["sin"].size < big  # the long one was not kept
+    case = bem_sheet.load_case("nrel5mw_flat")
+    tsr = np.linspace(3.0, 12.0, 4000)  # 68,000 elements in one chunk
+    whole = bem_sheet.sweep(case, tsr=tsr, chunk=4000)
+    pieces = bem_sheet.sweep(case, tsr=tsr, chunk=150)
+    pd.testing.assert_frame_equal(whole, pieces, check_exact=True)

@@ -48,16 +48,25 @@ class Scratch:
         self._arrays: dict[str, np.ndarray] = {}
         self._views: dict[int, WorkViews] = {}
 
+    #: Longest array kept (elements); longer ones are new on every request, so a thread
+    #: holds at most some 45 arrays of this length (about 24 MB) after a large solve.
+    MAX_KEPT = 65_536
+
     def __call__(self, name: str, m: int, dtype: type = float, rows: int = 1) -> np.ndarray:
+        if m > self.MAX_KEPT:
+            return np.empty(m if rows == 1 else (rows, m), dtype)
         a = self._arrays.get(name)
         if a is None or a.size < rows * m:
+            if a is not None:  # grown: drop the views that keep the old array alive
+                self._views.clear()
             a = self._arrays[name] = np.empty(rows * m, dtype)
-            self._views.clear()  # views of the old array would no longer be this one
         a = a[:rows * m]
         return a if rows == 1 else a.reshape(rows, m)
 
     def at(self, m: int) -> WorkViews:
         """The work arrays of length ``m`` by name (see :data:`WORK_ARRAYS`)."""
+        if m > self.MAX_KEPT:  # new arrays, kept by the returned views only
+            return WorkViews(None, m)
         v = self._views.get(m)
         if v is None:
             if len(self._views) > 64:
