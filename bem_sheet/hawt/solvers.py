@@ -193,10 +193,12 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
     finish: ``finished`` their indices, ``stop`` where they sit in the last call of ``f``,
     so the caller can keep what it computed with f at the root.
 
-    The iteration works in place in work arrays (``scratch``, a new
+    The iteration keeps its state in work arrays (``scratch``, a new
     :class:`~bem_sheet.hawt.kernel.Scratch` unless given; ``f`` must not use the same
-    one for names starting ``ch_``), with branch-free selects: a fresh
-    array per operation costs page faults, and ``numpy.where`` on a random mask mispredicts.
+    one for names starting ``ch_``). From :data:`SELECT_BITS_MIN` elements up it works in
+    place with branch-free selects (a fresh array per operation costs page faults, and
+    ``numpy.where`` on a random mask mispredicts); below, with ``numpy.where``. The
+    numbers are the same either way.
     """
     n = lo.size
     all_idx = np.arange(n)
