@@ -507,7 +507,7 @@ def test_work_arrays_are_kept_up_to_a_size_and_reused():
     """The solver's per-thread work arrays are reused (the same memory on a second request
     of a length) but not kept past Scratch.MAX_KEPT elements; a large solve still gives
     the numbers of the same points solved in small pieces."""
-    from bem_sheet.hawt.kernel import Scratch
+    from bem_sheet.hawt.workspace import Scratch
 
     w = Scratch()
     a = w.at(1000)["sin"]

@@ -36,6 +36,7 @@ import numpy as np
 from ..errors import InputError
 from ..fileio import read_bytes
 from ..resources import airfoils_dir
+from .workspace import WorkViews
 
 NOMINAL_NAME = "nominal"
 
@@ -682,21 +683,6 @@ def load_reynolds_polars(path: str | Path) -> ReynoldsPolars:
 # --------------------------------------------------------------------------- many airfoils
 
 
-class _NewArrays(dict):
-    """Name -> a new work array of length m (what the solver's kernel.WorkViews hands out,
-    kept): the row numbers are integers, one flag is boolean."""
-
-    _DTYPES = {"af_bucket": np.intp, "af_row": np.intp, "af_up": bool}
-
-    def __init__(self, m: int) -> None:
-        super().__init__()
-        self._m = m
-
-    def __missing__(self, name: str) -> np.ndarray:
-        a = self[name] = np.empty(self._m, self._DTYPES.get(name, float))
-        return a
-
-
 class AirfoilSet:
     """Several airfoils evaluated in one vectorized call.
 
@@ -781,13 +767,13 @@ class AirfoilSet:
                            ) -> tuple[np.ndarray, np.ndarray]:
         """(CL, CD) when :attr:`keyed`, with ``offsets`` = :meth:`key_offsets` and ``bases``
         = :meth:`bucket_bases` of the elements' airfoil index (the solver computes them once
-        per problem). ``scratch`` (name -> work array of alpha's length, the solver's
-        kernel.WorkViews) supplies the temporaries and the results when given; the caller
+        per problem). ``scratch`` (name -> work array of alpha's length, a
+        workspace.WorkViews) supplies the temporaries and the results when given; the caller
         then holds ``np.errstate(invalid="ignore")`` (nan angles)."""
         if scratch is None:
             with np.errstate(invalid="ignore"):
                 return self.keyed_coefficients(alpha_deg, offsets, bases,
-                                               _NewArrays(alpha_deg.size))
+                                               WorkViews(None, alpha_deg.size))
         w = scratch
         if alpha_deg.size and -180.0 <= alpha_deg.min() and alpha_deg.max() < 180.0:
             wrapped = alpha_deg  # wrap_deg would return the same numbers
@@ -812,7 +798,7 @@ class AirfoilSet:
                 scratch: Mapping[str, np.ndarray] | None = None) -> np.ndarray:
         """The table row of each key: numpy.searchsorted(keys, key, "right") - 1 clipped to
         [0, n - 2], found through the bucket index (:meth:`_build_buckets`)."""
-        w = scratch if scratch is not None else _NewArrays(key.size)
+        w = scratch if scratch is not None else WorkViews(None, key.size)
         b = w["af_bucket"]
         x = w["af_x"]
         np.add(wrapped, 180.0, out=x)
@@ -836,15 +822,9 @@ class AirfoilSet:
         np.minimum(i, self._keys.size - 2, out=i)
         return i
 
-    def _lookup(self, key: np.ndarray, i: np.ndarray | None = None
-                ) -> tuple[np.ndarray, np.ndarray]:
-        """Linear interpolation of CL and CD in the stacked table, one search for both
-        (rows ``i`` when already located)."""
-        if i is None:
-            i = np.searchsorted(self._keys, key, side="right")
-            i -= 1
-            np.maximum(i, 0, out=i)
-            np.minimum(i, self._keys.size - 2, out=i)
+    def _lookup(self, key: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Linear interpolation of CL and CD in the stacked table, one search for both."""
+        i = np.clip(np.searchsorted(self._keys, key, side="right") - 1, 0, self._keys.size - 2)
         w = (key - self._keys[i]) / self._dk[i]
         return self._cl[i] + w * self._dcl[i], self._cd[i] + w * self._dcd[i]
 

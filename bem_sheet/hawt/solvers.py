@@ -22,13 +22,12 @@ from .corrections import axial_induction, tangential_induction
 from .kernel import (
     ElementLoads,
     ElementProblem,
-    Scratch,
     _aero,
     element_state,
     residual,
     residual_from,
-    thread_scratch,
 )
+from .workspace import Scratch, thread_scratch
 
 #: What :func:`solve_bracket` keeps of the element quantities (kernel._aero) at each root.
 _KEPT = ("k", "F", "kp", "cn", "ct")
@@ -194,7 +193,7 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
     so the caller can keep what it computed with f at the root.
 
     The iteration keeps its state in work arrays (``scratch``, a new
-    :class:`~bem_sheet.hawt.kernel.Scratch` unless given; ``f`` must not use the same
+    :class:`~bem_sheet.hawt.workspace.Scratch` unless given; ``f`` must not use the same
     one for names starting ``ch_``). From :data:`SELECT_BITS_MIN` elements up it works in
     place with branch-free selects (a fresh array per operation costs page faults, and
     ``numpy.where`` on a random mask mispredicts); below, with ``numpy.where``. The
@@ -318,7 +317,7 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
     return root, done, nit, f_root
 
 
-#: Chandrupatla's state, work arrays and flags (names in the Scratch; kernel.WORK_ARRAYS
+#: Chandrupatla's state, work arrays and flags (names in the Scratch; workspace.WORK_ARRAYS
 #: gives the flags' and the mask's types).
 _CH_STATE = ("ch_x1", "ch_f1", "ch_x2", "ch_f2", "ch_x3", "ch_f3", "ch_t")
 _CH_WORK = ("ch_xt", "ch_dx", "ch_tl", "ch_am", "ch_u", "ch_u2", "ch_u3", "ch_u4")
