@@ -112,7 +112,9 @@ def test_rated_power_that_cannot_be_held_is_flagged_at_90_deg(monkeypatch):
     case = bem_sheet.load_case("nrel5mw_flat")
     rated = case.control.rated_power_W / case.control.drivetrain_efficiency
 
-    def fake(case, V, omega, pitch, progress=None):
+    def fake(case, V, omega, pitch, progress=None, *, phi_brackets=None, phi_out=None):
+        if phi_out is not None:  # element roots, for the next solve's brackets
+            phi_out[:] = 0.5
         P = rated * (1.2 + 0.3 * np.asarray(pitch) / 90.0)
         z = np.zeros(np.size(V))
         return {"power_W": P, "thrust_N": z + 1.0, "torque_Nm": P / omega, "cp": z, "ct": z,
@@ -135,6 +137,23 @@ def test_region_2_cp_equals_the_fine_pitch_sweep(curve):
     sw = bem_sheet.sweep("nrel5mw", tsr=[7.55], pitch_deg=0.0)
     np.testing.assert_allclose(r2.tsr, 7.55, rtol=1e-13)
     np.testing.assert_allclose(r2.cp, sw.cp.iloc[0], rtol=1e-12)
+
+
+def test_region_3_rows_equal_a_plain_solve_at_their_pitch(curve):
+    """The pitch iteration solves each step from brackets built from the roots of the
+    steps before (warm starts, with Ning's brackets as the fall-back); its rows must be
+    what a plain solve at the same wind speed, rotor speed and pitch gives."""
+    from bem_sheet.hawt.api import point_loads
+
+    case = bem_sheet.load_case("nrel5mw")
+    r3 = curve[curve.region == REGION_3]
+    assert len(r3) >= 20
+    omega = r3.rotor_speed_rpm.to_numpy() * math.pi / 30.0
+    thrust, torque, bad = point_loads(case, r3.wind_speed_m_s.to_numpy(), omega,
+                                      r3.pitch_deg.to_numpy())
+    assert not bad.any() and r3.converged.all()
+    np.testing.assert_allclose(r3.torque_Nm, torque, rtol=1e-11)
+    np.testing.assert_allclose(r3.thrust_N, thrust, rtol=1e-11)
 
 
 def test_optimal_tsr_is_the_sweeps_maximum():

@@ -520,3 +520,57 @@ def test_work_arrays_are_kept_up_to_a_size_and_reused():
     whole = bem_sheet.sweep(case, tsr=tsr, chunk=4000)
     pieces = bem_sheet.sweep(case, tsr=tsr, chunk=150)
     pd.testing.assert_frame_equal(whole, pieces, check_exact=True)
+
+
+def test_given_brackets_give_the_cold_roots_and_fall_back_where_they_fail():
+    """solve_bracket's phi_brackets (the power curve's warm starts): brackets from the
+    roots at neighbouring pitches give the roots of a solve without them (to 1e-12 rad,
+    every element converged, C_N and C_T to 5e-12, V_rel to 1e-12
+    relative); brackets that hold no
+    root leave the solve exactly as without them; a mix takes what holds and solves the
+    rest as before."""
+    from bem_sheet.hawt.api import build_problem
+    from bem_sheet.hawt.solvers import solve_bracket, warm_brackets
+
+    case = bem_sheet.load_case("nrel5mw_flat")
+    n_el = case.blade.sections
+    V = np.array([12.0, 15.0, 19.0, 24.0])
+    omega = np.full(V.size, 12.1 * math.pi / 30.0)
+
+    def solve(pitch, **kw):
+        sol = solve_bracket(build_problem(case, V, omega, np.asarray(pitch, float)),
+                            full_state=False, **kw)
+        return sol, sol.state.phi.reshape(V.size, n_el)
+
+    pa, pb, pc, x = np.array([4.0, 9.0, 14.0, 20.0]), np.array([8.0, 14.0, 19.0, 26.0]), \
+        np.array([2.0, 6.0, 12.0, 15.0]), np.array([5.3, 11.1, 17.9, 22.2])
+    (_, phi_a), (_, phi_b), (_, phi_c) = solve(pa), solve(pb), solve(pc)
+    cold, phi_cold = solve(x)
+    given = warm_brackets(x[:, None], pa[:, None], phi_a, pb[:, None], phi_b, pc[:, None],
+                          phi_c)
+    assert len(given) == 2
+    for (lo, hi), wide in zip(given, [given[1]] * 2, strict=True):
+        assert np.all(lo >= wide[0]) and np.all(hi <= wide[1])
+    flat = [(lo.ravel(), hi.ravel()) for lo, hi in given]
+    warm, phi_warm = solve(x, phi_brackets=flat)
+    assert warm.converged.all()
+    np.testing.assert_allclose(phi_warm, phi_cold, rtol=0, atol=1e-12)
+    for name in ("cn", "ct"):  # up to dC_N/dphi ~ 6/rad past stall
+        np.testing.assert_allclose(getattr(warm.state, name), getattr(cold.state, name),
+                                   rtol=0, atol=5e-12)
+    np.testing.assert_allclose(warm.state.v_rel, cold.state.v_rel, rtol=1e-12)
+    # the brackets held the roots (no element went back to Ning's brackets): fewer steps
+    assert warm.iterations.max() < cold.iterations.max()
+    # brackets that hold no root: the cold solve, bit for bit
+    off = [(lo + 0.3, hi + 0.3) for lo, hi in flat]
+    same, phi_same = solve(x, phi_brackets=off)
+    assert np.array_equal(phi_same, phi_cold) and np.array_equal(same.iterations,
+                                                                  cold.iterations)
+    # half the elements with a bracket that fails, half with none: the cold roots
+    lo, hi = flat[1][0].copy(), flat[1][1].copy()
+    lo[::2] += 0.3
+    hi[::2] += 0.3
+    lo[1::4] = np.nan
+    mixed, phi_mixed = solve(x, phi_brackets=[(lo, hi)])
+    assert mixed.converged.all()
+    np.testing.assert_allclose(phi_mixed, phi_cold, rtol=0, atol=1e-12)

@@ -112,17 +112,21 @@ def element_loads_per_span(case: Case, v_rel: np.ndarray, cn: np.ndarray, ct: np
 
 def run_solver(case: Case, problem: ElementProblem, *, keep_history: bool = False,
                freeze: bool = True, steps: int | None = None,
-               full_state: bool = True) -> ElementSolution:
+               full_state: bool = True,
+               phi_brackets: Sequence[tuple[np.ndarray, np.ndarray]] | None = None
+               ) -> ElementSolution:
     """Run the solver the case's model names (``bracket`` or ``fixed-point``).
 
-    ``full_state=False`` (sweeps) returns only what the rotor totals need.
+    ``full_state=False`` (sweeps) returns only what the rotor totals need; ``phi_brackets``
+    (the bracket solver only, see :func:`~bem_sheet.hawt.solvers.solve_bracket`) brackets
+    per element to try first.
     """
     m = case.model
     if m.solver == "fixed-point" or keep_history:
         return solve_fixed_point(problem, m.initial_a, m.relaxation,
                                  steps if steps is not None else m.max_iterations,
                                  m.tolerance, freeze=freeze, keep_history=keep_history)
-    return solve_bracket(problem, full_state=full_state)
+    return solve_bracket(problem, full_state=full_state, phi_brackets=phi_brackets)
 
 
 def integration_weights(case: Case) -> np.ndarray:
@@ -355,9 +359,15 @@ def _as_array(name: str, v: Any) -> np.ndarray:
 
 def point_loads(case: Case, wind_speed: np.ndarray, omega: np.ndarray, pitch_deg: np.ndarray, *,
                 progress: Callable[[int, int], None] | None = None,
-                chunk: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                chunk: int | None = None,
+                phi_brackets: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
+                phi_out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Rotor thrust (N) and torque (N m) at each operating point (arrays of equal length:
     wind speed m/s, omega rad/s, pitch deg), and how many elements did not converge there.
+
+    ``phi_brackets`` (pairs lo, hi: one entry per (point, sector, element), as
+    :func:`build_problem` orders them) are brackets for each element's root to try first;
+    ``phi_out`` (same length), when given, receives the roots (rad).
 
     One vectorized solve over the (point, element) pairs, in chunks of about
     :data:`CHUNK_ELEMENTS` elements (arrays that stay in the processor's cache: 12 % faster
@@ -379,8 +389,12 @@ def point_loads(case: Case, wind_speed: np.ndarray, omega: np.ndarray, pitch_deg
     for start in range(0, n_op, chunk):
         sl = slice(start, min(start + chunk, n_op))
         problem = build_problem(case, wind_speed[sl], omega[sl], pitch_deg[sl])
-        sol = run_solver(case, problem, full_state=False)
+        el = slice(sl.start * n_el, sl.stop * n_el)
+        sol = run_solver(case, problem, full_state=False,
+                         phi_brackets=[(b_lo[el], b_hi[el]) for b_lo, b_hi in phi_brackets or ()])
         s = sol.state
+        if phi_out is not None:
+            phi_out[el] = s.phi
         t_span, q_span = element_loads_per_span(case, s.v_rel, s.cn, s.ct, problem.chord,
                                                 problem.r)
         w = np.tile(weights, sl.stop - sl.start)

@@ -33,7 +33,7 @@ from ..errors import InputError
 from ..fileio import atomic_write_text, read_text
 from .api import MAX_SWEEP_POINTS, point_loads, rotor_totals, sweep
 from .case import MAX_WIND_SPEED_M_S, Case, Control, load_case
-from .solvers import chandrupatla
+from .solvers import chandrupatla, warm_brackets
 
 #: Hours in a year (IEC 61400-12-1: N_h = 8760 h).
 HOURS_PER_YEAR = 8760.0
@@ -92,8 +92,11 @@ def speed_schedule_rpm(ctrl: Control, optimal: float, tip_radius_m: float,
 
 
 def _points(case: Case, V: np.ndarray, omega: np.ndarray, pitch: np.ndarray,
-            progress: Callable[[int, int], None] | None = None) -> dict[str, np.ndarray]:
-    thrust, torque, bad = point_loads(case, V, omega, pitch, progress=progress)
+            progress: Callable[[int, int], None] | None = None, *,
+            phi_brackets: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
+            phi_out: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    thrust, torque, bad = point_loads(case, V, omega, pitch, progress=progress,
+                                      phi_brackets=phi_brackets, phi_out=phi_out)
     tot = rotor_totals(case, V, omega, thrust, torque)
     tot["converged"] = bad == 0
     return tot
@@ -140,11 +143,20 @@ def power_curve(case: Case | str, wind_speed_m_s: Sequence[float] | np.ndarray |
     converged = np.ones(n, dtype=bool)
     note = np.array([""] * n, dtype=object)
     idx = np.flatnonzero(running)
+    n_el = case.blade.sections * case.sectors
+    steps = _pitch_steps(ctrl.fine_pitch_deg)
+    # region 3 needs eff x P > rated, so eff x (Betz's 16/27) x 1/2 rho A V^3 > rated: the
+    # pitch steps that bracket its pitch are solved there in the same solve as fine pitch
+    dyn_v = 0.5 * case.operating.air_density_kg_m3 * math.pi * \
+        case.rotor.swept_radius_m ** 2 * V ** 3
+    maybe = np.flatnonzero(running & (eff * BETZ_CP * dyn_v > ctrl.rated_power_W))
+    tot = _points_at_steps(case, V, omega, idx, maybe, steps, progress)
+    phi_fine = np.full((n, n_el), np.nan)
     if idx.size:
-        tot = _points(case, V[idx], omega[idx], pitch[idx], progress)
         for k in out:
-            out[k][idx] = tot[k]
-        converged[idx] = tot["converged"]
+            out[k][idx] = tot["fine"][k]
+        converged[idx] = tot["fine"]["converged"]
+        phi_fine[idx] = tot["fine"]["phi"]
     fine_power = out["power_W"].copy()
     # region 3 (pitch to feather until the electrical power equals the rated power) and the
     # rated wind speed: one vectorized root find over all of them (_rated_roots)
@@ -159,10 +171,23 @@ def power_curve(case: Case | str, wind_speed_m_s: Sequence[float] | np.ndarray |
         beyond = np.flatnonzero(running & (V > V[hi_i]))
         if beyond.size:  # a third point for the first interpolation step
             ends.append(beyond[np.argmin(V[beyond])])
-        bracket = [(float(V[i]), (fine[i] - ctrl.rated_power_W) / ctrl.rated_power_W)
-                   for i in ends]
+        bracket = [(float(V[i]), (fine[i] - ctrl.rated_power_W) / ctrl.rated_power_W,
+                    phi_fine[i]) for i in ends]
+    # the pitch steps where they are not solved yet (a power above Betz's: not expected)
+    have = np.isin(above, maybe)
+    grid = {k: np.zeros((above.size, steps.size) + v.shape[2:], dtype=v.dtype)
+            for k, v in tot["steps"].items()}
+    at = np.searchsorted(maybe, above[have])
+    for k, v in tot["steps"].items():
+        grid[k][have] = v[at]
+    if not have.all():
+        extra = _points_at_steps(case, V, omega, np.zeros(0, dtype=int), above[~have],
+                                 steps)["steps"]
+        for k, v in extra.items():
+            grid[k][~have] = v
     roots = _rated_roots(case, ctrl, lam_opt, V[above], omega[above],
-                         (fine[above] - ctrl.rated_power_W) / ctrl.rated_power_W, bracket)
+                         (fine[above] - ctrl.rated_power_W) / ctrl.rated_power_W,
+                         phi_fine[above], steps, grid, bracket)
     if above.size:
         pitch[above] = roots["pitch"]
         region[above] = REGION_3
@@ -208,11 +233,104 @@ def power_curve(case: Case | str, wind_speed_m_s: Sequence[float] | np.ndarray |
 #: first step at which the power falls below rated closes the bracket; 90 deg is tried only
 #: where none of them does.
 PITCH_BRACKET_STEPS_DEG = (2.0, 6.0, 12.0, 20.0, 35.0)
+#: Betz's limit on the power coefficient, 16/27 (equations.md section 2).
+BETZ_CP = 16.0 / 27.0
+
+
+def _pitch_steps(fine_pitch_deg: float) -> np.ndarray:
+    """The pitch steps of :data:`PITCH_BRACKET_STEPS_DEG` below 90 deg (deg); 90 deg
+    alone when there are none."""
+    steps = [fine_pitch_deg + d for d in PITCH_BRACKET_STEPS_DEG if fine_pitch_deg + d < 90.0]
+    return np.array(steps or [90.0])
+
+
+def _points_at_steps(case: Case, V: np.ndarray, omega: np.ndarray, fine: np.ndarray,
+                     stepped: np.ndarray, steps: np.ndarray,
+                     progress: Callable[[int, int], None] | None = None
+                     ) -> dict[str, dict[str, np.ndarray]]:
+    """One solve: the wind speeds ``V[fine]`` at fine pitch and ``V[stepped]`` at each of
+    the pitch ``steps`` (at the scheduled ``omega``). Returns the rotor totals and element
+    roots (``phi``, rad) of each: "fine" one row per wind speed, "steps" (wind speed,
+    step) arrays, phi (wind speed, step, element)."""
+    ctrl = _control(case)
+    n_el = case.blade.sections * case.sectors
+    ns = steps.size
+    Vs = np.concatenate([V[fine], np.repeat(V[stepped], ns)])
+    ws = np.concatenate([omega[fine], np.repeat(omega[stepped], ns)])
+    ps = np.concatenate([np.full(fine.size, ctrl.fine_pitch_deg), np.tile(steps, stepped.size)])
+    phi = np.empty(Vs.size * n_el)
+    if Vs.size:
+        tot = _points(case, Vs, ws, ps, progress, phi_out=phi)
+    else:
+        tot = {k: np.zeros(0) for k in ("power_W", "thrust_N", "torque_Nm", "cp", "ct", "cq")}
+        tot["converged"] = np.zeros(0, dtype=bool)
+    tot["phi"] = phi.reshape(Vs.size, n_el)
+    k = fine.size
+    return {"fine": {name: v[:k] for name, v in tot.items()},
+            "steps": {name: v[k:].reshape((stepped.size, ns) + v.shape[1:])
+                      for name, v in tot.items()}}
+
+
+class _RootHistory:
+    """The element roots (phi, rad) each problem of a root find over an operating
+    parameter (pitch or wind speed) has been solved at, by parameter value: for the next
+    solve of a problem, the roots at the nearest values either side of it give each
+    element's brackets (solvers.warm_brackets)."""
+
+    def __init__(self, n: int, n_el: int, columns: int = 16) -> None:
+        self.x = np.full((n, columns), np.nan)
+        self.phi = np.full((n, columns, n_el), np.nan)
+        self.used = np.zeros(n, dtype=int)
+
+    def add(self, sel: np.ndarray, x: np.ndarray, phi: np.ndarray) -> None:
+        """Record ``phi`` (len(sel), n_el) at ``x`` for the problems ``sel`` (distinct)."""
+        if sel.size == 0:
+            return
+        col = self.used[sel]
+        if col.max() >= self.x.shape[1]:
+            grow = self.x.shape[1]
+            self.x = np.concatenate([self.x, np.full((self.x.shape[0], grow), np.nan)], axis=1)
+            self.phi = np.concatenate([self.phi, np.full(
+                (self.x.shape[0], grow, self.phi.shape[2]), np.nan)], axis=1)
+        self.x[sel, col] = x
+        self.phi[sel, col] = phi
+        self.used[sel] += 1
+
+    def brackets(self, sel: np.ndarray, x: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Per-element brackets at ``x`` for the problems ``sel`` (solvers.warm_brackets;
+        flattened problem-major, nan where there is no recorded value on one side)."""
+        X = self.x[sel]
+        rows = np.arange(sel.size)
+        xx = x[:, None]
+        below = np.where(X <= xx, X, -np.inf)  # nan compares False: left out
+        above = np.where(X >= xx, X, np.inf)
+        jb, ja = below.argmax(axis=1), above.argmin(axis=1)
+        ok = np.isfinite(below[rows, jb]) & np.isfinite(above[rows, ja])
+        far = np.abs(X - xx)  # the third point: the nearest other recorded value
+        far[rows, jb] = np.inf
+        far[rows, ja] = np.inf
+        far[~np.isfinite(far)] = np.inf
+        jc = far.argmin(axis=1)
+        third = np.isfinite(far[rows, jc])
+        if not third.any():
+            jc = None
+        out = warm_brackets(xx, X[rows, jb][:, None], self.phi[sel, jb], X[rows, ja][:, None],
+                            self.phi[sel, ja],
+                            None if jc is None else X[rows, jc][:, None],
+                            None if jc is None else self.phi[sel, jc])
+        flat = []
+        for k, (lo, hi) in enumerate(out):
+            bad = ~ok if k == len(out) - 1 else ~(ok & third)
+            lo[bad] = np.nan
+            hi[bad] = np.nan
+            flat.append((lo.ravel(), hi.ravel()))
+        return flat
 
 
 def _rated_roots(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray, omega: np.ndarray,
-                 f_fine: np.ndarray, bracket: list[tuple[float, float]] | None
-                 ) -> dict[str, Any]:
+                 f_fine: np.ndarray, phi_fine: np.ndarray, steps: np.ndarray,
+                 grid: dict[str, np.ndarray],
+                 bracket: list[tuple[float, float, np.ndarray]] | None) -> dict[str, Any]:
     """Region 3 and the rated wind speed in one vectorized root find.
 
     Pitch problems (one per wind speed in ``V``, ``f_fine`` > 0: the relative excess
@@ -255,8 +373,14 @@ def _rated_roots(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray, omega
         for k in keys:
             best[k][idx] = tot[k][better]
 
+    n_el = case.blade.sections * case.sectors
+    history = _RootHistory(n, n_el)
+
     def solve_at(x: np.ndarray, sel: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        tot = _points(case, *operating_point(x, sel))
+        phi = np.empty(sel.size * n_el)
+        tot = _points(case, *operating_point(x, sel), phi_brackets=history.brackets(sel, x),
+                      phi_out=phi)
+        history.add(sel, x, phi.reshape(sel.size, n_el))
         return (eff * tot["power_W"] - rated) / rated, tot
 
     def evaluate(x: np.ndarray, sel: np.ndarray) -> np.ndarray:
@@ -268,22 +392,22 @@ def _rated_roots(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray, omega
     held = np.zeros(n_pitch, dtype=bool)
     feathered = {k: np.zeros(n_pitch, dtype=v.dtype) for k, v in best.items()}
     if n_pitch:
-        steps = np.array([fine + d for d in PITCH_BRACKET_STEPS_DEG if fine + d < 90.0] + [90.0])
-        first = steps[:-1] if steps.size > 1 else steps
+        # the pitch steps, solved with fine pitch by the caller (grid: (problem, step))
         rows = np.arange(n_pitch)
-        f_flat, tot = solve_at(np.tile(first, n_pitch), np.repeat(rows, first.size))
-        f_grid = f_flat.reshape(n_pitch, first.size)
-        for col in range(first.size):
-            keep_best(np.full(n_pitch, first[col]), rows, f_grid[:, col],
-                      {k: v.reshape(n_pitch, first.size)[:, col] for k, v in tot.items()})
-        if first[-1] == 90.0:
+        history.add(rows, np.full(n_pitch, fine), phi_fine)
+        f_grid = (eff * grid["power_W"] - rated) / rated
+        for col in range(steps.size):
+            keep_best(np.full(n_pitch, steps[col]), rows, f_grid[:, col],
+                      {k: grid[k][:, col] for k in keys})
+            history.add(rows, np.full(n_pitch, steps[col]), grid["phi"][:, col])
+        if steps[-1] == 90.0:
             for k in keys:
-                feathered[k] = tot[k].reshape(n_pitch, first.size)[:, -1]
-        ends = np.column_stack([np.full(n_pitch, fine), np.broadcast_to(first, f_grid.shape)])
+                feathered[k] = grid[k][:, -1]
+        ends = np.column_stack([np.full(n_pitch, fine), np.broadcast_to(steps, f_grid.shape)])
         f_ends = np.column_stack([f_fine, f_grid])
         falls = f_grid <= 0
         none = ~falls.any(axis=1)
-        if none.any() and steps.size > 1:  # last resort: fully feathered
+        if none.any() and steps[-1] < 90.0:  # last resort: fully feathered
             idx = np.flatnonzero(none)
             f90, tot90 = solve_at(np.full(idx.size, 90.0), idx)
             keep_best(np.full(idx.size, 90.0), idx, f90, tot90)
@@ -302,10 +426,12 @@ def _rated_roots(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray, omega
         x3[:n_pitch] = np.where(has, ends[rows, nxt], np.nan)
         f3[:n_pitch] = np.where(has, f_ends[rows, nxt], np.nan)
     if bracket is not None:
-        (lo[-1], f_lo[-1]), (hi[-1], f_hi[-1]) = bracket[:2]
+        (lo[-1], f_lo[-1], _), (hi[-1], f_hi[-1], _) = bracket[:2]
         if len(bracket) > 2:
-            x3[-1], f3[-1] = bracket[2]
-        for v_end, f in bracket[:2]:  # the ends, already solved at fine pitch
+            x3[-1], f3[-1], _ = bracket[2]
+        for v_end, _f, phi in bracket:  # the ends, already solved at fine pitch
+            history.add(np.array([n - 1]), np.array([v_end]), phi[None, :])
+        for v_end, f, _ in bracket[:2]:
             if abs(f) < best_f[-1]:
                 best_x[-1], best_f[-1] = v_end, abs(f)
     solve = np.flatnonzero(np.concatenate([held, [bracket is not None] * (n - n_pitch)]))

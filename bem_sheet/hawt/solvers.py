@@ -13,7 +13,7 @@ Both share the element equations of :mod:`bem_sheet.hawt.kernel`:
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,7 +52,9 @@ class ElementSolution:
 
 
 def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *,
-                  full_state: bool = True) -> ElementSolution:
+                  full_state: bool = True,
+                  phi_brackets: Sequence[tuple[np.ndarray, np.ndarray]] | None = None
+                  ) -> ElementSolution:
     """Solve every element with Ning's residual and a bracketing root finder.
 
     Brackets are tried in Ning's order: (0, pi/2], in three pieces, the tightest first
@@ -63,6 +65,12 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
     (pi/2, pi). Elements with no sign change in any
     of them are not converged: they get the phi of least |residual| on a scan and are
     flagged.
+
+    ``phi_brackets`` (pairs lo, hi; rad, nan where there is none) are brackets known from
+    elsewhere, e.g. from the roots of the same element at neighbouring operating points
+    (the power curve's pitch iteration, :func:`warm_brackets`), tried in turn: where the
+    residual rises through zero in one (R(lo) <= 0 <= R(hi)), the root finder starts
+    there, and Ning's brackets are tried only for the elements none of them holds.
 
     The root finder is this module's own vectorized Chandrupatla (:func:`chandrupatla`), not
     ``scipy.optimize.elementwise.find_root`` (the same method, scipy >= 1.15): find_root
@@ -96,7 +104,19 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
         r_lo[idx], r_hi[idx] = f_lo[ok], f_hi[ok]
         found[idx] = True
 
-    decided = _windmill_brackets(p, found, lo, hi, r_lo, r_hi, x3, f3)
+    for given in phi_brackets or ():
+        _given_bracket(p, given, found, lo, hi, r_lo, r_hi)
+    rest = np.flatnonzero(~found)
+    if rest.size == n:
+        decided = _windmill_brackets(p, found, lo, hi, r_lo, r_hi, x3, f3)
+    else:  # Ning's brackets for the elements the given bracket does not hold
+        decided = np.ones(n, dtype=bool)
+        if rest.size:
+            arrays = (found, lo, hi, r_lo, r_hi, x3, f3)
+            parts = [a[rest] for a in arrays]
+            decided[rest] = _windmill_brackets(p.take(rest), *parts)
+            for a, part in zip(arrays, parts, strict=True):
+                a[rest] = part
     try_bracket(PHI_EPS, np.pi / 2, skip=decided)  # a residual not finite at phi0 or phi_u
     _scan_windmill(p, found, lo, hi, r_lo, r_hi)
     # Ning 2014 (and CCBlade): the propeller-brake root only where R(-pi/4) < 0 < R(-eps);
@@ -394,6 +414,64 @@ def _iqi_step(x1: np.ndarray, f1: np.ndarray, x2: np.ndarray, f2: np.ndarray, x3
     np.copyto(d23, default)
     _select(ok, mk, t, d23, t)
     return t
+
+
+def _given_bracket(p: ElementProblem, given: tuple[np.ndarray, np.ndarray],
+                   found: np.ndarray, lo: np.ndarray, hi: np.ndarray, r_lo: np.ndarray,
+                   r_hi: np.ndarray) -> None:
+    """Take one of solve_bracket's ``phi_brackets`` where the residual rises through zero
+    in it, for the elements not found yet."""
+    b_lo, b_hi = (np.asarray(b, dtype=float) for b in given)
+    cand = np.flatnonzero(~found & np.isfinite(b_lo) & np.isfinite(b_hi) & (b_lo < b_hi))
+    if cand.size == 0:
+        return
+    sub = p.take(cand, residual_only=True)
+    f_lo = residual(b_lo[cand], sub)
+    f_hi = residual(b_hi[cand], sub)
+    ok = (f_lo <= 0) & (f_hi >= 0)  # false where either is nan
+    idx = cand[ok]
+    lo[idx], hi[idx], r_lo[idx], r_hi[idx] = b_lo[idx], b_hi[idx], f_lo[ok], f_hi[ok]
+    found[idx] = True
+
+
+def warm_brackets(x: np.ndarray, x_a: np.ndarray, phi_a: np.ndarray, x_b: np.ndarray,
+                  phi_b: np.ndarray, x_c: np.ndarray | None = None,
+                  phi_c: np.ndarray | None = None, margin: float = 1e-12
+                  ) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Brackets for each element's root at an operating parameter ``x`` (the pitch, say)
+    from its roots ``phi_a``, ``phi_b`` (rad) at ``x_a <= x <= x_b`` and, optionally,
+    ``phi_c`` at a third value ``x_c``; for :func:`solve_bracket`'s ``phi_brackets``,
+    tightest first. The x arrays broadcast against the phi arrays (one x per operating
+    point, one phi per element: shapes (m, 1) and (m, n)).
+
+    * wide: [min(phi_a, phi_b) - margin, max(phi_a, phi_b) + margin], which holds the
+      root wherever phi moves monotonically with x between x_a and x_b (``margin``
+      covers the roots' own tolerance);
+    * tight, given the third point: q +- (2 |q - l| + margin) within the wide one, with
+      q the quadratic through the three points at x and l the straight line between a
+      and b (their difference estimates l's error, which is q's error at the previous
+      order).
+
+    solve_bracket checks the residual's signs at each and goes on to the next where
+    they do not hold the root."""
+    x, x_a, x_b = (np.asarray(v, dtype=float) for v in (x, x_a, x_b))
+    phi_a = np.asarray(phi_a, dtype=float)
+    phi_b = np.asarray(phi_b, dtype=float)
+    wide = (np.minimum(phi_a, phi_b) - margin, np.maximum(phi_a, phi_b) + margin)
+    if x_c is None or phi_c is None:
+        return [wide]
+    x_c = np.asarray(x_c, dtype=float)
+    span = x_b - x_a
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope = np.where(span > 0, (phi_b - phi_a) / span, 0.0)
+        line = phi_a + slope * (x - x_a)
+        # Newton's form: q = l + (phi_c - l(x_c)) (x - x_a)(x - x_b) / ((x_c - x_a)(x_c - x_b))
+        bend = (np.asarray(phi_c, dtype=float) - (phi_a + slope * (x_c - x_a))) * \
+            ((x - x_a) * (x - x_b) / ((x_c - x_a) * (x_c - x_b)))
+    q = line + bend
+    half = 2.0 * np.abs(bend) + margin
+    tight = (np.maximum(q - half, wide[0]), np.minimum(q + half, wide[1]))
+    return [tight, wide]
 
 
 def _windmill_brackets(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.ndarray,
