@@ -425,6 +425,40 @@ def test_root_finder_against_brentq_and_its_third_point_first_step():
     np.testing.assert_allclose(x_s, r, atol=1e-13)
     np.testing.assert_array_equal(f_s, g(x_s, np.arange(r.size)))
 
+    # x_first: the first point evaluated is the caller's where it lies inside the bracket
+    # (rows 0-6), the usual step elsewhere (rows 7, 8: outside, nan); the roots as before
+    first = np.concatenate([r[:7] + 1e-3, [r[7] + 0.9, np.nan]])
+    calls.clear()
+    every = np.arange(r.size)
+    x_f, done_f, _, _ = chandrupatla(g_kept, lo, hi, g(lo, every), g(hi, every),
+                                     xatol=1e-13, x_first=first)
+    assert done_f.all()
+    np.testing.assert_allclose(x_f, r, atol=1e-13)
+    first_x, first_sel = calls[0]
+    np.testing.assert_array_equal(first_sel, every)
+    np.testing.assert_allclose(first_x[:7], r[:7] + 1e-3, rtol=0, atol=1e-15)
+    assert np.all(np.abs(first_x[7:] - r[7:]) > 0.01)  # the linear step, not the caller's
+
+
+def test_cubic_first_point_is_the_root_of_the_cubic_through_four_points():
+    """operation.cubic_first_point: exact (to the sampling's linear interpolation of a
+    cubic, here 1e-6) for points on a cubic, the four around the sign change chosen; nan
+    where a needed point is missing (not finite)."""
+    from bem_sheet.hawt.operation import cubic_first_point
+
+    root = np.array([3.3, 7.1, 15.2, 24.0])
+    x = np.tile(np.array([0.0, 2.0, 6.0, 12.0, 20.0, 35.0]), (root.size, 1))
+    # decreasing cubics with one real root each: f = -(x - root)(1 + 0.01 (x - root)^2)
+    d = x - root[:, None]
+    f = -d * (1.0 + 0.01 * d * d)
+    j = np.argmax(f[:, 1:] <= 0, axis=1)  # the bracket [x_j, x_j+1]
+    got = cubic_first_point(x, f, j)
+    np.testing.assert_allclose(got, root, rtol=0, atol=1e-6)
+    f[2, 4] = np.inf  # a point of the third row's four is missing
+    got = cubic_first_point(x, f, j)
+    assert np.isnan(got[2]) and np.isfinite(got[[0, 1, 3]]).all()
+    assert np.isnan(cubic_first_point(x[:, :3], f[:, :3], np.zeros(root.size, int))).all()
+
 
 def test_bucketed_airfoil_lookup_is_searchsorteds_row_exactly():
     """AirfoilSet finds table rows through a uniform bucket index; every row (and so every

@@ -191,7 +191,7 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
 def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = None,
                  f_hi: np.ndarray | None = None, *, xatol: float = 1e-13, fatol: float = 1e-14,
                  maxiter: int = 200, x3: np.ndarray | None = None,
-                 f3: np.ndarray | None = None,
+                 f3: np.ndarray | None = None, x_first: np.ndarray | None = None,
                  on_stop: Callable[[np.ndarray, np.ndarray], None] | None = None,
                  scratch: Scratch | None = None
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -202,8 +202,9 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
     A first step by linear interpolation, then inverse quadratic interpolation where it
     is safe, bisection otherwise (given a third point ``x3``, ``f3`` outside the bracket,
     already evaluated, the first step is inverse quadratic through the three where that is
-    safe). Converged elements leave the active set, so each
-    iteration evaluates only the elements still open. Returns (root, converged,
+    safe; given ``x_first`` inside the bracket, the first point is that). Converged
+    elements leave the active set, so each iteration evaluates only the elements still
+    open. Returns (root, converged,
     iterations, f(root)); the root is the bracket end of least |f| once the bracket is
     narrower than 2 tol or |f| <= ``fatol``.
 
@@ -255,6 +256,10 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
             t_iqi = _iqi_step(x1, f1, x2, f2, x3_, f3_, x2 - x1, np.nan)
         ok = np.isfinite(t_iqi) & (t_iqi > 0.0) & (t_iqi < 1.0)
         t = np.where(ok, np.clip(t_iqi, 0.01, 0.99), t)
+    if x_first is not None:  # the caller's first point, where it lies inside the bracket
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t_first = (np.asarray(x_first, float)[act] - x1) / (x2 - x1)
+        t = np.where(np.isfinite(t_first) & (t_first > 0.0) & (t_first < 1.0), t_first, t)
     np.copyto(t_, t)
     x3, f3, t = x3_, f3_, t_
     xt, dx, tl, am, u, u2, u3, u4 = (v[k] for k in _CH_WORK)
