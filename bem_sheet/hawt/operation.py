@@ -335,15 +335,20 @@ def _rated_roots(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray, omega
 
     Pitch problems (one per wind speed in ``V``, ``f_fine`` > 0: the relative excess
     (eff P - rated)/rated at fine pitch): the smallest pitch in [fine pitch, 90] deg at
-    which eff x P_aero = rated. The pitch steps of :data:`PITCH_BRACKET_STEPS_DEG` are
-    evaluated in one solve; the first sign change brackets the root (90 deg only where
-    none of them changes sign; ``held`` is False where the power stays above rated even
-    there). The rated-wind-speed problem (when ``bracket`` gives its two ends from the
-    fine-pitch solve, and the next wind speed above it if there is one: wind speed and
-    relative excess at each): the wind speed at which the fine-pitch power on the speed
-    schedule reaches rated. Both are driven to zero together by the vectorized
-    Chandrupatla (one BEM solve per step for all of them). Each problem returns the
-    evaluated point of least |excess|, with its rotor totals (no solve is repeated).
+    which eff x P_aero = rated. The pitch steps of :data:`PITCH_BRACKET_STEPS_DEG`
+    (``grid``: rotor totals and element roots ``phi``, per problem and step, solved by the
+    caller with fine pitch, ``phi_fine``) give the bracket: the first sign change (90 deg
+    only where none of them changes sign; ``held`` is False where the power stays above
+    rated even there); the first point is the root of the cubic through the four steps
+    around it (:func:`cubic_first_point`). The rated-wind-speed problem (when ``bracket``
+    gives its two ends from the fine-pitch solve, and the next wind speed above it if
+    there is one: wind speed, relative excess and element roots at each): the wind speed
+    at which the fine-pitch power on the speed schedule reaches rated. Both are driven to
+    zero together by the vectorized Chandrupatla (one BEM solve per step for all of
+    them); each solve starts its elements from brackets built from their roots at the
+    nearest values already solved (:class:`_RootHistory`, solvers.warm_brackets). Each
+    problem returns the evaluated point of least |excess|, with its rotor totals (no
+    solve is repeated).
     """
     eff, rated, fine = ctrl.drivetrain_efficiency, ctrl.rated_power_W, ctrl.fine_pitch_deg
     R = case.rotor.tip_radius_m
