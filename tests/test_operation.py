@@ -156,6 +156,21 @@ def test_region_3_rows_equal_a_plain_solve_at_their_pitch(curve):
     np.testing.assert_allclose(r3.thrust_N, thrust, rtol=1e-11)
 
 
+def test_pitch_steps_solved_apart_give_the_same_curve(monkeypatch):
+    """The pitch steps are solved with fine pitch where Betz's limit allows region 3, and
+    in a solve of their own for any wind speed above rated outside that set: with the
+    set emptied (the limit set to 0) every step takes the second path, and the curve is
+    the same to the last bit."""
+    from bem_sheet.hawt import operation
+
+    case = bem_sheet.load_case("nrel5mw_flat")
+    merged = power_curve(case)
+    monkeypatch.setattr(operation, "BETZ_CP", 0.0)
+    apart = power_curve(case)
+    pd.testing.assert_frame_equal(merged, apart, check_exact=True)
+    assert merged.attrs == apart.attrs and (merged.region == REGION_3).sum() >= 20
+
+
 def test_optimal_tsr_is_the_sweeps_maximum():
     lam, cp = optimal_tsr("nrel5mw")
     grid = bem_sheet.sweep("nrel5mw", tsr=np.linspace(lam - 0.3, lam + 0.3, 61))
