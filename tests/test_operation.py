@@ -171,6 +171,35 @@ def test_pitch_steps_solved_apart_give_the_same_curve(monkeypatch):
     assert merged.attrs == apart.attrs and (merged.region == REGION_3).sum() >= 20
 
 
+def test_power_curve_without_warm_starts_is_the_same_curve(monkeypatch):
+    """Past WARM_START_MAX_VALUES kept roots (some 73,000 wind speeds) the pitch iteration
+    keeps none and solves every step cold: the same curve, region 2 to the last bit and
+    region 3 within the root find's tolerance (rated power to 1e-9)."""
+    from bem_sheet.hawt import api, operation
+
+    case = bem_sheet.load_case("nrel5mw_flat")
+    warm = power_curve(case)
+    kept = []
+    real = api.point_loads
+
+    def spy(*args, **kw):
+        kept.append((kw.get("phi_brackets"), kw.get("phi_out")))
+        return real(*args, **kw)
+
+    monkeypatch.setattr(operation, "point_loads", spy)
+    monkeypatch.setattr(operation, "WARM_START_MAX_VALUES", 0)
+    cold = power_curve(case)
+    assert kept and all(b is None and o is None for b, o in kept)
+    r2, r3 = warm.region < REGION_3, warm.region == REGION_3
+    pd.testing.assert_frame_equal(warm[r2], cold[r2], check_exact=True)
+    assert cold.converged.all() and (cold.region == warm.region).all()
+    np.testing.assert_allclose(cold.electrical_power_W[r3], case.control.rated_power_W,
+                               rtol=1e-9)
+    np.testing.assert_allclose(cold.pitch_deg, warm.pitch_deg, rtol=0, atol=1e-6)
+    assert cold.attrs["rated_wind_speed_m_s"] == pytest.approx(
+        warm.attrs["rated_wind_speed_m_s"], abs=1e-9)
+
+
 def test_optimal_tsr_is_the_sweeps_maximum():
     lam, cp = optimal_tsr("nrel5mw")
     grid = bem_sheet.sweep("nrel5mw", tsr=np.linspace(lam - 0.3, lam + 0.3, 61))

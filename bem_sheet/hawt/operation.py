@@ -144,14 +144,17 @@ def power_curve(case: Case | str, wind_speed_m_s: Sequence[float] | np.ndarray |
     note = np.array([""] * n, dtype=object)
     idx = np.flatnonzero(running)
     n_el = case.blade.sections * case.sectors
+    # the element roots kept for the pitch iteration's warm starts: none where they would
+    # take more memory than WARM_START_MAX_VALUES (the solves then start cold)
+    n_keep = n_el if n * n_el * _RootHistory.COLUMNS <= WARM_START_MAX_VALUES else 0
     steps = _pitch_steps(ctrl.fine_pitch_deg)
     # region 3 needs eff x P > rated, so eff x (Betz's 16/27) x 1/2 rho A V^3 > rated: the
     # pitch steps that bracket its pitch are solved there in the same solve as fine pitch
     dyn_v = 0.5 * case.operating.air_density_kg_m3 * math.pi * \
         case.rotor.swept_radius_m ** 2 * V ** 3
     maybe = np.flatnonzero(running & (eff * BETZ_CP * dyn_v > ctrl.rated_power_W))
-    tot = _points_at_steps(case, V, omega, idx, maybe, steps, progress)
-    phi_fine = np.full((n, n_el), np.nan)
+    tot = _points_at_steps(case, V, omega, idx, maybe, steps, progress, keep_phi=n_keep > 0)
+    phi_fine = np.full((n, n_keep), np.nan)
     if idx.size:
         for k in out:
             out[k][idx] = tot["fine"][k]
@@ -182,7 +185,7 @@ def power_curve(case: Case | str, wind_speed_m_s: Sequence[float] | np.ndarray |
         grid[k][have] = v[at]
     if not have.all():
         extra = _points_at_steps(case, V, omega, np.zeros(0, dtype=int), above[~have],
-                                 steps)["steps"]
+                                 steps, keep_phi=n_keep > 0)["steps"]
         for k, v in extra.items():
             grid[k][~have] = v
     roots = _rated_roots(case, ctrl, lam_opt, V[above], omega[above],
@@ -235,6 +238,9 @@ def power_curve(case: Case | str, wind_speed_m_s: Sequence[float] | np.ndarray |
 PITCH_BRACKET_STEPS_DEG = (2.0, 6.0, 12.0, 20.0, 35.0)
 #: Betz's limit on the power coefficient, 16/27 (equations.md section 2).
 BETZ_CP = 16.0 / 27.0
+#: Most element roots (wind speeds x elements x 16) the power curve keeps for its warm
+#: starts: 20 million (160 MB), some 73,000 wind speeds of a 17-element blade.
+WARM_START_MAX_VALUES = 20_000_000
 
 
 def _pitch_steps(fine_pitch_deg: float) -> np.ndarray:
@@ -246,21 +252,21 @@ def _pitch_steps(fine_pitch_deg: float) -> np.ndarray:
 
 def _points_at_steps(case: Case, V: np.ndarray, omega: np.ndarray, fine: np.ndarray,
                      stepped: np.ndarray, steps: np.ndarray,
-                     progress: Callable[[int, int], None] | None = None
-                     ) -> dict[str, dict[str, np.ndarray]]:
+                     progress: Callable[[int, int], None] | None = None, *,
+                     keep_phi: bool = True) -> dict[str, dict[str, np.ndarray]]:
     """One solve: the wind speeds ``V[fine]`` at fine pitch and ``V[stepped]`` at each of
     the pitch ``steps`` (at the scheduled ``omega``). Returns the rotor totals and element
-    roots (``phi``, rad) of each: "fine" one row per wind speed, "steps" (wind speed,
-    step) arrays, phi (wind speed, step, element)."""
+    roots (``phi``, rad; none, a width of 0, unless ``keep_phi``) of each: "fine" one row
+    per wind speed, "steps" (wind speed, step) arrays, phi (wind speed, step, element)."""
     ctrl = _control(case)
-    n_el = case.blade.sections * case.sectors
+    n_el = case.blade.sections * case.sectors if keep_phi else 0
     ns = steps.size
     Vs = np.concatenate([V[fine], np.repeat(V[stepped], ns)])
     ws = np.concatenate([omega[fine], np.repeat(omega[stepped], ns)])
     ps = np.concatenate([np.full(fine.size, ctrl.fine_pitch_deg), np.tile(steps, stepped.size)])
     phi = np.empty(Vs.size * n_el)
     if Vs.size:
-        tot = _points(case, Vs, ws, ps, progress, phi_out=phi)
+        tot = _points(case, Vs, ws, ps, progress, phi_out=phi if keep_phi else None)
     else:
         tot = {k: np.zeros(0) for k in ("power_W", "thrust_N", "torque_Nm", "cp", "ct", "cq")}
         tot["converged"] = np.zeros(0, dtype=bool)
@@ -275,16 +281,20 @@ class _RootHistory:
     """The element roots (phi, rad) each problem of a root find over an operating
     parameter (pitch or wind speed) has been solved at, by parameter value: for the next
     solve of a problem, the roots at the nearest values either side of it give each
-    element's brackets (solvers.warm_brackets)."""
+    element's brackets (solvers.warm_brackets). With n_el = 0 it keeps nothing and gives
+    no brackets."""
 
-    def __init__(self, n: int, n_el: int, columns: int = 16) -> None:
+    #: Values recorded per problem before the arrays grow (the steps and the iterations).
+    COLUMNS = 16
+
+    def __init__(self, n: int, n_el: int, columns: int = COLUMNS) -> None:
         self.x = np.full((n, columns), np.nan)
         self.phi = np.full((n, columns, n_el), np.nan)
         self.used = np.zeros(n, dtype=int)
 
     def add(self, sel: np.ndarray, x: np.ndarray, phi: np.ndarray) -> None:
         """Record ``phi`` (len(sel), n_el) at ``x`` for the problems ``sel`` (distinct)."""
-        if sel.size == 0:
+        if sel.size == 0 or self.phi.shape[2] == 0:
             return
         col = self.used[sel]
         if col.max() >= self.x.shape[1]:
@@ -296,9 +306,13 @@ class _RootHistory:
         self.phi[sel, col] = phi
         self.used[sel] += 1
 
-    def brackets(self, sel: np.ndarray, x: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    def brackets(self, sel: np.ndarray, x: np.ndarray
+                 ) -> list[tuple[np.ndarray, np.ndarray]] | None:
         """Per-element brackets at ``x`` for the problems ``sel`` (solvers.warm_brackets;
-        flattened problem-major, nan where there is no recorded value on one side)."""
+        flattened problem-major, nan where there is no recorded value on one side); None
+        when nothing is kept."""
+        if self.phi.shape[2] == 0:
+            return None
         X = self.x[sel]
         rows = np.arange(sel.size)
         xx = x[:, None]
@@ -378,13 +392,13 @@ def _rated_roots(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray, omega
         for k in keys:
             best[k][idx] = tot[k][better]
 
-    n_el = case.blade.sections * case.sectors
+    n_el = phi_fine.shape[1]  # 0: no warm starts (see power_curve)
     history = _RootHistory(n, n_el)
 
     def solve_at(x: np.ndarray, sel: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         phi = np.empty(sel.size * n_el)
         tot = _points(case, *operating_point(x, sel), phi_brackets=history.brackets(sel, x),
-                      phi_out=phi)
+                      phi_out=phi if n_el else None)
         history.add(sel, x, phi.reshape(sel.size, n_el))
         return (eff * tot["power_W"] - rated) / rated, tot
 
