@@ -93,13 +93,13 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
         todo = ~found if skip is None else ~found & ~skip
         if not todo.any():
             return
-        sub = p.take(todo)
-        f_lo = residual(np.full(sub.size, b_lo), sub)
-        f_hi = residual(np.full(sub.size, b_hi), sub)
+        cand = np.flatnonzero(todo)
+        f_lo, f_hi = _residual_at_ends(p, cand, np.full(cand.size, b_lo),
+                                       np.full(cand.size, b_hi))
         ok = np.isfinite(f_lo) & np.isfinite(f_hi) & (np.sign(f_lo) * np.sign(f_hi) <= 0)
         if rising:
             ok &= (f_lo < 0) & (f_hi > 0)
-        idx = np.flatnonzero(todo)[ok]
+        idx = cand[ok]
         lo[idx], hi[idx] = b_lo, b_hi
         r_lo[idx], r_hi[idx] = f_lo[ok], f_hi[ok]
         found[idx] = True
@@ -421,6 +421,22 @@ def _iqi_step(x1: np.ndarray, f1: np.ndarray, x2: np.ndarray, f2: np.ndarray, x3
     return t
 
 
+def _residual_at_ends(p: ElementProblem, idx: np.ndarray | None, phi_lo: np.ndarray,
+                      phi_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The residual of the elements ``idx`` of ``p`` (None: all) at both ends of their
+    brackets: below :data:`SELECT_BITS_MIN` elements in one evaluation of both stacked
+    (the residual is element by element, so the numbers are the same; few elements cost
+    mostly the evaluation's fixed part), above in two."""
+    n = phi_lo.size
+    if n < SELECT_BITS_MIN:
+        rows = np.arange(n) if idx is None else idx
+        both = residual(np.concatenate([phi_lo, phi_hi]),
+                        p.take(np.concatenate([rows, rows]), residual_only=True))
+        return both[:n], both[n:]
+    sub = p if idx is None else p.take(idx, residual_only=True)
+    return residual(phi_lo, sub), residual(phi_hi, sub)
+
+
 def _given_bracket(p: ElementProblem, given: tuple[np.ndarray, np.ndarray],
                    found: np.ndarray, lo: np.ndarray, hi: np.ndarray, r_lo: np.ndarray,
                    r_hi: np.ndarray) -> None:
@@ -430,10 +446,7 @@ def _given_bracket(p: ElementProblem, given: tuple[np.ndarray, np.ndarray],
     cand = np.flatnonzero(~found & np.isfinite(b_lo) & np.isfinite(b_hi) & (b_lo < b_hi))
     if cand.size == 0:
         return
-    # both ends in one evaluation (the residual is element by element)
-    sub = p.take(np.concatenate([cand, cand]), residual_only=True)
-    f = residual(np.concatenate([b_lo[cand], b_hi[cand]]), sub)
-    f_lo, f_hi = f[:cand.size], f[cand.size:]
+    f_lo, f_hi = _residual_at_ends(p, cand, b_lo[cand], b_hi[cand])
     ok = (f_lo <= 0) & (f_hi >= 0)  # false where either is nan
     idx = cand[ok]
     lo[idx], hi[idx], r_lo[idx], r_hi[idx] = b_lo[idx], b_hi[idx], f_lo[ok], f_hi[ok]
@@ -505,14 +518,7 @@ def _windmill_brackets(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi:
     top = np.pi / 2 - 1e-9
     phi0 = np.clip(np.arctan2(2.0 / 3.0, p.local_tsr), PHI_EPS + 1e-9, top)
     phi_u = np.clip(np.arctan2(1.0, p.local_tsr), PHI_EPS + 2e-9, top)
-    n = phi0.size
-    if n < SELECT_BITS_MIN:  # few elements: both ends in one evaluation (fixed costs)
-        both = residual(np.concatenate([phi0, phi_u]),
-                        p.take(np.tile(np.arange(n), 2), residual_only=True))
-        r0, r_u = both[:n], both[n:]
-    else:
-        r0 = residual(phi0, p)
-        r_u = residual(phi_u, p)
+    r0, r_u = _residual_at_ends(p, None, phi0, phi_u)
     decided = np.isfinite(r0) & np.isfinite(r_u) & (phi_u > phi0)
 
     def take(cand: np.ndarray, a: np.ndarray, ra: np.ndarray, b: np.ndarray,
