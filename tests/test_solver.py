@@ -537,10 +537,12 @@ def test_solves_in_threads_equal_the_serial_solve():
         pd.testing.assert_frame_equal(df, serial[k % 3], check_exact=True)
 
 
-def test_work_arrays_are_kept_up_to_a_size_and_reused():
+def test_work_arrays_are_kept_up_to_a_size_and_reused(monkeypatch):
     """The solver's per-thread work arrays are reused (the same memory on a second request
     of a length) but not kept past Scratch.MAX_KEPT elements; a large solve still gives
-    the numbers of the same points solved in small pieces."""
+    the numbers of the same points solved in small pieces: bit for bit, with the
+    tabulated brackets (pieces of 400 points) and without (pieces of 150)."""
+    from bem_sheet.hawt import solvers
     from bem_sheet.hawt.workspace import Scratch
 
     w = Scratch()
@@ -551,6 +553,10 @@ def test_work_arrays_are_kept_up_to_a_size_and_reused():
     assert w._arrays["sin"].size < big  # the long one was not kept
     case = bem_sheet.load_case("nrel5mw_flat")
     tsr = np.linspace(3.0, 12.0, 4000)  # 68,000 elements in one chunk
+    whole = bem_sheet.sweep(case, tsr=tsr, chunk=4000)
+    pieces = bem_sheet.sweep(case, tsr=tsr, chunk=400)
+    pd.testing.assert_frame_equal(whole, pieces, check_exact=True)
+    monkeypatch.setattr(solvers, "TABLE_MIN_POINTS", 10**9)
     whole = bem_sheet.sweep(case, tsr=tsr, chunk=4000)
     pieces = bem_sheet.sweep(case, tsr=tsr, chunk=150)
     pd.testing.assert_frame_equal(whole, pieces, check_exact=True)
@@ -608,3 +614,110 @@ def test_given_brackets_give_the_cold_roots_and_fall_back_where_they_fail():
     mixed, phi_mixed = solve(x, phi_brackets=[(lo, hi)])
     assert mixed.converged.all()
     np.testing.assert_allclose(phi_mixed, phi_cold, rtol=0, atol=1e-12)
+
+
+def test_sin_cos_from_the_half_angle_tangent_equal_numpys():
+    """kernel.sin_cos (one tan and arithmetic, for speed) against np.sin and np.cos on
+    [-pi, pi]: sin within 4 units in the last place, cos within 3e-16 absolute (near
+    pi/2 the uncertainty phi itself carries), and exact at 0, +-pi/2 to rounding."""
+    from bem_sheet.hawt.kernel import sin_cos
+
+    x = np.concatenate([np.linspace(-np.pi, np.pi, 400_001),
+                        np.pi / 2 + np.linspace(-1e-6, 1e-6, 2001), [0.0, 1e-300, -1e-300]])
+    s, c = sin_cos(x, np.empty_like(x), np.empty_like(x), np.empty_like(x))
+    ref_s, ref_c = np.sin(x), np.cos(x)
+    tiny = np.abs(ref_s) < 1e-300
+    ulp = np.abs(s - ref_s)[~tiny] / np.spacing(np.abs(ref_s[~tiny]))
+    assert ulp.max() <= 4.0
+    assert np.abs(c - ref_c).max() <= 3e-16
+    assert s[-3] == 0.0 and c[-3] == 1.0 and s[-2] == 1e-300
+    s2, c2 = sin_cos(x)  # without work arrays: the same numbers
+    assert np.array_equal(s2, s) and np.array_equal(c2, c)
+    assert np.isnan(sin_cos(np.array([np.nan]))[0][0])
+
+
+@pytest.mark.parametrize("hi", ["none", "glauert", "buhl", "spera"])
+def test_residual_is_its_two_parts_bit_for_bit(hi):
+    """residual_from = G - H / lambda_r from residual_parts, to the last bit, on both sides
+    of phi = 0 and past the high-induction branch point: the table of G and H that
+    brackets the sweep's roots gives the residual the root finder sees."""
+    from bem_sheet.hawt.api import build_problem
+    from bem_sheet.hawt.kernel import _aero, residual, residual_parts
+
+    case = bem_sheet.load_case("nrel5mw_flat").with_overrides(high_induction=hi)
+    tsr = np.linspace(3.0, 14.0, 40)
+    p = build_problem(case, np.full(tsr.size, 8.0), tsr * 8.0 / 63.0, np.zeros(tsr.size))
+    rng = np.random.default_rng(3)
+    phi = rng.uniform(-np.pi / 4, np.pi / 2, p.size)
+    want = residual(phi, p)
+    g, h = residual_parts(_aero(phi, p), phi, p)
+    assert np.array_equal(g - h / p.local_tsr, want, equal_nan=True)
+    assert (phi < 0).any() and np.isfinite(want).sum() > 0.9 * p.size
+
+
+@pytest.mark.parametrize("name,pitch,overrides", [
+    ("nrel5mw_flat", 0.0, {}), ("nrel5mw_flat", -3.0, {}), ("nrel5mw_flat", 6.0, {}),
+    ("nrel5mw", 0.0, {}), ("swift_example1", 0.0, {}),
+    ("swift_example1_refined", 0.0, {"high_induction": "glauert"}),
+    # two windmill roots on the outer sections: the table leaves them to Ning's brackets
+    ("nrel5mw_flat", 0.0, {"tangential_induction": False, "tip_loss": False,
+                           "hub_loss": False, "high_induction": "none"}),
+])
+def test_tabulated_brackets_give_the_roots_of_nings_brackets(name, pitch, overrides):
+    """A sweep over tip speed ratio at one pitch brackets its roots from one table of
+    the residual per element (solvers._tabulated_brackets): the same roots as Ning's
+    brackets (to 1e-12 rad, within the residual's own rounding), the same convergence
+    flags, fewer root-finder steps; with mixed pitches (blocks that differ) or too few
+    points the table is not used."""
+    from bem_sheet.hawt import solvers
+    from bem_sheet.hawt.api import build_problem
+
+    case = bem_sheet.load_case(name)
+    if overrides:
+        case = case.with_overrides(**overrides)
+    n_el = case.blade.sections * case.sectors
+    tsr = np.linspace(2.0, 16.0, 600)
+    V = np.full(tsr.size, case.operating.wind_speed_m_s)
+    omega = tsr * V / case.rotor.tip_radius_m
+    p = build_problem(case, V, omega, np.full(tsr.size, pitch))
+    assert solvers._repeats(p, n_el)
+    cold = solvers.solve_bracket(p, full_state=False)
+    table = solvers.solve_bracket(p, full_state=False, elements_per_point=n_el)
+    assert np.array_equal(table.converged, cold.converged)
+    ok = cold.converged
+    np.testing.assert_allclose(table.state.phi[ok], cold.state.phi[ok], rtol=0, atol=2e-12)
+    np.testing.assert_allclose(table.state.cn[ok], cold.state.cn[ok], rtol=0, atol=5e-11)
+    assert np.abs(table.residual[ok]).max() <= 2.0 * max(np.abs(cold.residual[ok]).max(), 1e-12)
+    assert table.iterations.mean() < cold.iterations.mean() - 0.3
+    # mixed pitches: the blocks differ, no table, the cold solve bit for bit
+    mixed = np.where(np.arange(tsr.size) % 2 == 0, pitch, pitch + 1.0)
+    pm = build_problem(case, V, omega, mixed)
+    assert not solvers._repeats(pm, n_el)
+    a = solvers.solve_bracket(pm, full_state=False)
+    b = solvers.solve_bracket(pm, full_state=False, elements_per_point=n_el)
+    assert np.array_equal(a.state.phi, b.state.phi)
+    # fewer points than TABLE_MIN_POINTS: the cold solve, bit for bit
+    few = slice(0, (solvers.TABLE_MIN_POINTS - 1) * n_el)
+    q = p.take(np.arange(few.stop))
+    a = solvers.solve_bracket(q, full_state=False)
+    b = solvers.solve_bracket(q, full_state=False, elements_per_point=n_el)
+    assert np.array_equal(a.state.phi, b.state.phi)
+
+
+def test_sweep_with_the_table_equals_the_sweep_without(monkeypatch):
+    """bem_sheet.sweep (1000 points, one chunk, and 512-point chunks with progress) gives
+    the same Cp, Ct, thrust and torque with the tabulated brackets as without, to 1e-10
+    of the largest value."""
+    from bem_sheet.hawt import solvers
+
+    case = bem_sheet.load_case("nrel5mw_flat")
+    tsr = np.linspace(3.0, 14.0, 1000)
+    with_table = bem_sheet.sweep(case, tsr=tsr)
+    chunked = bem_sheet.sweep(case, tsr=tsr, progress=lambda done, total: None)
+    monkeypatch.setattr(solvers, "TABLE_MIN_POINTS", 10**9)
+    without = bem_sheet.sweep(case, tsr=tsr)
+    for df in (with_table, chunked):
+        assert df.converged.all() and (df.tsr == without.tsr).all()
+        for col in ("cp", "ct", "thrust_N", "torque_Nm"):
+            scale = np.abs(without[col]).max()
+            assert np.abs(df[col] - without[col]).max() <= 1e-10 * scale, col

@@ -850,6 +850,19 @@ class AirfoilSet:
                 cl[m], cd[m] = af.coefficients(alpha_deg[m])
         return cl, cd
 
+    def breakpoints_deg(self) -> np.ndarray:
+        """The tables' angles of attack (deg), one row per airfoil, nan-padded (a nominal
+        airfoil's row is all nan): where CL and CD, interpolated linearly, have kinks."""
+        bp = self.__dict__.get("_breakpoints")
+        if bp is None:
+            rows = [af.alpha_deg if isinstance(af, Polar) else np.zeros(0)
+                    for af in self.airfoils]
+            bp = np.full((len(rows), max(1, max(r.size for r in rows))), np.nan)
+            for k, row in enumerate(rows):
+                bp[k, :row.size] = row
+            self._breakpoints = bp
+        return bp
+
     def in_range(self, alpha_deg: np.ndarray, index: np.ndarray) -> np.ndarray:
         """False where a table is clamped because alpha lies outside it."""
         alpha_deg, index = np.broadcast_arrays(np.asarray(alpha_deg, float), np.asarray(index))

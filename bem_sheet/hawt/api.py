@@ -113,20 +113,22 @@ def element_loads_per_span(case: Case, v_rel: np.ndarray, cn: np.ndarray, ct: np
 def run_solver(case: Case, problem: ElementProblem, *, keep_history: bool = False,
                freeze: bool = True, steps: int | None = None,
                full_state: bool = True,
-               phi_brackets: Sequence[tuple[np.ndarray, np.ndarray]] | None = None
-               ) -> ElementSolution:
+               phi_brackets: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
+               elements_per_point: int | None = None) -> ElementSolution:
     """Run the solver the case's model names (``bracket`` or ``fixed-point``).
 
     ``full_state=False`` (sweeps) returns only what the rotor totals need; ``phi_brackets``
     (the bracket solver only, see :func:`~bem_sheet.hawt.solvers.solve_bracket`) brackets
-    per element to try first.
+    per element to try first; ``elements_per_point`` (the bracket solver only) the
+    problem's block size, as :func:`build_problem` lays it out.
     """
     m = case.model
     if m.solver == "fixed-point" or keep_history:
         return solve_fixed_point(problem, m.initial_a, m.relaxation,
                                  steps if steps is not None else m.max_iterations,
                                  m.tolerance, freeze=freeze, keep_history=keep_history)
-    return solve_bracket(problem, full_state=full_state, phi_brackets=phi_brackets)
+    return solve_bracket(problem, full_state=full_state, phi_brackets=phi_brackets,
+                         elements_per_point=elements_per_point)
 
 
 def integration_weights(case: Case) -> np.ndarray:
@@ -391,7 +393,8 @@ def point_loads(case: Case, wind_speed: np.ndarray, omega: np.ndarray, pitch_deg
         problem = build_problem(case, wind_speed[sl], omega[sl], pitch_deg[sl])
         el = slice(sl.start * n_el, sl.stop * n_el)
         sol = run_solver(case, problem, full_state=False,
-                         phi_brackets=[(b_lo[el], b_hi[el]) for b_lo, b_hi in phi_brackets or ()])
+                         phi_brackets=[(b_lo[el], b_hi[el]) for b_lo, b_hi in phi_brackets or ()],
+                         elements_per_point=n_el)
         s = sol.state
         if phi_out is not None:
             phi_out[el] = s.phi

@@ -220,6 +220,31 @@ def section_loads_per_span(v_rel: np.ndarray, cn: np.ndarray, ct: np.ndarray, ch
 # --------------------------------------------------------------------------- kernels
 
 
+def sin_cos(phi: np.ndarray, sin_out: np.ndarray | None = None,
+            cos_out: np.ndarray | None = None, work: np.ndarray | None = None
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """(sin phi, cos phi) from t = tan(phi/2): sin = 2t/(1 + t^2), cos = (1 - t^2)/(1 + t^2).
+
+    numpy evaluates float64 sin and cos one element at a time through the C library
+    (about 11 ns an element here) but tan in SIMD (2.6 ns): from one tan and eight
+    arithmetic passes both come at about a third of the cost (at 17,000 elements 95 us
+    against 364 us). Tested on [-pi, pi] against np.sin and np.cos: sin within 3 units
+    in the last place; cos within 2.3e-16 absolute, which near phi = pi/2 is cos's own
+    uncertainty (phi itself is known to 2.2e-16 there). ``sin_out``, ``cos_out`` and
+    ``work`` (arrays of phi's shape) receive the results and the temporary when given.
+    """
+    t = np.multiply(phi, 0.5, out=work)
+    np.tan(t, out=t)
+    c = np.multiply(t, t, out=cos_out)  # t^2
+    d = np.add(c, 1.0, out=sin_out)
+    np.divide(1.0, d, out=d)  # 1/(1 + t^2)
+    np.subtract(1.0, c, out=c)
+    c *= d  # (1 - t^2)/(1 + t^2)
+    d *= t
+    d += d  # 2t/(1 + t^2)
+    return d, c
+
+
 def _aero(phi: np.ndarray, p: ElementProblem, reuse: bool = False) -> dict[str, np.ndarray]:
     """Everything that follows from phi: alpha, CL, CD, C_N, C_in-plane, F, k, kp.
 
@@ -237,8 +262,7 @@ def _aero_in(phi: np.ndarray, p: ElementProblem, w: WorkViews) -> dict[str, np.n
     """:func:`_aero` with the work arrays from ``w`` and errstate already set."""
     sw = p.switches
     const = p._const
-    s = np.sin(phi, out=w["sin"])
-    c = np.cos(phi, out=w["cos"])
+    s, c = sin_cos(phi, w["sin"], w["cos"], w["tmp"])
     abs_s = np.abs(s, out=w["abs_sin"])
     # Prandtl (section 3), as tip_loss() and hub_loss(), with the constants precomputed
     if "loss_factors" in const:  # tip and hub in one evaluation
@@ -297,19 +321,14 @@ def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
 def residual_from(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem,
                   out: np.ndarray | None = None) -> np.ndarray:
     """:func:`residual` from the element quantities ``q = _aero(phi, p)`` already computed
-    (into ``out`` when given)."""
+    (into ``out`` when given). The same numbers as G - H / lambda_r from
+    :func:`residual_parts`, bit for bit."""
     k, kp = q["k"], q["kp"]
     s, c = q["sin"], q["cos"]
     lam = p.local_tsr
-    hi = p.switches.high_induction
     # 1/(1-a) on the momentum branch, a = k/(1+k), without the pole at k = -1
     inv = np.add(k, 1.0, out=thread_scratch().at(k.size)["inv"])
-    if hi != "none":
-        m = k > HIGH_INDUCTION[hi].branch_k  # the empirical branch: the same a as axial_induction()
-        if m.any():
-            a = empirical_induction(k[m], q["F"][m], hi)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                inv[m] = 1.0 / (1.0 - a)
+    _empirical_branch(inv, k, q["F"], p.switches.high_induction)
     out = np.multiply(s, inv, out=out)
     swirl = np.subtract(1.0, kp, out=inv)
     swirl *= c
@@ -319,6 +338,39 @@ def residual_from(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem,
     if brake.any():
         out = np.where(brake, s * (1.0 - k) - swirl, out)
     return out
+
+
+def _empirical_branch(inv: np.ndarray, k: np.ndarray, F: np.ndarray, hi: str) -> None:
+    """1/(1 - a) into ``inv`` where k is past the high-induction branch point."""
+    if hi != "none":
+        m = k > HIGH_INDUCTION[hi].branch_k  # the empirical branch: the same a as axial_induction()
+        if m.any():
+            a = empirical_induction(k[m], F[m], hi)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                inv[m] = 1.0 / (1.0 - a)
+
+
+def residual_parts(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """Ning's residual as R = G(phi) - H(phi) / lambda_r: G = sin phi/(1 - a) (phi > 0;
+    sin phi (1 - k) for phi <= 0) and H = cos phi (1 - kp), from ``q = _aero(phi, p)``.
+
+    Neither part depends on the local speed ratio lambda_r, only on phi and the element,
+    so one table of G and H serves an element at every tip speed ratio
+    (solvers._tabulated_brackets). Computed as :func:`residual_from` computes them.
+    """
+    k, kp = q["k"], q["kp"]
+    s, c = q["sin"], q["cos"]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = np.add(k, 1.0)
+        _empirical_branch(inv, k, q["F"], p.switches.high_induction)
+        g = np.multiply(s, inv)
+        h = np.subtract(1.0, kp)
+        h *= c
+        brake = phi <= 0
+        if brake.any():
+            g = np.where(brake, s * (1.0 - k), g)
+    return g, h
 
 
 def element_state(a: np.ndarray, a_prime: np.ndarray, p: ElementProblem) -> ElementState:

@@ -26,6 +26,7 @@ from .kernel import (
     element_state,
     residual,
     residual_from,
+    residual_parts,
 )
 from .workspace import Scratch, thread_scratch
 
@@ -53,8 +54,8 @@ class ElementSolution:
 
 def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *,
                   full_state: bool = True,
-                  phi_brackets: Sequence[tuple[np.ndarray, np.ndarray]] | None = None
-                  ) -> ElementSolution:
+                  phi_brackets: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
+                  elements_per_point: int | None = None) -> ElementSolution:
     """Solve every element with Ning's residual and a bracketing root finder.
 
     Brackets are tried in Ning's order: (0, pi/2], in three pieces, the tightest first
@@ -71,6 +72,14 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
     (the power curve's pitch iteration, :func:`warm_brackets`), tried in turn: where the
     residual rises through zero in one (R(lo) <= 0 <= R(hi)), the root finder starts
     there, and Ning's brackets are tried only for the elements none of them holds.
+
+    ``elements_per_point`` says that the elements come in blocks of that many, one per
+    operating point (as api.build_problem lays them out). Where the blocks differ only in
+    the local speed ratio (checked: a sweep over tip speed ratios at one pitch) and there
+    are at least :data:`TABLE_MIN_POINTS` of them, the windmill roots are bracketed from
+    one table of the residual per element (:func:`_tabulated_brackets`), tightly and
+    without evaluating each element at its bracket ends; Ning's brackets then serve only
+    the elements the table does not settle. The roots are the same.
 
     The root finder is this module's own vectorized Chandrupatla (:func:`chandrupatla`), not
     ``scipy.optimize.elementwise.find_root`` (the same method, scipy >= 1.15): find_root
@@ -104,6 +113,9 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
         r_lo[idx], r_hi[idx] = f_lo[ok], f_hi[ok]
         found[idx] = True
 
+    if (elements_per_point and n >= TABLE_MIN_POINTS * elements_per_point
+            and _repeats(p, elements_per_point)):
+        _tabulated_brackets(p, elements_per_point, found, lo, hi, r_lo, r_hi, x3, f3)
     for given in phi_brackets or ():
         _given_bracket(p, given, found, lo, hi, r_lo, r_hi)
     rest = np.flatnonzero(~found)
@@ -493,6 +505,124 @@ def warm_brackets(x: np.ndarray, x_a: np.ndarray, phi_a: np.ndarray, x_b: np.nda
     half = 2.0 * np.abs(bend) + 0.01 * np.abs(phi_b - phi_a) + margin
     tight = (np.maximum(q - half, wide[0]), np.minimum(q + half, wide[1]))
     return [tight, wide]
+
+
+#: The fewest operating points sharing one block of elements (solve_bracket's
+#: ``elements_per_point``) for which their windmill roots are bracketed from a table of
+#: the residual (:func:`_tabulated_brackets`) instead of by evaluating it at each
+#: element's bracket ends.
+TABLE_MIN_POINTS = 256
+
+#: Evenly spaced angles of that table in [PHI_EPS, pi/2]; the airfoil tables' angles of
+#: attack that fall in the range are added, so the residual is smooth in every cell.
+TABLE_PHI_POINTS = 256
+
+
+def _repeats(p: ElementProblem, per_point: int) -> bool:
+    """True when ``p`` is blocks of ``per_point`` elements whose residual differs from
+    block to block only through the local speed ratio: every other constant of the
+    residual, and the airfoil, repeats (a sweep over tip speed ratios at one pitch)."""
+    n = p.size
+    if per_point <= 0 or n % per_point or n == per_point:
+        return False
+    blocks = n // per_point
+    for name, v in p._const.items():
+        if name == "local_tsr":
+            continue
+        w = v.reshape(v.shape[:-1] + (blocks, per_point))
+        if not np.array_equal(w, np.broadcast_to(w[..., :1, :], w.shape)):
+            return False
+    a = p.airfoil_index.reshape(blocks, per_point)
+    return bool(np.array_equal(a, np.broadcast_to(a[:1], a.shape)))
+
+
+def _table_grid(base: ElementProblem) -> np.ndarray:
+    """Angles phi (rad) for :func:`_tabulated_brackets`, one sorted row per element of
+    ``base``: TABLE_PHI_POINTS even ones in [PHI_EPS, pi/2] and the angles where the
+    element's angle of attack (phi - theta) meets a row of its airfoil table, padded at
+    the end with repeats of pi/2."""
+    even = np.linspace(PHI_EPS, np.pi / 2, TABLE_PHI_POINTS)
+    bp = base.airfoils.breakpoints_deg()[np.asarray(base.airfoil_index, dtype=np.intp)]
+    theta = base._const["theta_deg"][:, None]
+    kinks = np.radians(np.concatenate([bp - 360.0, bp, bp + 360.0], axis=1) + theta)
+    kinks[~((kinks > PHI_EPS) & (kinks < np.pi / 2))] = np.nan  # also the nan padding
+    width = int(np.isfinite(kinks).sum(axis=1).max())
+    kinks = np.sort(kinks, axis=1)[:, :width]  # nan sorts last
+    grid = np.sort(np.concatenate([np.broadcast_to(even, (bp.shape[0], even.size)), kinks],
+                                  axis=1), axis=1)
+    grid[np.isnan(grid)] = np.pi / 2
+    return grid
+
+
+def _tabulated_brackets(p: ElementProblem, per_point: int, found: np.ndarray,
+                        lo: np.ndarray, hi: np.ndarray, r_lo: np.ndarray, r_hi: np.ndarray,
+                        x3: np.ndarray, f3: np.ndarray) -> None:
+    """Bracket the windmill roots of a problem that :func:`_repeats` blocks of
+    ``per_point`` elements from one table of the residual per element.
+
+    Ning's residual is R = G(phi) - H(phi)/lambda_r with G and H independent of the local
+    speed ratio (kernel.residual_parts). They are evaluated once per element on a grid
+    of phi (:func:`_table_grid`). R has the sign of sin(beta - psi), with psi the angle
+    of the vector (G, H) and beta = atan(lambda_r): where psi falls along the grid and
+    stays above -pi/2, R rises through zero in (0, pi/2] exactly once on the grid, in the
+    cell where psi passes beta, and the root is the one Ning's brackets give. One binary
+    search finds that cell for every (point, element); the residual at its two ends and
+    at a third grid point (for the root finder's first step, inverse quadratic) follows
+    from the table with the same operations as kernel.residual_from, without evaluating
+    the element again. The cells are some 0.006 rad wide against 0.14 rad for Ning's
+    first bracket, and the airfoil table's kinks lie on their ends: on the 1000-point
+    NREL 5-MW sweep the root finder takes 3 steps where it took 4 to 15.
+
+    Elements that this does not settle (a psi that turns back or reaches -pi/2, a
+    residual that is not finite on the grid, lambda_r outside the table's range, ends
+    whose signs do not hold a root) are left to Ning's brackets. Updates the arrays in
+    place.
+    """
+    blocks = p.size // per_point
+    base = p.take(np.arange(per_point), residual_only=True)
+    grid = _table_grid(base)
+    m = grid.shape[1]
+    table = base.take(np.repeat(np.arange(per_point), m), residual_only=True)
+    flat = grid.ravel()
+    g, h = residual_parts(_aero(flat, table), flat, table)
+    g, h = g.reshape(grid.shape), h.reshape(grid.shape)
+    # R = G - H/lambda > 0 exactly where psi = atan2(H, G) lies in (beta - pi, beta),
+    # beta = atan(lambda_r) in (0, pi/2) (R is |(G, H)| sin(beta - psi) / sin(beta)): where
+    # psi falls along phi and stays above -pi/2, R rises through zero once, at psi = beta
+    key = -np.arctan2(h, g)
+    usable = np.all(np.isfinite(g) & np.isfinite(h) & (key < np.pi / 2), axis=1)
+    usable &= np.all(np.diff(key, axis=1) >= 0, axis=1)
+    if not usable.any():
+        return
+    key[~usable] = 0.0  # keeps the stacked keys sorted; those elements are not looked up
+    shift = 8.0 * np.arange(per_point)  # each row's keys lie in [-pi, pi/2)
+    stacked = (key + shift[:, None]).ravel()
+    # looked up element by element, the points in reverse: on a sweep of rising tip speed
+    # ratio the keys then come sorted, and numpy's binary search starts from the last one
+    lam = p.local_tsr.reshape(blocks, per_point).T[:, ::-1]
+    with np.errstate(invalid="ignore"):
+        query = -np.arctan(lam) + shift[:, None]
+    cell = np.searchsorted(stacked, query.ravel(), side="right").reshape(query.shape) - 1
+    cell = cell[:, ::-1].T.ravel()  # back to the problem's order
+    lam = p.local_tsr
+    e = np.tile(np.arange(per_point), blocks)
+    k = cell - e * m
+    ok = usable[e] & (k >= 0) & (k <= m - 2) & (lam > 0) & np.isfinite(lam)
+    idx = np.flatnonzero(ok)
+    e, k, lam = e[idx], k[idx], lam[idx]
+    g, h, grid = g.ravel(), h.ravel(), grid.ravel()
+    at = e * m + k  # the cell's lower end in the flattened table
+
+    def res(j: np.ndarray, lam: np.ndarray) -> np.ndarray:  # R, as residual_from has it
+        return g[j] - h[j] / lam
+
+    f_lo, f_hi = res(at, lam), res(at + 1, lam)
+    hold = np.flatnonzero((f_lo <= 0) & (f_hi >= 0) & (grid[at + 1] > grid[at]))
+    idx, at, k, lam = idx[hold], at[hold], k[hold], lam[hold]
+    lo[idx], hi[idx], r_lo[idx], r_hi[idx] = grid[at], grid[at + 1], f_lo[hold], f_hi[hold]
+    third = np.where(k >= 1, at - 1, at + 2)  # a third point, outside the cell
+    x3[idx], f3[idx] = grid[third], res(third, lam)
+    found[idx] = True
 
 
 def _windmill_brackets(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.ndarray,
