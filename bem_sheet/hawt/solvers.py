@@ -236,8 +236,9 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
     all_idx = np.arange(n)
     f_lo = f(lo, all_idx) if f_lo is None else f_lo
     f_hi = f(hi, all_idx) if f_hi is None else f_hi
-    root = np.where(np.abs(f_lo) <= np.abs(f_hi), lo, hi)
-    f_root = np.where(np.abs(f_lo) <= np.abs(f_hi), f_lo, f_hi)
+    lo_best = np.abs(f_lo) <= np.abs(f_hi)
+    root = np.where(lo_best, lo, hi)
+    f_root = np.where(lo_best, f_lo, f_hi)
     done = np.zeros(n, dtype=bool)
     nit = np.zeros(n, dtype=int)
     exact = (f_lo == 0) | (f_hi == 0)
@@ -265,7 +266,13 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
         np.asarray(x3, float).take(act, out=x3_, mode="wrap")
         np.asarray(f3, float).take(act, out=f3_, mode="wrap")
         with np.errstate(divide="ignore", invalid="ignore"):
-            t_iqi = _iqi_step(x1, f1, x2, f2, x3_, f3_, x2 - x1, np.nan)
+            if m >= SELECT_BITS_MIN:  # in place, in the loop's work arrays (free here)
+                t_iqi = _iqi_step(x1, f1, x2, f2, x3_, f3_, np.subtract(x2, x1, out=v["ch_dx"]),
+                                  np.nan, out=v["ch_xt"],
+                                  work=tuple(v[k] for k in ("ch_u", "ch_u2", "ch_u3", "ch_u4")),
+                                  flags=(v["ch_b"], v["ch_same"], v["ch_mask"]))
+            else:
+                t_iqi = _iqi_step(x1, f1, x2, f2, x3_, f3_, x2 - x1, np.nan)
         ok = np.isfinite(t_iqi) & (t_iqi > 0.0) & (t_iqi < 1.0)
         t = np.where(ok, np.clip(t_iqi, 0.01, 0.99), t)
     if x_first is not None:  # the caller's first point, where it lies inside the bracket
@@ -584,7 +591,8 @@ def _tabulated_brackets(p: ElementProblem, per_point: int, found: np.ndarray,
     m = grid.shape[1]
     table = base.take(np.repeat(np.arange(per_point), m), residual_only=True)
     flat = grid.ravel()
-    g, h = residual_parts(_aero(flat, table), flat, table)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g, h = residual_parts(_aero(flat, table, reuse=True), flat, table)
     g, h = g.reshape(grid.shape), h.reshape(grid.shape)
     # R = G - H/lambda > 0 exactly where psi = atan2(H, G) lies in (beta - pi, beta),
     # beta = atan(lambda_r) in (0, pi/2) (R is |(G, H)| sin(beta - psi) / sin(beta)): where
@@ -597,32 +605,30 @@ def _tabulated_brackets(p: ElementProblem, per_point: int, found: np.ndarray,
     key[~usable] = 0.0  # keeps the stacked keys sorted; those elements are not looked up
     shift = 8.0 * np.arange(per_point)  # each row's keys lie in [-pi, pi/2)
     stacked = (key + shift[:, None]).ravel()
-    # looked up element by element, the points in reverse: on a sweep of rising tip speed
-    # ratio the keys then come sorted, and numpy's binary search starts from the last one
-    lam = p.local_tsr.reshape(blocks, per_point).T[:, ::-1]
-    with np.errstate(invalid="ignore"):
-        query = -np.arctan(lam) + shift[:, None]
-    cell = np.searchsorted(stacked, query.ravel(), side="right").reshape(query.shape) - 1
-    cell = cell[:, ::-1].T.ravel()  # back to the problem's order
+    # looked up element by element with the points in reverse: on a sweep of rising tip
+    # speed ratio the keys then come sorted, and numpy's binary search starts from the
+    # last one; then back to the problem's (point, element) order
     lam = p.local_tsr
-    e = np.tile(np.arange(per_point), blocks)
-    k = cell - e * m
-    ok = usable[e] & (k >= 0) & (k <= m - 2) & (lam > 0) & np.isfinite(lam)
-    idx = np.flatnonzero(ok)
-    e, k, lam = e[idx], k[idx], lam[idx]
-    g, h, grid = g.ravel(), h.ravel(), grid.ravel()
-    at = e * m + k  # the cell's lower end in the flattened table
-
-    def res(j: np.ndarray, lam: np.ndarray) -> np.ndarray:  # R, as residual_from has it
-        return g[j] - h[j] / lam
-
-    f_lo, f_hi = res(at, lam), res(at + 1, lam)
-    hold = np.flatnonzero((f_lo <= 0) & (f_hi >= 0) & (grid[at + 1] > grid[at]))
-    idx, at, k, lam = idx[hold], at[hold], k[hold], lam[hold]
-    lo[idx], hi[idx], r_lo[idx], r_hi[idx] = grid[at], grid[at + 1], f_lo[hold], f_hi[hold]
-    third = np.where(k >= 1, at - 1, at + 2)  # a third point, outside the cell
-    x3[idx], f3[idx] = grid[third], res(third, lam)
-    found[idx] = True
+    with np.errstate(invalid="ignore"):
+        query = -np.arctan(lam.reshape(blocks, per_point).T[:, ::-1])
+    query += shift[:, None]
+    at = np.searchsorted(stacked, query.ravel(), side="right").reshape(query.shape)
+    at = at[:, ::-1].T.ravel()
+    at -= 1  # the cell's lower end in the flattened table
+    k = at - np.tile(m * np.arange(per_point), blocks)  # and in its row
+    with np.errstate(invalid="ignore"):
+        ok = np.tile(usable, blocks) & (k >= 0) & (k <= m - 2) & (lam > 0) & np.isfinite(lam)
+    np.copyto(at, 1, where=~ok)  # any cell (not taken), so that its neighbours exist
+    # R at the cell's ends and at a third point outside it, as residual_from has it
+    ends = np.concatenate([at, at + 1, np.where(k >= 1, at - 1, at + 2)])
+    f = g.ravel().take(ends)
+    f -= h.ravel().take(ends) / np.tile(lam, 3)
+    phi = grid.ravel().take(ends)
+    n = lam.size
+    hold = ok & (f[:n] <= 0) & (f[n:2 * n] >= 0) & (phi[n:2 * n] > phi[:n])
+    for out, v in ((lo, phi[:n]), (hi, phi[n:2 * n]), (x3, phi[2 * n:]), (r_lo, f[:n]),
+                   (r_hi, f[n:2 * n]), (f3, f[2 * n:]), (found, True)):
+        np.copyto(out, v, where=hold)
 
 
 def _windmill_brackets(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.ndarray,
