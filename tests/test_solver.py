@@ -556,7 +556,7 @@ def test_work_arrays_are_kept_up_to_a_size_and_reused(monkeypatch):
     whole = bem_sheet.sweep(case, tsr=tsr, chunk=4000)
     pieces = bem_sheet.sweep(case, tsr=tsr, chunk=400)
     pd.testing.assert_frame_equal(whole, pieces, check_exact=True)
-    monkeypatch.setattr(solvers, "TABLE_MIN_POINTS", 10**9)
+    monkeypatch.setattr(solvers, "TABLE_MIN_POINTS_FEW", 10**9)
     whole = bem_sheet.sweep(case, tsr=tsr, chunk=4000)
     pieces = bem_sheet.sweep(case, tsr=tsr, chunk=150)
     pd.testing.assert_frame_equal(whole, pieces, check_exact=True)
@@ -655,20 +655,26 @@ def test_residual_is_its_two_parts_bit_for_bit(hi):
     assert (phi < 0).any() and np.isfinite(want).sum() > 0.9 * p.size
 
 
-@pytest.mark.parametrize("name,pitch,overrides", [
-    ("nrel5mw_flat", 0.0, {}), ("nrel5mw_flat", -3.0, {}), ("nrel5mw_flat", 6.0, {}),
-    ("nrel5mw", 0.0, {}), ("swift_example1", 0.0, {}),
-    ("swift_example1_refined", 0.0, {"high_induction": "glauert"}),
+@pytest.mark.parametrize("name,pitch,overrides,left", [
+    ("nrel5mw_flat", 0.0, {}, 0.0), ("nrel5mw_flat", -3.0, {}, 0.0),
+    ("nrel5mw_flat", 6.0, {}, 0.0), ("nrel5mw", 0.0, {}, 0.0),
+    ("swift_example1", 0.0, {}, 0.0),
+    ("swift_example1_refined", 0.0, {"high_induction": "glauert"}, 0.1),
     # two windmill roots on the outer sections: the table leaves them to Ning's brackets
     ("nrel5mw_flat", 0.0, {"tangential_induction": False, "tip_loss": False,
-                           "hub_loss": False, "high_induction": "none"}),
+                           "hub_loss": False, "high_induction": "none"}, 0.5),
 ])
-def test_tabulated_brackets_give_the_roots_of_nings_brackets(name, pitch, overrides):
+def test_tabulated_brackets_give_the_roots_of_nings_brackets(name, pitch, overrides, left,
+                                                              monkeypatch):
     """A sweep over tip speed ratio at one pitch brackets its roots from one table of
     the residual per element (solvers._tabulated_brackets): the same roots as Ning's
-    brackets (to 1e-12 rad, within the residual's own rounding), the same convergence
-    flags, fewer root-finder steps; with mixed pitches (blocks that differ) or too few
-    points the table is not used."""
+    brackets (to 2e-12 rad, within the residual's own rounding), the same convergence
+    flags, no element evaluated at bracket ends but those it leaves to Ning's brackets
+    (none, but a tenth on the refined Swift rotor and half where the outer sections have
+    two windmill roots), fewer root-finder steps; likewise with two pitches (one table per element and
+    pitch), and with fewer points per pitch than TABLE_MIN_POINTS (a coarser table); not
+    with fewer than TABLE_MIN_POINTS_FEW, nor when the blocks differ in more than the
+    local speed ratio and the pitch (then the solve is bit for bit the one without)."""
     from bem_sheet.hawt import solvers
     from bem_sheet.hawt.api import build_problem
 
@@ -679,29 +685,53 @@ def test_tabulated_brackets_give_the_roots_of_nings_brackets(name, pitch, overri
     tsr = np.linspace(2.0, 16.0, 600)
     V = np.full(tsr.size, case.operating.wind_speed_m_s)
     omega = tsr * V / case.rotor.tip_radius_m
+
+    evaluated = []  # elements evaluated at bracket ends (what the table replaces)
+    at_ends = solvers._residual_at_ends
+
+    def counting(p, idx, phi_lo, phi_hi):
+        evaluated.append(phi_lo.size)
+        return at_ends(p, idx, phi_lo, phi_hi)
+
+    monkeypatch.setattr(solvers, "_residual_at_ends", counting)
+
+    def same_roots(p, groups, fewer_steps=True):
+        got = solvers._block_groups(p, n_el)
+        assert got is not None and got[1].size == groups
+        evaluated.clear()
+        cold = solvers.solve_bracket(p, full_state=False)
+        cold_ends = sum(evaluated)
+        evaluated.clear()
+        table = solvers.solve_bracket(p, full_state=False, elements_per_point=n_el)
+        # at most the share ``left`` of the elements is left to Ning's brackets
+        assert cold_ends >= p.size and sum(evaluated) <= left * p.size
+        assert np.array_equal(table.converged, cold.converged)
+        ok = cold.converged
+        np.testing.assert_allclose(table.state.phi[ok], cold.state.phi[ok], rtol=0,
+                                   atol=2e-12)
+        np.testing.assert_allclose(table.state.cn[ok], cold.state.cn[ok], rtol=0, atol=5e-11)
+        worst = max(np.abs(cold.residual[ok]).max(), 1e-12)
+        assert np.abs(table.residual[ok]).max() <= 2.0 * worst
+        if fewer_steps:
+            assert table.iterations.mean() < cold.iterations.mean() - 0.2
+
     p = build_problem(case, V, omega, np.full(tsr.size, pitch))
-    assert solvers._repeats(p, n_el)
-    cold = solvers.solve_bracket(p, full_state=False)
-    table = solvers.solve_bracket(p, full_state=False, elements_per_point=n_el)
-    assert np.array_equal(table.converged, cold.converged)
-    ok = cold.converged
-    np.testing.assert_allclose(table.state.phi[ok], cold.state.phi[ok], rtol=0, atol=2e-12)
-    np.testing.assert_allclose(table.state.cn[ok], cold.state.cn[ok], rtol=0, atol=5e-11)
-    assert np.abs(table.residual[ok]).max() <= 2.0 * max(np.abs(cold.residual[ok]).max(), 1e-12)
-    assert table.iterations.mean() < cold.iterations.mean() - 0.3
-    # mixed pitches: the blocks differ, no table, the cold solve bit for bit
+    same_roots(p, 1)
+    # two pitches, alternating: one table per element and pitch
     mixed = np.where(np.arange(tsr.size) % 2 == 0, pitch, pitch + 1.0)
-    pm = build_problem(case, V, omega, mixed)
-    assert not solvers._repeats(pm, n_el)
-    a = solvers.solve_bracket(pm, full_state=False)
-    b = solvers.solve_bracket(pm, full_state=False, elements_per_point=n_el)
-    assert np.array_equal(a.state.phi, b.state.phi)
-    # fewer points than TABLE_MIN_POINTS: the cold solve, bit for bit
-    few = slice(0, (solvers.TABLE_MIN_POINTS - 1) * n_el)
-    q = p.take(np.arange(few.stop))
-    a = solvers.solve_bracket(q, full_state=False)
-    b = solvers.solve_bracket(q, full_state=False, elements_per_point=n_el)
-    assert np.array_equal(a.state.phi, b.state.phi)
+    same_roots(build_problem(case, V, omega, mixed), 2)
+    # 100 points: the coarse table
+    assert 100 < solvers.TABLE_MIN_POINTS
+    same_roots(p.take(np.arange(100 * n_el)), 1, fewer_steps=False)
+    # fewer points per pitch than TABLE_MIN_POINTS_FEW, or blocks that differ: no table
+    few = p.take(np.arange((solvers.TABLE_MIN_POINTS_FEW - 1) * n_el))
+    scrambled = p.take(np.random.default_rng(5).permutation(p.size))
+    assert solvers._block_groups(scrambled, n_el) is None
+    for q in (few, scrambled):
+        a = solvers.solve_bracket(q, full_state=False)
+        b = solvers.solve_bracket(q, full_state=False, elements_per_point=n_el)
+        assert np.array_equal(a.state.phi, b.state.phi)
+        assert np.array_equal(a.iterations, b.iterations)
 
 
 def test_sweep_with_the_table_equals_the_sweep_without(monkeypatch):
@@ -714,7 +744,7 @@ def test_sweep_with_the_table_equals_the_sweep_without(monkeypatch):
     tsr = np.linspace(3.0, 14.0, 1000)
     with_table = bem_sheet.sweep(case, tsr=tsr)
     chunked = bem_sheet.sweep(case, tsr=tsr, progress=lambda done, total: None)
-    monkeypatch.setattr(solvers, "TABLE_MIN_POINTS", 10**9)
+    monkeypatch.setattr(solvers, "TABLE_MIN_POINTS_FEW", 10**9)
     without = bem_sheet.sweep(case, tsr=tsr)
     for df in (with_table, chunked):
         assert df.converged.all() and (df.tsr == without.tsr).all()

@@ -75,11 +75,13 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
 
     ``elements_per_point`` says that the elements come in blocks of that many, one per
     operating point (as api.build_problem lays them out). Where the blocks differ only in
-    the local speed ratio (checked: a sweep over tip speed ratios at one pitch) and there
-    are at least :data:`TABLE_MIN_POINTS` of them, the windmill roots are bracketed from
-    one table of the residual per element (:func:`_tabulated_brackets`), tightly and
-    without evaluating each element at its bracket ends; Ning's brackets then serve only
-    the elements the table does not settle. The roots are the same.
+    the local speed ratio and the pitch (checked, :func:`_block_groups`: sweeps over tip
+    speed ratio, Cp surfaces, the power curve's fine pitch and pitch steps) and there are
+    at least :data:`TABLE_MIN_POINTS_FEW` of them per pitch, the windmill roots are
+    bracketed from one table of the residual per element and pitch
+    (:func:`_tabulated_brackets`), tightly and without evaluating each element at its
+    bracket ends; Ning's brackets then serve only the elements the table does not settle.
+    The roots are the same (to the root finder's tolerance).
 
     The root finder is this module's own vectorized Chandrupatla (:func:`chandrupatla`), not
     ``scipy.optimize.elementwise.find_root`` (the same method, scipy >= 1.15): find_root
@@ -113,9 +115,10 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
         r_lo[idx], r_hi[idx] = f_lo[ok], f_hi[ok]
         found[idx] = True
 
-    if (elements_per_point and n >= TABLE_MIN_POINTS * elements_per_point
-            and _repeats(p, elements_per_point)):
-        _tabulated_brackets(p, elements_per_point, found, lo, hi, r_lo, r_hi, x3, f3)
+    groups = _block_groups(p, elements_per_point) if elements_per_point and \
+        n >= TABLE_MIN_POINTS_FEW * elements_per_point else None
+    if groups is not None and n >= TABLE_MIN_POINTS_FEW * elements_per_point * groups[1].size:
+        _tabulated_brackets(p, elements_per_point, groups, found, lo, hi, r_lo, r_hi, x3, f3)
     for given in phi_brackets or ():
         _given_bracket(p, given, found, lo, hi, r_lo, r_hi)
     rest = np.flatnonzero(~found)
@@ -514,41 +517,61 @@ def warm_brackets(x: np.ndarray, x_a: np.ndarray, phi_a: np.ndarray, x_b: np.nda
     return [tight, wide]
 
 
-#: The fewest operating points sharing one block of elements (solve_bracket's
-#: ``elements_per_point``) for which their windmill roots are bracketed from a table of
-#: the residual (:func:`_tabulated_brackets`) instead of by evaluating it at each
-#: element's bracket ends.
+#: The fewest operating points per pitch, sharing one block of elements (solve_bracket's
+#: ``elements_per_point``), for which their windmill roots are bracketed from a table
+#: of the residual (:func:`_tabulated_brackets`) with TABLE_PHI_POINTS angles and the
+#: airfoil tables' kinks (sweeps over tip speed ratio).
 TABLE_MIN_POINTS = 256
 
 #: Evenly spaced angles of that table in [PHI_EPS, pi/2]; the airfoil tables' angles of
 #: attack that fall in the range are added, so the residual is smooth in every cell.
 TABLE_PHI_POINTS = 256
 
+#: The fewest points per pitch for a table at all; below TABLE_MIN_POINTS (the power
+#: curve's fine pitch and pitch steps, a Cp surface's columns) it has
+#: TABLE_PHI_POINTS_FEW even angles and no kinks (measured cheaper there: the kinks
+#: would double the table).
+TABLE_MIN_POINTS_FEW = 24
 
-def _repeats(p: ElementProblem, per_point: int) -> bool:
-    """True when ``p`` is blocks of ``per_point`` elements whose residual differs from
-    block to block only through the local speed ratio: every other constant of the
-    residual, and the airfoil, repeats (a sweep over tip speed ratios at one pitch)."""
+#: Evenly spaced angles of the table below TABLE_MIN_POINTS points per pitch.
+TABLE_PHI_POINTS_FEW = 32
+
+
+def _block_groups(p: ElementProblem, per_point: int
+                  ) -> tuple[np.ndarray, np.ndarray] | None:
+    """Blocks of ``per_point`` elements (one per operating point) grouped by pitch:
+    (the group of each block, the first block of each group), when the blocks' residuals
+    differ only through the local speed ratio and the pitch, i.e. every other constant
+    of the residual and the airfoil repeat from block to block, and blocks with the
+    same pitch have the same theta = twist + pitch everywhere. None otherwise."""
     n = p.size
     if per_point <= 0 or n % per_point or n == per_point:
-        return False
+        return None
     blocks = n // per_point
     for name, v in p._const.items():
-        if name == "local_tsr":
+        if name in ("local_tsr", "theta_deg"):
             continue
         w = v.reshape(v.shape[:-1] + (blocks, per_point))
         if not np.array_equal(w, np.broadcast_to(w[..., :1, :], w.shape)):
-            return False
+            return None
     a = p.airfoil_index.reshape(blocks, per_point)
-    return bool(np.array_equal(a, np.broadcast_to(a[:1], a.shape)))
+    if not np.array_equal(a, np.broadcast_to(a[:1], a.shape)):
+        return None
+    theta = p._const["theta_deg"].reshape(blocks, per_point)
+    _, first, group = np.unique(theta[:, 0], return_index=True, return_inverse=True)
+    if not np.array_equal(theta, theta[first][group]):
+        return None
+    return group.ravel(), first
 
 
-def _table_grid(base: ElementProblem) -> np.ndarray:
+def _table_grid(base: ElementProblem, even_points: int, kinks: bool) -> np.ndarray:
     """Angles phi (rad) for :func:`_tabulated_brackets`, one sorted row per element of
-    ``base``: TABLE_PHI_POINTS even ones in [PHI_EPS, pi/2] and the angles where the
-    element's angle of attack (phi - theta) meets a row of its airfoil table, padded at
-    the end with repeats of pi/2."""
-    even = np.linspace(PHI_EPS, np.pi / 2, TABLE_PHI_POINTS)
+    ``base``: ``even_points`` even ones in [PHI_EPS, pi/2] and, with ``kinks``, the
+    angles where the element's angle of attack (phi - theta) meets a row of its airfoil
+    table, padded at the end with repeats of pi/2."""
+    even = np.linspace(PHI_EPS, np.pi / 2, even_points)
+    if not kinks:
+        return np.broadcast_to(even, (base.airfoil_index.size, even.size)).copy()
     bp = base.airfoils.breakpoints_deg()[np.asarray(base.airfoil_index, dtype=np.intp)]
     theta = base._const["theta_deg"][:, None]
     kinks = np.radians(np.concatenate([bp - 360.0, bp, bp + 360.0], axis=1) + theta)
@@ -561,24 +584,28 @@ def _table_grid(base: ElementProblem) -> np.ndarray:
     return grid
 
 
-def _tabulated_brackets(p: ElementProblem, per_point: int, found: np.ndarray,
+def _tabulated_brackets(p: ElementProblem, per_point: int,
+                        groups: tuple[np.ndarray, np.ndarray], found: np.ndarray,
                         lo: np.ndarray, hi: np.ndarray, r_lo: np.ndarray, r_hi: np.ndarray,
                         x3: np.ndarray, f3: np.ndarray) -> None:
-    """Bracket the windmill roots of a problem that :func:`_repeats` blocks of
-    ``per_point`` elements from one table of the residual per element.
+    """Bracket the windmill roots of a problem in blocks of ``per_point`` elements,
+    grouped by pitch (``groups``, from :func:`_block_groups`), from one table of the
+    residual per element and pitch.
 
     Ning's residual is R = G(phi) - H(phi)/lambda_r with G and H independent of the local
-    speed ratio (kernel.residual_parts). They are evaluated once per element on a grid
-    of phi (:func:`_table_grid`). R has the sign of sin(beta - psi), with psi the angle
+    speed ratio (kernel.residual_parts). They are evaluated once per element and pitch on
+    a grid of phi (:func:`_table_grid`). R has the sign of sin(beta - psi), with psi the angle
     of the vector (G, H) and beta = atan(lambda_r): where psi falls along the grid and
     stays above -pi/2, R rises through zero in (0, pi/2] exactly once on the grid, in the
     cell where psi passes beta, and the root is the one Ning's brackets give. One binary
     search finds that cell for every (point, element); the residual at its two ends and
     at a third grid point (for the root finder's first step, inverse quadratic) follows
     from the table with the same operations as kernel.residual_from, without evaluating
-    the element again. The cells are some 0.006 rad wide against 0.14 rad for Ning's
-    first bracket, and the airfoil table's kinks lie on their ends: on the 1000-point
-    NREL 5-MW sweep the root finder takes 3 steps where it took 4 to 15.
+    the element again. From TABLE_MIN_POINTS points per pitch the cells are some 0.006
+    rad wide against 0.14 rad for Ning's first bracket, and the airfoil table's kinks lie
+    on their ends: on the 1000-point NREL 5-MW sweep the root finder takes 3 steps where
+    it took 4 to 15. With fewer points per pitch the grid is TABLE_PHI_POINTS_FEW even
+    angles (cells of 0.05 rad), which costs less than the bracket ends it replaces.
 
     Elements that this does not settle (a psi that turns back or reaches -pi/2, a
     residual that is not finite on the grid, lambda_r outside the table's range, ends
@@ -586,10 +613,15 @@ def _tabulated_brackets(p: ElementProblem, per_point: int, found: np.ndarray,
     place.
     """
     blocks = p.size // per_point
-    base = p.take(np.arange(per_point), residual_only=True)
-    grid = _table_grid(base)
+    group, first = groups
+    rows = first.size * per_point  # one table row per element and pitch
+    base = p.take((first[:, None] * per_point + np.arange(per_point)).ravel(),
+                  residual_only=True)
+    per_group = blocks / first.size
+    many = per_group >= TABLE_MIN_POINTS
+    grid = _table_grid(base, TABLE_PHI_POINTS if many else TABLE_PHI_POINTS_FEW, kinks=many)
     m = grid.shape[1]
-    table = base.take(np.repeat(np.arange(per_point), m), residual_only=True)
+    table = base.take(np.repeat(np.arange(rows), m), residual_only=True)
     flat = grid.ravel()
     with np.errstate(divide="ignore", invalid="ignore"):
         g, h = residual_parts(_aero(flat, table, reuse=True), flat, table)
@@ -603,21 +635,25 @@ def _tabulated_brackets(p: ElementProblem, per_point: int, found: np.ndarray,
     if not usable.any():
         return
     key[~usable] = 0.0  # keeps the stacked keys sorted; those elements are not looked up
-    shift = 8.0 * np.arange(per_point)  # each row's keys lie in [-pi, pi/2)
+    shift = 8.0 * np.arange(rows)  # each row's keys lie in [-pi, pi/2)
     stacked = (key + shift[:, None]).ravel()
     # looked up element by element with the points in reverse: on a sweep of rising tip
     # speed ratio the keys then come sorted, and numpy's binary search starts from the
     # last one; then back to the problem's (point, element) order
     lam = p.local_tsr
+    row = (group[:, None] * per_point + np.arange(per_point)).ravel()
     with np.errstate(invalid="ignore"):
-        query = -np.arctan(lam.reshape(blocks, per_point).T[:, ::-1])
-    query += shift[:, None]
-    at = np.searchsorted(stacked, query.ravel(), side="right").reshape(query.shape)
-    at = at[:, ::-1].T.ravel()
+        if first.size == 1:
+            query = -np.arctan(lam.reshape(blocks, per_point).T[:, ::-1])
+            query += shift[:, None]
+            at = np.searchsorted(stacked, query.ravel(), side="right").reshape(query.shape)
+            at = at[:, ::-1].T.ravel()
+        else:
+            at = np.searchsorted(stacked, shift[row] - np.arctan(lam), side="right")
     at -= 1  # the cell's lower end in the flattened table
-    k = at - np.tile(m * np.arange(per_point), blocks)  # and in its row
+    k = at - m * row  # and in its row
     with np.errstate(invalid="ignore"):
-        ok = np.tile(usable, blocks) & (k >= 0) & (k <= m - 2) & (lam > 0) & np.isfinite(lam)
+        ok = usable[row] & (k >= 0) & (k <= m - 2) & (lam > 0) & np.isfinite(lam)
     np.copyto(at, 1, where=~ok)  # any cell (not taken), so that its neighbours exist
     # R at the cell's ends and at a third point outside it, as residual_from has it
     ends = np.concatenate([at, at + 1, np.where(k >= 1, at - 1, at + 2)])
