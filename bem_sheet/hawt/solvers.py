@@ -163,7 +163,7 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
         def keep(finished: np.ndarray, stop: np.ndarray) -> None:
             q, at = last["q"], idx[finished]
             for name in _KEPT:
-                kept[name][at] = q[name][stop]
+                kept[name][at] = q[name].take(stop)
             have[at] = True
 
         x, ok, nit, fx = chandrupatla(f, lo[idx], hi[idx], r_lo[idx], r_hi[idx], xatol=xatol,
@@ -225,7 +225,7 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
 
     With ``on_stop`` the root is instead the last point evaluated (within 2 tol of the
     root, or |f| <= ``fatol`` there), and ``on_stop(finished, stop)`` is called as elements
-    finish: ``finished`` their indices, ``stop`` where they sit in the last call of ``f``,
+    finish: ``finished`` their indices, ``stop`` their positions in the last call of ``f``,
     so the caller can keep what it computed with f at the root.
 
     The iteration keeps its state in work arrays (``scratch``, a new
@@ -334,15 +334,16 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
             np.subtract(1.0, tl, out=u)
             np.minimum(t, u, out=t)
             if stop.any():
-                finished = act[stop]
+                at = np.flatnonzero(stop)  # indices gather faster than a mask
+                finished = act.take(at)
                 if on_stop is None:
-                    st1 = best1[stop]
-                    root[finished] = np.where(st1, x1[stop], x2[stop])
-                    f_root[finished] = np.where(st1, f1[stop], f2[stop])
+                    st1 = best1.take(at)
+                    root[finished] = np.where(st1, x1.take(at), x2.take(at))
+                    f_root[finished] = np.where(st1, f1.take(at), f2.take(at))
                 else:
-                    root[finished], f_root[finished] = x1[stop], f1[stop]
-                    on_stop(finished, stop)
-                done[finished] = np.isfinite(am[stop])
+                    root[finished], f_root[finished] = x1.take(at), f1.take(at)
+                    on_stop(finished, at)
+                done[finished] = np.isfinite(am.take(at))
                 nit[finished] = it
                 keep = np.flatnonzero(~stop)  # indices gather faster than a mask
                 act = act[keep]
