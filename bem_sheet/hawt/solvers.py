@@ -87,7 +87,7 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
     ``scipy.optimize.elementwise.find_root`` (the same method, scipy >= 1.15): find_root
     cannot take the residuals at the bracket ends that the bracketing already computed
     (it evaluates them again) and its general machinery costs more per step; on the
-    1000-point NREL 5MW sweep it took 1.9x as long for the same roots (to 7e-14 rad).
+    1000-point NREL 5MW sweep it took 1.9-2.2x as long for the same roots (to 7e-14 rad).
     benchmarks/bench_root_finder.py measures the two on the NREL 5MW sweep.
     """
     n = p.size
