@@ -115,9 +115,9 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
         r_lo[idx], r_hi[idx] = f_lo[ok], f_hi[ok]
         found[idx] = True
 
-    groups = _block_groups(p, elements_per_point) if elements_per_point and \
-        n >= TABLE_MIN_POINTS_FEW * elements_per_point else None
-    if groups is not None and n >= TABLE_MIN_POINTS_FEW * elements_per_point * groups[1].size:
+    groups = _block_groups(p, elements_per_point, TABLE_MIN_POINTS_FEW) \
+        if elements_per_point else None
+    if groups is not None:
         _tabulated_brackets(p, elements_per_point, groups, found, lo, hi, r_lo, r_hi, x3, f3)
     for given in phi_brackets or ():
         _given_bracket(p, given, found, lo, hi, r_lo, r_hi)
@@ -538,17 +538,23 @@ TABLE_MIN_POINTS_FEW = 24
 TABLE_PHI_POINTS_FEW = 32
 
 
-def _block_groups(p: ElementProblem, per_point: int
+def _block_groups(p: ElementProblem, per_point: int, min_points: float = 2.0
                   ) -> tuple[np.ndarray, np.ndarray] | None:
     """Blocks of ``per_point`` elements (one per operating point) grouped by pitch:
     (the group of each block, the first block of each group), when the blocks' residuals
     differ only through the local speed ratio and the pitch, i.e. every other constant
     of the residual and the airfoil repeat from block to block, and blocks with the
-    same pitch have the same theta = twist + pitch everywhere. None otherwise."""
+    same pitch have the same theta = twist + pitch everywhere; and when there are at
+    least ``min_points`` blocks per group on average (checked first: it costs least).
+    None otherwise."""
     n = p.size
     if per_point <= 0 or n % per_point or n == per_point:
         return None
     blocks = n // per_point
+    theta = p._const["theta_deg"].reshape(blocks, per_point)
+    _, first, group = np.unique(theta[:, 0], return_index=True, return_inverse=True)
+    if blocks < min_points * first.size:
+        return None
     for name, v in p._const.items():
         if name in ("local_tsr", "theta_deg"):
             continue
@@ -558,8 +564,6 @@ def _block_groups(p: ElementProblem, per_point: int
     a = p.airfoil_index.reshape(blocks, per_point)
     if not np.array_equal(a, np.broadcast_to(a[:1], a.shape)):
         return None
-    theta = p._const["theta_deg"].reshape(blocks, per_point)
-    _, first, group = np.unique(theta[:, 0], return_index=True, return_inverse=True)
     if not np.array_equal(theta, theta[first][group]):
         return None
     return group.ravel(), first
