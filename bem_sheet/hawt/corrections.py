@@ -70,13 +70,16 @@ def buhl_induction(k: np.ndarray, F: np.ndarray) -> np.ndarray:
     a = (g1 - sqrt(g2)) / g3 with g1 = 2Fk - (10/9 - F), g2 = 2Fk - F(4/3 - F),
     g3 = 2Fk - (25/9 - 2F); as g3 -> 0 the quadratic degenerates to a linear equation.
     """
-    g1 = 2.0 * F * k - (10.0 / 9.0 - F)
-    g2 = np.maximum(2.0 * F * k - F * (4.0 / 3.0 - F), 0.0)
-    g3 = 2.0 * F * k - (25.0 / 9.0 - 2.0 * F)
+    fk2 = 2.0 * F * k
+    g1 = fk2 - (10.0 / 9.0 - F)
+    g2 = np.maximum(fk2 - F * (4.0 / 3.0 - F), 0.0)
+    g3 = fk2 - (25.0 / 9.0 - 2.0 * F)
     small = np.abs(g3) < 1e-6
     with np.errstate(divide="ignore", invalid="ignore"):
+        if not np.any(small):  # the solver's inner loop, nearly always
+            return (g1 - np.sqrt(g2)) / g3
         quad = (g1 - np.sqrt(g2)) / np.where(small, 1.0, g3)
-        lin = (2.0 * F * k - 4.0 / 9.0) / (2.0 * np.where(small, g1, 1.0))
+        lin = (fk2 - 4.0 / 9.0) / (2.0 * np.where(small, g1, 1.0))
     return np.where(small, lin, quad)
 
 
