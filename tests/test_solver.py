@@ -751,3 +751,43 @@ def test_sweep_with_the_table_equals_the_sweep_without(monkeypatch):
         for col in ("cp", "ct", "thrust_N", "torque_Nm"):
             scale = np.abs(without[col]).max()
             assert np.abs(df[col] - without[col]).max() <= 1e-10 * scale, col
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(rotor)
+def test_random_rotor_sweeps_find_the_same_roots_with_the_table(p):
+    """Random rotors (every switch, post-stall model and airfoil), a 300-point sweep at
+    one pitch and at two: the tabulated brackets give the roots of Ning's brackets to
+    the residual's own rounding (5e-12 rad, or both residuals within 1e-10), with the
+    same convergence flags."""
+    from bem_sheet.hawt import solvers
+    from bem_sheet.hawt.api import build_problem
+
+    hub = p["hub_frac"] * p["tip"]
+    d = {
+        "rotor": {"blades": p["blades"], "tip_radius_m": p["tip"], "hub_radius_m": hub},
+        "blade": {"sections": p["sections"], "chord_m": p["chord_frac"] * p["tip"],
+                  "twist_deg": p["twist"], "airfoil": p["airfoil"]},
+        "operating": {"wind_speed_m_s": 8.0, "omega_rad_s": 1.0},
+        "model": {"tangential_induction": p["tangential"], "tip_loss": p["tip_loss"],
+                  "hub_loss": p["hub_loss"] and hub > 0, "high_induction": p["hi"],
+                  "post_stall": p["post_stall"]},
+    }
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        case = case_from_dict(d)
+    n_el = case.blade.sections
+    tsr = np.linspace(0.5, 20.0, 300)
+    V = np.full(tsr.size, 8.0)
+    for pitch in (np.full(tsr.size, p["pitch"]),
+                  np.where(np.arange(tsr.size) < 150, p["pitch"], p["pitch"] + 5.0)):
+        prob = build_problem(case, V, tsr * 8.0 / p["tip"], pitch)
+        cold = solvers.solve_bracket(prob, full_state=False)
+        table = solvers.solve_bracket(prob, full_state=False, elements_per_point=n_el)
+        assert np.array_equal(cold.converged, table.converged)
+        ok = cold.converged
+        close = np.abs(table.state.phi - cold.state.phi) <= 5e-12
+        tiny = (np.abs(table.residual) <= 1e-10) & (np.abs(cold.residual) <= 1e-10)
+        assert (close | tiny)[ok].all()
