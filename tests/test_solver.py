@@ -791,3 +791,32 @@ def test_random_rotor_sweeps_find_the_same_roots_with_the_table(p):
         close = np.abs(table.state.phi - cold.state.phi) <= 5e-12
         tiny = (np.abs(table.residual) <= 1e-10) & (np.abs(cold.residual) <= 1e-10)
         assert (close | tiny)[ok].all()
+
+
+def test_tabulated_brackets_third_point_lies_beyond_hi_so_the_first_step_is_quadratic():
+    """The table's third point is the grid point beyond the cell's upper end, with the
+    residual's sign there (the side whose point Chandrupatla's first step replaces; on
+    the other side his test rejects the inverse quadratic step, and it never runs): on
+    the 1000-point NREL 5-MW sweep the step is taken for over 99 % of the elements."""
+    from bem_sheet.hawt import solvers
+    from bem_sheet.hawt.api import build_problem
+
+    case = bem_sheet.load_case("nrel5mw_flat")
+    tsr = np.linspace(3.0, 14.0, 1000)
+    V = np.full(tsr.size, 8.0)
+    p = build_problem(case, V, tsr * V / case.rotor.tip_radius_m, np.zeros(tsr.size))
+    n = p.size
+    found = np.zeros(n, dtype=bool)
+    lo, hi, r_lo, r_hi, x3, f3 = (np.full(n, np.nan) for _ in range(6))
+    groups = solvers._block_groups(p, case.blade.sections)
+    solvers._tabulated_brackets(p, case.blade.sections, groups, found, lo, hi, r_lo, r_hi,
+                                x3, f3)
+    assert found.mean() > 0.9
+    has = found & np.isfinite(x3)
+    assert has.sum() > 0.99 * found.sum()
+    assert (x3[has] > hi[has]).all() and (f3[has] >= 0).all() and (r_hi[has] >= 0).all()
+    # the first step: inverse quadratic (finite) nearly everywhere
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = solvers._iqi_step(hi[has], r_hi[has], lo[has], r_lo[has], x3[has], f3[has],
+                              lo[has] - hi[has], np.nan)
+    assert np.isfinite(t).mean() > 0.99

@@ -215,9 +215,9 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
     ``f(x, sel)`` evaluates the function at ``x`` for the elements ``sel`` (indices into
     ``lo``); ``f(lo)`` and ``f(hi)`` (given, or computed here) must differ in sign.
     A first step by linear interpolation, then inverse quadratic interpolation where it
-    is safe, bisection otherwise (given a third point ``x3``, ``f3`` outside the bracket,
-    already evaluated, the first step is inverse quadratic through the three where that is
-    safe; given ``x_first`` inside the bracket, the first point is that). Converged
+    is safe, bisection otherwise (given a third point ``x3``, ``f3`` beyond ``hi``, with
+    f3 of f(hi)'s sign, already evaluated, the first step is inverse quadratic through the
+    three where that is safe; given ``x_first`` inside the bracket, the first point is that). Converged
     elements leave the active set, so each iteration evaluates only the elements still
     open. Returns (root, converged,
     iterations, f(root)); the root is the bracket end of least |f| once the bracket is
@@ -604,7 +604,7 @@ def _tabulated_brackets(p: ElementProblem, per_point: int,
     stays above -pi/2, R rises through zero in (0, pi/2] exactly once on the grid, in the
     cell where psi passes beta, and the root is the one Ning's brackets give. One binary
     search finds that cell for every (point, element); the residual at its two ends and
-    at a third grid point (for the root finder's first step, inverse quadratic) follows
+    at the next grid point (for the root finder's first step, inverse quadratic) follows
     from the table with the same operations as kernel.residual_from, without evaluating
     the element again. From TABLE_MIN_POINTS points per pitch the cells are some 0.006
     rad wide against 0.14 rad for Ning's first bracket, and the airfoil table's kinks lie
@@ -660,13 +660,18 @@ def _tabulated_brackets(p: ElementProblem, per_point: int,
     with np.errstate(invalid="ignore"):
         ok = usable[row] & (k >= 0) & (k <= m - 2) & (lam > 0) & np.isfinite(lam)
     np.copyto(at, 1, where=~ok)  # any cell (not taken), so that its neighbours exist
-    # R at the cell's ends and at a third point outside it, as residual_from has it
-    ends = np.concatenate([at, at + 1, np.where(k >= 1, at - 1, at + 2)])
-    f = g.ravel().take(ends)
-    f -= h.ravel().take(ends) / np.tile(lam, 3)
-    phi = grid.ravel().take(ends)
+    # R at the cell's ends and at the grid point beyond its upper end (the root finder's
+    # third point: on the side of hi, whose point its first step replaces), as
+    # residual_from has it
+    ends = np.concatenate([at, at + 1, at + 2])
+    f = g.ravel().take(ends, mode="clip")
+    f -= h.ravel().take(ends, mode="clip") / np.tile(lam, 3)
+    phi = grid.ravel().take(ends, mode="clip")
     n = lam.size
     hold = ok & (f[:n] <= 0) & (f[n:2 * n] >= 0) & (phi[n:2 * n] > phi[:n])
+    last = k >= m - 2  # the row's last cell: no third point
+    phi[2 * n:][last] = np.nan
+    f[2 * n:][last] = np.nan
     for out, v in ((lo, phi[:n]), (hi, phi[n:2 * n]), (x3, phi[2 * n:]), (r_lo, f[:n]),
                    (r_hi, f[n:2 * n]), (f3, f[2 * n:]), (found, True)):
         np.copyto(out, v, where=hold)
