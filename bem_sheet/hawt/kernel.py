@@ -227,10 +227,10 @@ def sin_cos(phi: np.ndarray, sin_out: np.ndarray | None = None,
 
     numpy evaluates float64 sin and cos one element at a time through the C library
     (about 11 ns an element here) but tan in SIMD (2.6 ns): from one tan and eight
-    arithmetic passes both come at about a third of the cost (at 17,000 elements 95 us
-    against 364 us). Tested on [-pi, pi] against np.sin and np.cos: sin within 3 units
-    in the last place; cos within 2.3e-16 absolute, which near phi = pi/2 is cos's own
-    uncertainty (phi itself is known to 2.2e-16 there). ``sin_out``, ``cos_out`` and
+    arithmetic passes both come at a fifth of the cost (at 17,000 elements 70 us against
+    364 us). Against np.sin and np.cos on [-pi, pi]: sin within 3 units in the last
+    place, cos within 2.3e-16 absolute (the test allows 4 ulp and 3e-16), which near
+    phi = pi/2 is cos's own uncertainty (phi itself is known to 2.2e-16 there). ``sin_out``, ``cos_out`` and
     ``work`` (arrays of phi's shape) receive the results and the temporary when given.
     """
     t = np.multiply(phi, 0.5, out=work)
@@ -321,33 +321,11 @@ def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
 def residual_from(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem,
                   out: np.ndarray | None = None) -> np.ndarray:
     """:func:`residual` from the element quantities ``q = _aero(phi, p)`` already computed
-    (into ``out`` when given). The same numbers as G - H / lambda_r from
-    :func:`residual_parts`, bit for bit."""
-    k, kp = q["k"], q["kp"]
-    s, c = q["sin"], q["cos"]
-    lam = p.local_tsr
-    # 1/(1-a) on the momentum branch, a = k/(1+k), without the pole at k = -1
-    inv = np.add(k, 1.0, out=thread_scratch().at(k.size)["inv"])
-    _empirical_branch(inv, k, q["F"], p.switches.high_induction)
-    out = np.multiply(s, inv, out=out)
-    swirl = np.subtract(1.0, kp, out=inv)
-    swirl *= c
-    swirl /= lam
-    out -= swirl
-    brake = phi <= 0
-    if brake.any():
-        out = np.where(brake, s * (1.0 - k) - swirl, out)
-    return out
-
-
-def _empirical_branch(inv: np.ndarray, k: np.ndarray, F: np.ndarray, hi: str) -> None:
-    """1/(1 - a) into ``inv`` where k is past the high-induction branch point."""
-    if hi != "none":
-        m = k > HIGH_INDUCTION[hi].branch_k  # the empirical branch: the same a as axial_induction()
-        if m.any():
-            a = empirical_induction(k[m], F[m], hi)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                inv[m] = 1.0 / (1.0 - a)
+    (into ``out`` when given): G - H / lambda_r with G and H of :func:`residual_parts`."""
+    g, h = _residual_parts(q, phi, p, out, thread_scratch().at(phi.size)["inv"])
+    h /= p.local_tsr
+    g -= h
+    return g
 
 
 def residual_parts(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem
@@ -357,19 +335,33 @@ def residual_parts(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem
 
     Neither part depends on the local speed ratio lambda_r, only on phi and the element,
     so one table of G and H serves an element at every tip speed ratio
-    (solvers._tabulated_brackets). Computed as :func:`residual_from` computes them.
+    (solvers._tabulated_brackets); :func:`residual_from` computes R from them.
     """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return _residual_parts(q, phi, p, None, None)
+
+
+def _residual_parts(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem,
+                    g_out: np.ndarray | None, h_out: np.ndarray | None
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`residual_parts` into ``g_out`` and ``h_out`` when given."""
     k, kp = q["k"], q["kp"]
     s, c = q["sin"], q["cos"]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inv = np.add(k, 1.0)
-        _empirical_branch(inv, k, q["F"], p.switches.high_induction)
-        g = np.multiply(s, inv)
-        h = np.subtract(1.0, kp)
-        h *= c
-        brake = phi <= 0
-        if brake.any():
-            g = np.where(brake, s * (1.0 - k), g)
+    # 1/(1-a) on the momentum branch, a = k/(1+k), without the pole at k = -1
+    inv = np.add(k, 1.0, out=h_out)
+    hi = p.switches.high_induction
+    if hi != "none":
+        m = k > HIGH_INDUCTION[hi].branch_k  # the empirical branch: the same a as axial_induction()
+        if m.any():
+            a = empirical_induction(k[m], q["F"][m], hi)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                inv[m] = 1.0 / (1.0 - a)
+    g = np.multiply(s, inv, out=g_out)
+    h = np.subtract(1.0, kp, out=inv)
+    h *= c
+    brake = phi <= 0
+    if brake.any():  # propeller brake (Ning 2014): sin phi (1 - k)
+        np.copyto(g, s * (1.0 - k), where=brake)
     return g, h
 
 
