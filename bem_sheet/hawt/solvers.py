@@ -292,6 +292,10 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
         for it in range(1, maxiter + 1):
             if m == 0:
                 break
+            if mk is None:  # few elements: the loop with the state in one array
+                act = _chandrupatla_few(f, act, (x1, f1, x2, f2, x3, f3, t), it, maxiter,
+                                        tol, fatol, root, f_root, done, nit, on_stop)
+                break
             np.subtract(x2, x1, out=xt)  # xt = x1 + t (x2 - x1)
             xt *= t
             xt += x1
@@ -299,16 +303,12 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
             np.greater(ft, 0, out=b)
             np.greater(f1, 0, out=same)
             np.equal(b, same, out=same)  # the new point on x1's side
-            if mk is None:  # few elements: numpy.where's new arrays cost less
-                x3, f3 = np.where(same, x1, x2), np.where(same, f1, f2)
-                x2, f2 = np.where(same, x2, x1), np.where(same, f2, f1)
-            else:
-                np.copyto(mk, same)
-                np.negative(mk, out=mk)  # all bits set where same
-                _select(same, mk, x1, x2, x3)  # x3 = where(same, x1, x2)
-                _select(same, mk, f1, f2, f3)
-                _select(same, mk, x2, x1, x2)  # x2 = where(same, x2, x1)
-                _select(same, mk, f2, f1, f2)
+            np.copyto(mk, same)
+            np.negative(mk, out=mk)  # all bits set where same
+            _select(same, mk, x1, x2, x3)  # x3 = where(same, x1, x2)
+            _select(same, mk, f1, f2, f3)
+            _select(same, mk, x2, x1, x2)  # x2 = where(same, x2, x1)
+            _select(same, mk, f2, f1, f2)
             x1, xt = xt, x1  # x1 <- xt: the two arrays swap roles
             np.copyto(f1, ft)
             if on_stop is None:
@@ -325,11 +325,8 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
             stop |= np.less_equal(am, fatol, out=b)
             stop |= np.logical_not(np.isfinite(am, out=b), out=b)
             # the next step, kept at least tol from x1 and x2 (np.clip with array bounds)
-            if mk is None:
-                t = _iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5)
-            else:
-                _iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5, out=t, work=(u, u2, u3, u4),
-                          flags=(b, same, mk))
+            _iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5, out=t, work=(u, u2, u3, u4),
+                      flags=(b, same, mk))
             np.maximum(t, tl, out=t)
             np.subtract(1.0, tl, out=u)
             np.minimum(t, u, out=t)
@@ -363,6 +360,59 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
                 mk = mask[:m] if m >= SELECT_BITS_MIN else None
     nit[act] = maxiter
     return root, done, nit, f_root
+
+
+def _chandrupatla_few(f, act: np.ndarray, state: tuple[np.ndarray, ...], it0: int,
+                      maxiter: int, tol: float, fatol: float, root: np.ndarray,
+                      f_root: np.ndarray, done: np.ndarray, nit: np.ndarray,
+                      on_stop: Callable[[np.ndarray, np.ndarray], None] | None) -> np.ndarray:
+    """:func:`chandrupatla`'s iterations ``it0`` to ``maxiter`` below
+    :data:`SELECT_BITS_MIN` elements, with the same operations in the same order (so the
+    same numbers), but the state (x1, f1, x2, f2, x3, f3, t) held as the rows of one
+    array: the selects take two calls instead of four, and keeping the elements still
+    open is one gather instead of seven, which is most of the cost of an iteration on a
+    few hundred elements. Returns the indices still open at ``maxiter``."""
+    S = np.stack(state)
+    for it in range(it0, maxiter + 1):
+        if act.size == 0:
+            break
+        x1, f1, x2, f2, x3, f3, t = S
+        xt = x2 - x1  # xt = x1 + t (x2 - x1)
+        xt *= t
+        xt += x1
+        ft = f(xt, act)
+        same = np.equal(ft > 0, f1 > 0)  # the new point on x1's side
+        newest, other = S[0:2], S[2:4]
+        S[4:6] = np.where(same, newest, other)  # x3, f3 = where(same, x1, x2), (f1, f2)
+        S[2:4] = np.where(same, other, newest)  # x2, f2 = where(same, x2, x1), (f2, f1)
+        S[0], S[1] = xt, ft
+        am = np.abs(f1)
+        if on_stop is None:
+            u = np.abs(f2)
+            best1 = am < u
+            am = np.minimum(am, u)
+        dx = x2 - x1
+        tl = tol / np.abs(dx)
+        stop = (tl > 0.5) | (am <= fatol) | ~np.isfinite(am)
+        t_next = _iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5)
+        np.maximum(t_next, tl, out=t_next)
+        np.minimum(t_next, 1.0 - tl, out=t)  # kept at least tol from x1 and x2
+        if stop.any():
+            at = np.flatnonzero(stop)
+            finished = act.take(at)
+            if on_stop is None:
+                st1 = best1.take(at)
+                root[finished] = np.where(st1, x1.take(at), x2.take(at))
+                f_root[finished] = np.where(st1, f1.take(at), f2.take(at))
+            else:
+                root[finished], f_root[finished] = x1.take(at), f1.take(at)
+                on_stop(finished, at)
+            done[finished] = np.isfinite(am.take(at))
+            nit[finished] = it
+            keep = np.flatnonzero(~stop)
+            act = act.take(keep)
+            S = S.take(keep, axis=1)
+    return act
 
 
 #: Chandrupatla's state, work arrays and flags (names in the Scratch; workspace.WORK_ARRAYS
