@@ -580,12 +580,19 @@ TABLE_PHI_POINTS = 256
 
 #: The fewest points per pitch for a table at all; below TABLE_MIN_POINTS (the power
 #: curve's fine pitch and pitch steps, a Cp surface's columns) it has
-#: TABLE_PHI_POINTS_FEW even angles and no kinks (measured cheaper there: the kinks
+#: TABLE_PHI_POINTS_FEW angles and no kinks (measured cheaper there: the kinks
 #: would double the table).
 TABLE_MIN_POINTS_FEW = 24
 
-#: Evenly spaced angles of the table below TABLE_MIN_POINTS points per pitch.
+#: Angles of the table below TABLE_MIN_POINTS points per pitch.
 TABLE_PHI_POINTS_FEW = 32
+
+#: Their spacing: phi = PHI_EPS + (pi/2 - PHI_EPS) u ** 1.5 for even u, cells narrower
+#: at small phi, where the roots of elements at high local speed ratios lie (the power
+#: curve's cut-in winds at minimum rotor speed: phi of 0.01-0.05 rad, a single even cell
+#: wide). The NREL 5-MW power curve's first solve then takes 7 root-finder steps
+#: instead of 8 (1.9 % fewer instructions in all; the 50 x 50 surface 2.5 % fewer).
+TABLE_FEW_SPACING_POWER = 1.5
 
 
 def _block_groups(p: ElementProblem, per_point: int, min_points: float = 2.0
@@ -621,10 +628,12 @@ def _block_groups(p: ElementProblem, per_point: int, min_points: float = 2.0
 
 def _table_grid(base: ElementProblem, even_points: int, kinks: bool) -> np.ndarray:
     """Angles phi (rad) for :func:`_tabulated_brackets`, one sorted row per element of
-    ``base``: ``even_points`` even ones in [PHI_EPS, pi/2] and, with ``kinks``, the
+    ``base``: with ``kinks``, ``even_points`` even ones in [PHI_EPS, pi/2] and the
     angles where the element's angle of attack (phi - theta) meets a row of its airfoil
-    table, padded at the end with repeats of pi/2."""
-    even = np.linspace(PHI_EPS, np.pi / 2, even_points)
+    table, padded at the end with repeats of pi/2; without, ``even_points`` angles
+    spaced as u ** :data:`TABLE_FEW_SPACING_POWER` for even u in [0, 1]."""
+    spread = 1.0 if kinks else TABLE_FEW_SPACING_POWER
+    even = PHI_EPS + (np.pi / 2 - PHI_EPS) * np.linspace(0.0, 1.0, even_points) ** spread
     if not kinks:
         return np.broadcast_to(even, (base.airfoil_index.size, even.size)).copy()
     bp = base.airfoils.breakpoints_deg()[np.asarray(base.airfoil_index, dtype=np.intp)]
@@ -659,8 +668,9 @@ def _tabulated_brackets(p: ElementProblem, per_point: int,
     the element again. From TABLE_MIN_POINTS points per pitch the cells are some 0.006
     rad wide against 0.14 rad for Ning's first bracket, and the airfoil table's kinks lie
     on their ends: on the 1000-point NREL 5-MW sweep the root finder takes 3 steps where
-    it took 4 to 15. With fewer points per pitch the grid is TABLE_PHI_POINTS_FEW even
-    angles (cells of 0.05 rad), which costs less than the bracket ends it replaces.
+    it took 4 to 15. With fewer points per pitch the grid is TABLE_PHI_POINTS_FEW
+    angles (cells of 0.009-0.075 rad, :data:`TABLE_FEW_SPACING_POWER`), which costs less
+    than the bracket ends it replaces.
 
     Elements that this does not settle (a psi that turns back or reaches -pi/2, a
     residual that is not finite on the grid, lambda_r outside the table's range, ends
