@@ -377,3 +377,111 @@ def test_power_assignment_hands_out_the_aep_cells_and_grades_them(tmp_path):
     assert results["p1"].status == "graded" and results["p1"].score_pct == 100.0
     assert results["p2"].score_pct < 50.0
     shutil.rmtree(subs)
+
+
+@pytest.mark.parametrize("name", ["nrel5mw_flat", "nrel5mw"])
+def test_residual_and_torque_at_the_roots(name):
+    """api.residual_and_torque at the solver's roots: residuals of rounding size, and the
+    elements' torques add up to point_loads' torque (flat, and coned and tilted with 4
+    azimuth sectors)."""
+    from bem_sheet.hawt.api import build_problem, point_loads, residual_and_torque
+
+    case = bem_sheet.load_case(name)
+    n_el = case.blade.sections * case.sectors
+    V = np.array([5.0, 9.0, 14.0, 21.0])
+    omega = np.array([0.8, 1.1, 1.267, 1.267])
+    pitch = np.array([0.0, 0.0, 8.0, 18.0])
+    phi = np.empty(V.size * n_el)
+    _, torque, bad = point_loads(case, V, omega, pitch, phi_out=phi)
+    res, share = residual_and_torque(case, build_problem(case, V, omega, pitch), phi)
+    assert not bad.any()
+    assert np.abs(res).max() < 1e-11  # the roots' tolerance, 1e-13 rad, times |dR/dphi|
+    np.testing.assert_allclose(share.reshape(V.size, n_el).sum(axis=1), torque, rtol=1e-12)
+    # off the roots the residual is not zero: the function reports, it does not solve
+    res_off, _ = residual_and_torque(case, build_problem(case, V, omega, pitch), phi + 0.01)
+    assert np.abs(res_off).max() > 1e-3
+
+
+def _count_solves(monkeypatch, operation):
+    calls = []
+    real = operation._points
+
+    def spy(*args, **kw):
+        calls.append(args[1].size)
+        return real(*args, **kw)
+
+    monkeypatch.setattr(operation, "_points", spy)
+    return calls
+
+
+@pytest.mark.parametrize("name", ["nrel5mw_flat", "nrel5mw", "iea15mw"])
+def test_joint_newton_gives_the_first_solve_its_roots(monkeypatch, name):
+    """operation._joint_newton (Newton on pitch, or the rated wind speed, and the element
+    angles together) starts the pitch iteration so close that its first BEM solve meets
+    RATED_RTOL everywhere: one solve after the merged fine-pitch and pitch-step solve,
+    rated power held to 1e-12 where the tolerance is 1e-9. Its angles are the bracketed
+    solver's roots at its pitch, checked by a plain solve there."""
+    from bem_sheet.hawt import operation
+    from bem_sheet.hawt.api import point_loads
+
+    case = bem_sheet.load_case(name)
+    seen = {}
+    real = operation._joint_newton
+
+    def keep(*args, **kw):
+        out = real(*args, **kw)
+        seen["sel"], seen["out"] = args[3], out
+        return out
+
+    monkeypatch.setattr(operation, "_joint_newton", keep)
+    calls = _count_solves(monkeypatch, operation)
+    df = power_curve(case)
+    r3 = df[df.region == REGION_3]
+    assert len(calls) == 2 and len(r3) >= 25 and df.converged.all()
+    rated = case.control.rated_power_W
+    assert np.abs(r3.electrical_power_W - rated).max() / rated < 1e-12
+    x, phi, _, ok = seen["out"]
+    pitch_rows = seen["sel"] < len(r3)  # the last problem is the rated wind speed
+    assert ok.all() and pitch_rows.sum() == len(r3)
+    n_el = case.blade.sections * case.sectors
+    roots = np.empty(len(r3) * n_el)
+    omega = r3.rotor_speed_rpm.to_numpy() * math.pi / 30.0
+    _, torque, _ = point_loads(case, r3.wind_speed_m_s.to_numpy(), omega, x[pitch_rows],
+                               phi_out=roots)
+    np.testing.assert_allclose(phi[pitch_rows].ravel(), roots, rtol=0, atol=1e-10)
+    excess = (case.control.drivetrain_efficiency * omega * torque - rated) / rated
+    assert np.abs(excess).max() < 1e-12
+    assert df.attrs["rated_wind_speed_m_s"] == pytest.approx(x[~pitch_rows][0], abs=1e-9)
+
+
+def test_without_joint_newton_the_pitch_iteration_is_the_same_curve(monkeypatch):
+    """With the joint Newton iteration off (no steps), or failing (its element
+    evaluations nan), the pitch iteration starts from the cubic's points as before:
+    the same curve both ways, bit for bit, within RATED_RTOL of the curve with it, and
+    four pitch solves where it takes one."""
+    from bem_sheet.hawt import operation
+
+    case = bem_sheet.load_case("nrel5mw_flat")
+    with_newton = power_curve(case)
+    calls = _count_solves(monkeypatch, operation)
+    monkeypatch.setattr(operation, "NEWTON_STEPS", 0)
+    off = power_curve(case)
+    solves_off = len(calls)
+    monkeypatch.setattr(operation, "NEWTON_STEPS", 8)
+
+    def broken(case, problem, phi):
+        res, torque = real(case, problem, phi)
+        return res * np.nan, torque
+
+    real = operation.residual_and_torque
+    monkeypatch.setattr(operation, "residual_and_torque", broken)
+    failing = power_curve(case)
+    pd.testing.assert_frame_equal(off, failing, check_exact=True)
+    assert off.attrs == failing.attrs and solves_off >= 5
+    r3 = with_newton.region == REGION_3
+    rated = case.control.rated_power_W
+    np.testing.assert_allclose(off.electrical_power_W[r3], rated, rtol=1e-9)
+    np.testing.assert_allclose(off.pitch_deg, with_newton.pitch_deg, rtol=0, atol=1e-7)
+    assert off.converged.all() and (off.region == with_newton.region).all()
+    assert off.attrs["rated_wind_speed_m_s"] == pytest.approx(
+        with_newton.attrs["rated_wind_speed_m_s"], abs=1e-9)

@@ -24,13 +24,16 @@ from .case import (
     load_case,
     trapezoid_weights,
 )
+from .corrections import axial_induction, tangential_induction
 from .geometry import arc_length, sector_azimuths, wind_components
 from .kernel import (
     ElementLoads,
     ElementProblem,
     ElementState,
     Switches,
+    _aero,
     element_state,
+    residual_from,
     section_loads_per_span,
 )
 from .solvers import ElementSolution, solve_bracket, solve_fixed_point
@@ -408,6 +411,28 @@ def point_loads(case: Case, wind_speed: np.ndarray, omega: np.ndarray, pitch_deg
         if progress is not None:
             progress(sl.stop, n_op)
     return thrust, torque, bad
+
+
+def residual_and_torque(case: Case, problem: ElementProblem, phi: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """At given inflow angles ``phi`` (rad, one per element of ``problem``, laid out as
+    :func:`build_problem` does), not necessarily roots: Ning's residual of each element
+    (kernel.residual) and its share of its operating point's torque (N m: the torque per
+    span of eq. 5.11 at the a, a' that phi gives, times the element's integration weight),
+    the same chain :func:`point_loads` applies at the roots. For derivatives of the rotor
+    torque with respect to phi and the operating point (the power curve's joint Newton
+    iteration, operation._joint_newton)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q = _aero(phi, problem)
+        res = residual_from(q, phi, problem)
+        a = axial_induction(q["k"], q["F"], phi, problem.switches.high_induction)
+        ap = tangential_induction(q["kp"]) if problem.switches.tangential_induction \
+            else np.zeros_like(phi)
+        v_rel = np.hypot(problem.vx * (1.0 - a), problem.vy * (1.0 + ap))
+    _, q_span = element_loads_per_span(case, v_rel, q["cn"], q["ct"], problem.chord, problem.r)
+    n_el = case.blade.sections * case.sectors
+    weights = np.tile(integration_weights(case), case.sectors)
+    return res, q_span * np.tile(weights, phi.size // n_el)
 
 
 def sweep(case: Case | str, *, tsr: Sequence[float] | np.ndarray | None = None,

@@ -31,7 +31,7 @@ from scipy.special import gamma as gamma_function
 
 from ..errors import InputError
 from ..fileio import atomic_write_text, read_text
-from .api import MAX_SWEEP_POINTS, point_loads, rotor_totals, sweep
+from .api import MAX_SWEEP_POINTS, build_problem, point_loads, residual_and_torque, rotor_totals, sweep
 from .case import MAX_WIND_SPEED_M_S, Case, Control, load_case
 from .solvers import chandrupatla, warm_brackets
 
@@ -357,12 +357,18 @@ def _rated_roots(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray, omega
     around it (:func:`cubic_first_point`). The rated-wind-speed problem (when ``bracket``
     gives its two ends from the fine-pitch solve, and the next wind speed above it if
     there is one: wind speed, relative excess and element roots at each): the wind speed
-    at which the fine-pitch power on the speed schedule reaches rated. Both are driven to
-    zero together by the vectorized Chandrupatla (one BEM solve per step for all of
-    them); each solve starts its elements from brackets built from their roots at the
-    nearest values already solved (:class:`_RootHistory`, solvers.warm_brackets). Each
-    problem returns the evaluated point of least |excess|, with its rotor totals (no
-    solve is repeated).
+    at which the fine-pitch power on the speed schedule reaches rated. From those first
+    points (linear interpolation in the bracket where there is none), a few steps of
+    Newton's method on each problem and its elements' inflow angles together
+    (:func:`_joint_newton`, element evaluations only, no BEM solve) give a better one,
+    and the roots there. Then all are driven to zero together by the vectorized
+    Chandrupatla (one BEM solve per step for all of them); each solve starts its
+    elements from brackets built from their roots at the nearest values already solved
+    (:class:`_RootHistory`, solvers.warm_brackets), the first also from brackets about
+    the Newton roots. On the NREL 5-MW and IEA 15-MW (flat and coned) the first solve
+    meets RATED_RTOL everywhere: one BEM solve after the pitch steps, where the
+    Chandrupatla iteration from the cubic's points took four. Each problem returns the
+    evaluated point of least |excess|, with its rotor totals (no solve is repeated).
     """
     eff, rated, fine = ctrl.drivetrain_efficiency, ctrl.rated_power_W, ctrl.fine_pitch_deg
     R = case.rotor.tip_radius_m
@@ -395,9 +401,19 @@ def _rated_roots(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray, omega
     n_el = phi_fine.shape[1]  # 0: no warm starts (see power_curve)
     history = _RootHistory(n, n_el)
 
+    newton: dict[str, np.ndarray] = {}
+
     def solve_at(x: np.ndarray, sel: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         phi = np.empty(sel.size * n_el)
-        tot = _points(case, *operating_point(x, sel), phi_brackets=history.brackets(sel, x),
+        tiers = history.brackets(sel, x)
+        if newton and tiers is not None:  # the joint Newton iteration's roots, where at x
+            at = newton["ok"][sel] & (np.abs(x - newton["x"][sel])
+                                      <= 1e-9 * np.maximum(np.abs(x), 1.0))
+            if at.any():
+                half = np.where(at[:, None], newton["half"][sel], np.nan)
+                centre = newton["phi"][sel]
+                tiers = [((centre - half).ravel(), (centre + half).ravel()), *tiers]
+        tot = _points(case, *operating_point(x, sel), phi_brackets=tiers,
                       phi_out=phi if n_el else None)
         history.add(sel, x, phi.reshape(sel.size, n_el))
         return (eff * tot["power_W"] - rated) / rated, tot
@@ -456,6 +472,26 @@ def _rated_roots(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray, omega
                 best_x[-1], best_f[-1] = v_end, abs(f)
     solve = np.flatnonzero(np.concatenate([held, [bracket is not None] * (n - n_pitch)]))
     solved = np.zeros(n, dtype=bool)
+    if solve.size and n_el:
+        # the first point of each problem from a few steps of Newton's method on the
+        # element residuals and the power together (_joint_newton), from the first point
+        # as it stands (linear interpolation in the bracket where there is none) and the
+        # roots the history predicts there
+        with np.errstate(divide="ignore", invalid="ignore"):
+            linear = lo - f_lo * (hi - lo) / (f_hi - f_lo)
+        x0 = np.where(np.isfinite(first), first, linear)[solve]
+        tiers = history.brackets(solve, x0)
+        phi0 = np.full((solve.size, n_el), np.nan)
+        for t_lo, t_hi in reversed(tiers or []):  # the tightest tier where it has one
+            mid = (0.5 * (t_lo + t_hi)).reshape(solve.size, n_el)
+            phi0 = np.where(np.isfinite(mid), mid, phi0)
+        xn, phin, step, ok_n = _joint_newton(case, ctrl, operating_point, solve, x0, phi0,
+                                             lo[solve], hi[solve])
+        newton.update(x=np.full(n, np.nan), phi=np.full((n, n_el), np.nan),
+                      half=np.full((n, n_el), np.nan), ok=np.zeros(n, dtype=bool))
+        newton["x"][solve], newton["phi"][solve], newton["ok"][solve] = xn, phin, ok_n
+        newton["half"][solve] = NEWTON_BRACKET_FACTOR * step + NEWTON_BRACKET_MARGIN
+        first[solve[ok_n]] = xn[ok_n]
     if solve.size:
         # converged: |excess| <= RATED_RTOL, or the pitch located to 1e-10 deg where the
         # power's rounding (a small rated power out of large element loads) allows no more
@@ -468,6 +504,95 @@ def _rated_roots(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray, omega
     totals = {k: np.where(held, v[:n_pitch], feathered[k]) for k, v in best.items()}
     return {"pitch": pitch, "held": held, "solved": solved[:n_pitch], "totals": totals,
             "rated_wind_speed": float(best_x[-1]) if bracket is not None else None}
+
+
+#: Most steps of the joint Newton iteration (:func:`_joint_newton`), and the steps
+#: after which a problem is done: |dx| <= NEWTON_X_DONE max(|x|, 1) and every
+#: |dphi| <= NEWTON_PHI_DONE rad (quadratic convergence leaves an error of about the
+#: square of that step, here about 1e-15 in the derivatives' relative accuracy).
+NEWTON_STEPS = 8
+NEWTON_X_DONE = 1e-8
+NEWTON_PHI_DONE = 1e-8
+#: The largest change of an element's phi (rad) in one step; larger steps are damped.
+NEWTON_PHI_MOVE = 0.05
+#: Its finite-difference steps: in phi (rad), and in the parameter relative to
+#: max(|x|, 1) (deg of pitch, m/s of wind speed).
+NEWTON_PHI_STEP = 1e-7
+NEWTON_X_STEP_REL = 1e-7
+#: The first solve's bracket about each Newton root: +- (factor x its last step + margin).
+NEWTON_BRACKET_FACTOR = 10.0
+NEWTON_BRACKET_MARGIN = 1e-10
+
+
+def _joint_newton(case: Case, ctrl: Control,
+                  operating_point: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, ...]],
+                  sel: np.ndarray, x: np.ndarray, phi: np.ndarray, lo: np.ndarray,
+                  hi: np.ndarray, steps: int | None = None
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Newton's method on the region-3 problems ``sel`` (pitch or rated wind speed, the
+    parameter x, with ``operating_point(x, sel)`` -> (V, omega, pitch)) and their
+    elements' inflow angles together: unknowns x and phi_e (``phi``, (m, n_el)),
+    equations R_e(phi_e; x) = 0 (Ning's residual) and g(phi; x) = (eff P - rated)/rated
+    = 0. The Jacobian is an arrow (each R_e depends on phi_e and x only), so the step
+    is closed-form: dx = -(g - sum g_e R_e / R'_e) / (g_x - sum g_e R_x,e / R'_e) (the
+    denominator is dg/dx with the roots following x: implicit differentiation), and
+    dphi_e = -(R_e + R_x,e dx) / R'_e, with the partial derivatives by forward
+    differences (:data:`NEWTON_PHI_STEP`, :data:`NEWTON_X_STEP_REL`): one evaluation of
+    3 x m x n_el elements per step (:func:`~bem_sheet.hawt.api.residual_and_torque`), where
+    each step of the pitch iteration is a whole BEM solve. Near the root it converges
+    quadratically: on the NREL 5-MW power curve from the cubic's first point (largest
+    |g| 1.6e-2) the first bracketed solve at its x then meets RATED_RTOL, where the
+    Chandrupatla iteration alone takes four solves.
+
+    Only a first point for the bracketed root find: the caller solves at x with brackets
+    about phi (where their residuals' signs hold the root) and goes on from there as
+    before. A step that would move some phi by more than :data:`NEWTON_PHI_MOVE` or
+    leave (``lo``, ``hi``) is damped to that limit or to halfway to the bracket's end; a
+    problem drops out where a step is not finite. Returns (x, phi, |last phi step|, ok),
+    ok False where no step was taken (then x and phi are the starting ones). ``steps``:
+    :data:`NEWTON_STEPS` unless given."""
+    eff, rated = ctrl.drivetrain_efficiency, ctrl.rated_power_W
+    m, n_el = phi.shape
+    x, phi = x.astype(float), phi.astype(float)
+    ok = np.isfinite(x) & np.isfinite(phi).all(axis=1)
+    step = np.full((m, n_el), np.inf)
+    done = np.zeros(m, dtype=bool)
+    for _ in range(NEWTON_STEPS if steps is None else steps):
+        k = np.flatnonzero(ok & ~done)
+        if k.size == 0:
+            break
+        xk, pk = x[k], phi[k]
+        h = NEWTON_X_STEP_REL * np.maximum(np.abs(xk), 1.0)
+        V0, w0, p0 = operating_point(xk, sel[k])
+        V1, w1, p1 = operating_point(xk + h, sel[k])
+        problem = build_problem(case, np.concatenate([V0, V0, V1]),
+                                np.concatenate([w0, w0, w1]), np.concatenate([p0, p0, p1]))
+        flat = pk.ravel()
+        res, torque = residual_and_torque(
+            case, problem, np.concatenate([flat, flat + NEWTON_PHI_STEP, flat]))
+        res, torque = res.reshape(3, k.size, n_el), torque.reshape(3, k.size, n_el)
+        g = (eff * np.stack([w0, w0, w1]) * torque.sum(axis=2) - rated) / rated
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            r_phi = (res[1] - res[0]) / NEWTON_PHI_STEP
+            s = res[0] / r_phi
+            t = (res[2] - res[0]) / h[:, None] / r_phi
+            g_phi = eff * w0[:, None] * (torque[1] - torque[0]) / (NEWTON_PHI_STEP * rated)
+            dx = -(g[0] - (g_phi * s).sum(axis=1)) / ((g[2] - g[0]) / h - (g_phi * t).sum(axis=1))
+            dp = -s - t * dx[:, None]
+            # damped where the step moves some phi by more than NEWTON_PHI_MOVE or leaves
+            # the bracket: to that limit, or halfway to the bracket's end
+            room = np.where(dx > 0, hi[k] - xk, xk - lo[k])
+            damp = np.minimum(1.0, np.minimum(NEWTON_PHI_MOVE / np.abs(dp).max(axis=1),
+                                              0.5 * room / np.abs(dx)))
+        good = np.isfinite(dx) & np.isfinite(dp).all(axis=1) & np.isfinite(damp)
+        done[k[good & (damp == 1.0) & (np.abs(dx) <= NEWTON_X_DONE * np.maximum(np.abs(xk), 1.0))
+               & (np.abs(dp).max(axis=1) <= NEWTON_PHI_DONE)]] = True
+        dx, dp = dx * damp, dp * damp[:, None]
+        x[k[good]] += dx[good]
+        phi[k[good]] += dp[good]
+        step[k[good]] = np.abs(dp[good])
+        ok[k[~good]] = False
+    return x, phi, step, ok & np.isfinite(step).all(axis=1)
 
 
 #: Samples of the cubic across each bracket in :func:`cubic_first_point`.
