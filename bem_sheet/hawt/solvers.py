@@ -626,16 +626,17 @@ def _block_groups(p: ElementProblem, per_point: int, min_points: float = 2.0
     return group.ravel(), first
 
 
-def _table_grid(base: ElementProblem, even_points: int, kinks: bool) -> np.ndarray:
+def _table_grid(base: ElementProblem, points: int, kinks: bool) -> np.ndarray:
     """Angles phi (rad) for :func:`_tabulated_brackets`, one sorted row per element of
-    ``base``: with ``kinks``, ``even_points`` even ones in [PHI_EPS, pi/2] and the
-    angles where the element's angle of attack (phi - theta) meets a row of its airfoil
-    table, padded at the end with repeats of pi/2; without, ``even_points`` angles
+    ``base``: with ``kinks``, ``points`` even ones in [PHI_EPS, pi/2] and the angles
+    where the element's angle of attack (phi - theta) meets a row of its airfoil table,
+    padded at the end with repeats of pi/2; without, ``points`` angles in [PHI_EPS, pi/2]
     spaced as u ** :data:`TABLE_FEW_SPACING_POWER` for even u in [0, 1]."""
-    spread = 1.0 if kinks else TABLE_FEW_SPACING_POWER
-    even = PHI_EPS + (np.pi / 2 - PHI_EPS) * np.linspace(0.0, 1.0, even_points) ** spread
     if not kinks:
-        return np.broadcast_to(even, (base.airfoil_index.size, even.size)).copy()
+        u = np.linspace(0.0, 1.0, points) ** TABLE_FEW_SPACING_POWER
+        spaced = PHI_EPS + (np.pi / 2 - PHI_EPS) * u
+        return np.broadcast_to(spaced, (base.airfoil_index.size, points)).copy()
+    even = np.linspace(PHI_EPS, np.pi / 2, points)
     bp = base.airfoils.breakpoints_deg()[np.asarray(base.airfoil_index, dtype=np.intp)]
     theta = base._const["theta_deg"][:, None]
     kinks = np.radians(np.concatenate([bp - 360.0, bp, bp + 360.0], axis=1) + theta)
