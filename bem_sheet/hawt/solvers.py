@@ -331,17 +331,8 @@ def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = No
             np.subtract(1.0, tl, out=u)
             np.minimum(t, u, out=t)
             if stop.any():
-                at = np.flatnonzero(stop)  # indices gather faster than a mask
-                finished = act.take(at)
-                if on_stop is None:
-                    st1 = best1.take(at)
-                    root[finished] = np.where(st1, x1.take(at), x2.take(at))
-                    f_root[finished] = np.where(st1, f1.take(at), f2.take(at))
-                else:
-                    root[finished], f_root[finished] = x1.take(at), f1.take(at)
-                    on_stop(finished, at)
-                done[finished] = np.isfinite(am.take(at))
-                nit[finished] = it
+                _record_stops(stop, act, it, x1, f1, x2, f2, am, best1, root, f_root, done,
+                              nit, on_stop)
                 keep = np.flatnonzero(~stop)  # indices gather faster than a mask
                 act = act[keep]
                 m = keep.size
@@ -387,6 +378,7 @@ def _chandrupatla_few(f, act: np.ndarray, state: tuple[np.ndarray, ...], it0: in
         S[2:4] = np.where(same, other, newest)  # x2, f2 = where(same, x2, x1), (f2, f1)
         S[0], S[1] = xt, ft
         am = np.abs(f1)
+        best1 = None
         if on_stop is None:
             u = np.abs(f2)
             best1 = am < u
@@ -398,21 +390,34 @@ def _chandrupatla_few(f, act: np.ndarray, state: tuple[np.ndarray, ...], it0: in
         np.maximum(t_next, tl, out=t_next)
         np.minimum(t_next, 1.0 - tl, out=t)  # kept at least tol from x1 and x2
         if stop.any():
-            at = np.flatnonzero(stop)
-            finished = act.take(at)
-            if on_stop is None:
-                st1 = best1.take(at)
-                root[finished] = np.where(st1, x1.take(at), x2.take(at))
-                f_root[finished] = np.where(st1, f1.take(at), f2.take(at))
-            else:
-                root[finished], f_root[finished] = x1.take(at), f1.take(at)
-                on_stop(finished, at)
-            done[finished] = np.isfinite(am.take(at))
-            nit[finished] = it
+            _record_stops(stop, act, it, x1, f1, x2, f2, am, best1, root, f_root, done, nit,
+                          on_stop)
             keep = np.flatnonzero(~stop)
             act = act.take(keep)
             S = S.take(keep, axis=1)
     return act
+
+
+def _record_stops(stop: np.ndarray, act: np.ndarray, it: int, x1: np.ndarray,
+                  f1: np.ndarray, x2: np.ndarray, f2: np.ndarray, am: np.ndarray,
+                  best1: np.ndarray | None, root: np.ndarray, f_root: np.ndarray,
+                  done: np.ndarray, nit: np.ndarray,
+                  on_stop: Callable[[np.ndarray, np.ndarray], None] | None) -> None:
+    """:func:`chandrupatla`'s bookkeeping for the open elements ``act`` that stop at
+    iteration ``it``: their root and f(root) (the bracket end of least |f|, ``best1``
+    where that is x1; or x1 itself with ``on_stop``, which is then told), done (|f|
+    finite) and the iteration count."""
+    at = np.flatnonzero(stop)  # indices gather faster than a mask
+    finished = act.take(at)
+    if on_stop is None:
+        st1 = best1.take(at)
+        root[finished] = np.where(st1, x1.take(at), x2.take(at))
+        f_root[finished] = np.where(st1, f1.take(at), f2.take(at))
+    else:
+        root[finished], f_root[finished] = x1.take(at), f1.take(at)
+        on_stop(finished, at)
+    done[finished] = np.isfinite(am.take(at))
+    nit[finished] = it
 
 
 #: Chandrupatla's state, work arrays and flags (names in the Scratch; workspace.WORK_ARRAYS
