@@ -485,3 +485,39 @@ def test_without_joint_newton_the_pitch_iteration_is_the_same_curve(monkeypatch)
     assert off.converged.all() and (off.region == with_newton.region).all()
     assert off.attrs["rated_wind_speed_m_s"] == pytest.approx(
         with_newton.attrs["rated_wind_speed_m_s"], abs=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_joint_newton_and_the_plain_start_agree_on_random_controllers(monkeypatch, seed):
+    """Random controllers (rated power 0.2-1.5x, fine pitch -2 to 8 deg, efficiency
+    0.85-1, the optimal TSR given or found, wind steps 0.25-1 m/s) on three rotors: the
+    curve with the joint Newton start and the one without it (NEWTON_STEPS = 0) have the
+    same regions and flags, region-3 power at rated to 1e-9 (the Newton one to 1e-12),
+    pitch within 1e-6 deg and the rated wind speed within 1e-8 m/s (30 such controllers
+    passed locally: largest differences 1.5e-8 deg and 5.2e-9 m/s)."""
+    import dataclasses
+
+    from bem_sheet.hawt import operation
+
+    rng = np.random.default_rng(seed)
+    case = bem_sheet.load_case(["nrel5mw_flat", "nrel5mw", "iea15mw_flat"][seed % 3])
+    c = case.control
+    ctrl = dataclasses.replace(c, rated_power_W=c.rated_power_W * rng.uniform(0.2, 1.5),
+                               fine_pitch_deg=rng.uniform(-2.0, 8.0),
+                               drivetrain_efficiency=rng.uniform(0.85, 1.0),
+                               optimal_tsr=None if seed % 2 else c.optimal_tsr)
+    case = dataclasses.replace(case, control=ctrl)
+    V = np.round(np.arange(c.cut_in_wind_m_s, c.cut_out_wind_m_s + 1e-9,
+                           rng.choice([0.25, 0.5, 1.0])), 10)
+    newton = power_curve(case, V)
+    monkeypatch.setattr(operation, "NEWTON_STEPS", 0)
+    plain = power_curve(case, V)
+    r3 = newton.region == REGION_3
+    assert r3.sum() >= 5 and newton.converged.all() and plain.converged.all()
+    assert (newton.region == plain.region).all()
+    rated = ctrl.rated_power_W
+    assert np.abs(newton.electrical_power_W[r3] - rated).max() / rated < 1e-12
+    assert np.abs(plain.electrical_power_W[r3] - rated).max() / rated <= 1e-9
+    np.testing.assert_allclose(newton.pitch_deg, plain.pitch_deg, rtol=0, atol=1e-6)
+    assert newton.attrs["rated_wind_speed_m_s"] == pytest.approx(
+        plain.attrs["rated_wind_speed_m_s"], abs=1e-8)
