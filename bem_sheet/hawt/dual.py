@@ -246,6 +246,9 @@ def _rows(idx: tuple[int, ...], sub: tuple[int, ...]) -> Any:
 
 def where(cond: Any, x: Any, y: Any) -> Dual | np.ndarray:
     """np.where for duals: the value and the derivative of the branch chosen."""
+    for z in (x, y):  # a jet (jet.py, second order) chooses for itself
+        if getattr(z, "_jet", False):
+            return z._where(cond, x, y)
     cond = np.asarray(cond, dtype=bool)
     v = np.where(cond, value(x), value(y))
     if not isinstance(x, Dual) and not isinstance(y, Dual):

@@ -57,6 +57,7 @@ from .corrections import (
 )
 from .dual import Dual, concatenate, cumsum, where
 from .geometry import sector_azimuths
+from .jet import Jet
 from .kernel import ElementProblem, force_coefficients, local_solidity
 from .problem import (
     CHUNK_ELEMENTS,
@@ -240,27 +241,12 @@ def _polar(airfoils: AirfoilSet, alpha: Dual, index: np.ndarray,
     the linear segment (per deg) as their derivative in alpha (eq. 10.7), and with ``ar``
     (:func:`_aspect_ratio_terms`, seed number) their derivative in the Viterna aspect ratio
     (eq. 10.12)."""
+    if isinstance(alpha, Jet):
+        return _polar_jet(airfoils, alpha, index, flags, ar)
     a = alpha.v
     index = np.asarray(index)
     cl_v, cd_v = airfoils.coefficients(a, index)
-    s_cl = np.zeros(a.shape)
-    s_cd = np.zeros(a.shape)
-    tab = airfoils._tab[index]
-    if tab.any():
-        aa, idx = a[tab], index[tab]
-        full = airfoils._full[idx]
-        lo, hi = airfoils._lo[idx], airfoils._hi[idx]
-        look = np.where(full, wrap_deg(aa), np.clip(aa, lo, hi))
-        key = look + idx * AirfoilSet._OFFSET
-        keys = airfoils._keys
-        i = np.clip(np.searchsorted(keys, key, side="right") - 1, 0, keys.size - 2)
-        dk = keys[i + 1] - keys[i]
-        out = ~full & ((aa < lo) | (aa > hi))
-        s_cl[tab] = np.where(out, 0.0, (airfoils._cl[i + 1] - airfoils._cl[i]) / dk)
-        s_cd[tab] = np.where(out, 0.0, (airfoils._cd[i + 1] - airfoils._cd[i]) / dk)
-        near = (np.abs(key - keys[i]) <= NODE_TOL_DEG) | (np.abs(keys[i + 1] - key) <= NODE_TOL_DEG)
-        flags["node"] |= bool(np.any(near & ~out))
-        flags["clamped"] |= bool(np.any(out))
+    s_cl, s_cd = _segment_slopes(airfoils, a, index, flags)
     dd = alpha._full_dd()
     cl = Dual(cl_v, s_cl * dd, alpha.idx, alpha.seeds)
     cd = Dual(cd_v, s_cd * dd, alpha.idx, alpha.seeds)
@@ -280,6 +266,95 @@ def _polar(airfoils: AirfoilSet, alpha: Dual, index: np.ndarray,
                 dcl[mk], dcd[mk] = (cl_hi - cl_lo) / dA, (cd_hi - cd_lo) / dA
         cl = cl + Dual.seed(np.zeros(a.shape), seed, alpha.seeds, dcl)
         cd = cd + Dual.seed(np.zeros(a.shape), seed, alpha.seeds, dcd)
+    return cl, cd
+
+
+def _segment_slopes(airfoils: AirfoilSet, a: np.ndarray, index: np.ndarray,
+                    flags: dict[str, bool]) -> tuple[np.ndarray, np.ndarray]:
+    """d C_L / d alpha and d C_D / d alpha (per deg) of the tables' linear segments at alpha
+    (eq. 10.7; 0 outside a clamped table and on analytic airfoils' rows), the segment chosen
+    as the lookup chooses it (at a node the one above)."""
+    s_cl = np.zeros(a.shape)
+    s_cd = np.zeros(a.shape)
+    tab = airfoils._tab[index]
+    if tab.any():
+        aa, idx = a[tab], index[tab]
+        full = airfoils._full[idx]
+        lo, hi = airfoils._lo[idx], airfoils._hi[idx]
+        look = np.where(full, wrap_deg(aa), np.clip(aa, lo, hi))
+        key = look + idx * AirfoilSet._OFFSET
+        keys = airfoils._keys
+        i = np.clip(np.searchsorted(keys, key, side="right") - 1, 0, keys.size - 2)
+        dk = keys[i + 1] - keys[i]
+        out = ~full & ((aa < lo) | (aa > hi))
+        s_cl[tab] = np.where(out, 0.0, (airfoils._cl[i + 1] - airfoils._cl[i]) / dk)
+        s_cd[tab] = np.where(out, 0.0, (airfoils._cd[i + 1] - airfoils._cd[i]) / dk)
+        near = (np.abs(key - keys[i]) <= NODE_TOL_DEG) | (np.abs(keys[i + 1] - key) <= NODE_TOL_DEG)
+        flags["node"] |= bool(np.any(near & ~out))
+        flags["clamped"] |= bool(np.any(out))
+    return s_cl, s_cd
+
+
+def _airfoil_slope(af: Any, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """d C_L / d alpha, d C_D / d alpha (per deg) of one airfoil (a table's segment, at a
+    node the one above; an analytic airfoil's derivative) at alpha (deg)."""
+    if isinstance(af, NominalAirfoil):
+        cl, cd = _nominal(af, Dual.seed(a, 0, 1))
+        return cl.d[0], cd.d[0]
+    alpha = np.asarray(af.alpha_deg, float)
+    look = wrap_deg(a) if af.full_circle else np.clip(a, alpha[0], alpha[-1])
+    i = np.clip(np.searchsorted(alpha, look, side="right") - 1, 0, alpha.size - 2)
+    da = alpha[i + 1] - alpha[i]
+    out = np.zeros(a.shape, bool) if af.full_circle else (a < alpha[0]) | (a > alpha[-1])
+    cl, cd = np.asarray(af.cl, float), np.asarray(af.cd, float)
+    return (np.where(out, 0.0, (cl[i + 1] - cl[i]) / da),
+            np.where(out, 0.0, (cd[i + 1] - cd[i]) / da))
+
+
+def _polar_jet(airfoils: AirfoilSet, alpha: Jet, index: np.ndarray, flags: dict[str, bool],
+               ar: tuple[dict, int] | None) -> tuple[Jet, Jet]:
+    """:func:`_polar` on a jet (eq. 10.14): the inner duals as _polar gives them; the outer
+    part the segment's slope times alpha's outer part (the slope is constant along a linear
+    segment, so its own inner derivatives are 0, except in the blade's aspect ratio where the
+    Viterna extension depends on it: the slopes' difference quotient between the two
+    extensions, exact as C_L and C_D are affine in CD_max); analytic airfoils' rows on the
+    jet itself."""
+    index = np.asarray(index)
+    cl_a, cd_a = _polar(airfoils, alpha.a, index, flags, ar)
+    if alpha.b is None:
+        return Jet(cl_a), Jet(cd_a)
+    a = alpha.v
+    s_cl, s_cd = _segment_slopes(airfoils, a, index, flags)
+    cl_b, cd_b = alpha.b * s_cl, alpha.b * s_cd
+    if ar is not None:
+        terms, seed = ar
+        for k, (lo, hi, dA) in terms["pairs"].items():
+            mk = index == k
+            if mk.any() and not isinstance(hi, NominalAirfoil):
+                (hcl, hcd), (lcl, lcd) = _airfoil_slope(hi, a[mk]), _airfoil_slope(lo, a[mk])
+                dcl, dcd = np.zeros(a.shape), np.zeros(a.shape)
+                dcl[mk], dcd[mk] = (hcl - lcl) / dA, (hcd - lcd) / dA
+                cl_b = cl_b + Dual.seed(np.zeros(a.shape), seed, alpha.a.seeds, dcl * alpha.b.v)
+                cd_b = cd_b + Dual.seed(np.zeros(a.shape), seed, alpha.a.seeds, dcd * alpha.b.v)
+    cl, cd = Jet(cl_a, cl_b), Jet(cd_a, cd_b)
+    for k, af in airfoils._nominal:
+        m = index == k
+        if m.any():
+            ncl, ncd = _nominal(af, alpha[m])
+            if ar is not None and k in ar[0]["pairs"]:  # the aspect ratio's inner derivative
+                lo, hi, dA = ar[0]["pairs"][k]
+                am = a[m]
+                ncl.a = ncl.a + Dual.seed(np.zeros(am.shape), ar[1], alpha.a.seeds,
+                                          (hi.coefficients(am)[0] - lo.coefficients(am)[0]) / dA)
+                ncd.a = ncd.a + Dual.seed(np.zeros(am.shape), ar[1], alpha.a.seeds,
+                                          (hi.coefficients(am)[1] - lo.coefficients(am)[1]) / dA)
+                (hcl, hcd), (lcl, lcd) = _airfoil_slope(hi, am), _airfoil_slope(lo, am)
+                bm = alpha.b.v[m]
+                ncl.b = ncl.outer + Dual.seed(np.zeros(am.shape), ar[1], alpha.a.seeds,
+                                              (hcl - lcl) / dA * bm)
+                ncd.b = ncd.outer + Dual.seed(np.zeros(am.shape), ar[1], alpha.a.seeds,
+                                              (hcd - lcd) / dA * bm)
+            cl[m], cd[m] = ncl, ncd
     return cl, cd
 
 
@@ -329,7 +404,17 @@ def _aspect_ratio_terms(case: Case) -> dict[str, Any] | None:
 def _glauert(k: Dual) -> Dual:
     """Glauert's branch a(k) (corrections.glauert_induction) differentiated through its
     converged cubic g(b, k) = 3b^3 + 4(k-1)b^2 + 3b - 2 = 0, b = 1 - a (eq. 10.8):
-    db/dk = -4 b^2 / (9 b^2 + 8 (k-1) b + 3); not through the Newton steps."""
+    db/dk = -4 b^2 / (9 b^2 + 8 (k-1) b + 3); not through the Newton steps. On a jet
+    (eq. 10.14) the same slope evaluated on the inner duals."""
+    if isinstance(k, Jet):
+        a_in = _glauert(k.a)
+        if k.b is None:
+            return Jet(a_in)
+        b_in = 1.0 - a_in
+        kk = np.maximum(k.a, 0.5)
+        slope = where(k.v > 0.5, -4.0 * b_in * b_in / ((9.0 * b_in + 8.0 * (kk - 1.0)) * b_in + 3.0),
+                      0.0 * k.a)
+        return Jet(a_in, -(slope * k.b))
     a = glauert_induction(k.v)
     b = 1.0 - a
     kk = np.maximum(k.v, 0.5)
@@ -339,8 +424,26 @@ def _glauert(k: Dual) -> Dual:
 
 def _effective_k(k: Dual, t2: Dual) -> Dual:
     """corrections.effective_k differentiated through its converged balance
-    f(b) = (1 - b) sqrt(b^2 + t) - k b^2 = 0, k_eff = 1/b - 1 (eqs 9.13-9.14, 10.9)."""
+    f(b) = (1 - b) sqrt(b^2 + t) - k b^2 = 0, k_eff = 1/b - 1 (eqs 9.13-9.14, 10.9). On a
+    jet (eq. 10.14) the same implicit slope evaluated on the inner duals."""
     from .corrections import effective_k
+    if isinstance(k, Jet):
+        t2_in = t2.a if isinstance(t2, Jet) else t2
+        ke_in = _effective_k(k.a, t2_in)
+        t2_out = t2.b if isinstance(t2, Jet) else None
+        if k.b is None and t2_out is None:
+            return Jet(ke_in)
+        changed = ke_in.v != k.v
+        with np.errstate(divide="ignore", invalid="ignore"):
+            b = 1.0 / (1.0 + ke_in)
+            s = np.sqrt(b * b + t2_in)
+            f_b = -s + (1.0 - b) * b / s - 2.0 * k.a * b
+            num = -b * b * k.outer
+            if t2_out is not None:
+                num = num + (1.0 - b) / (2.0 * s) * t2_out
+            db = -num / f_b
+            out = where(changed, -db / (b * b), k.outer)
+        return Jet(ke_in, out)
     ke = effective_k(k.v, t2.v)
     changed = ke != k.v
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -48,6 +48,7 @@ from .api import (
     sweep,
 )
 from .gradients import point_gradients
+from .hessian import pitch_second_derivatives
 from .solvers import chandrupatla, warm_brackets
 
 #: Hours in a year (IEC 61400-12-1: N_h = 8760 h).
@@ -1081,9 +1082,6 @@ CURVE_CONTROL_VARIABLES = ("optimal_tsr", "fine_pitch_deg")
 #: 2.5); held at rated power (region 3); fixed at 90 deg (rated power not held); at the
 #: peak-shaving thrust cap.
 KIND_PARKED, KIND_FINE, KIND_MAX_POWER, KIND_RATED, KIND_FIXED, KIND_SHAVED = range(6)
-#: The pitch step (deg) of the central differences of exact first derivatives that give
-#: d2P/dpitch2 and d2P/dpitch dx at a maximum-power pitch (eq. O12).
-SECOND_DERIVATIVE_STEP_DEG = 1e-3
 _POINT_OUTPUTS = ("power_W", "thrust_N", "torque_Nm", "cp", "ct", "cq")
 
 
@@ -1153,17 +1151,14 @@ def curve_gradients(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray,
     run = np.flatnonzero(running)
     maxp = np.flatnonzero(kind_pre == KIND_MAX_POWER)
     cut = shaved["shaved"] if shaved is not None else np.zeros(0, dtype=int)
-    h = SECOND_DERIVATIVE_STEP_DEG
     has_rated = rated_V is not None and rated_V > ctrl.cut_in_wind_m_s
     # the rated wind speed's point: fine pitch on the schedule
     if has_rated:
         wanted_r, rpm_r = speed_schedule_rpm(ctrl, lam_opt, R, np.array([rated_V]))
         on_r = bool(lo_rpm < wanted_r[0] < hi_rpm)
-    # one call for every point needed: the curve's points (before peak shaving), each
-    # maximum-power point at pitch +- h, the shaved points, the rated wind speed's point
+    # one call for every point needed: the curve's points (before peak shaving), the
+    # shaved points, the rated wind speed's point
     parts = [(V[run], omega[run], pitch_pre[run]),
-             (V[maxp], omega[maxp], pitch_pre[maxp] + h),
-             (V[maxp], omega[maxp], pitch_pre[maxp] - h),
              (V[cut], omega[cut], pitch[cut])]
     if has_rated:
         parts.append((np.array([rated_V]), rpm_r / rpm_per_rad_s,
@@ -1221,10 +1216,13 @@ def curve_gradients(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray,
             dpitch[rated_rows] = -(P["x"][rated_rows] + P["rpm"][rated_rows, None]
                                    * drpm[rated_rows]) / P["pitch"][rated_rows, None]
     maxp_rows = np.flatnonzero(k_run == KIND_MAX_POWER)
-    if maxp_rows.size:  # eq. O12: dP/dpitch (x, pitch) = 0
-        up, down = block(1)["power_W"], block(2)["power_W"]
-        p_pp = up["pitch"] - down["pitch"]  # 2h x d2P/dpitch2
-        p_px = up["x"] - down["x"]  # 2h x d2P/dpitch dx
+    if maxp_rows.size:  # eq. O12: dP/dpitch (x, pitch) = 0, second derivatives eq. 10.15
+        hess = pitch_second_derivatives(case, V[maxp], omega[maxp], pitch_pre[maxp])
+        notes += [nt for nt in hess.notes if nt not in notes]
+        p_pp = hess.power_pitch_pitch
+        p_px = np.zeros((maxp.size, nv))
+        p_px[:, :S] = hess.power_pitch_chord
+        p_px[:, S:2 * S] = hess.power_pitch_twist
         concave = p_pp < 0
         with np.errstate(divide="ignore", invalid="ignore"):
             d = np.where(concave[:, None], -p_px / p_pp[:, None], 0.0)
@@ -1242,7 +1240,7 @@ def curve_gradients(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray,
     if rated_V is not None:
         dV = np.zeros(nv)
         if has_rated:
-            br = block(4)
+            br = block(2)
             drpm_r = np.zeros((1, nv))
             drpm_r[0, LAM] = rated_V / R * rpm_per_rad_s if on_r else 0.0
             rpm_per_V = lam_opt / R * rpm_per_rad_s if on_r else 0.0
@@ -1261,7 +1259,7 @@ def curve_gradients(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray,
 
         rated_grads = by_variable(dV)
         if dT_rated is not None:
-            rated_thrust = (float(pg.values["thrust_N"][bounds[4]]), by_variable(dT_rated))
+            rated_thrust = (float(pg.values["thrust_N"][bounds[2]]), by_variable(dT_rated))
     # assembled over all wind speeds (parked: 0)
     full = {y: np.zeros((n, nv)) for y in (*_POINT_OUTPUTS, "pitch_deg", "rotor_speed_rpm")}
     for y in full:
@@ -1274,7 +1272,7 @@ def curve_gradients(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray,
         else:
             d_cap = full["thrust_N"][peak]
         shaved_cap = ctrl.peak_shaving * d_cap
-        bs = block(3)
+        bs = block(1)
         drpm_s = np.zeros((cut.size, nv))
         drpm_s[:, LAM] = drpm_dlam[cut]
         T = bs["thrust_N"]

@@ -1,0 +1,175 @@
+"""Exact second derivatives of the rotor power in pitch (docs/theory.md section 10.14).
+
+At a maximum of power over pitch (regions 1.5 and 2.5 of a power curve, eq. O12) the pitch
+moves with the blade as d theta_p / dx = -P_{theta x} / P_{theta theta}. These second
+derivatives are exact here: at each converged element, along the tangent of its solution
+t_theta = (d phi / d theta, 1) (eq. 10.1), a jet (:mod:`bem_sheet.hawt.jet`) carries the
+element's residual R and torque load Q through the kernel's own equations, giving the mixed
+second partials D^2 f [t_theta, e_k] for every inner input k (phi, theta, chord, and the
+blade's Viterna aspect ratio where the polars depend on it). The second-order implicit
+function theorem then gives, with lambda = -Q_phi / R_phi and L = Q + lambda R,
+
+    d^2 Q / d theta dx_k = D^2 L [t_theta, t_k],   t_k = e_k + (d phi / dx_k) e_phi     (10.15)
+
+(x_k = theta itself for d^2 Q / d theta^2), and the rotor power sums them with the
+integration weights, P = Omega sum_e w_e z_e Q_e (eqs 10.4-10.5): a station's twist moves
+its elements' theta like the pitch, its chord its elements' chord (and the aspect ratio).
+No finite differences: the result is the derivative of the converged solution.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..inputs.case import Case
+from . import gradients as _g
+from . import stall_delay as _stall_delay
+from .dual import Dual
+from .jet import Jet
+from .jet import seed as jet_seed
+from .problem import build_problem
+from .skew import inflow_skew
+
+
+@dataclass(frozen=True, eq=False)
+class PitchSecondDerivatives:
+    """At n operating points (wind speed, omega, pitch), per unit of each name:
+
+    ``power_pitch`` dP/dpitch (W/deg), ``power_pitch_pitch`` d2P/dpitch2 (W/deg^2),
+    ``power_pitch_chord`` d2P/dpitch d chord_j (W/(deg m), (n, stations)),
+    ``power_pitch_twist`` d2P/dpitch d twist_j (W/deg^2, (n, stations)); ``converged`` (n,)
+    every element of the point converged (elements that did not are left out), ``notes``
+    as :class:`bem_sheet.hawt.gradients.PointGradients` gives them."""
+
+    power_pitch: np.ndarray
+    power_pitch_pitch: np.ndarray
+    power_pitch_chord: np.ndarray
+    power_pitch_twist: np.ndarray
+    converged: np.ndarray
+    notes: list[str] = field(default_factory=list)
+
+
+def pitch_second_derivatives(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
+                             pitch_deg: np.ndarray) -> PitchSecondDerivatives:
+    """d P/d pitch, d2P/d pitch2 and d2P/d pitch d(chord_j, twist_j) at n operating points
+    (wind speed m/s, omega rad/s, pitch deg: equal-length 1-D arrays), eq. 10.15, with the
+    rotor speed and wind speed held; the elements solved as
+    :func:`bem_sheet.hawt.gradients.point_gradients` solves them."""
+    wind_speed = np.atleast_1d(np.asarray(wind_speed, float))
+    omega = np.atleast_1d(np.asarray(omega, float))
+    pitch_deg = np.atleast_1d(np.asarray(pitch_deg, float))
+    m = case.model
+    n_op, n_st, n_sec = wind_speed.size, case.blade.sections, case.sectors
+    n_el = n_st * n_sec
+    cached = _g._GEOMETRY.get(case)
+    if cached is None:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cached = _g._GEOMETRY[case] = _g._geometry(case)
+    geo, notes = cached[0], list(cached[2])
+    wq = np.broadcast_to((geo["w"] * geo["z"]).v, (n_sec, n_st)).reshape(-1)  # (E,)
+    rho = case.operating.air_density_kg_m3
+    pitt = None
+    if m.skew_correction == "pitt-peters":
+        pitt = {"chi0": inflow_skew(case.operating.yaw_deg, case.rotor.tilt_deg)}
+    use_t2 = m.skew_momentum and inflow_skew(case.operating.yaw_deg, case.rotor.tilt_deg) > 0
+    ar_terms = _g._aspect_ratio_terms(case)
+    K = 4 if ar_terms is not None else 3  # inner seeds: phi, theta, chord (, AR)
+    flags = {"node": False, "clamped": False, "branch": False, "unconverged": False}
+
+    P_t = np.zeros(n_op)
+    P_tt = np.zeros(n_op)
+    P_tc = np.zeros((n_op, n_st))
+    P_tw = np.zeros((n_op, n_st))
+    conv = np.ones(n_op, dtype=bool)
+    per = max(1, _g.BLOCK_ELEMENTS // n_el)
+
+    def inputs(problem: Any, theta: Any, npts: int) -> dict[str, Any]:
+        N = problem.size
+        x: dict[str, Any] = {"theta": theta, "lam": problem.local_tsr, "vx": problem.vx,
+                             "r": problem.r, "chord": Dual.seed(problem.chord, 2, K),
+                             "tip": np.full(N, problem.tip_radius),
+                             "hub": np.full(N, problem.hub_radius)}
+        if use_t2:
+            x["t2"] = Dual.const(problem._const["skew_tan2"], K)
+        if pitt is not None:
+            x["npsi"] = np.tile(np.broadcast_to(geo["npsi"].v, (n_sec, n_st)).ravel(), npts)
+            if pitt["chi0"] > 0:
+                x["chi0"] = np.full(N, pitt["chi0"])
+        if m.stall_delay != "none":  # as point_gradients: eqs 9.1-9.8
+            x["omega"], x["wind"] = problem.omega, problem.wind_speed
+            const = _stall_delay.element_constants(
+                m.stall_delay, problem.airfoils, problem.airfoil_index, problem.chord, problem.r,
+                problem.tip_radius, problem.wind_speed, problem.omega, theta.v)
+            omega_r = x["omega"] * x["tip"]
+            const["sd_fl"], const["sd_gd"] = _stall_delay.factors(
+                m.stall_delay, x["chord"] / x["r"], x["r"] / x["tip"],
+                omega_r / np.hypot(x["wind"], omega_r), theta)
+            x["sd"] = const
+        if ar_terms is not None:
+            x["ar"] = (ar_terms, 3)
+        return x
+
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for b0 in range(0, n_op, per):
+            sl = slice(b0, min(b0 + per, n_op))
+            npts = sl.stop - sl.start
+            problem = build_problem(case, wind_speed[sl], omega[sl], pitch_deg[sl])
+            sol, phi_root = _g._solve(case, problem, n_el)
+            theta0 = problem.twist_deg + problem.pitch_deg
+            # first order: the tangent d phi / d theta of each element's root (eq. 10.1)
+            R1, _, _ = _g._chain(Dual.seed(phi_root, 0, K), inputs(problem, Dual.seed(theta0, 1, K),
+                                                                    npts), problem, rho, pitt, flags)
+            d1 = R1.d
+            phi_t = -d1[1] / d1[0]
+            # second order along t_theta (eq. 10.14)
+            phi = jet_seed(phi_root, 0, K, outer=np.where(np.isfinite(phi_t), phi_t, 0.0))
+            theta = jet_seed(theta0, 1, K, outer=1.0)
+            R, _, Q = _g._chain(phi, inputs(problem, theta, npts), problem, rho, pitt, flags)
+            if not isinstance(Q, Jet) or not isinstance(R, Jet):
+                raise TypeError("the element chain lost its jet")  # an internal error
+            r1, q1 = R.a.d, Q.a.d  # first partials along the inner seeds
+            r2, q2 = R.outer.d, Q.outer.d  # D^2 f [t_theta, e_k]
+            lam = -q1[0] / r1[0]
+            M = q2 + lam * r2  # D^2 L [t_theta, e_k]
+            dphi = -r1 / r1[0]  # d phi / d(inner seed k); k = 0 gives -1 (unused)
+            H_tt = M[1] + dphi[1] * M[0]
+            H_tc = M[2] + dphi[2] * M[0]
+            dq = Q.outer.v  # dQ/d theta along the solution (first order)
+            ok = sol.converged & np.isfinite(H_tt) & np.isfinite(H_tc) & np.isfinite(dq)
+            parts = [H_tt, H_tc, dq]
+            if ar_terms is not None:
+                H_ta = M[3] + dphi[3] * M[0]
+                ok &= np.isfinite(H_ta)
+                parts.append(H_ta)
+            if not ok.all():
+                flags["unconverged"] = True
+            sh = (npts, n_sec, n_st)
+            Om = omega[sl][:, None]
+            w3 = wq.reshape(1, n_sec, n_st)
+            per_station = [np.where(ok, p, 0.0).reshape(sh) * w3 for p in parts]
+            tt, tc, t1 = (p.sum(axis=1) * Om for p in per_station[:3])  # (npts, n_st)
+            P_t[sl] = t1.sum(axis=1)
+            P_tt[sl] = tt.sum(axis=1)
+            P_tw[sl] = tt
+            P_tc[sl] = tc
+            if ar_terms is not None:
+                ta = per_station[3].sum(axis=(1, 2)) * omega[sl]
+                P_tc[sl] += ta[:, None] * ar_terms["dc"][None, :]
+            conv[sl] = sol.converged.reshape(npts, n_el).all(axis=1)
+    if flags["node"]:
+        notes.append(f"alpha within {_g.NODE_TOL_DEG:g} deg of a polar table node: the slope "
+                     "of the segment it lies in is given (at the node itself the segment above "
+                     "it); its second derivative in alpha is 0")
+    if flags["clamped"]:
+        notes.append("alpha outside a clamped polar table: C_L and C_D are constant there, "
+                     "derivative 0")
+    if flags["branch"]:
+        notes.append("k at the high-induction branch point: momentum theory's side is given")
+    if flags["unconverged"]:
+        notes.append("unconverged elements: their second derivatives are left out (0)")
+    return PitchSecondDerivatives(P_t, P_tt, P_tc, P_tw, conv, notes)
+
+

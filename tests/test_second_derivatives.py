@@ -1,0 +1,165 @@
+"""Exact second derivatives of the power in pitch (bem_sheet.hawt.jet, bem_sheet.hawt.hessian;
+docs/theory.md eqs 10.14-10.15): the jet arithmetic against hand-derived second derivatives,
+d2P/dpitch2 and d2P/dpitch d(chord, twist) against central differences of the exact first
+derivatives (point_gradients), in both orders of the mixed partials, through every correction
+the element chain has."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bem_sheet.hawt import api
+from bem_sheet.hawt.dual import Dual, where
+from bem_sheet.hawt.gradients import _aspect_ratio_terms, point_gradients
+from bem_sheet.hawt.hessian import pitch_second_derivatives
+from bem_sheet.hawt.jet import seed
+from bem_sheet.inputs.case import load_case
+
+ROOT_TEMPLATES = Path(__file__).resolve().parents[1] / "templates"
+
+
+def test_jet_against_hand_derived_hessian():
+    """f = x^2 y + sin(x y) + y^3/x + arctan2(y, x) + max(x, y) x + where(x > 1, x^2, e^x y):
+    the outer part's inner derivatives are the Hessian times the outer direction t."""
+    x0, y0 = np.array([0.7, 1.3, 2.0]), np.array([1.1, -0.4, 0.5])
+    t = np.array([1.0, -0.5])
+    X, Y = seed(x0, 0, 2, outer=t[0]), seed(y0, 1, 2, outer=t[1])
+    F = X * X * Y + np.sin(X * Y) + Y ** 3 / X + np.arctan2(Y, X) + np.maximum(X, Y) * X \
+        + where(X.v > 1, X * X, np.exp(X) * Y)
+    x, y = x0, y0
+    s, c = np.sin(x * y), np.cos(x * y)
+    r2 = x * x + y * y
+    big = x >= y  # max(x, y) x: x^2 or x y
+    low = x <= 1  # e^x y below 1, x^2 above
+    fx = 2 * x * y + y * c - y ** 3 / x ** 2 - y / r2 + np.where(big, 2 * x, y) \
+        + np.where(low, np.exp(x) * y, 2 * x)
+    fy = x * x + x * c + 3 * y * y / x + x / r2 + np.where(big, 0.0, x) + np.where(low, np.exp(x), 0)
+    fxx = 2 * y - y * y * s + 2 * y ** 3 / x ** 3 + 2 * x * y / r2 ** 2 + np.where(big, 2.0, 0.0) \
+        + np.where(low, np.exp(x) * y, 2.0)
+    fxy = 2 * x + c - x * y * s - 3 * y * y / x ** 2 + (y * y - x * x) / r2 ** 2 \
+        + np.where(big, 0.0, 1.0) + np.where(low, np.exp(x), 0.0)
+    fyy = -x * x * s + 6 * y / x - 2 * x * y / r2 ** 2
+    np.testing.assert_allclose(F.a.d, [fx, fy], rtol=1e-13)
+    np.testing.assert_allclose(F.b.v, fx * t[0] + fy * t[1], rtol=1e-13)
+    np.testing.assert_allclose(F.b.d, [fxx * t[0] + fxy * t[1], fxy * t[0] + fyy * t[1]],
+                               rtol=1e-12, atol=1e-12)
+    # a jet mixed with plain duals and arrays, and set by a mask
+    Z = 1.0 + 0.0 * X
+    Z[x0 > 1] = np.cos(X[x0 > 1]) * Dual.seed(y0[x0 > 1], 1, 2)
+    np.testing.assert_allclose(Z.b.v, np.where(x0 > 1, -np.sin(x0) * y0 * t[0], 0.0), rtol=1e-14)
+
+
+def operating(case, tsr=(5.0, 7.5, 9.5), V=(8.0, 10.0, 12.0), pitch=(0.0, 2.0, 6.0)):
+    V = np.asarray(V, float)
+    return V, np.asarray(tsr) * V / case.rotor.tip_radius_m, np.asarray(pitch, float)
+
+
+def rel(a, b):
+    return float(np.max(np.abs(np.asarray(a) - b)) / np.max(np.abs(b)))
+
+
+def with_station(case, var, j, delta):
+    arr = getattr(case.blade, var).copy()
+    arr[j] += delta
+    return replace(case, blade=replace(case.blade, **{var: arr}))
+
+
+def check(case, V, om, pitch, stations=(), h=1e-4, tol=2e-6):
+    """Each second derivative against central differences in pitch of the exact first
+    derivatives, and the mixed ones at ``stations`` also in the other order (central
+    differences in chord and twist of the exact dP/dpitch)."""
+    H = pitch_second_derivatives(case, V, om, pitch)
+    g = point_gradients(case, V, om, pitch).gradients["power_W"]
+    up = point_gradients(case, V, om, pitch + h).gradients["power_W"]
+    down = point_gradients(case, V, om, pitch - h).gradients["power_W"]
+    np.testing.assert_allclose(H.power_pitch, g["pitch_deg"], rtol=1e-12)
+    assert rel(H.power_pitch_pitch, (up["pitch_deg"] - down["pitch_deg"]) / (2 * h)) < tol
+    assert rel(H.power_pitch_chord, (up["chord_m"] - down["chord_m"]) / (2 * h)) < tol
+    assert rel(H.power_pitch_twist, (up["twist_deg"] - down["twist_deg"]) / (2 * h)) < tol
+    for j in stations:
+        for var, hv, got in (("chord_m", 1e-5, H.power_pitch_chord),
+                             ("twist_deg", 1e-4, H.power_pitch_twist)):
+            gp = point_gradients(with_station(case, var, j, hv), V, om, pitch)
+            gm = point_gradients(with_station(case, var, j, -hv), V, om, pitch)
+            fd = (gp.gradients["power_W"]["pitch_deg"] - gm.gradients["power_W"]["pitch_deg"]) \
+                / (2 * hv)
+            assert rel(got[:, j], fd) < 20 * tol, (var, j)
+    assert H.converged.all()
+    return H
+
+
+@pytest.mark.parametrize("overrides", [
+    {}, {"high_induction": "buhl"}, {"high_induction": "glauert"}, {"high_induction": "spera"},
+    {"high_induction": "none", "tangential_induction": False},
+    {"stall_delay": "snel"}, {"stall_delay": "du-selig"}, {"stall_delay": "chaviaropoulos-hansen"},
+])
+def test_flat_rotor_each_correction(overrides):
+    case = load_case("nrel5mw_flat")
+    case = case.with_overrides(**overrides) if overrides else case
+    check(case, *operating(case), stations=(3, 12))
+
+
+def test_high_induction_elements():
+    """At tip speed ratios 13 and 15 the outboard elements run past the branch point."""
+    for hi in ("buhl", "glauert", "spera"):
+        case = load_case("nrel5mw_flat").with_overrides(high_induction=hi)
+        V, om, p = operating(case, tsr=(13.0, 15.0), V=(5.0, 5.0), pitch=(-1.0, 0.0))
+        prob = api.build_problem(case, V, om, p)
+        assert (api.run_solver(case, prob).state.a > 0.45).any()
+        check(case, V, om, p, stations=(15,))
+
+
+@pytest.mark.parametrize("name,overrides", [
+    ("nrel5mw", {}),  # coned, tilted, 4 sectors
+    ("nrel5mw", {"yaw_deg": 15.0, "shear_exponent": 0.2, "skew_correction": "pitt-peters"}),
+    ("nrel5mw", {"yaw_deg": 20.0, "skew_momentum": True, "stall_delay": "snel"}),
+    ("iea15mw", {}),  # prebend, presweep, 50 polars
+])
+def test_geometry_and_skew(name, overrides):
+    case = load_case(name)
+    case = case.with_overrides(**overrides) if overrides else case
+    check(case, *operating(case), stations=(8,), tol=5e-6)
+
+
+def test_viterna_aspect_ratio_of_the_blade(tmp_path):
+    """The blade's own aspect ratio moves every stalled element's Viterna polar with every
+    chord: the nominal airfoil and a short table, at low tip speed ratios."""
+    nominal = load_case("swift_example1").with_overrides(post_stall="viterna", tip_loss=True)
+    alpha = np.arange(-12.0, 20.5, 1.0)
+    rows = ["alpha_deg,cl,cd"] + [f"{a:g},{0.11 * a - 0.002 * max(a - 8, 0) ** 2 + 0.2:.6f},"
+                                  f"{0.008 + 0.0004 * a * a:.6f}" for a in alpha]
+    (tmp_path / "short.csv").write_text("\n".join(rows) + "\n")
+    toml = (ROOT_TEMPLATES / "swift_example1.toml").read_text().replace(
+        'airfoil = "nominal"', 'airfoil = "short.csv"').replace(
+        'post_stall = "none"', 'post_stall = "viterna"')
+    (tmp_path / "short.toml").write_text(toml)
+    table = load_case(tmp_path / "short.toml")
+    for case in (nominal, table):
+        assert _aspect_ratio_terms(case) is not None
+        V, om, p = operating(case, tsr=(1.5, 2.5, 3.5), V=(10.0,) * 3, pitch=(0.0, 1.0, 2.0))
+        check(case, V, om, p, stations=(0, 4), tol=1e-5)
+
+
+def test_power_curve_pitch_of_most_power_uses_them():
+    """The IEA 15-MW (flat) in region 1.5 sits at the pitch of most power: there the power is
+    concave in pitch, dP/dpitch is 0 to the curve's pitch tolerance, and the curve's
+    d pitch/dx is eq. O12 with these second derivatives, to rounding."""
+    from bem_sheet.hawt.operation import power_curve
+    case = load_case("iea15mw_flat")
+    curve = power_curve(case, np.arange(3.0, 7.01, 0.5), derivatives=True)
+    rows = np.flatnonzero((curve.region.to_numpy() == 1.5)
+                          & (curve.pitch_deg.to_numpy() > case.control.fine_pitch_deg + 0.5))
+    assert rows.size >= 2
+    H = pitch_second_derivatives(case, curve.wind_speed_m_s.to_numpy()[rows],
+                                 curve.rotor_speed_rpm.to_numpy()[rows] * np.pi / 30.0,
+                                 curve.pitch_deg.to_numpy()[rows])
+    assert (H.power_pitch_pitch < 0).all()
+    assert np.all(np.abs(H.power_pitch) < 1e-3 * np.abs(H.power_pitch_pitch))
+    g = curve.attrs["gradients"]["pitch_deg"]
+    for var, got in (("chord_m", H.power_pitch_chord), ("twist_deg", H.power_pitch_twist)):
+        want = -got / H.power_pitch_pitch[:, None]
+        np.testing.assert_allclose(g[var][rows], want, rtol=1e-12, atol=1e-14 * abs(want).max())
