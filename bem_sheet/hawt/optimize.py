@@ -74,8 +74,11 @@ DEFAULT_FTOL = 1e-10
 DEFAULT_MAX_ITERATIONS = 100
 #: SLSQP runs from its own result again while a run gains more than this (relative to
 #: the start's objective), at most DEFAULT_RESTARTS times.
-DEFAULT_RESTARTS = 3
-RESTART_RTOL = 1e-6
+#: (3 restarts and 1e-6 left the Betz start 2.6e-5 short: a run that gains 5e-7 can be
+#: followed by one that gains 3e-5, the objective's polar kinks slowing SLSQP in a valley;
+#: 6 and 1e-8 bring the two starts within 2e-8.)
+DEFAULT_RESTARTS = 6
+RESTART_RTOL = 1e-8
 #: A restart moves chord controls at the smallest chord this fraction inside it: SLSQP
 #: restarted exactly on that bound (where a station limit and the monotone chord meet) stops
 #: again at once; a hair inside it, it goes on (NREL 5-MW: +0.03 % AEP from the root twist).

@@ -27,8 +27,8 @@ WEIBULL_K = 2.0
 MAX_TIP_SPEED_M_S = 80.0
 CONTROL_POINTS = 8
 #: Both starts reach the same optimum when their AEPs agree to this (relative): ten times
-#: the optimiser's own stopping rule (optimize.RESTART_RTOL: a run that gains less than 1e-6
-#: of the AEP ends the restarts, so each start ends within a few 1e-6 of its optimum) ...
+#: the optimiser's own stopping rule (optimize.RESTART_RTOL: a run that gains less than 1e-8
+#: of the AEP ends the restarts, at most 6 of them) and the polars' kinks ...
 SAME_AEP_RTOL = 1e-5
 #: ... and their chords (m) outboard of the root cylinders (r/R > ROOT_FRACTION) to this.
 SAME_CHORD_ATOL_M = 0.02
@@ -86,7 +86,7 @@ def build_rotor_optimisation() -> Report:
                      f"for AEP at a Rayleigh mean wind of {MEAN_WIND_M_S:g} m/s by SLSQP "
                      f"(bem_sheet.hawt.optimize.optimize_blade: ftol 1e-10 on AEP / AEP_start, "
                      f"at most 100 iterations a run, restarted from its own result while a run "
-                     f"gains more than 1e-6, at most 3 times) fed the exact gradients of the "
+                     f"gains more than 1e-8, at most 6 times) fed the exact gradients of the "
                      f"power curve and AEP (implicit differentiation of the BEM residual, no "
                      f"finite differences). Design variables: chord and twist at "
                      f"{CONTROL_POINTS} control points from the first to the last station, a "
