@@ -36,6 +36,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..inputs.case import Case
+from . import fastchain as _fastchain
 from . import stall_delay as _stall_delay
 from .airfoil import (
     NOMINAL_CD0,
@@ -57,7 +58,7 @@ from .corrections import (
 )
 from .dual import Dual, concatenate, cumsum, where
 from .geometry import sector_azimuths
-from .kernel import ElementProblem, force_coefficients, local_solidity
+from .kernel import ElementProblem, force_coefficients, local_solidity, sin_cos
 from .problem import (
     CHUNK_ELEMENTS,
     build_problem,
@@ -86,6 +87,9 @@ MAX_GRADIENT_VALUES = 20_000_000
 #: slower: 1024 elements 1.8x, 4096 1.15x the time of 20,000 on the 1000-point sweep).
 BLOCK_ELEMENTS = 20_000
 _DEG = math.pi / 180.0
+#: Where a case qualifies (fastchain.qualifies), the element chain's partials in closed form
+#: (:mod:`.fastchain`) in place of the dual evaluation (_chain), which they equal to 1e-12.
+USE_FAST_CHAIN = True
 
 
 @dataclass(frozen=True, eq=False)
@@ -495,6 +499,23 @@ def _solve(case: Case, problem: ElementProblem, n_el: int):
     return sol, phi
 
 
+def _fast_partials(p: ElementProblem, phi: np.ndarray, rho: float, flags: dict[str, bool]
+                   ) -> tuple | None:
+    """The compact chain's values and partials in closed form (:mod:`.fastchain`), as
+    :func:`_chain` gives them on duals with the seeds phi, sigma', theta, lambda_r, F:
+    (R_d, T_n, T_d, Q_n, Q_d, F's partials in r, R, R_hub); None where the dual evaluation
+    is needed (an edge of Buhl's branch)."""
+    theta = p.twist_deg + p.pitch_deg
+    s, c = sin_cos(phi)
+    F, F_phi, dF = _fastchain.loss_factor(s, c, p)
+    alpha = Dual.seed(np.degrees(phi) - theta, 0, 1)
+    cl, cd = _polar(p.airfoils, alpha, p.airfoil_index, flags)
+    got = _fastchain.chain(phi, s, c, p.solidity, theta, p.local_tsr, p.vx, p.chord, F, F_phi,
+                           cl.v, cd.v, cl._full_dd()[0], cd._full_dd()[0], p.blades, rho,
+                           p.switches.high_induction, p.switches.tangential_induction, flags)
+    return None if got is None else (*got, dF)
+
+
 def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
                     pitch_deg: np.ndarray) -> PointGradients:
     """Values and exact gradients of the rotor loads at n operating points (wind speed m/s,
@@ -560,6 +581,7 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
         prims += ["chi0", "npsi"] if pitt["chi0"] > 0 else ["npsi"]
     P = len(prims)
     pix = {nm: i for i, nm in enumerate(prims)}
+    fast = USE_FAST_CHAIN and _fastchain.qualifies(case, prims, ar_terms)
 
     thrust = np.empty(n_op)
     torque = np.empty(n_op)
@@ -615,6 +637,15 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
     def do_block(sl: slice, problem: ElementProblem, phi_root: np.ndarray, conv_el: np.ndarray,
                  t_span: np.ndarray, q_span: np.ndarray) -> None:
         npts = sl.stop - sl.start
+        got = _fast_partials(problem, phi_root, rho, flags) if fast else None
+        if got is not None:
+            Rd, Tv, Td, Qv, Qd, dF_el = got
+        else:
+            Rd, Tv, Td, Qv, Qd, dF_el = _dual_partials(problem, phi_root, npts)
+        finish_block(sl, problem, conv_el, t_span, q_span, Rd, Tv, Td, Qv, Qd, dF_el)
+
+    def _dual_partials(problem: ElementProblem, phi_root: np.ndarray, npts: int) -> tuple:
+        """The element chain's values and partials on duals (_chain)."""
         N = problem.size
         x: dict[str, Any] = {
             "theta": Dual.seed(problem.twist_deg + problem.pitch_deg, pix["theta"], P),
@@ -648,10 +679,18 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
             x["ar"] = (ar_terms, pix["AR"])
         phi = Dual.seed(phi_root, 0, P)
         R, Tn, Qn = _chain(phi, x, problem, rho, pitt, flags)
+        return R.d, Tn.v, Tn.d, Qn.v, Qn.d, x.get("dF")
+
+    def finish_block(sl: slice, problem: ElementProblem, conv_el: np.ndarray,
+                     t_span: np.ndarray, q_span: np.ndarray, Rd: np.ndarray, Tv: np.ndarray,
+                     Td: np.ndarray, Qv: np.ndarray, Qd: np.ndarray, dF_el: Any) -> None:
+        """Eqs 10.1, 10.3-10.6 from the element partials Rd, Td, Qd (P, N) of R, T_n, Q_n
+        (values Tv, Qv) along the seeds, dF_el F's partials in r, R, R_hub (compact)."""
+        npts = sl.stop - sl.start
         with np.errstate(divide="ignore", invalid="ignore"):
-            dphi = -R.d[1:] / R.d[0]
-            DT = Tn.d[1:] + Tn.d[0] * dphi
-            DQ = Qn.d[1:] + Qn.d[0] * dphi
+            dphi = -Rd[1:] / Rd[0]
+            DT = Td[1:] + Td[0] * dphi
+            DQ = Qd[1:] + Qd[0] * dphi
         ok = np.isfinite(DT).all(axis=0) & np.isfinite(DQ).all(axis=0) & conv_el
         if not ok.all():
             flags["unconverged"] = True
@@ -659,26 +698,26 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
             DQ[:, ~ok] = 0.0
         scale_t = max(float(np.abs(t_span).max()), 1e-300)
         scale_q = max(float(np.abs(q_span).max()), 1e-300)
-        mism[0] = max(mism[0], float(np.max(np.abs(Tn.v * tile(geo["cos_tc"].v, npts) - t_span)[conv_el],
+        mism[0] = max(mism[0], float(np.max(np.abs(Tv * tile(geo["cos_tc"].v, npts) - t_span)[conv_el],
                                             initial=0.0)) / scale_t,
-                      float(np.max(np.abs(Qn.v * tile(geo["z"].v, npts) - q_span)[conv_el],
+                      float(np.max(np.abs(Qv * tile(geo["z"].v, npts) - q_span)[conv_el],
                                    initial=0.0)) / scale_q)
         # per (point, element of the point): (npts, E) arrays; station quantities broadcast
         sh = (npts, n_el)
         DTd = {nm: DT[i - 1].reshape(sh) for nm, i in pix.items() if i}
         DQd = {nm: DQ[i - 1].reshape(sh) for nm, i in pix.items() if i}
         if compact:  # sigma' and F back to c, r, R and R_hub (eq. 10.13)
-            dFr, dFt, dFh = (d.reshape(sh) for d in x["dF"])
+            dFr, dFt, dFh = (d.reshape(sh) for d in dF_el)
             r2, c2 = problem.r.reshape(sh), problem.chord.reshape(sh)
             ds_dc = problem.blades / (2.0 * np.pi * r2)  # sigma' = B c / (2 pi r)
             sig2 = problem.solidity.reshape(sh)
-            for D, L in ((DTd, Tn.v.reshape(sh)), (DQd, Qn.v.reshape(sh))):
+            for D, L in ((DTd, Tv.reshape(sh)), (DQd, Qv.reshape(sh))):
                 ds, dF = D.pop("sigma"), D.pop("F")
                 D["chord"] = ds * ds_dc + np.divide(L, c2, out=np.zeros(sh), where=c2 != 0)
                 D["r"] = -ds * sig2 / r2 + dF * dFr
                 D["tip"] = dF * dFt
                 D["hub"] = dF * dFh
-        tn, qn = Tn.v.reshape(sh), Qn.v.reshape(sh)
+        tn, qn = Tv.reshape(sh), Qv.reshape(sh)
         # back to V_x and V_y (eq. 10.11): L = V_x^2 G(lambda_r), lambda_r = V_y / V_x
         lam2, vx2 = problem.local_tsr.reshape(sh), problem.vx.reshape(sh)
         for D, L in ((DTd, tn), (DQd, qn)):
