@@ -58,7 +58,7 @@ from .corrections import (
 )
 from .dual import Dual, concatenate, cumsum, where
 from .geometry import sector_azimuths
-from .kernel import ElementProblem, force_coefficients, local_solidity, sin_cos
+from .kernel import ElementProblem, force_coefficients, local_solidity
 from .problem import (
     CHUNK_ELEMENTS,
     build_problem,
@@ -505,12 +505,10 @@ def _fast_partials(p: ElementProblem, phi: np.ndarray, rho: float, flags: dict[s
     :func:`_chain` gives them on duals with the seeds phi, sigma', theta, lambda_r, F:
     (R_d, T_n, T_d, Q_n, Q_d, F's partials in r, R, R_hub); None where the dual evaluation
     is needed (an edge of Buhl's branch)."""
-    theta = p.twist_deg + p.pitch_deg
-    s, c = sin_cos(phi)
-    F, F_phi, dF = _fastchain.loss_factor(s, c, p)
-    alpha = Dual.seed(np.degrees(phi) - theta, 0, 1)
+    s, c, F, F_phi, dF = _fastchain.loss_factor(phi, p)
+    alpha = Dual.seed(np.degrees(phi) - (p.twist_deg + p.pitch_deg), 0, 1)
     cl, cd = _polar(p.airfoils, alpha, p.airfoil_index, flags)
-    got = _fastchain.chain(phi, s, c, p.solidity, theta, p.local_tsr, p.vx, p.chord, F, F_phi,
+    got = _fastchain.chain(phi, s, c, p.solidity, p.local_tsr, p.vx, p.chord, F, F_phi,
                            cl.v, cd.v, cl._full_dd()[0], cd._full_dd()[0], p.blades, rho,
                            p.switches.high_induction, p.switches.tangential_induction, flags)
     return None if got is None else (*got, dF)
