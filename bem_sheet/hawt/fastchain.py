@@ -193,6 +193,48 @@ def loss_factor(phi: np.ndarray, p: Any
     return s, c, F, d_phi, (d_r, d_tip, d_hub)
 
 
+def keyed_polar(airfoils: Any, alpha_deg: np.ndarray, p: Any, flags: dict[str, bool],
+                node_tol: float) -> tuple[np.ndarray, ...] | None:
+    """(C_L, C_D, dC_L/dalpha, dC_D/dalpha per deg) where every airfoil is a full-circle
+    table (AirfoilSet.keyed): the row the solver's lookup takes (AirfoilSet._locate, exactly
+    numpy.searchsorted's), the values as AirfoilSet.keyed_coefficients computes them and the
+    slope of that segment (eq. 10.7), as gradients._polar gives them; sets flags["node"]
+    where alpha is within ``node_tol`` deg of a table node. None where the set is not keyed
+    (the caller then uses gradients._polar). The arrays are this thread's work arrays."""
+    const = p._const
+    if not airfoils.keyed or "key_offset" not in const:
+        return None
+    n = alpha_deg.size
+    _, w = _work(n)
+    if n and -180.0 <= alpha_deg.min() and alpha_deg.max() < 180.0:
+        wrapped = alpha_deg  # wrap_deg would return the same numbers
+    else:
+        from .airfoil import wrap_deg
+        wrapped = wrap_deg(alpha_deg)
+    key = np.add(wrapped, const["key_offset"], out=w["fc_key"])
+    i = airfoils._locate(wrapped, key, const["bucket_base"], w)
+    t = w["fc_pt"]
+    lo = airfoils._keys.take(i, out=w["fc_klo"], mode="wrap")
+    frac = np.subtract(key, lo, out=w["fc_frac"])
+    dk = airfoils._dk.take(i, out=w["fc_dk_"], mode="wrap")
+    frac /= dk
+    dcl = airfoils._dcl.take(i, out=w["fc_dcl"], mode="wrap")
+    cl = np.multiply(dcl, frac, out=w["fc_cl"])
+    cl += airfoils._cl.take(i, out=t, mode="wrap")
+    dcd = airfoils._dcd.take(i, out=w["fc_dcd"], mode="wrap")
+    cd = np.multiply(dcd, frac, out=w["fc_cd"])
+    cd += airfoils._cd.take(i, out=t, mode="wrap")
+    dcl /= dk  # the segment's slopes
+    dcd /= dk
+    np.subtract(key, lo, out=t)  # alpha near a node (gradients.NODE_TOL_DEG)
+    near = np.abs(t, out=t) <= node_tol
+    if not near.any():
+        np.subtract(np.add(lo, dk, out=t), key, out=t)
+        near = np.abs(t, out=t) <= node_tol
+    flags["node"] |= bool(near.any())
+    return cl, cd, dcl, dcd
+
+
 def _sum(out: np.ndarray, tmp: np.ndarray, *terms: Any) -> np.ndarray:
     """out = sum of a * b over the pairs (a, b) in ``terms``, skipping pairs with None."""
     first = True

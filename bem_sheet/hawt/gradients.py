@@ -506,11 +506,14 @@ def _fast_partials(p: ElementProblem, phi: np.ndarray, rho: float, flags: dict[s
     (R_d, T_n, T_d, Q_n, Q_d, F's partials in r, R, R_hub); None where the dual evaluation
     is needed (an edge of Buhl's branch)."""
     s, c, F, F_phi, dF = _fastchain.loss_factor(phi, p)
-    alpha = Dual.seed(np.degrees(phi) - (p.twist_deg + p.pitch_deg), 0, 1)
-    cl, cd = _polar(p.airfoils, alpha, p.airfoil_index, flags)
+    alpha = np.degrees(phi) - (p.twist_deg + p.pitch_deg)
+    polar = _fastchain.keyed_polar(p.airfoils, alpha, p, flags, NODE_TOL_DEG)
+    if polar is None:  # a nominal airfoil or a clamped table: _polar on one seed, alpha
+        cl_d, cd_d = _polar(p.airfoils, Dual.seed(alpha, 0, 1), p.airfoil_index, flags)
+        polar = (cl_d.v, cd_d.v, cl_d._full_dd()[0], cd_d._full_dd()[0])
     got = _fastchain.chain(phi, s, c, p.solidity, p.local_tsr, p.vx, p.chord, F, F_phi,
-                           cl.v, cd.v, cl._full_dd()[0], cd._full_dd()[0], p.blades, rho,
-                           p.switches.high_induction, p.switches.tangential_induction, flags)
+                           *polar, p.blades, rho, p.switches.high_induction,
+                           p.switches.tangential_induction, flags)
     return None if got is None else (*got, dF)
 
 
@@ -765,45 +768,65 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
             k = gi[g]
             return through_v(k, tn * per_el(WTd[k]), qn * per_el(WQd[k]), wt, wq)
 
-        def total(ct_: np.ndarray, cq_: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            return ct_.sum(axis=1), cq_.sum(axis=1)
-
         def by_station(c: np.ndarray) -> np.ndarray:
+            if n_sec == 1:
+                return c.reshape(npts, n_st)
             return c.reshape(npts, n_sec, n_st).sum(axis=1)
 
-        # scalar variables
+        def sums(name: str, wt_: Any, wq_: Any) -> tuple[Any, Any]:
+            """sum over each point's elements of w_T dT_n/dx, w_Q dQ_n/dx for the element
+            input ``name`` (0 where it is not seeded): (npts,) each."""
+            if name not in DTd:
+                return 0.0, 0.0
+            return DTd[name] @ wt_, DQd[name] @ wq_
+
+        # scalar variables: sums over each point's elements as matrix-vector products
         tth, qth = d_prim("theta")
-        gT["pitch_deg"][sl], gQ["pitch_deg"][sl] = total(wt * tth, wq * qth)
+        gT["pitch_deg"][sl], gQ["pitch_deg"][sl] = sums("theta", wt, wq)
         A_e, B_e, C_e, Z_e = (per_el(geo[k].v) for k in ("A", "B", "C", "Z"))
-        gT["wind_speed_m_s"][sl], gQ["wind_speed_m_s"][sl] = total(
-            wt * (tvx * A_e + tvy * C_e), wq * (qvx * A_e + qvy * C_e))
-        tom, qom = d_prim("omega")  # Du & Selig's speed ratio (zero otherwise)
-        twi, qwi = d_prim("wind")
-        gT["wind_speed_m_s"][sl] += (wt * twi).sum(axis=1)
-        gQ["wind_speed_m_s"][sl] += (wq * qwi).sum(axis=1)
-        gT["rotor_speed_rpm"][sl], gQ["rotor_speed_rpm"][sl] = total(
-            wt * (tvy * Z_e - tvx * B_e + tom) * _RPM, wq * (qvy * Z_e - qvx * B_e + qom) * _RPM)
-        for g in ("precone_deg", "tilt_deg", "yaw_deg", "shear_exponent", "tip_radius_m",
-                  "hub_radius_m"):
-            ct_, cq_ = geo_terms(g)
+        ax, ay = sums("vx", wt * A_e, wq * A_e)
+        cx, cy_ = sums("vy", wt * C_e, wq * C_e)
+        twi, qwi = sums("wind", wt, wq)  # Du & Selig's speed ratio (zero otherwise)
+        gT["wind_speed_m_s"][sl] = ax + cx + twi
+        gQ["wind_speed_m_s"][sl] = ay + cy_ + qwi
+        zx, zy = sums("vy", wt * Z_e, wq * Z_e)
+        bx, by = sums("vx", wt * B_e, wq * B_e)
+        tom, qom = sums("omega", wt, wq)
+        gT["rotor_speed_rpm"][sl] = (zx - bx + tom) * _RPM
+        gQ["rotor_speed_rpm"][sl] = (zy - by + qom) * _RPM
+        # the geometry seeds: through the weights, projection and arm, and V_x, V_y
+        # (vel(): d V_x = V dA - omega dB, d V_y = V dC + omega dZ), every seed at once
+        geo_s = ("precone_deg", "tilt_deg", "yaw_deg", "shear_exponent", "tip_radius_m",
+                 "hub_radius_m")
+        ks = [gi[g] for g in geo_s]
+        GT_s = tn @ np.broadcast_to(WTd[ks][:, None, :], (len(ks),) + lay).reshape(len(ks), -1).T
+        GQ_s = qn @ np.broadcast_to(WQd[ks][:, None, :], (len(ks),) + lay).reshape(len(ks), -1).T
+        for M_t, M_q, dA, speed in ((wt * tvx, wq * qvx, Ad, Vc), (wt * tvx, wq * qvx, -Bd, Oc),
+                                    (wt * tvy, wq * qvy, Cd, Vc), (wt * tvy, wq * qvy, Zd, Oc)):
+            dk = dA[ks]
+            if dk.any():
+                GT_s = GT_s + speed * (M_t @ dk.T)
+                GQ_s = GQ_s + speed * (M_q @ dk.T)
+        for j, g in enumerate(geo_s):
+            ct_, cq_ = GT_s[:, j], GQ_s[:, j]
             if g in ("tip_radius_m", "hub_radius_m"):
-                tp, qp = d_prim("tip" if g == "tip_radius_m" else "hub")
-                ct_, cq_ = ct_ + wt * tp, cq_ + wq * qp
+                tp, qp = sums("tip" if g == "tip_radius_m" else "hub", wt, wq)
+                ct_, cq_ = ct_ + tp, cq_ + qp
             if g in ("tilt_deg", "yaw_deg"):
                 k = gi[g]
                 if use_t2:  # t2 = tan^2 chi0 = 1/cos^2 chi0 - 1 (9.9)
                     dt2 = -2.0 / cchi.v ** 3 * cchi.d[k]
-                    tp, qp = d_prim("t2")
-                    ct_, cq_ = ct_ + wt * tp * dt2, cq_ + wq * qp * dt2
+                    tp, qp = sums("t2", wt, wq)
+                    ct_, cq_ = ct_ + tp * dt2, cq_ + qp * dt2
                 if pitt is not None:
                     dn = per_el(geo["npsi"].d[k])
-                    tp, qp = d_prim("npsi")
-                    ct_, cq_ = ct_ + wt * tp * dn, cq_ + wq * qp * dn
+                    tp, qp = sums("npsi", wt * dn, wq * dn)
+                    ct_, cq_ = ct_ + tp, cq_ + qp
                     if pitt["chi0"] > 0:
                         dchi = -cchi.d[k] / math.sqrt(1.0 - float(cchi.v) ** 2)
-                        tp, qp = d_prim("chi0")
-                        ct_, cq_ = ct_ + wt * tp * dchi, cq_ + wq * qp * dchi
-            gT[g][sl], gQ[g][sl] = total(ct_, cq_)
+                        tp, qp = sums("chi0", wt, wq)
+                        ct_, cq_ = ct_ + tp * dchi, cq_ + qp * dchi
+            gT[g][sl], gQ[g][sl] = ct_, cq_
         # station variables: chord and twist are element-local
         tc, qc = d_prim("chord")
         sT["chord_m"][sl], sQ["chord_m"][sl] = by_station(wt * tc), by_station(wq * qc)
