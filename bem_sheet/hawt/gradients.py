@@ -688,10 +688,15 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
         """Eqs 10.1, 10.3-10.6 from the element partials Rd, Td, Qd (P, N) of R, T_n, Q_n
         (values Tv, Qv) along the seeds, dF_el F's partials in r, R, R_hub (compact)."""
         npts = sl.stop - sl.start
+        # into work arrays kept per thread (fastchain._work; consumed within this block)
+        work, n_rows = _fastchain._work(Rd.shape[1])[0], (Rd.shape[0] - 1, Rd.shape[1])
         with np.errstate(divide="ignore", invalid="ignore"):
-            dphi = -Rd[1:] / Rd[0]
-            DT = Td[1:] + Td[0] * dphi
-            DQ = Qd[1:] + Qd[0] * dphi
+            dphi = np.divide(Rd[1:], Rd[0], out=work("g_dphi", n_rows[1], rows=n_rows[0]))
+            np.negative(dphi, out=dphi)  # eq. 10.1
+            DT = np.multiply(Td[0], dphi, out=work("g_DT", n_rows[1], rows=n_rows[0]))
+            DT += Td[1:]  # eq. 10.3
+            DQ = np.multiply(Qd[0], dphi, out=work("g_DQ", n_rows[1], rows=n_rows[0]))
+            DQ += Qd[1:]
         ok = np.isfinite(DT).all(axis=0) & np.isfinite(DQ).all(axis=0) & conv_el
         if not ok.all():
             flags["unconverged"] = True
@@ -722,7 +727,10 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
         # back to V_x and V_y (eq. 10.11): L = V_x^2 G(lambda_r), lambda_r = V_y / V_x
         lam2, vx2 = problem.local_tsr.reshape(sh), problem.vx.reshape(sh)
         for D, L in ((DTd, tn), (DQd, qn)):
-            D["vx"] = (2.0 * L - lam2 * D["lam"]) / vx2
+            vx_d = np.multiply(lam2, D["lam"])
+            np.subtract(2.0 * L, vx_d, out=vx_d)
+            vx_d /= vx2
+            D["vx"] = vx_d
             D["vy"] = D["lam"] / vx2
         zero = np.zeros(sh)
         Vc, Oc = wind_speed[sl][:, None], omega[sl][:, None]
