@@ -4,10 +4,12 @@ side in one run (issue 25: goals <= 3x and >= 50x faster).
 
 bem_sheet: ``sweep(case, tsr=..., derivatives=True)`` (every output's derivative in every
 variable: chord, twist and radius at each of the 17 stations and the nine scalars) against
-``sweep(case, tsr=...)``, interleaved, best of ``--repeats``. CCBlade: its ``evaluate`` with
-``derivatives=True`` on the same blade, polars (linear lookup, the slope as derivative) and
-points, in the wisdem venv (``--ccblade-python``, default /work/venv-ccb/bin/python) through
-benchmarks/make_ccblade_gradients.py; ``--ccblade-points`` of the points (all by default),
+``sweep(case, tsr=...)``, interleaved, best of ``--repeats``; also the same gradient with the
+element chain on dual numbers (``gradients.USE_FAST_CHAIN = False``, the path every case
+not covered by hawt/fastchain.py takes), and the largest difference between the two.
+CCBlade: its ``evaluate`` with ``derivatives=True`` on the same blade, polars (linear lookup,
+the slope as derivative) and points, in the wisdem venv (``--ccblade-python``, default
+/work/venv-ccb/bin/python) through benchmarks/make_ccblade_gradients.py; ``--ccblade-points`` of the points (all by default),
 its time scaled per point when fewer.
 
     PYTHONPATH=$PWD python benchmarks/bench_gradients.py [--points 1000] [--repeats 5]
@@ -32,6 +34,7 @@ sys.path.insert(0, str(HERE))
 from bench_solver import export  # noqa: E402
 
 import bem_sheet  # noqa: E402
+from bem_sheet.hawt import gradients  # noqa: E402
 
 
 def main() -> None:
@@ -48,6 +51,7 @@ def main() -> None:
     tsr = np.linspace(3.0, 14.0, args.points)
     bem_sheet.sweep(case, tsr=tsr[:10], derivatives=True)  # warm-up
     plain, grad, cpu_plain, cpu_grad, ratios = np.inf, np.inf, np.inf, np.inf, []
+    cpu_dual = np.inf
     for _ in range(args.repeats):
         t0, c0 = time.perf_counter(), time.process_time()
         df0 = bem_sheet.sweep(case, tsr=tsr)
@@ -57,6 +61,13 @@ def main() -> None:
         plain, grad = min(plain, t1 - t0), min(grad, t2 - t1)
         cpu_plain, cpu_grad = min(cpu_plain, c1 - c0), min(cpu_grad, c2 - c1)
         ratios.append((c2 - c1) / (c1 - c0))
+        gradients.USE_FAST_CHAIN = False
+        try:
+            c3 = time.process_time()
+            df2 = bem_sheet.sweep(case, tsr=tsr, derivatives=True)
+            cpu_dual = min(cpu_dual, time.process_time() - c3)
+        finally:
+            gradients.USE_FAST_CHAIN = True
     g = df1.attrs["gradients"]
     n_deriv = sum(np.asarray(a).size for per in g.values() for a in per.values())
     print(f"bem_sheet sweep, {tsr.size} points: {plain:.4f} s; with the full gradient "
@@ -65,6 +76,14 @@ def main() -> None:
     print(f"  in CPU time (less sensitive to other processes): {cpu_plain:.4f} s and "
           f"{cpu_grad:.4f} s = {cpu_grad / cpu_plain:.2f}x; median of the {args.repeats} "
           f"interleaved pairs {np.median(ratios):.2f}x")
+    g2 = df2.attrs["gradients"]
+    diff = max(float(np.max(np.abs(g[o][v] - g2[o][v])) / max(np.max(np.abs(g2[o][v])), 1e-300))
+               for o in g for v in g[o])
+    print(f"  the element chain on dual numbers instead (USE_FAST_CHAIN = False): "
+          f"{cpu_dual:.4f} s CPU = {cpu_dual / cpu_plain:.2f}x; the two gradients differ by "
+          f"at most {diff:.1e} of each array's largest value (Buhl's branch near its "
+          f"degenerate point, where the dual path's form loses digits: "
+          f"tests/test_gradient_speed_paths.py)")
     exe = Path(args.ccblade_python)
     if not exe.exists():
         print(f"CCBlade: skipped, no wisdem venv at {exe}")
