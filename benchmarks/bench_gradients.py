@@ -9,8 +9,8 @@ element chain on dual numbers (``gradients.USE_FAST_CHAIN = False``, the path ev
 not covered by hawt/fastchain.py takes), and the largest difference between the two.
 CCBlade: its ``evaluate`` with ``derivatives=True`` on the same blade, polars (linear lookup,
 the slope as derivative) and points, in the wisdem venv (``--ccblade-python``, default
-/work/venv-ccb/bin/python) through benchmarks/make_ccblade_gradients.py; ``--ccblade-points`` of the points (all by default),
-its time scaled per point when fewer.
+/work/venv-ccb/bin/python) through benchmarks/make_ccblade_gradients.py; ``--ccblade-points``
+of the points (all by default), its time scaled per point when fewer.
 
     PYTHONPATH=$PWD python benchmarks/bench_gradients.py [--points 1000] [--repeats 5]
 """
