@@ -4,12 +4,12 @@ section 10, eqs 10.1 and 10.13).
 :func:`bem_sheet.hawt.gradients._chain` evaluates Ning's residual R and the loads per span
 before projection, q C_N and q C_in-plane, on dual numbers. Where the case is *compact*
 (eq. 10.13: r and c enter only through sigma' and F) and uses nothing but Prandtl's tip and
-hub loss, tangential induction, a high-induction branch (none, Glauert, Buhl, Spera) and a
-polar looked up by :func:`bem_sheet.hawt.gradients._polar` (no skew, no stall delay, no
-Viterna aspect-ratio seed), the same partials along the five seeds phi, sigma', theta,
-lambda_r and F are written out here by hand in plain numpy arrays; the dual evaluation
-stays for everything else and is the reference this one is tested against
-(tests/test_gradient_speed_paths.py: agreement to 1e-12).
+hub loss, tangential induction, a high-induction branch (none, Glauert, Buhl, Spera) and the
+polar's linear lookup (no skew, no stall delay, no Viterna aspect-ratio seed), the same
+partials along the five seeds phi, sigma', theta, lambda_r and F are written out here by
+hand in plain numpy arrays; the dual evaluation stays for everything else and is the
+reference this one is tested against (tests/test_gradient_speed_paths.py: to 1e-12 of each
+derivative array's largest value; 3e-11 where k passes 1000, where both round at that level).
 
 The equations (kernel._aero, kernel._residual_parts, gradients._chain), per element, s =
 sin phi, c = cos phi, alpha = phi (deg) - theta:
@@ -22,9 +22,12 @@ sin phi, c = cos phi, alpha = phi (deg) - theta:
     a' = k' / (1 - k'),  q = (rho/2) V_x^2 [(1 - a)^2 + (lambda_r (1 + a'))^2] c B
     T_n = q C_N,  Q_n = q C_T
 
-and their derivatives along one direction (a prime) follow from those of s, c, C_N, C_T, k,
-k', F and lambda_r (:func:`_along`). The derivative in phi is the total one: F moves with
-phi (F_phi from gradients._loss_factor), as the dual evaluation seeds it.
+Each derivative row (one seed) is a sum of the derivatives along that seed of s, c, C_N,
+C_T, k, k', F and lambda_r times coefficients common to every row (:func:`chain`). The
+derivative in phi is the total one: F moves with phi (F_phi, :func:`loss_factor`), as the
+dual evaluation seeds it (gradients._aero). The temporaries live in work arrays kept per
+thread (:func:`_work`): allocated afresh, 17,000-element arrays cost page faults on every
+call, which made the chain five times slower.
 """
 
 from __future__ import annotations
@@ -60,7 +63,9 @@ def _work(n: int) -> tuple[Scratch, WorkViews]:
     """This thread's work arrays for :func:`chain` and :func:`loss_factor` (their own
     :class:`~.workspace.Scratch`, apart from the solver's): arrays allocated afresh on every
     call cost the operating system's page faults again each time (measured: 8.2 ms against
-    1.5 ms for the chain of the 1000-point sweep, 17,000 elements)."""
+    1.1 ms for the chain of the 1000-point sweep, 17,000 elements). Also used by
+    gradients.point_gradients for its eq. 10.1 rows. About 60 arrays of a block's length
+    (at most Scratch.MAX_KEPT elements; some 15 MB at 20,000) stay with the thread."""
     sc = getattr(_local, "scratch", None)
     if sc is None:
         sc = _local.scratch = Scratch()

@@ -19,6 +19,13 @@ angles and weights, so stations three apart never share an element: eq. 10.6), a
 to the elements by hand. No finite differences: the result is the derivative of the
 converged solution, whatever the root finder's path.
 
+Where r and c enter only through sigma' and F and the case has no skew, stall-delay or
+Viterna aspect-ratio seed (:func:`.fastchain.qualifies`), the partials along those five
+seeds are written out by hand in plain arrays (:mod:`bem_sheet.hawt.fastchain`, used by
+``do_block`` while :data:`USE_FAST_CHAIN`); the dual evaluation (:func:`_chain`) serves
+every other case, and is the reference the closed form is tested against
+(tests/test_gradient_speed_paths.py).
+
 Kinks (the notes): the polar is linear between table nodes; at a node the slope of the
 segment above it is used (the right-hand derivative, as the lookup's row choice); outside
 a clamped table the slope is 0; at a high-induction branch point momentum theory's side
