@@ -19,6 +19,13 @@ angles and weights, so stations three apart never share an element: eq. 10.6), a
 to the elements by hand. No finite differences: the result is the derivative of the
 converged solution, whatever the root finder's path.
 
+Where r and c enter only through sigma' and F and the case has no skew, stall-delay or
+Viterna aspect-ratio seed (:func:`.fastchain.qualifies`), the partials along those five
+seeds are written out by hand in plain arrays (:mod:`bem_sheet.hawt.fastchain`, used by
+``do_block`` while :data:`USE_FAST_CHAIN`); the dual evaluation (:func:`_chain`) serves
+every other case, and is the reference the closed form is tested against
+(tests/test_gradient_speed_paths.py).
+
 Kinks (the notes): the polar is linear between table nodes; at a node the slope of the
 segment above it is used (the right-hand derivative, as the lookup's row choice); outside
 a clamped table the slope is 0; at a high-induction branch point momentum theory's side
@@ -36,6 +43,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..inputs.case import Case
+from . import fastchain as _fastchain
 from . import stall_delay as _stall_delay
 from .airfoil import (
     NOMINAL_CD0,
@@ -87,6 +95,9 @@ MAX_GRADIENT_VALUES = 20_000_000
 #: slower: 1024 elements 1.8x, 4096 1.15x the time of 20,000 on the 1000-point sweep).
 BLOCK_ELEMENTS = 20_000
 _DEG = math.pi / 180.0
+#: Where a case qualifies (fastchain.qualifies), the element chain's partials in closed form
+#: (:mod:`.fastchain`) in place of the dual evaluation (_chain), which they equal to 1e-12.
+USE_FAST_CHAIN = True
 
 
 @dataclass(frozen=True, eq=False)
@@ -598,6 +609,24 @@ def _solve(case: Case, problem: ElementProblem, n_el: int):
     return sol, phi
 
 
+def _fast_partials(p: ElementProblem, phi: np.ndarray, rho: float, flags: dict[str, bool]
+                   ) -> tuple | None:
+    """The compact chain's values and partials in closed form (:mod:`.fastchain`), as
+    :func:`_chain` gives them on duals with the seeds phi, sigma', theta, lambda_r, F:
+    (R_d, T_n, T_d, Q_n, Q_d, F's partials in r, R, R_hub); None where the dual evaluation
+    is needed (an edge of Buhl's branch)."""
+    s, c, F, F_phi, dF = _fastchain.loss_factor(phi, p)
+    alpha = np.degrees(phi) - (p.twist_deg + p.pitch_deg)
+    polar = _fastchain.keyed_polar(p.airfoils, alpha, p, flags, NODE_TOL_DEG)
+    if polar is None:  # a nominal airfoil or a clamped table: _polar on one seed, alpha
+        cl_d, cd_d = _polar(p.airfoils, Dual.seed(alpha, 0, 1), p.airfoil_index, flags)
+        polar = (cl_d.v, cd_d.v, cl_d._full_dd()[0], cd_d._full_dd()[0])
+    got = _fastchain.chain(phi, s, c, p.solidity, p.local_tsr, p.vx, p.chord, F, F_phi,
+                           *polar, p.blades, rho, p.switches.high_induction,
+                           p.switches.tangential_induction, flags)
+    return None if got is None else (*got, dF)
+
+
 def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
                     pitch_deg: np.ndarray) -> PointGradients:
     """Values and exact gradients of the rotor loads at n operating points (wind speed m/s,
@@ -663,6 +692,7 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
         prims += ["chi0", "npsi"] if pitt["chi0"] > 0 else ["npsi"]
     P = len(prims)
     pix = {nm: i for i, nm in enumerate(prims)}
+    fast = USE_FAST_CHAIN and _fastchain.qualifies(case, prims, ar_terms)
 
     thrust = np.empty(n_op)
     torque = np.empty(n_op)
@@ -718,6 +748,15 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
     def do_block(sl: slice, problem: ElementProblem, phi_root: np.ndarray, conv_el: np.ndarray,
                  t_span: np.ndarray, q_span: np.ndarray) -> None:
         npts = sl.stop - sl.start
+        got = _fast_partials(problem, phi_root, rho, flags) if fast else None
+        if got is not None:
+            Rd, Tv, Td, Qv, Qd, dF_el = got
+        else:
+            Rd, Tv, Td, Qv, Qd, dF_el = _dual_partials(problem, phi_root, npts)
+        finish_block(sl, problem, conv_el, t_span, q_span, Rd, Tv, Td, Qv, Qd, dF_el)
+
+    def _dual_partials(problem: ElementProblem, phi_root: np.ndarray, npts: int) -> tuple:
+        """The element chain's values and partials on duals (_chain)."""
         N = problem.size
         x: dict[str, Any] = {
             "theta": Dual.seed(problem.twist_deg + problem.pitch_deg, pix["theta"], P),
@@ -751,10 +790,23 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
             x["ar"] = (ar_terms, pix["AR"])
         phi = Dual.seed(phi_root, 0, P)
         R, Tn, Qn = _chain(phi, x, problem, rho, pitt, flags)
+        return R.d, Tn.v, Tn.d, Qn.v, Qn.d, x.get("dF")
+
+    def finish_block(sl: slice, problem: ElementProblem, conv_el: np.ndarray,
+                     t_span: np.ndarray, q_span: np.ndarray, Rd: np.ndarray, Tv: np.ndarray,
+                     Td: np.ndarray, Qv: np.ndarray, Qd: np.ndarray, dF_el: Any) -> None:
+        """Eqs 10.1, 10.3-10.6 from the element partials Rd, Td, Qd (P, N) of R, T_n, Q_n
+        (values Tv, Qv) along the seeds, dF_el F's partials in r, R, R_hub (compact)."""
+        npts = sl.stop - sl.start
+        # into work arrays kept per thread (fastchain._work; consumed within this block)
+        work, n_rows = _fastchain._work(Rd.shape[1])[0], (Rd.shape[0] - 1, Rd.shape[1])
         with np.errstate(divide="ignore", invalid="ignore"):
-            dphi = -R.d[1:] / R.d[0]
-            DT = Tn.d[1:] + Tn.d[0] * dphi
-            DQ = Qn.d[1:] + Qn.d[0] * dphi
+            dphi = np.divide(Rd[1:], Rd[0], out=work("g_dphi", n_rows[1], rows=n_rows[0]))
+            np.negative(dphi, out=dphi)  # eq. 10.1
+            DT = np.multiply(Td[0], dphi, out=work("g_DT", n_rows[1], rows=n_rows[0]))
+            DT += Td[1:]  # eq. 10.3
+            DQ = np.multiply(Qd[0], dphi, out=work("g_DQ", n_rows[1], rows=n_rows[0]))
+            DQ += Qd[1:]
         ok = np.isfinite(DT).all(axis=0) & np.isfinite(DQ).all(axis=0) & conv_el
         if not ok.all():
             flags["unconverged"] = True
@@ -762,30 +814,33 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
             DQ[:, ~ok] = 0.0
         scale_t = max(float(np.abs(t_span).max()), 1e-300)
         scale_q = max(float(np.abs(q_span).max()), 1e-300)
-        mism[0] = max(mism[0], float(np.max(np.abs(Tn.v * tile(geo["cos_tc"].v, npts) - t_span)[conv_el],
+        mism[0] = max(mism[0], float(np.max(np.abs(Tv * tile(geo["cos_tc"].v, npts) - t_span)[conv_el],
                                             initial=0.0)) / scale_t,
-                      float(np.max(np.abs(Qn.v * tile(geo["z"].v, npts) - q_span)[conv_el],
+                      float(np.max(np.abs(Qv * tile(geo["z"].v, npts) - q_span)[conv_el],
                                    initial=0.0)) / scale_q)
         # per (point, element of the point): (npts, E) arrays; station quantities broadcast
         sh = (npts, n_el)
         DTd = {nm: DT[i - 1].reshape(sh) for nm, i in pix.items() if i}
         DQd = {nm: DQ[i - 1].reshape(sh) for nm, i in pix.items() if i}
         if compact:  # sigma' and F back to c, r, R and R_hub (eq. 10.13)
-            dFr, dFt, dFh = (d.reshape(sh) for d in x["dF"])
+            dFr, dFt, dFh = (d.reshape(sh) for d in dF_el)
             r2, c2 = problem.r.reshape(sh), problem.chord.reshape(sh)
             ds_dc = problem.blades / (2.0 * np.pi * r2)  # sigma' = B c / (2 pi r)
             sig2 = problem.solidity.reshape(sh)
-            for D, L in ((DTd, Tn.v.reshape(sh)), (DQd, Qn.v.reshape(sh))):
+            for D, L in ((DTd, Tv.reshape(sh)), (DQd, Qv.reshape(sh))):
                 ds, dF = D.pop("sigma"), D.pop("F")
                 D["chord"] = ds * ds_dc + np.divide(L, c2, out=np.zeros(sh), where=c2 != 0)
                 D["r"] = -ds * sig2 / r2 + dF * dFr
                 D["tip"] = dF * dFt
                 D["hub"] = dF * dFh
-        tn, qn = Tn.v.reshape(sh), Qn.v.reshape(sh)
+        tn, qn = Tv.reshape(sh), Qv.reshape(sh)
         # back to V_x and V_y (eq. 10.11): L = V_x^2 G(lambda_r), lambda_r = V_y / V_x
         lam2, vx2 = problem.local_tsr.reshape(sh), problem.vx.reshape(sh)
         for D, L in ((DTd, tn), (DQd, qn)):
-            D["vx"] = (2.0 * L - lam2 * D["lam"]) / vx2
+            vx_d = np.multiply(lam2, D["lam"])
+            np.subtract(2.0 * L, vx_d, out=vx_d)
+            vx_d /= vx2
+            D["vx"] = vx_d
             D["vy"] = D["lam"] / vx2
         zero = np.zeros(sh)
         Vc, Oc = wind_speed[sl][:, None], omega[sl][:, None]
@@ -831,45 +886,65 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
             k = gi[g]
             return through_v(k, tn * per_el(WTd[k]), qn * per_el(WQd[k]), wt, wq)
 
-        def total(ct_: np.ndarray, cq_: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            return ct_.sum(axis=1), cq_.sum(axis=1)
-
         def by_station(c: np.ndarray) -> np.ndarray:
+            if n_sec == 1:
+                return c.reshape(npts, n_st)
             return c.reshape(npts, n_sec, n_st).sum(axis=1)
 
-        # scalar variables
+        def sums(name: str, wt_: Any, wq_: Any) -> tuple[Any, Any]:
+            """sum over each point's elements of w_T dT_n/dx, w_Q dQ_n/dx for the element
+            input ``name`` (0 where it is not seeded): (npts,) each."""
+            if name not in DTd:
+                return 0.0, 0.0
+            return DTd[name] @ wt_, DQd[name] @ wq_
+
+        # scalar variables: sums over each point's elements as matrix-vector products
         tth, qth = d_prim("theta")
-        gT["pitch_deg"][sl], gQ["pitch_deg"][sl] = total(wt * tth, wq * qth)
+        gT["pitch_deg"][sl], gQ["pitch_deg"][sl] = sums("theta", wt, wq)
         A_e, B_e, C_e, Z_e = (per_el(geo[k].v) for k in ("A", "B", "C", "Z"))
-        gT["wind_speed_m_s"][sl], gQ["wind_speed_m_s"][sl] = total(
-            wt * (tvx * A_e + tvy * C_e), wq * (qvx * A_e + qvy * C_e))
-        tom, qom = d_prim("omega")  # Du & Selig's speed ratio (zero otherwise)
-        twi, qwi = d_prim("wind")
-        gT["wind_speed_m_s"][sl] += (wt * twi).sum(axis=1)
-        gQ["wind_speed_m_s"][sl] += (wq * qwi).sum(axis=1)
-        gT["rotor_speed_rpm"][sl], gQ["rotor_speed_rpm"][sl] = total(
-            wt * (tvy * Z_e - tvx * B_e + tom) * _RPM, wq * (qvy * Z_e - qvx * B_e + qom) * _RPM)
-        for g in ("precone_deg", "tilt_deg", "yaw_deg", "shear_exponent", "tip_radius_m",
-                  "hub_radius_m"):
-            ct_, cq_ = geo_terms(g)
+        ax, ay = sums("vx", wt * A_e, wq * A_e)
+        cx, cy_ = sums("vy", wt * C_e, wq * C_e)
+        twi, qwi = sums("wind", wt, wq)  # Du & Selig's speed ratio (zero otherwise)
+        gT["wind_speed_m_s"][sl] = ax + cx + twi
+        gQ["wind_speed_m_s"][sl] = ay + cy_ + qwi
+        zx, zy = sums("vy", wt * Z_e, wq * Z_e)
+        bx, by = sums("vx", wt * B_e, wq * B_e)
+        tom, qom = sums("omega", wt, wq)
+        gT["rotor_speed_rpm"][sl] = (zx - bx + tom) * _RPM
+        gQ["rotor_speed_rpm"][sl] = (zy - by + qom) * _RPM
+        # the geometry seeds: through the weights, projection and arm, and V_x, V_y
+        # (vel(): d V_x = V dA - omega dB, d V_y = V dC + omega dZ), every seed at once
+        geo_s = ("precone_deg", "tilt_deg", "yaw_deg", "shear_exponent", "tip_radius_m",
+                 "hub_radius_m")
+        ks = [gi[g] for g in geo_s]
+        GT_s = tn @ np.broadcast_to(WTd[ks][:, None, :], (len(ks),) + lay).reshape(len(ks), -1).T
+        GQ_s = qn @ np.broadcast_to(WQd[ks][:, None, :], (len(ks),) + lay).reshape(len(ks), -1).T
+        for M_t, M_q, dA, speed in ((wt * tvx, wq * qvx, Ad, Vc), (wt * tvx, wq * qvx, -Bd, Oc),
+                                    (wt * tvy, wq * qvy, Cd, Vc), (wt * tvy, wq * qvy, Zd, Oc)):
+            dk = dA[ks]
+            if dk.any():
+                GT_s = GT_s + speed * (M_t @ dk.T)
+                GQ_s = GQ_s + speed * (M_q @ dk.T)
+        for j, g in enumerate(geo_s):
+            ct_, cq_ = GT_s[:, j], GQ_s[:, j]
             if g in ("tip_radius_m", "hub_radius_m"):
-                tp, qp = d_prim("tip" if g == "tip_radius_m" else "hub")
-                ct_, cq_ = ct_ + wt * tp, cq_ + wq * qp
+                tp, qp = sums("tip" if g == "tip_radius_m" else "hub", wt, wq)
+                ct_, cq_ = ct_ + tp, cq_ + qp
             if g in ("tilt_deg", "yaw_deg"):
                 k = gi[g]
                 if use_t2:  # t2 = tan^2 chi0 = 1/cos^2 chi0 - 1 (9.9)
                     dt2 = -2.0 / cchi.v ** 3 * cchi.d[k]
-                    tp, qp = d_prim("t2")
-                    ct_, cq_ = ct_ + wt * tp * dt2, cq_ + wq * qp * dt2
+                    tp, qp = sums("t2", wt, wq)
+                    ct_, cq_ = ct_ + tp * dt2, cq_ + qp * dt2
                 if pitt is not None:
                     dn = per_el(geo["npsi"].d[k])
-                    tp, qp = d_prim("npsi")
-                    ct_, cq_ = ct_ + wt * tp * dn, cq_ + wq * qp * dn
+                    tp, qp = sums("npsi", wt * dn, wq * dn)
+                    ct_, cq_ = ct_ + tp, cq_ + qp
                     if pitt["chi0"] > 0:
                         dchi = -cchi.d[k] / math.sqrt(1.0 - float(cchi.v) ** 2)
-                        tp, qp = d_prim("chi0")
-                        ct_, cq_ = ct_ + wt * tp * dchi, cq_ + wq * qp * dchi
-            gT[g][sl], gQ[g][sl] = total(ct_, cq_)
+                        tp, qp = sums("chi0", wt, wq)
+                        ct_, cq_ = ct_ + tp * dchi, cq_ + qp * dchi
+            gT[g][sl], gQ[g][sl] = ct_, cq_
         # station variables: chord and twist are element-local
         tc, qc = d_prim("chord")
         sT["chord_m"][sl], sQ["chord_m"][sl] = by_station(wt * tc), by_station(wq * qc)
