@@ -33,19 +33,6 @@ RTOL_HEAVY = 3e-11
 HEAVY_K = 1000.0
 
 
-def stable_buhl(k, F):
-    """corrections.buhl_induction with, on duals, the derivative of its equal form
-    a = (2Fk - 4/9) / (g1 + sqrt(g2)) (g1^2 - g2 = g3 (2Fk - 4/9)); the value unchanged."""
-    if not isinstance(k, Dual) and not isinstance(F, Dual):
-        return buhl_induction(k, F)
-    fk2 = 2.0 * F * k
-    g1 = fk2 - (10.0 / 9.0 - F)
-    g2 = fk2 - F * (4.0 / 3.0 - F)
-    st = (fk2 - 4.0 / 9.0) / (g1 + np.sqrt(g2))
-    v = buhl_induction(k.v if isinstance(k, Dual) else k, F.v if isinstance(F, Dual) else F)
-    return Dual(v, st._full_dd(), st.idx, st.seeds)
-
-
 def points(case, tsr, pitch):
     tsr = np.asarray(tsr, float)
     V = np.full(tsr.size * len(pitch), 8.0)
@@ -84,7 +71,6 @@ def both_paths(monkeypatch, case, V, om, pitch):
     fast = G.point_gradients(case, V, om, pitch)
     assert calls["fast"] >= 1 and calls["none"] == 0 and calls["dual"] == 0
     monkeypatch.setattr(G, "USE_FAST_CHAIN", False)
-    monkeypatch.setattr(G, "buhl_induction", stable_buhl)
     dual = G.point_gradients(case, V, om, pitch)
     assert calls["dual"] >= 1
     return fast, dual
@@ -219,16 +205,17 @@ def test_buhl_derivative_against_60_digit_arithmetic(g3):
     assert a[0] == buhl_induction(np.array([k]), np.array([F]))[0]  # the solver's value
     assert abs(a_k[0] - ref_k) <= 1e-12 * abs(ref_k)
     assert abs(a_F[0] - ref_F) <= 1e-12 * max(abs(ref_F), abs(ref_k))
-    # the reference's dual derivative (stable form) is as exact
+    # the dual path's (corrections.buhl_induction on duals: the stable form) is as exact
     kk = Dual(np.array([k]), np.array([[1.0], [0.0]]))
     FF = Dual(np.array([F]), np.array([[0.0], [1.0]]))
-    st = stable_buhl(kk, FF)
+    st = buhl_induction(kk, FF)
+    assert st.v[0] == a[0]  # the value is the solver's
     assert abs(st.d[0][0] - ref_k) <= 1e-12 * abs(ref_k)
     assert abs(st.d[1][0] - ref_F) <= 1e-12 * max(abs(ref_F), abs(ref_k))
 
 
 def test_buhl_first_form_loses_digits_near_its_degenerate_point():
-    """Why the reference takes the stable form: on duals, (g1 - sqrt(g2)) / g3 itself gives
+    """Why buhl_induction takes the stable form on duals: (g1 - sqrt(g2)) / g3 itself gives
     a_k wrong in the 7th digit at g3 = 6.8e-5 (a root of the benchmark's sweep)."""
     getcontext().prec = 60
     F = 0.8156189661626141
@@ -239,7 +226,9 @@ def test_buhl_first_form_loses_digits_near_its_degenerate_point():
     kk = Dual(np.array([k]), np.array([[1.0], [0.0]]))
     FF = Dual(np.array([F]), np.array([[0.0], [1.0]]))
     with np.errstate(all="ignore"):
-        first = buhl_induction(kk, FF)
+        fk2 = 2.0 * FF * kk  # the first form, (g1 - sqrt(g2)) / g3, on duals
+        first = ((fk2 - (10.0 / 9.0 - FF)) - np.sqrt(fk2 - FF * (4.0 / 3.0 - FF))) \
+            / (fk2 - (25.0 / 9.0 - 2.0 * FF))
     assert abs(first.d[0][0] - ref_k) > 1e-9 * abs(ref_k)
     assert abs(fastchain._branch("buhl", np.array([k]), np.array([F]))[1][0] - ref_k) \
         <= 1e-12 * abs(ref_k)

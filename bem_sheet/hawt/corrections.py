@@ -76,11 +76,27 @@ def buhl_induction(k: np.ndarray, F: np.ndarray) -> np.ndarray:
     g3 = fk2 - (25.0 / 9.0 - 2.0 * F)
     small = np.abs(g3) < 1e-6
     with np.errstate(divide="ignore", invalid="ignore"):
-        if not np.any(small):  # the solver's inner loop, nearly always
-            return (g1 - np.sqrt(g2)) / g3
+        if not np.any(small) and isinstance(fk2, np.ndarray | float):
+            return (g1 - np.sqrt(g2)) / g3  # the solver's inner loop, nearly always
         quad = (g1 - np.sqrt(g2)) / np.where(small, 1.0, g3)
         lin = (fk2 - 4.0 / 9.0) / (2.0 * np.where(small, g1, 1.0))
-    return np.where(small, lin, quad)
+        a = np.where(small, lin, quad)
+        if isinstance(fk2, np.ndarray | float):
+            return a
+        # dual numbers (docs/theory.md section 10): g1 - sqrt(g2) cancels as g3 -> 0, and the
+        # derivative loses its digits twice over (a_F in the 4th digit at g3 = 7e-5). The
+        # derivatives come from the equal form a = (2Fk - 4/9) / (g1 + sqrt(g2))
+        # (g1^2 - g2 = g3 (2Fk - 4/9)) wherever g1 > 0 (its denominator then at least g1),
+        # the value from the solver's form above.
+        pos = g1 > 0
+        stable = (fk2 - 4.0 / 9.0) / (np.where(pos, g1, 1.0) + np.sqrt(g2))
+        chosen = np.where(pos, stable, a)
+    return chosen + (_value(a) - _value(chosen))
+
+
+def _value(x):
+    """The value of a dual number (hawt.dual, hawt.jet), or x itself."""
+    return getattr(x, "v", x)
 
 
 def _buhl_formula(k: str, F: str, cells: dict[str, str]) -> dict[str, str]:
