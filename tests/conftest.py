@@ -57,6 +57,23 @@ def shared() -> Path:
     return SHARED
 
 
+@pytest.fixture
+def viterna_cases(tmp_path):
+    """Two cases whose Viterna extension takes the blade's own aspect ratio (eq. 10.12):
+    swift_example1 on its nominal airfoil, and on a table that stops at -12..20 deg."""
+    from bem_sheet.inputs.case import load_case
+    templates = Path(__file__).resolve().parents[1] / "templates"
+    nominal = load_case("swift_example1").with_overrides(post_stall="viterna", tip_loss=True)
+    rows = ["alpha_deg,cl,cd"] + [f"{a:g},{0.11 * a - 0.002 * max(a - 8, 0) ** 2 + 0.2:.6f},"
+                                  f"{0.008 + 0.0004 * a * a:.6f}" for a in range(-12, 21)]
+    (tmp_path / "short.csv").write_text("\n".join(rows) + "\n")
+    toml = (templates / "swift_example1.toml").read_text().replace(
+        'airfoil = "nominal"', 'airfoil = "short.csv"').replace(
+        'post_stall = "none"', 'post_stall = "viterna"')
+    (tmp_path / "short.toml").write_text(toml)
+    return nominal, load_case(tmp_path / "short.toml")
+
+
 def write(path: Path, text: str) -> Path:
     path.write_text(text, encoding="utf-8")
     return path

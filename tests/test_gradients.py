@@ -319,21 +319,12 @@ def test_against_ccblade(name):
     assert checked >= 6 * 9
 
 
-def test_viterna_aspect_ratio_of_the_blade_against_central_differences(tmp_path):
+def test_viterna_aspect_ratio_of_the_blade_against_central_differences(viterna_cases):
     """Without model.aspect_ratio the Viterna extension uses the blade's span / mean chord,
     so past stall every chord and radius (and R, R_hub) moves every element's polar (eq.
     10.12): the nominal airfoil, and a table that stops short of +-180 deg, at low tip speed
     ratios where most elements are stalled."""
-    nominal = load_case("swift_example1").with_overrides(post_stall="viterna", tip_loss=True)
-    alpha = np.arange(-12.0, 20.5, 1.0)
-    rows = ["alpha_deg,cl,cd"] + [f"{a:g},{0.11 * a - 0.002 * max(a - 8, 0) ** 2 + 0.2:.6f},"
-                                  f"{0.008 + 0.0004 * a * a:.6f}" for a in alpha]
-    (tmp_path / "short.csv").write_text("\n".join(rows) + "\n")
-    toml = (ROOT_TEMPLATES / "swift_example1.toml").read_text().replace(
-        'airfoil = "nominal"', 'airfoil = "short.csv"').replace(
-        'post_stall = "none"', 'post_stall = "viterna"')
-    (tmp_path / "short.toml").write_text(toml)
-    table = load_case(tmp_path / "short.toml")
+    nominal, table = viterna_cases
     assert not table.blade.airfoils[0].full_circle
     for case in (nominal, table):
         V, om, pitch = operating(case, tsr=(1.5, 2.5, 3.5))

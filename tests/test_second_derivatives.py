@@ -7,7 +7,6 @@ the element chain has."""
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,8 +17,6 @@ from bem_sheet.hawt.gradients import _aspect_ratio_terms, point_gradients
 from bem_sheet.hawt.hessian import pitch_second_derivatives
 from bem_sheet.hawt.jet import seed
 from bem_sheet.inputs.case import load_case
-
-ROOT_TEMPLATES = Path(__file__).resolve().parents[1] / "templates"
 
 
 def test_jet_against_hand_derived_hessian():
@@ -125,19 +122,10 @@ def test_geometry_and_skew(name, overrides):
     check(case, *operating(case), stations=(8,), tol=5e-6)
 
 
-def test_viterna_aspect_ratio_of_the_blade(tmp_path):
+def test_viterna_aspect_ratio_of_the_blade(viterna_cases):
     """The blade's own aspect ratio moves every stalled element's Viterna polar with every
     chord: the nominal airfoil and a short table, at low tip speed ratios."""
-    nominal = load_case("swift_example1").with_overrides(post_stall="viterna", tip_loss=True)
-    alpha = np.arange(-12.0, 20.5, 1.0)
-    rows = ["alpha_deg,cl,cd"] + [f"{a:g},{0.11 * a - 0.002 * max(a - 8, 0) ** 2 + 0.2:.6f},"
-                                  f"{0.008 + 0.0004 * a * a:.6f}" for a in alpha]
-    (tmp_path / "short.csv").write_text("\n".join(rows) + "\n")
-    toml = (ROOT_TEMPLATES / "swift_example1.toml").read_text().replace(
-        'airfoil = "nominal"', 'airfoil = "short.csv"').replace(
-        'post_stall = "none"', 'post_stall = "viterna"')
-    (tmp_path / "short.toml").write_text(toml)
-    table = load_case(tmp_path / "short.toml")
+    nominal, table = viterna_cases
     for case in (nominal, table):
         assert _aspect_ratio_terms(case) is not None
         V, om, p = operating(case, tsr=(1.5, 2.5, 3.5), V=(10.0,) * 3, pitch=(0.0, 1.0, 2.0))

@@ -503,6 +503,20 @@ def _aero(phi: Dual, x: dict[str, Any], p: ElementProblem, flags: dict[str, bool
     return out
 
 
+def stall_delay_inputs(model: str, problem: ElementProblem, x: dict[str, Any]) -> dict[str, Any]:
+    """The constants of stall_delay.apply for the elements, with f_L and g_D (eqs 9.5-9.8)
+    evaluated on the element inputs ``x`` (duals or jets where seeded: chord, r, tip radius,
+    omega, wind speed, theta)."""
+    const = _stall_delay.element_constants(
+        model, problem.airfoils, problem.airfoil_index, problem.chord, problem.r,
+        problem.tip_radius, problem.wind_speed, problem.omega, x["theta"].v)
+    omega_r = x["omega"] * x["tip"]
+    const["sd_fl"], const["sd_gd"] = _stall_delay.factors(
+        model, x["chord"] / x["r"], x["r"] / x["tip"], omega_r / np.hypot(x["wind"], omega_r),
+        x["theta"])
+    return const
+
+
 def _loss_factor(phi: np.ndarray, r: np.ndarray, p: ElementProblem
                  ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
     """F = F_tip F_hub as the kernel computes it (section 3; corrections.prandtl_factor) and
@@ -777,15 +791,7 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
         if m.stall_delay != "none":  # eqs 9.1-9.8 through stall_delay's own functions
             for nm, val in (("omega", problem.omega), ("wind", problem.wind_speed)):
                 x[nm] = Dual.seed(val, pix[nm], P) if nm in pix else val
-            theta = x["theta"]
-            const = _stall_delay.element_constants(
-                m.stall_delay, problem.airfoils, problem.airfoil_index, problem.chord, problem.r,
-                problem.tip_radius, problem.wind_speed, problem.omega, theta.v)
-            omega_r = x["omega"] * x["tip"]
-            const["sd_fl"], const["sd_gd"] = _stall_delay.factors(
-                m.stall_delay, x["chord"] / x["r"], x["r"] / x["tip"],
-                omega_r / np.hypot(x["wind"], omega_r), theta)
-            x["sd"] = const
+            x["sd"] = stall_delay_inputs(m.stall_delay, problem, x)
         if ar_terms is not None:
             x["ar"] = (ar_terms, pix["AR"])
         phi = Dual.seed(phi_root, 0, P)
@@ -1026,6 +1032,14 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
         if station:
             grads["thrust_per_span_N_m"][v] = spT[v]
             grads["torque_per_span_N"][v] = spQ[v]
+    notes += kink_notes(flags)
+    return PointGradients(values, grads, conv, notes, bad, mism[0])
+
+
+def kink_notes(flags: dict[str, bool]) -> list[str]:
+    """The notes for the kinks an evaluation met (its ``flags``): which one-sided derivative
+    is given."""
+    notes = []
     if flags["node"]:
         notes.append(f"alpha within {NODE_TOL_DEG:g} deg of a polar table node: the slope of "
                      "the segment it lies in is given (at the node itself the segment above it, "
@@ -1038,6 +1052,6 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
                      "(the left-hand derivative in k) is given")
     if flags["unconverged"]:
         notes.append("unconverged elements: their derivatives are left out (0); see converged")
-    return PointGradients(values, grads, conv, notes, bad, mism[0])
+    return notes
 
 

@@ -26,7 +26,6 @@ import numpy as np
 
 from ..inputs.case import Case
 from . import gradients as _g
-from . import stall_delay as _stall_delay
 from .dual import Dual
 from .jet import Jet
 from .jet import seed as jet_seed
@@ -100,14 +99,7 @@ def pitch_second_derivatives(case: Case, wind_speed: np.ndarray, omega: np.ndarr
                 x["chi0"] = np.full(N, pitt["chi0"])
         if m.stall_delay != "none":  # as point_gradients: eqs 9.1-9.8
             x["omega"], x["wind"] = problem.omega, problem.wind_speed
-            const = _stall_delay.element_constants(
-                m.stall_delay, problem.airfoils, problem.airfoil_index, problem.chord, problem.r,
-                problem.tip_radius, problem.wind_speed, problem.omega, theta.v)
-            omega_r = x["omega"] * x["tip"]
-            const["sd_fl"], const["sd_gd"] = _stall_delay.factors(
-                m.stall_delay, x["chord"] / x["r"], x["r"] / x["tip"],
-                omega_r / np.hypot(x["wind"], omega_r), theta)
-            x["sd"] = const
+            x["sd"] = _g.stall_delay_inputs(m.stall_delay, problem, x)
         if ar_terms is not None:
             x["ar"] = (ar_terms, 3)
         return x
@@ -159,17 +151,7 @@ def pitch_second_derivatives(case: Case, wind_speed: np.ndarray, omega: np.ndarr
                 ta = per_station[3].sum(axis=(1, 2)) * omega[sl]
                 P_tc[sl] += ta[:, None] * ar_terms["dc"][None, :]
             conv[sl] = sol.converged.reshape(npts, n_el).all(axis=1)
-    if flags["node"]:
-        notes.append(f"alpha within {_g.NODE_TOL_DEG:g} deg of a polar table node: the slope "
-                     "of the segment it lies in is given (at the node itself the segment above "
-                     "it); its second derivative in alpha is 0")
-    if flags["clamped"]:
-        notes.append("alpha outside a clamped polar table: C_L and C_D are constant there, "
-                     "derivative 0")
-    if flags["branch"]:
-        notes.append("k at the high-induction branch point: momentum theory's side is given")
-    if flags["unconverged"]:
-        notes.append("unconverged elements: their second derivatives are left out (0)")
+    notes += _g.kink_notes(flags)  # (along a polar segment the second derivative in alpha is 0)
     return PitchSecondDerivatives(P_t, P_tt, P_tc, P_tw, conv, notes)
 
 
