@@ -81,9 +81,8 @@ def main() -> None:
                for o in g for v in g[o])
     print(f"  the element chain on dual numbers instead (USE_FAST_CHAIN = False): "
           f"{cpu_dual:.4f} s CPU = {cpu_dual / cpu_plain:.2f}x; the two gradients differ by "
-          f"at most {diff:.1e} of each array's largest value (Buhl's branch near its "
-          f"degenerate point, where the dual path's form loses digits: "
-          f"tests/test_gradient_speed_paths.py)")
+          f"at most {diff:.1e} of each array's largest value "
+          f"(tests/test_gradient_speed_paths.py)")
     exe = Path(args.ccblade_python)
     if not exe.exists():
         print(f"CCBlade: skipped, no wisdem venv at {exe}")
