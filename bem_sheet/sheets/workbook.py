@@ -128,7 +128,8 @@ def check_circular(case: Case, maximum: int = CIRCULAR_COUNT) -> None:
 
 def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEFAULT_OUTPUT, *,
                    iteration: str = "solver", force: bool = False, sweep_points: int = 41,
-                   template: str | Path | None = None, include_vawt: bool | None = None) -> Path:
+                   template: str | Path | None = None, include_vawt: bool | None = None,
+                   jacobian: bool = True) -> Path:
     """Write the BEM workbook of ``case`` (default: Swift's Example 1 plus the Beans sheet).
 
     Parameters
@@ -141,6 +142,7 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
     sweep_points: points of the Cp-TSR sheet.
     template: an instructor's .xlsx whose own sheets are kept (the BEM sheets are added).
     include_vawt: add the Beans VAWT sheet (default: only for the built-in default).
+    jacobian: add the Jacobian sheet where its model is covered (docs/theory.md section 10.1).
     """
     if iteration not in ITERATION_MODES:
         raise InputError(f"must be one of: {', '.join(ITERATION_MODES)}", key="--iteration",
@@ -163,19 +165,22 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
 
     check_writable(path, force=force)
     wb, writers, _ = build_workbook(case, iteration=iteration, sweep_points=sweep_points,
-                                    template=template, include_vawt=include_vawt)
+                                    template=template, include_vawt=include_vawt,
+                                    jacobian=jacobian)
     return save_workbook(wb, path, writers, force=force)
 
 
 def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int = 41,
                    template: str | Path | None = None, include_vawt: bool = False,
                    sheets: tuple[str, ...] = ("basic", "refined"), blank: bool = False,
-                   student: dict[str, str] | None = None
+                   student: dict[str, str] | None = None, jacobian: bool = False
                    ) -> tuple[Workbook, list[SheetWriter], list[BemSheet]]:
     """Build the workbook in memory: (workbook, the writers holding cached values, the BEM
     sheets). ``blank`` leaves every dependent cell of the BEM sheets empty (a student's
     copy: no Cp-TSR sheet, no results); ``student`` = {"id", "name"} is written, as text,
-    on the About sheet under the names Student_id and Student_name."""
+    on the About sheet under the names Student_id and Student_name. ``jacobian`` adds the
+    Jacobian sheet after BEM.Refined where its model is covered (else the About sheet says
+    why)."""
     basic = basic_model(case)
     refined = refined_model(case)
     wb = _open_template(template) if template else Workbook()
@@ -217,6 +222,17 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
         writers.append(sheet.w)
         built.append(sheet)
     extra: list[tuple[str, str]] = []
+    if jacobian and not blank and "refined" in sheets:
+        from .jacobian import SHEET as JACOBIAN, not_covered, write_jacobian_sheet
+
+        why = not_covered(refined)
+        if why is None:
+            writers.append(write_jacobian_sheet(wb, next(b for b in built if b.m.refined)))
+            extra.append((JACOBIAN, "dCP/d(chord, twist) per station of BEM.Refined, live "
+                                    "formulas of the implicit differentiation "
+                                    "(docs/theory.md section 10.1)"))
+        else:
+            extra.append((JACOBIAN, f"not written: {why}"))
     power_sheet = None
     design_sheet = None
     if case.design is not None and (not blank or "design" in sheets):
@@ -248,8 +264,8 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
             about.name(name, r0 + k, 2)
     writers.append(about)
     # order: template sheets first, then ours in a readable order
-    order = ["Design", "BEM.Basic", "BEM.Refined", "Iteration (Basic)", "Iteration (Refined)",
-             "Beans VAWT", "Cp-TSR", "Power curve", "Airfoil", "About"]
+    order = ["Design", "BEM.Basic", "BEM.Refined", "Jacobian", "Iteration (Basic)",
+             "Iteration (Refined)", "Beans VAWT", "Cp-TSR", "Power curve", "Airfoil", "About"]
     ours = {ws.title: ws for ws in wb.worksheets if ws.title in order}
     others = [ws for ws in wb.worksheets if ws.title not in order]
     wb._sheets = others + [ours[t] for t in order if t in ours]

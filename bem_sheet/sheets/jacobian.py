@@ -1,0 +1,641 @@
+"""The Jacobian sheet: d CP / d(chord, twist) of every station of BEM.Refined, in live
+formulas (docs/theory.md section 10.1, eqs 10.14-10.23).
+
+Each row references its station's converged row of BEM.Refined (phi, alpha, C_L, C_D,
+sigma', F, k, k', a, a', dr) and computes, as formulas: the slope of the polar where the
+lookup is (eq. 10.7; the segment above a node, the refined sheet's MATCH row), the partials
+of Ning's residual R(phi; c, theta) of kernel.residual by hand (Prandtl's F(phi) and the
+high-induction branch named in the sheet's switch cell included), the implicit step
+d phi/dx = -R_x / R_phi (eq. 10.1), the partials of the element's torque per span and
+dCP/dc_j (per m) and dCP/dtwist_j (per deg) with Table 3's integration weights (the dr
+column). Where the Viterna extension of the nominal airfoil takes the blade's own aspect
+ratio, the aspect ratio's dependence on every chord is added (eq. 10.12 in closed form).
+
+The sheet is written where every refinement the refined sheet uses has closed-form cells
+(:func:`not_covered` says why not otherwise). Its cached values are computed here by the same
+equations in numpy at the sheet's state; the tests check the recomputed cells against the
+engine's dual-number gradients (bem_sheet.hawt.gradients.point_gradients).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+from openpyxl import Workbook
+
+from ..hawt.airfoil import (
+    NOMINAL_CD2,
+    NOMINAL_LIFT_SLOPE_PER_RAD,
+    NOMINAL_STALL_DEG,
+    REFLECTED_LIFT_SCALE,
+    NominalAirfoil,
+    Polar,
+    viterna_cd_max,
+)
+from ..hawt.corrections import HIGH_INDUCTION, SPERA_AC
+from ..inputs.case import Case
+from . import style as st_
+from .bem import _lookup_values, column_format
+from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter
+from .charts import _col
+
+if TYPE_CHECKING:
+    from .bem import BemSheet
+
+SHEET = "Jacobian"
+#: The refined sheet the rows reference.
+SOURCE = "BEM.Refined"
+#: Rows: title, notes, then the table's header row.
+HEAD = 12
+#: Derivatives in scientific notation, five significant digits.
+DERIVATIVE = "0.0000E+00"
+#: d CD_max / d AR of the Viterna extension (E&S 2.106, AR <= 50).
+CD_MAX_SLOPE = 0.018
+
+#: (key, header) of the columns taken from BEM.Refined (formulas that reference it).
+REFERENCED = [
+    ("SN", "Sect. No. SN"),
+    ("r", "r (m)"),
+    ("c", "Chord c (m)"),
+    ("phi", "phi (deg)"),
+    ("alpha", "alpha (deg)"),
+    ("cl", "CL"),
+    ("cd", "CD"),
+    ("cn", "CN [5.6]"),
+    ("ct", "CIN-PL [5.7]"),
+    ("sigma", "sigma'"),
+    ("F", "F = F_tip F_hub [7.2]"),
+    ("k", "k"),
+    ("kp", "k'"),
+    ("a", "a"),
+    ("ap", "a'"),
+    ("a_new", "a_new [5.8]"),
+    ("row", "Table row (MATCH)"),
+    ("dr", "dr (m): Table 3's weight"),
+]
+#: (key, header, number format) of the computed columns, in order.
+COMPUTED = [
+    ("lam", "lambda_r = Omega r / U [2.7]", st_.TSR),
+    ("cl_a", "dCL/dalpha (1/deg) [10.7]", DERIVATIVE),
+    ("cd_a", "dCD/dalpha (1/deg) [10.7]", DERIVATIVE),
+    ("cn_a", "dCN/dalpha (1/deg) [10.14]", DERIVATIVE),
+    ("ct_a", "dCIN-PL/dalpha (1/deg) [10.14]", DERIVATIVE),
+    ("F_phi", "dF/dphi (1/rad) [10.15]", DERIVATIVE),
+    ("k_phi", "dk/dphi (1/rad) [10.16]", DERIVATIVE),
+    ("kp_phi", "dk'/dphi (1/rad) [10.16]", DERIVATIVE),
+    ("k_t", "dk/dtheta (1/deg) [10.16]", DERIVATIVE),
+    ("kp_t", "dk'/dtheta (1/deg) [10.16]", DERIVATIVE),
+    ("branch", "Branch of a(k) [10.17]", None),
+    ("a_k", "da/dk on the branch [10.17]", DERIVATIVE),
+    ("a_F", "da/dF on the branch [10.17]", DERIVATIVE),
+    ("inv", "G/sin phi = 1/(1-a) [10.18]", st_.RATIO),
+    ("inv_k", "d(G/sin phi)/dk [10.18]", DERIVATIVE),
+    ("inv_F", "d(G/sin phi)/dF [10.18]", DERIVATIVE),
+    ("R", "Residual R(phi) [10.18]", st_.SCIENTIFIC),
+    ("R_phi", "dR/dphi (1/rad) [10.19]", DERIVATIVE),
+    ("R_c", "dR/dc (1/m) [10.19]", DERIVATIVE),
+    ("R_t", "dR/dtheta (1/deg) [10.19]", DERIVATIVE),
+    ("phi_c", "dphi/dc = -R_c/R_phi (rad/m) [10.1]", DERIVATIVE),
+    ("phi_t", "dphi/dtheta = -R_theta/R_phi (rad/deg) [10.1]", DERIVATIVE),
+    ("qf", "q' = (B/2) rho c r (Omega r)^2 / (cos phi (1-k'))^2 (N) [10.20]", DERIVATIVE),
+    ("Q", "Torque per span Q' = q' CIN-PL (N) [10.20]", DERIVATIVE),
+    ("Q_phi", "dQ'/dphi (N/rad) [10.21]", DERIVATIVE),
+    ("Q_c", "dQ'/dc at fixed phi (N/m) [10.21]", DERIVATIVE),
+    ("Q_t", "dQ'/dtheta at fixed phi (N/deg) [10.21]", DERIVATIVE),
+    ("dQ_c", "dQ'/dc = Q'_c + Q'_phi dphi/dc (N/m) [10.3]", DERIVATIVE),
+    ("dQ_t", "dQ'/dtheta = Q'_theta + Q'_phi dphi/dtheta (N/deg) [10.3]", DERIVATIVE),
+]
+#: Columns of the aspect-ratio term (the nominal airfoil's Viterna extension with the
+#: blade's own aspect ratio, eq. 10.12 / 10.22).
+ASPECT = [
+    ("cl_A", "dCL/dAR [10.22]", DERIVATIVE),
+    ("cd_A", "dCD/dAR [10.22]", DERIVATIVE),
+    ("k_A", "dk/dAR [10.22]", DERIVATIVE),
+    ("kp_A", "dk'/dAR [10.22]", DERIVATIVE),
+    ("R_A", "dR/dAR [10.22]", DERIVATIVE),
+    ("Q_A", "dQ'/dAR at fixed phi (N) [10.22]", DERIVATIVE),
+    ("cp_A", "Station's share of dCP/dAR [10.22]", DERIVATIVE),
+    ("w_mid", "Midpoint width w_j (m) of AR = S^2/sum(c w)", st_.LENGTH),
+    ("cw", "c_j w_j (m^2)", DERIVATIVE),
+    ("AR_c", "dAR/dc_j = -S^2 w_j/(sum c w)^2 (1/m) [10.22]", DERIVATIVE),
+    ("cp_c0", "dCP/dc_j at fixed AR (1/m) [10.23]", DERIVATIVE),
+    ("cp_cA", "dCP/dAR dAR/dc_j (1/m) [10.22]", DERIVATIVE),
+]
+RESULT = [
+    ("cp_c", "dCP/dc_j (1/m) [10.23]", DERIVATIVE),
+    ("cp_t", "dCP/dtwist_j (1/deg) [10.23]", DERIVATIVE),
+]
+
+
+def own_aspect_ratio(refined: Case) -> bool:
+    """The Viterna extension takes the blade's own aspect ratio (span / mean chord), so that
+    every chord moves the polar past stall (eq. 10.12): post-stall on, no model.aspect_ratio,
+    AR at most 50 (above it CD_max is constant)."""
+    m = refined.model
+    return (m.post_stall == "viterna" and m.aspect_ratio is None
+            and viterna_cd_max(refined.aspect_ratio) != 2.01)
+
+
+def not_covered(refined: Case) -> str | None:
+    """Why the Jacobian sheet cannot be written in closed-form cells for the refined model
+    ``refined`` (None where it can): a rotor that is not flat (precone, tilt, yaw, shear,
+    prebend, presweep) or has several azimuth sectors, rotational augmentation (stall
+    delay), or a tabulated polar that the Viterna extension extends with the blade's own
+    aspect ratio (its dependence on the chords is a difference of two extended tables, not
+    a cell)."""
+    m = refined.model
+    if not refined.flat or refined.sectors != 1:
+        return ("the rotor is not flat (precone, tilt, yaw, shear, prebend or presweep) or "
+                "averages azimuth sectors: the geometry's partials (eqs G1-G10) have no cells "
+                "here; the engine's gradients cover it (docs/theory.md section 10)")
+    if m.stall_delay != "none":
+        return (f"stall delay ({m.stall_delay}) is on: its factors depend on c/r and the "
+                "rotor speed and have no cells here; the engine's gradients cover it")
+    if own_aspect_ratio(refined) and any(
+            isinstance(af, Polar) and not af.full_circle for af in refined.blade.airfoils):
+        return ("a tabulated polar is extended by Viterna's model with the blade's own aspect "
+                "ratio, which moves with every chord (eq. 10.12) through tables, not cells; "
+                "set model.aspect_ratio to have the sheet")
+    return None
+
+
+class JacobianSheet:
+    """The Jacobian sheet of one written BEM.Refined sheet (a :class:`BemSheet`)."""
+
+    def __init__(self, wb: Workbook, ref: BemSheet) -> None:
+        self.wb = wb
+        self.ref = ref
+        self.case = ref.m.case
+        self.n = ref.n_el
+        self.aspect = own_aspect_ratio(self.case) and any(
+            isinstance(af, NominalAirfoil) for af in ref.m.problem.airfoils.airfoils)
+        cols = REFERENCED + [(k, h) for k, h, _ in COMPUTED]
+        fmts = {k: f for k, _, f in COMPUTED}
+        if self.aspect:
+            cols += [(k, h) for k, h, _ in ASPECT]
+            fmts.update({k: f for k, _, f in ASPECT})
+        cols += [(k, h) for k, h, _ in RESULT]
+        fmts.update({k: f for k, _, f in RESULT})
+        self.headers = dict(cols)
+        self.cols = {k: i + 1 for i, (k, _) in enumerate(cols)}
+        self.fmts = fmts
+        self.first = HEAD + 1
+        self.last = self.first + self.n - 1
+        self.w = SheetWriter(wb, SHEET)
+
+    def cell(self, key: str, i: int) -> str:
+        return f"{_col(self.cols[key])}{self.first + i}"
+
+    def span(self, key: str) -> str:
+        c = _col(self.cols[key])
+        return f"{c}{self.first}:{c}{self.last}"
+
+    # ------------------------------------------------------------------ values
+    def values(self) -> dict[str, np.ndarray]:
+        """Every column's cached value at the sheet's state, by the equations the cells
+        write (eqs 10.14-10.23), in numpy."""
+        m, c = self.ref.m, self.case
+        st, p = m.state, m.problem
+        op, rot = c.operating, c.rotor
+        mm = c.model
+        n = self.n
+        phi_deg = np.degrees(st.phi)
+        ph = np.radians(phi_deg)
+        s, co = np.sin(ph), np.cos(ph)
+        deg = 180.0 / math.pi
+        r, ch = p.r, p.chord
+        sigma = p.solidity
+        F, Ft, Fh = st.F, st.F_tip, st.F_hub
+        k, kp, cl, cd, cn, ct = st.k, st.kp, st.cl, st.cd, st.cn, st.ct
+        a_new = st.a_new
+        B, rho = rot.blades, op.air_density_kg_m3
+        omega, U = op.omega_rad_s, op.wind_speed_m_s
+        alook, rows = _lookup_values(m)
+        v: dict[str, np.ndarray] = {
+            "SN": np.arange(1, n + 1, dtype=float), "r": r, "c": ch, "phi": phi_deg,
+            "alpha": st.alpha_deg, "cl": cl, "cd": cd, "cn": cn, "ct": ct, "sigma": sigma,
+            "F": F, "k": k, "kp": kp, "a": st.a, "ap": st.a_prime, "a_new": a_new,
+            "row": rows, "dr": m.weights,
+        }
+        v["lam"] = omega * r / U
+        cl_a, cd_a = np.zeros(n), np.zeros(n)
+        cl_A, cd_A = np.zeros(n), np.zeros(n)
+        afs = p.airfoils.airfoils
+        for i in range(n):
+            af = afs[int(c.blade.airfoil_index[i])]
+            x = float(st.alpha_deg[i])
+            if isinstance(af, Polar):
+                row = int(rows[i]) - 1
+                clamped = not af.full_circle and alook[i] != x
+                if not clamped:
+                    da = af.alpha_deg[row + 1] - af.alpha_deg[row]
+                    cl_a[i] = (af.cl[row + 1] - af.cl[row]) / da
+                    cd_a[i] = (af.cd[row + 1] - af.cd[row]) / da
+            else:
+                cl_a[i], cd_a[i], cl_A[i], cd_A[i] = _nominal_slopes(af, x)
+        v["cl_a"], v["cd_a"] = cl_a, cd_a
+        v["cn_a"] = cl_a * co + cd_a * s
+        v["ct_a"] = cl_a * s - cd_a * co
+        F_phi = np.zeros(n)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            if mm.tip_loss:
+                f = B / 2 * (rot.tip_radius_m - r) / (r * np.abs(s))
+                F_phi += np.where(f >= 50, 0.0, 2 / math.pi * np.exp(-f)
+                                  / np.sqrt(1 - np.exp(-2 * f)) * (-f) * co / s) * Fh
+            if mm.hub_loss:
+                h = rot.hub_radius_m
+                f = B / 2 * (r - h) / (h * np.abs(s))
+                F_phi += np.where(f >= 50, 0.0, 2 / math.pi * np.exp(-f)
+                                  / np.sqrt(1 - np.exp(-2 * f)) * (-f) * co / s) * Ft
+        v["F_phi"] = F_phi
+        tang = 1.0 if mm.tangential_induction else 0.0
+        v["k_phi"] = sigma / (4 * F * s ** 2) * (v["cn_a"] * deg - ct) - k * (F_phi / F + 2 * co / s)
+        v["kp_phi"] = tang * (sigma / (4 * F * s * co) * (v["ct_a"] * deg + cn)
+                              - kp * (F_phi / F + co / s - s / co))
+        v["k_t"] = -sigma * v["cn_a"] / (4 * F * s ** 2)
+        v["kp_t"] = tang * (-sigma * v["ct_a"] / (4 * F * s * co))
+        branch = _branches(phi_deg, k, mm.high_induction)
+        v["branch"] = branch
+        a_k, a_F = np.zeros(n), np.zeros(n)
+        for i, b_ in enumerate(branch):
+            a_k[i], a_F[i] = _branch_slopes(b_, float(k[i]), float(F[i]), float(a_new[i]))
+        v["a_k"], v["a_F"] = a_k, a_F
+        mom = branch == "momentum"
+        brake = branch == "brake"
+        with np.errstate(divide="ignore", invalid="ignore"):
+            v["inv"] = np.where(brake, 1 - k, np.where(mom, 1 + k, 1 / (1 - a_new)))
+            v["inv_k"] = np.where(brake, -1.0, np.where(mom, 1.0, a_k / (1 - a_new) ** 2))
+            v["inv_F"] = np.where(brake | mom, 0.0, a_F / (1 - a_new) ** 2)
+        lam, inv, inv_k, inv_F = v["lam"], v["inv"], v["inv_k"], v["inv_F"]
+        v["R"] = s * inv - co * (1 - kp) / lam
+        v["R_phi"] = (co * inv + s * (inv_k * v["k_phi"] + inv_F * F_phi)
+                      + (s * (1 - kp) + co * v["kp_phi"]) / lam)
+        v["R_c"] = s * inv_k * k / ch + co * (kp / ch) / lam
+        v["R_t"] = s * inv_k * v["k_t"] + co * v["kp_t"] / lam
+        v["phi_c"] = -v["R_c"] / v["R_phi"]
+        v["phi_t"] = -v["R_t"] / v["R_phi"]
+        v["qf"] = B / 2 * rho * ch * r * (omega * r) ** 2 / (co ** 2 * (1 - kp) ** 2)
+        qf = v["qf"]
+        v["Q"] = qf * ct
+        v["Q_phi"] = qf * (v["ct_a"] * deg + cn + ct * (2 * s / co + 2 * v["kp_phi"] / (1 - kp)))
+        v["Q_c"] = qf * ct * (1 / ch + 2 * (kp / ch) / (1 - kp))
+        v["Q_t"] = qf * (-v["ct_a"] + ct * 2 * v["kp_t"] / (1 - kp))
+        v["dQ_c"] = v["Q_c"] + v["Q_phi"] * v["phi_c"]
+        v["dQ_t"] = v["Q_t"] + v["Q_phi"] * v["phi_t"]
+        qav = 0.5 * rho * math.pi * rot.tip_radius_m ** 2 * U ** 3
+        cp_c = omega * m.weights * v["dQ_c"] / qav
+        v["cp_t"] = omega * m.weights * v["dQ_t"] / qav
+        if self.aspect:
+            v["cl_A"], v["cd_A"] = cl_A, cd_A
+            v["k_A"] = sigma * (cl_A * co + cd_A * s) / (4 * F * s ** 2)
+            v["kp_A"] = tang * sigma * (cl_A * s - cd_A * co) / (4 * F * s * co)
+            v["R_A"] = s * inv_k * v["k_A"] + co * v["kp_A"] / lam
+            v["Q_A"] = qf * ((cl_A * s - cd_A * co) + ct * 2 * v["kp_A"] / (1 - kp))
+            v["cp_A"] = omega * m.weights * (v["Q_A"] + v["Q_phi"] * (-v["R_A"] / v["R_phi"])) / qav
+            v["w_mid"] = _midpoint_widths(r, rot.hub_radius_m, rot.tip_radius_m)
+            v["cw"] = ch * v["w_mid"]
+            S = rot.tip_radius_m - rot.hub_radius_m
+            v["AR_c"] = -S ** 2 * v["w_mid"] / np.sum(v["cw"]) ** 2
+            v["cp_c0"] = cp_c
+            v["cp_cA"] = np.sum(v["cp_A"]) * v["AR_c"]
+            cp_c = cp_c + v["cp_cA"]
+        v["cp_c"] = cp_c
+        return v
+
+    # ------------------------------------------------------------------ formulas
+    def formulas(self, i: int) -> dict[str, str]:
+        """The formulas of station i's row."""
+        ref, src = self.ref, f"'{SOURCE}'!"
+        nm = ref.nm
+        X = {key: self.cell(key, i) for key in self.cols}
+        f: dict[str, str] = {}
+        for key, _ in REFERENCED:
+            if key == "row" and not self._table(i):
+                continue
+            f[key] = f"{src}{ref.cell(key, i)}"
+        rad = f"RADIANS({X['phi']})"
+        S, C = f"SIN({rad})", f"COS({rad})"
+        deg = "180/PI()"
+        f["lam"] = f"{nm('Omega')}*{X['r']}/{nm('U_inf')}"
+        f["cl_a"], f["cd_a"] = self._slope_formulas(i, X)
+        f["cn_a"] = f"{X['cl_a']}*{C}+{X['cd_a']}*{S}"
+        f["ct_a"] = f"{X['cl_a']}*{S}-{X['cd_a']}*{C}"
+        B = nm("N_blades")
+
+        def dF(f_exp: str, other: str) -> str:  # d(Prandtl factor)/dphi times the other one
+            return (f"IF({f_exp}>=50,0,2/PI()*EXP(-{f_exp})/SQRT(1-EXP(-2*{f_exp}))*(-{f_exp})"
+                    f"*{C}/{S})*{other}")
+
+        f_tip = f"({B}/2*({nm('R_tip')}-{X['r']})/({X['r']}*ABS({S})))"
+        f_hub = f"({B}/2*({X['r']}-{nm('R_hub')})/({nm('R_hub')}*ABS({S})))"
+        ft, fh = f"{src}{ref.cell('F_tip', i)}", f"{src}{ref.cell('F_hub', i)}"
+        f["F_phi"] = (f"IF({nm('Tip_loss')}=1,{dF(f_tip, fh)},0)"
+                      f"+IF({nm('Hub_loss')}=1,{dF(f_hub, ft)},0)")
+        sg, F, k, kp = X["sigma"], X["F"], X["k"], X["kp"]
+        tang = f"{nm('Tangential')}=1"
+        f["k_phi"] = (f"{sg}/(4*{F}*{S}^2)*({X['cn_a']}*{deg}-{X['ct']})"
+                      f"-{k}*({X['F_phi']}/{F}+2*{C}/{S})")
+        f["kp_phi"] = (f"IF({tang},{sg}/(4*{F}*{S}*{C})*({X['ct_a']}*{deg}+{X['cn']})"
+                       f"-{kp}*({X['F_phi']}/{F}+{C}/{S}-{S}/{C}),0)")
+        f["k_t"] = f"-{sg}*{X['cn_a']}/(4*{F}*{S}^2)"
+        f["kp_t"] = f"IF({tang},-{sg}*{X['ct_a']}/(4*{F}*{S}*{C}),0)"
+        hi = nm("High_induction")
+        br = '"momentum"'
+        for model in reversed(HIGH_INDUCTION.values()):
+            if model.sheet is None:
+                continue
+            br = f'IF(AND({hi}="{model.name}",{k}>{model.branch_formula}),"{model.name}",{br})'
+        f["branch"] = f'IF({X["phi"]}<=0,"brake",{br})'
+        b, a = X["branch"], X["a_new"]
+        g1 = f"(2*{F}*{k}-(10/9-{F}))"
+        g2 = f"MAX(2*{F}*{k}-{F}*(4/3-{F}),0)"
+        g3 = f"(2*{F}*{k}-(25/9-2*{F}))"
+        buhl_k = (f"IF(ABS({g3})<1E-6,{F}*(1-2*{a})/{g1},"
+                  f"2*{F}*(1-1/(2*SQRT({g2}))-{a})/{g3})")
+        buhl_F = (f"IF(ABS({g3})<1E-6,({k}-{a}*(2*{k}+1))/{g1},"
+                  f"((2*{k}+1)-(2*{k}-4/3+2*{F})/(2*SQRT({g2}))-{a}*(2*{k}+2))/{g3})")
+        glauert_k = f"4*(1-{a})^2/((9*(1-{a})+8*({k}-1))*(1-{a})+3)"
+        ac = repr(SPERA_AC)
+        spera_k = f"(1-(1-{ac})^2/SQRT(4*{k}*(1-{ac})^2+(1-2*{ac})^2)-{a})/{k}"
+        f["a_k"] = (f'IF({b}="buhl",{buhl_k},IF({b}="glauert",{glauert_k},'
+                    f'IF({b}="spera",{spera_k},IF({b}="brake",IF({k}>1,-1/({k}-1)^2,0),'
+                    f"1/(1+{k})^2))))")
+        f["a_F"] = f'IF({b}="buhl",{buhl_F},0)'
+        f["inv"] = f'IF({b}="brake",1-{k},IF({b}="momentum",1+{k},1/(1-{a})))'
+        f["inv_k"] = f'IF({b}="brake",-1,IF({b}="momentum",1,{X["a_k"]}/(1-{a})^2))'
+        f["inv_F"] = f'IF(OR({b}="brake",{b}="momentum"),0,{X["a_F"]}/(1-{a})^2)'
+        lam, inv, inv_k = X["lam"], X["inv"], X["inv_k"]
+        f["R"] = f"{S}*{inv}-{C}*(1-{kp})/{lam}"
+        f["R_phi"] = (f"{C}*{inv}+{S}*({inv_k}*{X['k_phi']}+{X['inv_F']}*{X['F_phi']})"
+                      f"+({S}*(1-{kp})+{C}*{X['kp_phi']})/{lam}")
+        cc = X["c"]
+        f["R_c"] = f"{S}*{inv_k}*{k}/{cc}+{C}*({kp}/{cc})/{lam}"
+        f["R_t"] = f"{S}*{inv_k}*{X['k_t']}+{C}*{X['kp_t']}/{lam}"
+        f["phi_c"] = f"-{X['R_c']}/{X['R_phi']}"
+        f["phi_t"] = f"-{X['R_t']}/{X['R_phi']}"
+        rr = X["r"]
+        f["qf"] = (f"{B}/2*{nm('Rho_air')}*{cc}*{rr}*({nm('Omega')}*{rr})^2"
+                   f"/({C}^2*(1-{kp})^2)")
+        qf, ct = X["qf"], X["ct"]
+        f["Q"] = f"{qf}*{ct}"
+        f["Q_phi"] = (f"{qf}*({X['ct_a']}*{deg}+{X['cn']}+{ct}*(2*{S}/{C}"
+                      f"+2*{X['kp_phi']}/(1-{kp})))")
+        f["Q_c"] = f"{qf}*{ct}*(1/{cc}+2*({kp}/{cc})/(1-{kp}))"
+        f["Q_t"] = f"{qf}*(-{X['ct_a']}+{ct}*2*{X['kp_t']}/(1-{kp}))"
+        f["dQ_c"] = f"{X['Q_c']}+{X['Q_phi']}*{X['phi_c']}"
+        f["dQ_t"] = f"{X['Q_t']}+{X['Q_phi']}*{X['phi_t']}"
+        qav = f"(0.5*{nm('Rho_air')}*PI()*{nm('R_tip')}^2*{nm('U_inf')}^3)"
+        cp_c = f"{nm('Omega')}*{X['dr']}*{X['dQ_c']}/{qav}"
+        f["cp_t"] = f"{nm('Omega')}*{X['dr']}*{X['dQ_t']}/{qav}"
+        if self.aspect:
+            f["cl_A"], f["cd_A"] = self._aspect_formulas(i, X)
+            clA, cdA = X["cl_A"], X["cd_A"]
+            f["k_A"] = f"{sg}*({clA}*{C}+{cdA}*{S})/(4*{F}*{S}^2)"
+            f["kp_A"] = f"IF({tang},{sg}*({clA}*{S}-{cdA}*{C})/(4*{F}*{S}*{C}),0)"
+            f["R_A"] = f"{S}*{inv_k}*{X['k_A']}+{C}*{X['kp_A']}/{lam}"
+            f["Q_A"] = f"{qf}*(({clA}*{S}-{cdA}*{C})+{ct}*2*{X['kp_A']}/(1-{kp}))"
+            f["cp_A"] = (f"{nm('Omega')}*{X['dr']}*({X['Q_A']}+{X['Q_phi']}*(-{X['R_A']}"
+                         f"/{X['R_phi']}))/{qav}")
+            f["w_mid"] = self._midpoint_width(i)
+            f["cw"] = f"{cc}*{X['w_mid']}"
+            f["AR_c"] = (f"-({nm('R_tip')}-{nm('R_hub')})^2*{X['w_mid']}"
+                         f"/SUM({self.span('cw')})^2")
+            f["cp_c0"] = cp_c
+            f["cp_cA"] = f"{self.sum_cell('cp_A')}*{X['AR_c']}"
+            f["cp_c"] = f"{X['cp_c0']}+{X['cp_cA']}"
+        else:
+            f["cp_c"] = cp_c
+        return f
+
+    def sum_cell(self, key: str) -> str:
+        return f"${_col(self.cols[key])}${self.last + 1}"
+
+    def _table(self, i: int) -> bool:
+        af = self.ref.m.problem.airfoils.airfoils[int(self.case.blade.airfoil_index[i])]
+        return isinstance(af, Polar)
+
+    def _slope_formulas(self, i: int, X: dict[str, str]) -> tuple[str, str]:
+        """dCL/dalpha and dCD/dalpha (per deg) where the lookup is (eq. 10.7)."""
+        ref = self.ref
+        af = ref.m.problem.airfoils.airfoils[int(self.case.blade.airfoil_index[i])]
+        x = X["alpha"]
+        if isinstance(af, Polar):
+            t = ref.af.table(af)
+            row = X["row"]
+            out = []
+            for q in ("cl", "cd"):
+                tab, al = f"{t.key}_{q}", f"{t.key}_alpha"
+                slope = (f"(INDEX({tab},{row}+1)-INDEX({tab},{row}))"
+                         f"/(INDEX({al},{row}+1)-INDEX({al},{row}))")
+                if not af.full_circle:  # clamped outside the table: slope 0
+                    look = f"'{SOURCE}'!{ref.cell('alook', i)}"
+                    slope = f"IF({look}<>{x},0,{slope})"
+                out.append(slope)
+            return out[0], out[1]
+        ps = f'{ref.nm("Post_stall")}="viterna"'
+        lin_cl = "Lift_slope*PI()/180"
+        lin_cd = f"2*CD2_nominal*RADIANS({x})*PI()/180"
+        w = f"(MOD({x}+180,360)-180)"
+        m = f"ABS({w})"
+        b = f"IF({m}>90,180-{m},{m})"
+        rb = f"RADIANS({b})"
+        cl_b = (f"IF({b}>Stall_deg,CD_max*COS(2*{rb})-K_L*COS({rb})*(1+SIN({rb})^2)"
+                f"/SIN({rb})^2,Lift_slope)")
+        cd_b = f"IF({b}>Stall_deg,2*CD_max*SIN({rb})*COS({rb})-K_D*SIN({rb}),2*CD2_nominal*{rb})"
+        v_cl = f"IF({m}>90,Reflected_lift,1)*{cl_b}*PI()/180"
+        v_cd = f"IF({w}<0,-1,1)*IF({m}>90,-1,1)*{cd_b}*PI()/180"
+        return f"IF({ps},{v_cl},{lin_cl})", f"IF({ps},{v_cd},{lin_cd})"
+
+    def _aspect_formulas(self, i: int, X: dict[str, str]) -> tuple[str, str]:
+        """dCL/dAR and dCD/dAR of the nominal airfoil's Viterna extension (eq. 10.22)."""
+        if self._table(i):
+            return "0", "0"
+        x = X["alpha"]
+        w = f"(MOD({x}+180,360)-180)"
+        m = f"ABS({w})"
+        b = f"IF({m}>90,180-{m},{m})"
+        rb = f"RADIANS({b})"
+        s2c = "SIN(RADIANS(Stall_deg))^2/COS(RADIANS(Stall_deg))"
+        on = f'AND({self.ref.nm("Post_stall")}="viterna",{b}>Stall_deg,Aspect_ratio<=50)'
+        cl = (f"IF({on},IF({w}<0,-1,1)*IF({m}>90,-Reflected_lift,1)*{CD_MAX_SLOPE!r}*"
+              f"(SIN(2*{rb})/2-{s2c}*COS({rb})^2/SIN({rb})),0)")
+        cd = f"IF({on},{CD_MAX_SLOPE!r}*(SIN({rb})^2-{s2c}*COS({rb})),0)"
+        return cl, cd
+
+    def _midpoint_width(self, i: int) -> str:
+        """The element width of the aspect ratio's mean chord (case.element_widths): edges
+        halfway between stations, the first at the hub and the last at the tip."""
+        r = [self.cell("r", j) for j in range(self.n)]
+        hub, tip = self.ref.nm("R_hub"), self.ref.nm("R_tip")
+        left = hub if i == 0 else f"({r[i - 1]}+{r[i]})/2"
+        right = tip if i == self.n - 1 else f"({r[i]}+{r[i + 1]})/2"
+        return f"{right}-{left}" if i > 0 else f"{right}-{left}"
+
+    # ------------------------------------------------------------------ write
+    def write(self) -> SheetWriter:
+        w, ref = self.w, self.ref
+        nm = ref.nm
+        w.text(1, 1, "Jacobian: where the blade gains power, dCP/d(chord, twist) per station",
+               TITLE_FONT)
+        notes = [
+            f"Every number is a formula. Each row takes its station's converged row of "
+            f"{SOURCE} (phi ... dr) and differentiates it: docs/theory.md section 10.1, "
+            "eqs 10.14-10.23.",
+            "Ning's residual R(phi) = sin phi G/sin phi - cos phi (1 - k')/lambda_r is zero at "
+            "the converged phi; the implicit step dphi/dx = -R_x/R_phi (eq. 10.1) moves phi "
+            "with the chord c and theta = twist + pitch.",
+            "dCL/dalpha is the slope of the polar segment the lookup uses (the segment above "
+            "a node); dF/dphi is Prandtl's factor's; a(k) is on the branch the High_induction "
+            "switch and k give (momentum, glauert, buhl, spera; brake for phi <= 0).",
+            "The torque per span Q' = q' CIN-PL uses V_rel = Omega r (1 + a')/cos phi, equal "
+            "at the root; dCP/dc_j = Omega dr_j dQ'_j/dc / (rho/2 pi R^2 U^3), dr the weight "
+            "Table 3 sums with.",
+            "Check lines below the table: the sum of dCP/dtwist_j is dCP/dpitch, and "
+            "Omega sum(Q' dr)/(rho/2 pi R^2 U^3) is the CP of Table 3.",
+        ]
+        if self.aspect:
+            notes.append("The Viterna extension takes the blade's own aspect ratio AR = "
+                         "S^2/sum(c_j w_j): each chord also moves every stalled station's "
+                         "polar, dCP/dc_j = (at fixed AR) + dCP/dAR dAR/dc_j (eq. 10.22). The "
+                         "Aspect_ratio cell of the Airfoil sheet is an input and does not "
+                         "follow the chords.")
+        for j, text in enumerate(notes):
+            w.text(2 + j, 1, text, NOTE_FONT)
+        w.text(HEAD - 1, 1, "Table J: one row per station of BEM.Refined", HEADER_FONT)
+        for key, col in self.cols.items():
+            w.text(HEAD, col, self.headers[key], HEADER_FONT).alignment = WRAP
+        w.title_rows = f"{HEAD}:{HEAD}"
+        w.title_cols = "A:B"
+        v = self.values()
+        src_fmt = {k: column_format(k) for k, _ in REFERENCED}
+        src_fmt.update({"SN": st_.INTEGER, "row": st_.INTEGER, "dr": st_.LENGTH})
+        for i in range(self.n):
+            row = self.first + i
+            for key, text in self.formulas(i).items():
+                val = v[key][i]
+                fmt = src_fmt.get(key) if key in src_fmt else self.fmts.get(key)
+                if key == "branch":
+                    w.formula(row, self.cols[key], text, str(val))
+                else:
+                    w.formula(row, self.cols[key], text, float(val), fmt=fmt)
+        # the sum row and the check lines
+        tot = self.last + 1
+        w.text(tot, 1, "Sum", HEADER_FONT)
+        sums = ["cp_c", "cp_t"] + (["cp_A", "cp_c0", "cp_cA"] if self.aspect else [])
+        for key in sums:
+            w.formula(tot, self.cols[key], f"SUM({self.span(key)})", float(np.sum(v[key])),
+                      fmt=DERIVATIVE)
+        names = {"cp_t": "Jac_dCP_dpitch", "cp_c": "Jac_dCP_dchord_sum"}
+        if self.aspect:
+            names["cp_A"] = "Jac_dCP_dAR"
+        for key, name in names.items():
+            w.name(name, tot, self.cols[key])
+        c0 = tot + 2
+        qav = f"(0.5*{nm('Rho_air')}*PI()*{nm('R_tip')}^2*{nm('U_inf')}^3)"
+        m = ref.m
+        c = self.case
+        op = c.operating
+        qav_v = 0.5 * op.air_density_kg_m3 * math.pi * c.rotor.tip_radius_m ** 2 * op.wind_speed_m_s ** 3
+        cp_here = op.omega_rad_s * float(np.sum(v["Q"] * m.weights)) / qav_v
+        checks = [
+            ("dCP/dpitch (1/deg) = sum of dCP/dtwist_j [10.23]", f"SUM({self.span('cp_t')})",
+             float(np.sum(v["cp_t"])), DERIVATIVE),
+            ("CP = Omega sum(Q' dr)/(rho/2 pi R^2 U^3) [5.15]",
+             f"{nm('Omega')}*SUMPRODUCT({self.span('Q')},{self.span('dr')})/{qav}", cp_here,
+             st_.COEFFICIENT),
+            (f"CP of {SOURCE}, Table 3 [5.15]", nm("CP_rotor"), _cp(ref), st_.COEFFICIENT),
+            ("Largest |R| of the rows (converged: about 1e-15) [10.18]",
+             f"MAX(MAX({self.span('R')}),-MIN({self.span('R')}))",
+             float(np.max(np.abs(v["R"]))), st_.SCIENTIFIC),
+        ]
+        for j, (label, formula, value, fmt) in enumerate(checks):
+            w.text(c0 + j, 1, label, HEADER_FONT)
+            w.formula(c0 + j, self.cols["phi"], formula, value, fmt=fmt)
+        w.ws.freeze_panes = w.ws.cell(row=self.first, column=3)
+        return w
+
+
+def _cp(ref: BemSheet) -> float:
+    """Table 3's CP of the refined sheet (its cached value)."""
+    from ..hawt.api import rotor_totals
+
+    m = ref.m
+    op = m.case.operating
+    t, q = ref.loads_per_span()
+    tot = rotor_totals(m.case, op.wind_speed_m_s, op.omega_rad_s, float(np.sum(t * m.weights)),
+                       float(np.sum(q * m.weights)), converged=False)
+    return float(tot["cp"])
+
+
+def _branches(phi_deg: np.ndarray, k: np.ndarray, high_induction: str) -> np.ndarray:
+    """The branch of a(k) each row's formula picks (eq. 10.17)."""
+    out = np.full(k.size, "momentum", dtype=object)
+    model = HIGH_INDUCTION[high_induction]
+    if model.sheet is not None:
+        out[k > model.branch_k] = model.name
+    out[phi_deg <= 0] = "brake"
+    return out
+
+
+def _branch_slopes(branch: str, k: float, F: float, a: float) -> tuple[float, float]:
+    """(da/dk, da/dF) on a branch of section 3 at (k, F), a the branch's a (eq. 10.17)."""
+    if branch == "buhl":
+        g1 = 2 * F * k - (10 / 9 - F)
+        g2 = max(2 * F * k - F * (4 / 3 - F), 0.0)
+        g3 = 2 * F * k - (25 / 9 - 2 * F)
+        if abs(g3) < 1e-6:
+            return F * (1 - 2 * a) / g1, (k - a * (2 * k + 1)) / g1
+        sq = math.sqrt(g2)
+        return (2 * F * (1 - 1 / (2 * sq) - a) / g3,
+                ((2 * k + 1) - (2 * k - 4 / 3 + 2 * F) / (2 * sq) - a * (2 * k + 2)) / g3)
+    if branch == "glauert":
+        b = 1 - a
+        return 4 * b * b / ((9 * b + 8 * (k - 1)) * b + 3), 0.0
+    if branch == "spera":
+        ac = SPERA_AC
+        return (1 - (1 - ac) ** 2 / math.sqrt(4 * k * (1 - ac) ** 2 + (1 - 2 * ac) ** 2) - a) / k, 0.0
+    if branch == "brake":
+        return (-1 / (k - 1) ** 2 if k > 1 else 0.0), 0.0
+    return 1 / (1 + k) ** 2, 0.0
+
+
+def _nominal_slopes(af: NominalAirfoil, alpha_deg: float) -> tuple[float, float, float, float]:
+    """(dCL/dalpha, dCD/dalpha per deg, dCL/dAR, dCD/dAR) of the nominal airfoil
+    (Swift section 6; Viterna-Corrigan past stall, E&S 2.106-2.108): eqs 10.7, 10.22."""
+    d = math.pi / 180
+    if not af.post_stall:
+        return NOMINAL_LIFT_SLOPE_PER_RAD * d, 2 * NOMINAL_CD2 * math.radians(alpha_deg) * d, 0.0, 0.0
+    w = (alpha_deg + 180) % 360 - 180
+    m = abs(w)
+    b = 180 - m if m > 90 else m
+    rb = math.radians(b)
+    cd_max, k_l, k_d = af.viterna()
+    sg = -1.0 if w < 0 else 1.0
+    rf = -1.0 if m > 90 else 1.0
+    if b > NOMINAL_STALL_DEG:
+        cl_b = cd_max * math.cos(2 * rb) - k_l * math.cos(rb) * (1 + math.sin(rb) ** 2) / math.sin(rb) ** 2
+        cd_b = 2 * cd_max * math.sin(rb) * math.cos(rb) - k_d * math.sin(rb)
+        sa = math.radians(NOMINAL_STALL_DEG)
+        s2c = math.sin(sa) ** 2 / math.cos(sa)
+        on = CD_MAX_SLOPE if af.aspect_ratio <= 50 else 0.0
+        cl_A = sg * (REFLECTED_LIFT_SCALE * -1 if m > 90 else 1.0) * on * (
+            math.sin(2 * rb) / 2 - s2c * math.cos(rb) ** 2 / math.sin(rb))
+        cd_A = on * (math.sin(rb) ** 2 - s2c * math.cos(rb))
+    else:
+        cl_b, cd_b = NOMINAL_LIFT_SLOPE_PER_RAD, 2 * NOMINAL_CD2 * rb
+        cl_A = cd_A = 0.0
+    scale = REFLECTED_LIFT_SCALE if m > 90 else 1.0
+    return scale * cl_b * d, sg * rf * cd_b * d, cl_A, cd_A
+
+
+def _midpoint_widths(r: np.ndarray, hub: float, tip: float) -> np.ndarray:
+    edges = np.concatenate([[hub], 0.5 * (r[1:] + r[:-1]), [tip]])
+    return np.diff(edges)
+
+
+def write_jacobian_sheet(wb: Workbook, refined_sheet: BemSheet) -> SheetWriter:
+    """Write the Jacobian sheet of the written BEM.Refined sheet ``refined_sheet``
+    (docs/theory.md section 10.1); the caller checks :func:`not_covered` first."""
+    return JacobianSheet(wb, refined_sheet).write()
