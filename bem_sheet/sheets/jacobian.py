@@ -400,8 +400,9 @@ class JacobianSheet:
                          f"/{X['R_phi']}))/{qav}")
             f["w_mid"] = self._midpoint_width(i)
             f["cw"] = f"{cc}*{X['w_mid']}"
-            f["AR_c"] = (f"-({nm('R_tip')}-{nm('R_hub')})^2*{X['w_mid']}"
-                         f"/SUM({self.span('cw')})^2")
+            # (Excel's unary minus binds before ^: -x^2 is x^2)
+            f["AR_c"] = (f"-(({nm('R_tip')}-{nm('R_hub')})^2*{X['w_mid']}"
+                         f"/SUM({self.span('cw')})^2)")
             f["cp_c0"] = cp_c
             f["cp_cA"] = f"{self.sum_cell('cp_A')}*{X['AR_c']}"
             f["cp_c"] = f"{X['cp_c0']}+{X['cp_cA']}"
