@@ -214,7 +214,7 @@ def test_libreoffice_recomputes_the_engines_gradients(tmp_path):
     paths = []
     for name in LO_CASES:
         (tmp_path / name).mkdir()
-        paths.append(write(name, tmp_path / name / "w.xlsx"))
+        paths.append(write(name, tmp_path / name / f"{name}.xlsx"))
     got = compare_recalculated(paths[0], tmp_path / "lo", also=paths[1:])
     for name, path, cells in zip(LO_CASES, paths, [got, *got.also], strict=True):
         case = case_of(name, path.parent)

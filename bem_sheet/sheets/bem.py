@@ -406,7 +406,9 @@ class BemSheet:
             if airfoil.full_circle:
                 f["alook"] = f"MOD({x}+180,360)-180"
             else:
-                f["alook"] = (f"MAX({airfoil.alpha_deg[0]!r},MIN({airfoil.alpha_deg[-1]!r},{x}))")
+                # plain floats: numpy 2's repr (np.float64(-12.0)) is no formula
+                lo, hi = float(airfoil.alpha_deg[0]), float(airfoil.alpha_deg[-1])
+                f["alook"] = f"MAX({lo!r},MIN({hi!r},{x}))"
             xl, i = ref["alook"], ref["row"]
             f["row"] = f"MIN(MATCH({xl},{t.key}_alpha,1),{t.count - 1})"
             for q in ("cl", "cd"):
