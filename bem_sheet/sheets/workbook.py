@@ -223,7 +223,8 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
         built.append(sheet)
     extra: list[tuple[str, str]] = []
     if jacobian and not blank and "refined" in sheets:
-        from .jacobian import SHEET as JACOBIAN, not_covered, write_jacobian_sheet
+        from .jacobian import SHEET as JACOBIAN
+        from .jacobian import not_covered, write_jacobian_sheet
 
         why = not_covered(refined)
         if why is None:
