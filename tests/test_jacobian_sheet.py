@@ -143,8 +143,8 @@ def test_every_equation_the_headers_cite_is_in_docs_theory(tmp_path):
 
     path = write("default", tmp_path / "ex1.xlsx")
     ws = openpyxl.load_workbook(path)[SHEET]
-    text = " ".join(str(c.value) for row in ws.iter_rows(max_row=HEAD) for c in row
-                    if isinstance(c.value, str))
+    text = " ".join(c.value for row in ws.iter_rows() for c in row
+                    if isinstance(c.value, str) and not c.value.startswith("="))
     cited = set(re.findall(r"\[(\d+\.\d+)\]", text))
     cited |= {x for a, b in re.findall(r"eqs (\d+\.\d+)-(\d+\.\d+)", text) for x in (a, b)}
     assert {"10.1", "10.7", "10.14", "10.19", "10.22", "10.23"} <= cited, cited

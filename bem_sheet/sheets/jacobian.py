@@ -47,8 +47,9 @@ if TYPE_CHECKING:
 SHEET = "Jacobian"
 #: The refined sheet the rows reference.
 SOURCE = "BEM.Refined"
-#: Rows: title, notes, then the table's header row.
-HEAD = 12
+#: Rows: title, a line, the table's title, then its header row (the notes are below the
+#: table: on the pages after the first only the key columns show, too narrow for them).
+HEAD = 4
 #: Derivatives in scientific notation, five significant digits.
 DERIVATIVE = "0.0000E+00"
 #: d CD_max / d AR of the Viterna extension (E&S 2.106, AR <= 50).
@@ -478,37 +479,24 @@ class JacobianSheet:
     def write(self) -> SheetWriter:
         w, ref = self.w, self.ref
         nm = ref.nm
-        w.text(1, 1, "Jacobian: where the blade gains power, dCP/d(chord, twist) per station",
-               TITLE_FONT)
+        # short: a note in the key columns prints on every page, as narrow as they are
         notes = [
-            f"Every number is a formula. Each row takes its station's converged row of "
-            f"{SOURCE} (phi ... dr) and differentiates it: docs/theory.md section 10.1, "
-            "eqs 10.14-10.23.",
-            "Ning's residual R(phi) = sin phi G/sin phi - cos phi (1 - k')/lambda_r is zero at "
-            "the converged phi; the implicit step dphi/dx = -R_x/R_phi (eq. 10.1) moves phi "
-            "with the chord c and theta = twist + pitch.",
-            "dCL/dalpha is the slope of the polar segment the lookup uses (the segment above "
-            "a node); dF/dphi is Prandtl's factor's; a(k) is on the branch the High_induction "
-            "switch and k give (momentum, glauert, buhl, spera; brake for phi <= 0).",
-            "The torque per span Q' = q' CIN-PL uses V_rel = Omega r (1 + a')/cos phi, equal "
-            "at the root; dCP/dc_j = Omega dr_j dQ'_j/dc / (rho/2 pi R^2 U^3), dr the weight "
-            "Table 3 sums with.",
-            "Check lines below the table: the sum of dCP/dtwist_j is dCP/dpitch, and "
-            "Omega sum(Q' dr)/(rho/2 pi R^2 U^3) is the CP of Table 3.",
+            f"Each row differentiates its station's converged row of {SOURCE}: "
+            "dphi/dx = -R_x/R_phi (eq. 10.1), x = c or theta = twist + pitch, R Ning's "
+            "residual (eq. 10.18).",
+            "Q' uses V_rel = Omega r (1 + a')/cos phi, equal at the root (eq. 10.20).",
         ]
         if self.aspect:
-            notes.append("The Viterna extension takes the blade's own aspect ratio AR = "
-                         "S^2/sum(c_j w_j): each chord also moves every stalled station's "
-                         "polar, dCP/dc_j = (at fixed AR) + dCP/dAR dAR/dc_j (eq. 10.22). The "
-                         "Aspect_ratio cell of the Airfoil sheet is an input and does not "
-                         "follow the chords.")
-        for j, text in enumerate(notes):
-            w.text(2 + j, 1, text, NOTE_FONT)
+            notes.append("AR = S^2/sum(c w) of the Viterna extension moves with every chord "
+                         "(eq. 10.22); the Airfoil sheet's Aspect_ratio cell is an input.")
+        w.text(1, 1, "Jacobian: dCP/d(chord, twist)", TITLE_FONT)
+        w.text(2, 1, "Every number is a formula (docs/theory.md section 10.1, eqs 10.14-10.23); "
+                     "notes below.", NOTE_FONT)
         w.text(HEAD - 1, 1, "Table J: one row per station of BEM.Refined", HEADER_FONT)
         for key, col in self.cols.items():
             w.text(HEAD, col, self.headers[key], HEADER_FONT).alignment = WRAP
         w.title_rows = f"{HEAD}:{HEAD}"
-        w.title_cols = "A:B"
+        w.title_cols = "A:C"  # section number, r and c on every printed page
         v = self.values()
         src_fmt = {k: column_format(k) for k, _ in REFERENCED}
         src_fmt.update({"SN": st_.INTEGER, "row": st_.INTEGER, "dr": st_.LENGTH})
@@ -541,19 +529,21 @@ class JacobianSheet:
         qav_v = 0.5 * op.air_density_kg_m3 * math.pi * c.rotor.tip_radius_m ** 2 * op.wind_speed_m_s ** 3
         cp_here = op.omega_rad_s * float(np.sum(v["Q"] * m.weights)) / qav_v
         checks = [
-            ("dCP/dpitch (1/deg) = sum of dCP/dtwist_j [10.23]", f"SUM({self.span('cp_t')})",
+            ("dCP/dpitch = sum dCP/dtwist_j [10.23]", f"SUM({self.span('cp_t')})",
              float(np.sum(v["cp_t"])), DERIVATIVE),
-            ("CP = Omega sum(Q' dr)/(rho/2 pi R^2 U^3) [5.15]",
+            ("CP from Q' dr [5.15]",
              f"{nm('Omega')}*SUMPRODUCT({self.span('Q')},{self.span('dr')})/{qav}", cp_here,
              st_.COEFFICIENT),
-            (f"CP of {SOURCE}, Table 3 [5.15]", nm("CP_rotor"), _cp(ref), st_.COEFFICIENT),
-            ("Largest |R| of the rows (converged: about 1e-15) [10.18]",
+            (f"CP, {SOURCE} [5.15]", nm("CP_rotor"), _cp(ref), st_.COEFFICIENT),
+            ("Largest |R| [10.18]",
              f"MAX(MAX({self.span('R')}),-MIN({self.span('R')}))",
              float(np.max(np.abs(v["R"]))), st_.SCIENTIFIC),
         ]
         for j, (label, formula, value, fmt) in enumerate(checks):
             w.text(c0 + j, 1, label, HEADER_FONT)
             w.formula(c0 + j, self.cols["phi"], formula, value, fmt=fmt)
+        for j, text in enumerate(notes):
+            w.text(c0 + len(checks) + 1 + j, 1, text, NOTE_FONT)
         w.ws.freeze_panes = w.ws.cell(row=self.first, column=3)
         return w
 
