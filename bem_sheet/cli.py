@@ -565,7 +565,8 @@ def cmd_workbook(args: argparse.Namespace) -> int:
         case = load_case(case or "swift_example1").with_overrides(**_geometry_overrides(args))
     with progress.task(f"writing {Path(out).name} ({args.iteration})"):
         path = write_workbook(case, out, iteration=args.iteration, force=args.force,
-                              sweep_points=args.sweep_points, template=args.template)
+                              sweep_points=args.sweep_points, template=args.template,
+                              jacobian=not args.no_jacobian)
     print(f"{PROG}: wrote {path}", file=sys.stderr)
     return 0
 
@@ -885,6 +886,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--template", metavar="FILE", help="an instructor's .xlsx to fill a copy of")
     s.add_argument("--sweep-points", type=int, default=41, metavar="N",
                    help="points on the Cp-TSR sheet (default 41)")
+    s.add_argument("--no-jacobian", action="store_true",
+                   help="leave out the Jacobian sheet (dCP/d(chord, twist); docs/theory.md 10.1)")
     _add_model_flags(s)
     s.add_argument("--force", action="store_true", help="overwrite an existing file")
     s.set_defaults(func=cmd_workbook)

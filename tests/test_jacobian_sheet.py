@@ -355,3 +355,14 @@ def test_student_and_assignment_workbooks_have_no_jacobian_sheet():
         assert SHEET not in wb.sheetnames, kw
     wb, _, _ = build_workbook(case, jacobian=True)
     assert SHEET in wb.sheetnames
+
+
+def test_cli_workbook_writes_the_sheet_unless_told_not_to(tmp_path, monkeypatch):
+    from bem_sheet.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["-q", "workbook", "-o", "with.xlsx", "--sweep-points", "3"]) == 0
+    assert main(["-q", "workbook", "-o", "without.xlsx", "--sweep-points", "3",
+                 "--no-jacobian"]) == 0
+    assert SHEET in openpyxl.load_workbook("with.xlsx", read_only=True).sheetnames
+    assert SHEET not in openpyxl.load_workbook("without.xlsx", read_only=True).sheetnames
