@@ -182,6 +182,17 @@ def test_cached_values_are_the_engines_gradients(tmp_path, name):
         assert used <= {"momentum", "buhl"}
 
 
+@pytest.mark.parametrize("iteration", ["unrolled", "circular"])
+def test_every_iteration_mode_gives_the_engines_gradients(tmp_path, iteration):
+    """The unrolled sheet's a is Swift's fixed point after its steps (and the circular
+    workbook's refined sheet iterates unrolled): the derivatives there are the engine's."""
+    path = write("default", tmp_path / "w.xlsx", iteration=iteration)
+    cells = values(path)
+    want = engine(case_of("default"))
+    for head in (CHORD, TWIST):
+        assert_close(column(cells, path, head, 10), want[head])
+
+
 def test_the_default_case_needs_its_aspect_ratio_term(tmp_path):
     """Swift's Example 1 refined: the Viterna extension of the nominal airfoil takes the
     blade's own aspect ratio, and its inner station is stalled, so every chord moves its

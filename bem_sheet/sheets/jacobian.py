@@ -473,7 +473,7 @@ class JacobianSheet:
         hub, tip = self.ref.nm("R_hub"), self.ref.nm("R_tip")
         left = hub if i == 0 else f"({r[i - 1]}+{r[i]})/2"
         right = tip if i == self.n - 1 else f"({r[i]}+{r[i + 1]})/2"
-        return f"{right}-{left}" if i > 0 else f"{right}-{left}"
+        return f"{right}-{left}"
 
     # ------------------------------------------------------------------ write
     def write(self) -> SheetWriter:
