@@ -330,10 +330,10 @@ def test_a_changed_chord_or_twist_moves_the_recomputed_cp_as_the_sheet_predicts(
 
 
 @pytest.mark.parametrize("name, overrides, why", [
-    ("nrel5mw", {}, "the rotor is not flat"),
-    ("swift_example1_refined", {"yaw_deg": 10.0}, "the rotor is not flat"),
-    ("nrel_phase6", {"stall_delay": "snel"}, "stall delay (snel) is on"),
-    ("short", {"post_stall": "viterna"}, "extended by Viterna's model with the blade's own"),
+    ("nrel5mw", {}, "a rotor that is not flat"),
+    ("swift_example1_refined", {"yaw_deg": 10.0}, "a rotor that is not flat"),
+    ("nrel_phase6", {"stall_delay": "snel"}, "stall delay (snel)"),
+    ("short", {"post_stall": "viterna"}, "Viterna extends a table with the blade's own aspect"),
 ])
 def test_models_without_closed_form_cells_have_no_sheet_and_the_about_sheet_says_why(
         tmp_path, name, overrides, why):

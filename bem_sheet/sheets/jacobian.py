@@ -147,18 +147,14 @@ def not_covered(refined: Case) -> str | None:
     aspect ratio (its dependence on the chords is a difference of two extended tables, not
     a cell)."""
     m = refined.model
+    # one line on the About sheet (docs/theory.md section 10.1 says more)
     if not refined.flat or refined.sectors != 1:
-        return ("the rotor is not flat (precone, tilt, yaw, shear, prebend or presweep) or "
-                "averages azimuth sectors: the geometry's partials (eqs G1-G10) have no cells "
-                "here; the engine's gradients cover it (docs/theory.md section 10)")
+        return "a rotor that is not flat has no closed-form cells here"
     if m.stall_delay != "none":
-        return (f"stall delay ({m.stall_delay}) is on: its factors depend on c/r and the "
-                "rotor speed and have no cells here; the engine's gradients cover it")
+        return f"stall delay ({m.stall_delay}) has no closed-form cells here"
     if own_aspect_ratio(refined) and any(
             isinstance(af, Polar) and not af.full_circle for af in refined.blade.airfoils):
-        return ("a tabulated polar is extended by Viterna's model with the blade's own aspect "
-                "ratio, which moves with every chord (eq. 10.12) through tables, not cells; "
-                "set model.aspect_ratio to have the sheet")
+        return "Viterna extends a table with the blade's own aspect ratio"
     return None
 
 
