@@ -1,5 +1,5 @@
 """Exact second derivatives of the power in pitch (bem_sheet.hawt.jet, bem_sheet.hawt.hessian;
-docs/theory.md eqs 10.14-10.15): the jet arithmetic against hand-derived second derivatives,
+docs/theory.md eqs 10.24-10.25): the jet arithmetic against hand-derived second derivatives,
 d2P/dpitch2 and d2P/dpitch d(chord, twist) against central differences of the exact first
 derivatives (point_gradients), in both orders of the mixed partials, through every correction
 the element chain has."""

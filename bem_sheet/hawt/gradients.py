@@ -324,7 +324,7 @@ def _airfoil_slope(af: Any, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _polar_jet(airfoils: AirfoilSet, alpha: Jet, index: np.ndarray, flags: dict[str, bool],
                ar: tuple[dict, int] | None) -> tuple[Jet, Jet]:
-    """:func:`_polar` on a jet (eq. 10.14): the inner duals as _polar gives them; the outer
+    """:func:`_polar` on a jet (eq. 10.24): the inner duals as _polar gives them; the outer
     part the segment's slope times alpha's outer part (the slope is constant along a linear
     segment, so its own inner derivatives are 0, except in the blade's aspect ratio where the
     Viterna extension depends on it: the slopes' difference quotient between the two
@@ -416,7 +416,7 @@ def _glauert(k: Dual) -> Dual:
     """Glauert's branch a(k) (corrections.glauert_induction) differentiated through its
     converged cubic g(b, k) = 3b^3 + 4(k-1)b^2 + 3b - 2 = 0, b = 1 - a (eq. 10.8):
     db/dk = -4 b^2 / (9 b^2 + 8 (k-1) b + 3); not through the Newton steps. On a jet
-    (eq. 10.14) the same slope evaluated on the inner duals."""
+    (eq. 10.24) the same slope evaluated on the inner duals."""
     if isinstance(k, Jet):
         a_in = _glauert(k.a)
         if k.b is None:
@@ -436,7 +436,7 @@ def _glauert(k: Dual) -> Dual:
 def _effective_k(k: Dual, t2: Dual) -> Dual:
     """corrections.effective_k differentiated through its converged balance
     f(b) = (1 - b) sqrt(b^2 + t) - k b^2 = 0, k_eff = 1/b - 1 (eqs 9.13-9.14, 10.9). On a
-    jet (eq. 10.14) the same implicit slope evaluated on the inner duals."""
+    jet (eq. 10.24) the same implicit slope evaluated on the inner duals."""
     from .corrections import effective_k
     if isinstance(k, Jet):
         t2_in = t2.a if isinstance(t2, Jet) else t2

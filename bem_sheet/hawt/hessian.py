@@ -1,4 +1,4 @@
-"""Exact second derivatives of the rotor power in pitch (docs/theory.md section 10.14).
+"""Exact second derivatives of the rotor power in pitch (docs/theory.md section 10.2).
 
 At a maximum of power over pitch (regions 1.5 and 2.5 of a power curve, eq. O12) the pitch
 moves with the blade as d theta_p / dx = -P_{theta x} / P_{theta theta}. These second
@@ -9,7 +9,7 @@ second partials D^2 f [t_theta, e_k] for every inner input k (phi, theta, chord,
 blade's Viterna aspect ratio where the polars depend on it). The second-order implicit
 function theorem then gives, with lambda = -Q_phi / R_phi and L = Q + lambda R,
 
-    d^2 Q / d theta dx_k = D^2 L [t_theta, t_k],   t_k = e_k + (d phi / dx_k) e_phi     (10.15)
+    d^2 Q / d theta dx_k = D^2 L [t_theta, t_k],   t_k = e_k + (d phi / dx_k) e_phi     (10.25)
 
 (x_k = theta itself for d^2 Q / d theta^2), and the rotor power sums them with the
 integration weights, P = Omega sum_e w_e z_e Q_e (eqs 10.4-10.5): a station's twist moves
@@ -54,7 +54,7 @@ class PitchSecondDerivatives:
 def pitch_second_derivatives(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
                              pitch_deg: np.ndarray) -> PitchSecondDerivatives:
     """d P/d pitch, d2P/d pitch2 and d2P/d pitch d(chord_j, twist_j) at n operating points
-    (wind speed m/s, omega rad/s, pitch deg: equal-length 1-D arrays), eq. 10.15, with the
+    (wind speed m/s, omega rad/s, pitch deg: equal-length 1-D arrays), eq. 10.25, with the
     rotor speed and wind speed held; the elements solved as
     :func:`bem_sheet.hawt.gradients.point_gradients` solves them."""
     wind_speed = np.atleast_1d(np.asarray(wind_speed, float))
@@ -116,7 +116,7 @@ def pitch_second_derivatives(case: Case, wind_speed: np.ndarray, omega: np.ndarr
                                                                     npts), problem, rho, pitt, flags)
             d1 = R1.d
             phi_t = -d1[1] / d1[0]
-            # second order along t_theta (eq. 10.14)
+            # second order along t_theta (eq. 10.24)
             phi = jet_seed(phi_root, 0, K, outer=np.where(np.isfinite(phi_t), phi_t, 0.0))
             theta = jet_seed(theta0, 1, K, outer=1.0)
             R, _, Q = _g._chain(phi, inputs(problem, theta, npts), problem, rho, pitt, flags)

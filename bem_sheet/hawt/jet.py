@@ -1,11 +1,11 @@
-"""Second derivatives by dual numbers over dual numbers (docs/theory.md section 10.14).
+"""Second derivatives by dual numbers over dual numbers (docs/theory.md section 10.2).
 
 A :class:`Jet` is ``a + b eps`` with ``eps^2 = 0``, where ``a`` and ``b`` are
 :class:`~bem_sheet.hawt.dual.Dual` numbers over the same K inner seeds. Through numpy's ufuncs
 the outer part ``b`` carries the derivative along one outer direction, and the inner
 derivatives of ``b`` are the mixed second derivatives along (outer direction, inner seed k):
 
-    f(x + t eps) = f(x) + (grad f . t) eps,     d/dx_k (grad f . t) = (Hess f . t)_k   (10.14)
+    f(x + t eps) = f(x) + (grad f . t) eps,     d/dx_k (grad f . t) = (Hess f . t)_k   (10.24)
 
 The chain rule is the one of :mod:`bem_sheet.hawt.dual`: each ufunc's partials (``dual._RULES``)
 are evaluated on the inner duals, so they carry their own derivatives, and the outer part is

@@ -1216,7 +1216,7 @@ def curve_gradients(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray,
             dpitch[rated_rows] = -(P["x"][rated_rows] + P["rpm"][rated_rows, None]
                                    * drpm[rated_rows]) / P["pitch"][rated_rows, None]
     maxp_rows = np.flatnonzero(k_run == KIND_MAX_POWER)
-    if maxp_rows.size:  # eq. O12: dP/dpitch (x, pitch) = 0, second derivatives eq. 10.15
+    if maxp_rows.size:  # eq. O12: dP/dpitch (x, pitch) = 0, second derivatives eq. 10.25
         hess = pitch_second_derivatives(case, V[maxp], omega[maxp], pitch_pre[maxp])
         notes += [nt for nt in hess.notes if nt not in notes]
         p_pp = hess.power_pitch_pitch
