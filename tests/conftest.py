@@ -132,6 +132,9 @@ SLOW = {
     "test_turbine_files.py::test_windio_duplicate_airfoil_and_formula_like_name": 6,
     "test_workbook.py::test_default_workbook_recalculates_to_engine[unrolled]": 5,
     "test_assignment.py::test_generate_layout_values_and_safety": 5,
+    "test_jacobian_sheet.py::test_formulas_package_recomputes_the_engines_gradients": 17,
+    "test_jacobian_sheet.py::test_a_changed_chord_or_twist_moves_the_recomputed_cp_as_the_sheet_predicts": 9,
+    "test_jacobian_sheet.py::test_libreoffice_recomputes_the_engines_gradients": 5,
 }
 
 

@@ -245,8 +245,11 @@ def test_libreoffice_recomputes_the_engines_gradients(tmp_path):
     # the formulas recomputed, not cached: a wrong cached value is caught (tests/spreadsheet)
 
 
-@pytest.mark.parametrize("name", ["default", "nrel_phase6"])
+@pytest.mark.parametrize("name", ["nrel_phase6"])
 def test_formulas_package_recomputes_the_engines_gradients(tmp_path, name):
+    """(The default workbook, Jacobian sheet included, is recomputed by `formulas` in
+    test_workbook.py::test_excel_semantics_engine_recomputes_every_formula, against the cached
+    values that test_cached_values_are_the_engines_gradients holds to the engine.)"""
     need_formulas()
     case = case_of(name, tmp_path)
     path = write(name, tmp_path / "w.xlsx")
