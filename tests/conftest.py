@@ -95,6 +95,8 @@ SLOW = {
     "test_workbook.py::test_stall_delay_sheet_recalculates_to_engine": 10,
     "test_workbook.py::test_skewed_inflow_sheet_recalculates_to_engine": 10,
     "test_workbook.py::test_excel_semantics_engine_recomputes_the_geometry_sheet": 104,
+    "test_workbook.py::test_excel_semantics_engine_recomputes_the_skewed_sheet": 68,
+    "test_workbook.py::test_excel_semantics_engine_recomputes_the_stall_delay_sheet": 10,
     "test_workbook.py::test_changed_input_reconverges_to_engines_new_answer[nrel5mw-unrolled]": 33,
     "test_workbook.py::test_nrel5mw_tabulated_polars_recalculate_to_engine[unrolled]": 30,
     "test_workbook.py::test_excel_semantics_engine_recomputes_every_formula[nrel5mw-solver]": 30,
