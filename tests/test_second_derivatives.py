@@ -151,3 +151,32 @@ def test_power_curve_pitch_of_most_power_uses_them():
     for var, got in (("chord_m", H.power_pitch_chord), ("twist_deg", H.power_pitch_twist)):
         want = -got / H.power_pitch_pitch[:, None]
         np.testing.assert_allclose(g[var][rows], want, rtol=1e-12, atol=1e-14 * abs(want).max())
+
+
+def test_unconverged_elements_are_left_out_of_every_derivative():
+    """Two fixed-point iterations leave most elements unconverged: their derivatives are
+    left out (0) in every variable, the explicit load terms (L/c, 2L/V_x, the weights')
+    included, so the second derivatives agree with differences of the first ones."""
+    case = load_case("nrel5mw_flat").with_overrides(solver="fixed-point", max_iterations=2)
+    V, om, p = operating(case, tsr=(7.0,), V=(9.0,), pitch=(1.0,))
+    g = point_gradients(case, V, om, p)
+    prob = api.build_problem(case, V, om, p)
+    bad = ~api.run_solver(case, prob).converged
+    assert 5 < bad.sum() < bad.size
+    assert any("unconverged" in n for n in g.notes)
+    for out in ("power_W", "thrust_N"):
+        for var in ("chord_m", "twist_deg"):  # (r_j also moves its converged neighbours' weights)
+            assert np.all(g.gradients[out][var][0][bad] == 0.0), (out, var)
+    H = pitch_second_derivatives(case, V, om, p)
+    np.testing.assert_allclose(H.power_pitch, g.gradients["power_W"]["pitch_deg"], rtol=1e-12)
+    assert np.all(H.power_pitch_chord[0][bad] == 0.0)
+    assert not H.converged.any()
+
+
+def test_unequal_operating_arrays_are_refused_with_one_line():
+    from bem_sheet.errors import InputError
+    case = load_case("nrel5mw_flat")
+    with pytest.raises(InputError) as e:
+        pitch_second_derivatives(case, np.array([8.0, 9.0]), np.array([1.0, 1.0, 1.0]),
+                                 np.array([0.0, 0.0]))
+    assert "one value per point" in str(e.value) and "\n" not in str(e.value)

@@ -818,6 +818,9 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
             flags["unconverged"] = True
             DT[:, ~ok] = 0.0
             DQ[:, ~ok] = 0.0
+        # the loads as they enter the derivatives (the explicit c, V_x and weight terms): an
+        # element left out has none of them either
+        Tl, Ql = (Tv, Qv) if ok.all() else (np.where(ok, Tv, 0.0), np.where(ok, Qv, 0.0))
         scale_t = max(float(np.abs(t_span).max()), 1e-300)
         scale_q = max(float(np.abs(q_span).max()), 1e-300)
         mism[0] = max(mism[0], float(np.max(np.abs(Tv * tile(geo["cos_tc"].v, npts) - t_span)[conv_el],
@@ -833,13 +836,13 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
             r2, c2 = problem.r.reshape(sh), problem.chord.reshape(sh)
             ds_dc = problem.blades / (2.0 * np.pi * r2)  # sigma' = B c / (2 pi r)
             sig2 = problem.solidity.reshape(sh)
-            for D, L in ((DTd, Tv.reshape(sh)), (DQd, Qv.reshape(sh))):
+            for D, L in ((DTd, Tl.reshape(sh)), (DQd, Ql.reshape(sh))):
                 ds, dF = D.pop("sigma"), D.pop("F")
                 D["chord"] = ds * ds_dc + np.divide(L, c2, out=np.zeros(sh), where=c2 != 0)
                 D["r"] = -ds * sig2 / r2 + dF * dFr
                 D["tip"] = dF * dFt
                 D["hub"] = dF * dFh
-        tn, qn = Tv.reshape(sh), Qv.reshape(sh)
+        tn, qn = Tl.reshape(sh), Ql.reshape(sh)
         # back to V_x and V_y (eq. 10.11): L = V_x^2 G(lambda_r), lambda_r = V_y / V_x
         lam2, vx2 = problem.local_tsr.reshape(sh), problem.vx.reshape(sh)
         for D, L in ((DTd, tn), (DQd, qn)):
