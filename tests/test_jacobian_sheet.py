@@ -72,6 +72,8 @@ def case_of(name: str, folder: Path | None = None):
         return short_polar_case(folder)
     if name == "short-viterna":
         return short_polar_case(folder, "viterna", aspect_ratio=20.0)
+    if name == "buhl-degenerate":  # the tip element's g3 = 2Fk - (25/9 - 2F) about 1e-4
+        return heavily_loaded("buhl").with_overrides(omega_rad_s=1.170189292544)
     return bem_sheet.load_case("swift_example1" if name == "default" else name)
 
 
@@ -157,7 +159,7 @@ def test_every_equation_the_headers_cite_is_in_docs_theory(tmp_path):
 
 COVERED = ["default", "swift_example1_refined", "nrel_phase6", "nrel5mw_flat", "iea15mw_flat",
            "heavy-none", "heavy-glauert", "heavy-buhl", "heavy-spera", "short-clamped",
-           "short-viterna"]
+           "short-viterna", "buhl-degenerate"]
 
 
 @pytest.mark.parametrize("name", COVERED)
@@ -171,6 +173,10 @@ def test_cached_values_are_the_engines_gradients(tmp_path, name):
     want = engine(case)
     for head in (CHORD, TWIST):
         assert_close(column(cells, path, head, n), want[head])
+    if name == "buhl-degenerate":  # near Buhl's degenerate point (g1 - sqrt(g2) cancels:
+        # the slopes of that form were 2e-6 off the engine here, 1e-3 at g3 = 3e-6)
+        k, F = column(cells, path, "k", n)[-1], column(cells, path, "F = F_tip F_hub [7.2]", n)[-1]
+        assert 1e-5 < abs(2 * F * k - (25 / 9 - 2 * F)) < 3e-4
     if name == "short-clamped":  # the stalled inner station reads the clamped table: slope 0
         assert column(cells, path, "dCL/dalpha (1/deg) [10.7]", n)[0] == 0.0
         assert column(cells, path, "dCL/dalpha (1/deg) [10.7]", n)[-1] > 0.05
@@ -212,7 +218,7 @@ def test_the_default_case_needs_its_aspect_ratio_term(tmp_path):
     assert "dCP/dAR dAR/dc_j (1/m) [10.22]" not in header_columns(other, SHEET, HEAD)
 
 
-LO_CASES = ["default", "nrel_phase6", "heavy-glauert", "heavy-buhl", "heavy-spera",
+LO_CASES = ["default", "nrel_phase6", "heavy-glauert", "heavy-buhl", "heavy-spera", "buhl-degenerate",
             "short-clamped"]
 
 

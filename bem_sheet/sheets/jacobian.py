@@ -349,10 +349,17 @@ class JacobianSheet:
         g1 = f"(2*{F}*{k}-(10/9-{F}))"
         g2 = f"MAX(2*{F}*{k}-{F}*(4/3-{F}),0)"
         g3 = f"(2*{F}*{k}-(25/9-2*{F}))"
-        buhl_k = (f"IF(ABS({g3})<1E-6,{F}*(1-2*{a})/{g1},"
-                  f"2*{F}*(1-1/(2*SQRT({g2}))-{a})/{g3})")
-        buhl_F = (f"IF(ABS({g3})<1E-6,({k}-{a}*(2*{k}+1))/{g1},"
-                  f"((2*{k}+1)-(2*{k}-4/3+2*{F})/(2*SQRT({g2}))-{a}*(2*{k}+2))/{g3})")
+        # where g1 > 0 the cancellation-free form a = (2Fk - 4/9)/D, D = g1 + sqrt(g2)
+        # (g1 - sqrt(g2) loses digits as g3 -> 0, and its slopes divide them by g3 again)
+        D = f"({g1}+SQRT({g2}))"
+        h = f"(1/(2*SQRT({g2})))"
+        a_s = f"((2*{F}*{k}-4/9)/{D})"
+        buhl_k = (f"IF({g1}>0,2*{F}*(1-{a_s}*(1+{h}))/{D},"
+                  f"IF(ABS({g3})<1E-6,{F}*(1-2*{a})/{g1},"
+                  f"2*{F}*(1-1/(2*SQRT({g2}))-{a})/{g3}))")
+        buhl_F = (f"IF({g1}>0,(2*{k}-{a_s}*((2*{k}+1)+{h}*(2*{k}-4/3+2*{F})))/{D},"
+                  f"IF(ABS({g3})<1E-6,({k}-{a}*(2*{k}+1))/{g1},"
+                  f"((2*{k}+1)-(2*{k}-4/3+2*{F})/(2*SQRT({g2}))-{a}*(2*{k}+2))/{g3}))")
         glauert_k = f"4*(1-{a})^2/((9*(1-{a})+8*({k}-1))*(1-{a})+3)"
         ac = repr(SPERA_AC)
         spera_k = f"(1-(1-{ac})^2/SQRT(4*{k}*(1-{ac})^2+(1-2*{ac})^2)-{a})/{k}"
@@ -572,6 +579,12 @@ def _branch_slopes(branch: str, k: float, F: float, a: float) -> tuple[float, fl
         g1 = 2 * F * k - (10 / 9 - F)
         g2 = max(2 * F * k - F * (4 / 3 - F), 0.0)
         g3 = 2 * F * k - (25 / 9 - 2 * F)
+        if g1 > 0:  # the cancellation-free form (as the sheet's formula)
+            D = g1 + math.sqrt(g2)
+            h = 0.5 / math.sqrt(g2)
+            a_s = (2 * F * k - 4 / 9) / D
+            return (2 * F * (1 - a_s * (1 + h)) / D,
+                    (2 * k - a_s * ((2 * k + 1) + h * (2 * k - 4 / 3 + 2 * F))) / D)
         if abs(g3) < 1e-6:
             return F * (1 - 2 * a) / g1, (k - a * (2 * k + 1)) / g1
         sq = math.sqrt(g2)
