@@ -157,13 +157,13 @@ def test_design_sheet_recomputes_and_follows_its_inputs(tmp_path, method):
     out = tmp_path / "rotor.toml"
     assert main(["design", "--blades", "3", "--radius", "40", "--tsr", "7", "--hub-radius", "2",
                  "--sections", "12", "--max-chord", "3.5", "--method", method, "-o", str(out)]) == 0
-    path = bem_sheet.write_workbook(out, tmp_path / "rotor.xlsx", sweep_points=5)
+    # without the Jacobian sheet: at a designed optimum its dQ'/dc = Q'_c + Q'_phi dphi/dc
+    # cancels (6370.6 - 6370.4 = 0.23 N/m for glauert-tiploss-drag), so the recomputed
+    # inputs' last digits (1e-13) show at 2e-9 there, above this comparison's 1e-9
+    path = bem_sheet.write_workbook(out, tmp_path / "rotor.xlsx", sweep_points=5, jacobian=False)
     other = "schmitz" if method != "schmitz" else "betz"
     edited = _edit(path, tmp_path / "e.xlsx", {"Des_TSR": 5.0, "Des_Method": other})
-    # one LibreOffice run. atol 1e-8: at a designed optimum the Jacobian sheet's dQ'/dc
-    # = Q'_c + Q'_phi dphi/dc cancels (6370.6 - 6370.4 = 0.23 N/m for glauert-tiploss-drag),
-    # so the recomputed inputs' last digits (1e-13) show at 2e-9 there
-    got = compare_recalculated(path, tmp_path / "lo", also=[edited], atol=1e-8)
+    got = compare_recalculated(path, tmp_path / "lo", also=[edited])  # one LibreOffice run
     rows = range(20, 32)
     want = design_rotor(blades=3, tip_radius_m=40.0, design_tsr=7.0, hub_radius_m=2.0,
                         sections=12, max_chord_m=3.5, method=method).table

@@ -74,6 +74,13 @@ def case_of(name: str, folder: Path | None = None):
         return short_polar_case(folder, "viterna", aspect_ratio=20.0)
     if name == "buhl-degenerate":  # the tip element's g3 = 2Fk - (25/9 - 2F) about 1e-4
         return heavily_loaded("buhl").with_overrides(omega_rad_s=1.170189292544)
+    if name == "designed":  # bem-sheet design's optimum: dCP/dc near 0 by cancellation
+        from bem_sheet.cli import main
+        out = folder / "rotor.toml"
+        assert main(["design", "--blades", "3", "--radius", "40", "--tsr", "7", "--hub-radius",
+                     "2", "--sections", "12", "--max-chord", "3.5", "--method",
+                     "glauert-tiploss-drag", "-o", str(out), "--force"]) == 0
+        return bem_sheet.load_case(out)
     return bem_sheet.load_case("swift_example1" if name == "default" else name)
 
 
@@ -159,7 +166,7 @@ def test_every_equation_the_headers_cite_is_in_docs_theory(tmp_path):
 
 COVERED = ["default", "swift_example1_refined", "nrel_phase6", "nrel5mw_flat", "iea15mw_flat",
            "heavy-none", "heavy-glauert", "heavy-buhl", "heavy-spera", "short-clamped",
-           "short-viterna", "buhl-degenerate"]
+           "short-viterna", "buhl-degenerate", "designed"]
 
 
 @pytest.mark.parametrize("name", COVERED)
@@ -364,8 +371,8 @@ def test_covered_models_have_the_sheet(tmp_path):
                  bem_sheet.load_case("swift_example1_refined").with_overrides(
                      skew_correction="pitt-peters", skew_momentum=True)):
         assert not_covered(refined_model(case)) is None
-    wb, _, _ = build_workbook(case, jacobian=True)
-    assert SHEET in wb.sheetnames
+        wb, _, _ = build_workbook(case, jacobian=True)
+        assert SHEET in wb.sheetnames
 
 
 def test_student_and_assignment_workbooks_have_no_jacobian_sheet():
@@ -386,3 +393,22 @@ def test_cli_workbook_writes_the_sheet_unless_told_not_to(tmp_path, monkeypatch)
                  "--no-jacobian"]) == 0
     assert SHEET in openpyxl.load_workbook("with.xlsx", read_only=True).sheetnames
     assert SHEET not in openpyxl.load_workbook("without.xlsx", read_only=True).sheetnames
+
+
+def test_a_template_with_its_own_jacobian_sheet_is_refused(tmp_path):
+    """A course template holds only its own sheets: one named Jacobian would displace the
+    generated sheet (it became "Jacobian1", before BEM.Basic)."""
+    from bem_sheet.errors import InputError
+    template = ROOT / "templates" / "course_template.xlsx"
+    wb = openpyxl.load_workbook(template)
+    wb.create_sheet(SHEET)
+    wb.save(tmp_path / "t.xlsx")
+    with pytest.raises(InputError, match="already has sheet.*Jacobian"):
+        write_workbook(None, tmp_path / "w.xlsx", template=tmp_path / "t.xlsx")
+    assert not (tmp_path / "w.xlsx").exists()
+
+
+def test_several_sectors_on_a_flat_rotor_say_so():
+    case = bem_sheet.load_case("swift_example1_refined").with_overrides(sectors=4)
+    assert refined_model(case).flat
+    assert "4 azimuth sectors" in not_covered(refined_model(case))

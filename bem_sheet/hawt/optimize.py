@@ -74,11 +74,13 @@ DEFAULT_FTOL = 1e-10
 DEFAULT_MAX_ITERATIONS = 100
 #: SLSQP runs from its own result again while a run gains more than this (relative to
 #: the start's objective), at most DEFAULT_RESTARTS times.
-#: (3 restarts and 1e-6 left the Betz start 2.6e-5 short: a run that gains 5e-7 can be
-#: followed by one that gains 3e-5, the objective's polar kinks slowing SLSQP in a valley;
-#: 6 and 1e-8 bring the two starts within 2e-8.)
-DEFAULT_RESTARTS = 6
-RESTART_RTOL = 1e-8
+#: A run that gains little is no sign the next will not: from the report's Betz start one
+#: gained 5e-7 and the next 3e-5 (the objective's polar kinks slow SLSQP in a valley), so
+#: the rotor-optimisation report, whose two starts must agree, asks for 6 restarts and 1e-8
+#: (they then agree to 6e-8); these defaults cost 2.5x less on nrel5mw_flat (8.6 s against
+#: 21.5 s) for 1.6e-8 of AEP less.
+DEFAULT_RESTARTS = 3
+RESTART_RTOL = 1e-6
 #: A restart moves chord controls at the smallest chord this fraction inside it: SLSQP
 #: restarted exactly on that bound (where a station limit and the monotone chord meet) stops
 #: again at once; a hair inside it, it goes on (NREL 5-MW: +0.03 % AEP from the root twist).
@@ -416,8 +418,8 @@ def optimize_blade(case: Case | str, objective: str = "aep", *,
                    max_chord_radius_m: float | None = None,
                    wind_speed_m_s: np.ndarray | None = None,
                    start: Case | None = None, max_iterations: int = DEFAULT_MAX_ITERATIONS,
-                   ftol: float = DEFAULT_FTOL, restarts: int = DEFAULT_RESTARTS
-                   ) -> OptimizationResult:
+                   ftol: float = DEFAULT_FTOL, restarts: int = DEFAULT_RESTARTS,
+                   restart_rtol: float = RESTART_RTOL) -> OptimizationResult:
     """Optimise the chord and twist of ``case``'s blade (module docstring, eqs 11.1-11.3).
 
     Parameters
@@ -441,9 +443,9 @@ def optimize_blade(case: Case | str, objective: str = "aep", *,
         instead of ``case``'s own.
     max_iterations, ftol: SLSQP's settings (per run).
     restarts: SLSQP restarted from its own result (a fresh quasi-Newton Hessian) at most
-        this many times, while a run gains more than RESTART_RTOL of the starting objective:
-        on the NREL 5-MW the first run stops where the root twist (through the spline) still
-        gains 0.03 % of AEP.
+        this many times, while a run gains more than ``restart_rtol`` of the starting
+        objective: on the NREL 5-MW the first run stops where the root twist (through the
+        spline) still gains 0.03 % of AEP.
 
     Returns
     -------
@@ -457,6 +459,8 @@ def optimize_blade(case: Case | str, objective: str = "aep", *,
 
     if isinstance(restarts, bool) or not isinstance(restarts, int) or not 0 <= restarts <= 20:
         raise InputError("must be a whole number in [0, 20]", key="restarts", value=restarts)
+    if not (_num(restart_rtol) and 0 < restart_rtol < 1):
+        raise InputError("must be a number in (0, 1)", key="restart_rtol", value=restart_rtol)
     baseline = case if isinstance(case, Case) else load_case(case)
     prob, base_point = _problem(baseline, objective, mean_wind_m_s, weibull_k, max_chord_m,
                                 min_chord_m, max_thrust_N, thrust_ratio, max_tip_speed_m_s,
@@ -524,7 +528,7 @@ def optimize_blade(case: Case | str, objective: str = "aep", *,
             >= -FEASIBILITY_TOL
         if feasible_now or min((A @ x + b).min(), prob.thrust_fun(x).min()) < -FEASIBILITY_TOL:
             x = x_new
-        if not (gained > RESTART_RTOL):  # SLSQP from its own result gains no more: done
+        if not (gained > restart_rtol):  # SLSQP from its own result gains no more: done
             break
     for i, row in enumerate(rows):
         row["iteration"] = i

@@ -26,10 +26,14 @@ MEAN_WIND_M_S = 7.5
 WEIBULL_K = 2.0
 MAX_TIP_SPEED_M_S = 80.0
 CONTROL_POINTS = 8
-#: Both starts reach the same optimum when their AEPs agree to this (relative): ten times
-#: the optimiser's own stopping rule (optimize.RESTART_RTOL: a run that gains less than 1e-8
-#: of the AEP ends the restarts, at most 6 of them) and the polars' kinks ...
-SAME_AEP_RTOL = 1e-5
+#: The report's restarts: SLSQP restarted from its own result while a run gains more than
+#: RESTART_RTOL of the AEP, at most RESTARTS times (tighter than optimize's defaults, 1e-6
+#: and 3, which left the Betz start 2.6e-5 short of the baseline's optimum).
+RESTARTS = 6
+RESTART_RTOL = 1e-8
+#: Both starts reach the same optimum when their AEPs agree to this (relative): a hundred
+#: times the restarts' rule ...
+SAME_AEP_RTOL = 100 * RESTART_RTOL
 #: ... and their chords (m) outboard of the root cylinders (r/R > ROOT_FRACTION) to this.
 SAME_CHORD_ATOL_M = 0.02
 ROOT_FRACTION = 0.25
@@ -76,7 +80,8 @@ def build_rotor_optimisation() -> Report:
     betz, betz_design = betz_start(base, max_chord)
     kw = dict(mean_wind_m_s=MEAN_WIND_M_S, weibull_k=WEIBULL_K, max_chord_m=max_chord,
               thrust_ratio=1.0, max_tip_speed_m_s=MAX_TIP_SPEED_M_S,
-              control_points=CONTROL_POINTS, max_chord_radius_m=peak_r)
+              control_points=CONTROL_POINTS, max_chord_radius_m=peak_r, restarts=RESTARTS,
+              restart_rtol=RESTART_RTOL)
     runs = {"baseline blade": optimize_blade(base, "aep", **kw),
             "Betz blade": optimize_blade(base, "aep", start=betz, **kw)}
     rep = Report("rotor-optimisation", "Rotor optimisation: the NREL 5-MW blade for annual "
@@ -86,9 +91,9 @@ def build_rotor_optimisation() -> Report:
                      f"for AEP at a Rayleigh mean wind of {MEAN_WIND_M_S:g} m/s by SLSQP "
                      f"(bem_sheet.hawt.optimize.optimize_blade: ftol 1e-10 on AEP / AEP_start, "
                      f"at most 100 iterations a run, restarted from its own result while a run "
-                     f"gains more than 1e-8, at most 6 times) fed the exact gradients of the "
-                     f"power curve and AEP (implicit differentiation of the BEM residual, no "
-                     f"finite differences). Design variables: chord and twist at "
+                     f"gains more than {RESTART_RTOL:g}, at most {RESTARTS} times) fed the "
+                     f"exact gradients of the power curve and AEP (implicit differentiation "
+                     f"of the BEM residual, no finite differences). Design variables: chord and twist at "
                      f"{CONTROL_POINTS} control points from the first to the last station, a "
                      f"not-a-knot cubic spline to the 17 stations (linear in the control "
                      f"values). Constraints: the largest thrust on the power curve (at rated) "
@@ -264,8 +269,8 @@ def build_rotor_optimisation() -> Report:
     dtwist = float(np.max(np.abs(a.stations.twist_deg - b.stations.twist_deg)[outboard]))
     same = abs(aep_a / aep_b - 1) <= SAME_AEP_RTOL and dchord <= SAME_CHORD_ATOL_M
     rep.findings.append(Finding(
-        f"Both starts reach the same optimum (AEP to {SAME_AEP_RTOL:g} relative, ten times "
-        f"the optimiser's stopping rule, chord "
+        f"Both starts reach the same optimum (AEP to {SAME_AEP_RTOL:g} relative, a hundred "
+        f"times the restarts' rule, chord "
         f"outboard of r/R {ROOT_FRACTION:g} to {SAME_CHORD_ATOL_M:g} m)", bool(same),
         f"AEP {aep_a:.2f} and {aep_b:.2f} MWh (relative difference {aep_a / aep_b - 1:+.2e}); "
         f"largest chord difference {dchord:.3f} m, twist {dtwist:.3f} deg outboard of r/R "

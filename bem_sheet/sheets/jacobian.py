@@ -148,8 +148,10 @@ def not_covered(refined: Case) -> str | None:
     a cell)."""
     m = refined.model
     # one line on the About sheet (docs/theory.md section 10.1 says more)
-    if not refined.flat or refined.sectors != 1:
+    if not refined.flat:
         return "a rotor that is not flat has no closed-form cells here"
+    if refined.sectors != 1:
+        return f"{refined.sectors} azimuth sectors have no closed-form cells here (one only)"
     if m.stall_delay != "none":
         return f"stall delay ({m.stall_delay}) has no closed-form cells here"
     if own_aspect_ratio(refined) and any(

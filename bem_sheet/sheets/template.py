@@ -46,8 +46,8 @@ def _open_template(template: str | Path) -> Workbook:
                          f"'{TEMPLATE_SHEET}' sheet; missing: {', '.join(missing)}",
                          key="--template", value=str(p))
     clash = [ws.title for ws in wb.worksheets if ws.title in
-             ("BEM.Basic", "BEM.Refined", "Airfoil", "Cp-TSR", "About", "Beans VAWT", "Design", "Power curve",
-              "Iteration (Basic)", "Iteration (Refined)")]
+             ("BEM.Basic", "BEM.Refined", "Jacobian", "Airfoil", "Cp-TSR", "About", "Beans VAWT",
+              "Design", "Power curve", "Iteration (Basic)", "Iteration (Refined)")]
     if clash:
         raise InputError(f"the template already has sheet(s) {', '.join(clash)}; a template "
                          "holds only its own sheets (cover, notes)", key="--template",
