@@ -641,6 +641,20 @@ def _fast_partials(p: ElementProblem, phi: np.ndarray, rho: float, flags: dict[s
     return None if got is None else (*got, dF)
 
 
+def operating_arrays(wind_speed: Any, omega: Any, pitch_deg: Any, key: str
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The operating points as equal-length 1-D float arrays (InputError naming ``key``
+    where their lengths differ)."""
+    wind_speed = np.atleast_1d(np.asarray(wind_speed, float))
+    omega = np.atleast_1d(np.asarray(omega, float))
+    pitch_deg = np.atleast_1d(np.asarray(pitch_deg, float))
+    if not wind_speed.size == omega.size == pitch_deg.size:
+        raise InputError(f"wind_speed, omega and pitch_deg must have one value per point "
+                         f"(got {wind_speed.size}, {omega.size}, {pitch_deg.size})",
+                         key=key, show_value=False)
+    return wind_speed, omega, pitch_deg
+
+
 def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
                     pitch_deg: np.ndarray) -> PointGradients:
     """Values and exact gradients of the rotor loads at n operating points (wind speed m/s,
@@ -650,13 +664,8 @@ def point_gradients(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
     each root, eq. 10.1 per element and eqs 10.3-10.6 for the totals, vectorized over all
     (point, sector, element) triples.
     """
-    wind_speed = np.atleast_1d(np.asarray(wind_speed, float))
-    omega = np.atleast_1d(np.asarray(omega, float))
-    pitch_deg = np.atleast_1d(np.asarray(pitch_deg, float))
-    if not wind_speed.size == omega.size == pitch_deg.size:
-        raise InputError(f"wind_speed, omega and pitch_deg must have one value per point "
-                         f"(got {wind_speed.size}, {omega.size}, {pitch_deg.size})",
-                         key="point_gradients", show_value=False)
+    wind_speed, omega, pitch_deg = operating_arrays(wind_speed, omega, pitch_deg,
+                                                    "point_gradients")
     m = case.model
     per_point = len(OUTPUTS) * (len(SCALAR_VARIABLES) + len(STATION_VARIABLES) * case.blade.sections) \
         + len(SPAN_OUTPUTS) * len(STATION_VARIABLES) * case.blade.sections

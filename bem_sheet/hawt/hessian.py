@@ -24,7 +24,6 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
 from ..inputs.case import Case
 from . import gradients as _g
 from .dual import Dual
@@ -58,13 +57,8 @@ def pitch_second_derivatives(case: Case, wind_speed: np.ndarray, omega: np.ndarr
     (wind speed m/s, omega rad/s, pitch deg: equal-length 1-D arrays), eq. 10.25, with the
     rotor speed and wind speed held; the elements solved as
     :func:`bem_sheet.hawt.gradients.point_gradients` solves them."""
-    wind_speed = np.atleast_1d(np.asarray(wind_speed, float))
-    omega = np.atleast_1d(np.asarray(omega, float))
-    pitch_deg = np.atleast_1d(np.asarray(pitch_deg, float))
-    if not wind_speed.size == omega.size == pitch_deg.size:
-        raise InputError(f"wind_speed, omega and pitch_deg must have one value per point "
-                         f"(got {wind_speed.size}, {omega.size}, {pitch_deg.size})",
-                         key="pitch_second_derivatives", show_value=False)
+    wind_speed, omega, pitch_deg = _g.operating_arrays(wind_speed, omega, pitch_deg,
+                                                       "pitch_second_derivatives")
     m = case.model
     n_op, n_st, n_sec = wind_speed.size, case.blade.sections, case.sectors
     n_el = n_st * n_sec
