@@ -23,21 +23,21 @@ from .errors import BemSheetError, InputError
 _LAZY: dict[str, str] = {
     "NominalAirfoil": ".hawt.airfoil", "Polar": ".hawt.airfoil", "load_airfoil": ".inputs.polars",
     "load_polar": ".inputs.polars",
-    "BETZ_LIMIT": ".hawt.api", "BemResult": ".hawt.api", "solve": ".hawt.api",
-    "sweep": ".hawt.api",
+    "BETZ_LIMIT": ".hawt.api", "BemResult": ".hawt.api", "solve": ".api",
+    "sweep": ".api",
     "Case": ".inputs.case", "Control": ".inputs.case", "load_case": ".inputs.case",
-    "RotorDesign": ".hawt.design", "design_rotor": ".hawt.design", "ideal_cp": ".hawt.design",
-    "aep": ".hawt.operation", "cp_surface": ".hawt.operation",
-    "power_curve": ".hawt.operation", "read_rosco": ".hawt.operation",
+    "RotorDesign": ".hawt.design", "design_rotor": ".api", "ideal_cp": ".hawt.design",
+    "aep": ".hawt.operation", "cp_surface": ".api",
+    "power_curve": ".api", "read_rosco": ".hawt.operation",
     "write_rosco": ".hawt.operation",
-    "optimize_blade": ".hawt.optimize", "point_gradients": ".hawt.gradients",
+    "optimize_blade": ".api", "point_gradients": ".api",
     "write_workbook": ".sheets.workbook",
     "DarrieusRotor": ".vawt", "DmstRotor": ".vawt", "dmst": ".vawt", "load_dmst_case": ".vawt",
     "load_vawt_case": ".vawt",
 }
 
 #: Sub-packages reachable as attributes (``bem_sheet.hawt``) without an explicit import.
-_SUBMODULES = ("casefile", "cli", "course", "errors", "fileio", "hawt", "inputs", "progress", "report",
+_SUBMODULES = ("api", "casefile", "cli", "course", "errors", "fileio", "hawt", "inputs", "progress", "report",
                "resources", "sheets", "vawt")
 
 __all__ = [
