@@ -19,9 +19,9 @@ import pytest
 from bem_sheet.hawt import fastchain, kernel
 from bem_sheet.hawt import gradients as G
 from bem_sheet.hawt.corrections import HIGH_INDUCTION, buhl_induction
-from bem_sheet.hawt.dual import Dual
 from bem_sheet.hawt.problem import build_problem
 from bem_sheet.inputs.case import load_case
+from bem_sheet.numerics.dual import Dual
 
 RTOL = 1e-12
 #: Where k passes 1000 (deep in the turbulent-wake state: phi of 1e-3 rad, 1 - a of 1e-2),
@@ -45,7 +45,7 @@ def element_census(case, V, om, pitch):
     at the roots."""
     p = build_problem(case, V, om, pitch)
     _, phi = G._solve(case, p, case.blade.sections * case.sectors)
-    k = kernel._aero(phi, p)["k"]
+    k = kernel.element_quantities(phi, p)["k"]
     return (int((k > HIGH_INDUCTION[case.model.high_induction].branch_k).sum()),
             int((phi < 0).sum()), float(np.max(k)))
 

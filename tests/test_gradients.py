@@ -234,8 +234,8 @@ def test_span_outputs(name):
 
 def test_polar_slope_at_a_node_is_the_segment_above(flat):
     """At a table node the derivative is the slope of the segment above it (right-hand)."""
-    from bem_sheet.hawt.dual import Dual
     from bem_sheet.hawt.gradients import _polar
+    from bem_sheet.numerics.dual import Dual
     airfoils = flat.solver_airfoils
     k = 5
     af = airfoils.airfoils[k]

@@ -1,4 +1,4 @@
-"""Exact second derivatives of the power in pitch (bem_sheet.hawt.jet, bem_sheet.hawt.hessian;
+"""Exact second derivatives of the power in pitch (bem_sheet.numerics.jet, bem_sheet.hawt.hessian;
 docs/theory.md eqs 10.24-10.25): the jet arithmetic against hand-derived second derivatives,
 d2P/dpitch2 and d2P/dpitch d(chord, twist) against central differences of the exact first
 derivatives (point_gradients), in both orders of the mixed partials, through every correction
@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 
 from bem_sheet.hawt import api
-from bem_sheet.hawt.dual import Dual, where
 from bem_sheet.hawt.gradients import _aspect_ratio_terms, point_gradients
 from bem_sheet.hawt.hessian import pitch_second_derivatives
-from bem_sheet.hawt.jet import seed
 from bem_sheet.inputs.case import load_case
+from bem_sheet.numerics.dual import Dual, where
+from bem_sheet.numerics.jet import seed
 
 
 def test_jet_against_hand_derived_hessian():

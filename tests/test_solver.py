@@ -642,7 +642,7 @@ def test_residual_is_its_two_parts_bit_for_bit(hi):
     of phi = 0 and past the high-induction branch point: the table of G and H that
     brackets the sweep's roots gives the residual the root finder sees."""
     from bem_sheet.hawt.api import build_problem
-    from bem_sheet.hawt.kernel import _aero, residual, residual_parts
+    from bem_sheet.hawt.kernel import element_quantities, residual, residual_parts
 
     case = bem_sheet.load_case("nrel5mw_flat").with_overrides(high_induction=hi)
     tsr = np.linspace(3.0, 14.0, 40)
@@ -650,7 +650,7 @@ def test_residual_is_its_two_parts_bit_for_bit(hi):
     rng = np.random.default_rng(3)
     phi = rng.uniform(-np.pi / 4, np.pi / 2, p.size)
     want = residual(phi, p)
-    g, h = residual_parts(_aero(phi, p), phi, p)
+    g, h = residual_parts(element_quantities(phi, p), phi, p)
     assert np.array_equal(g - h / p.local_tsr, want, equal_nan=True)
     assert (phi < 0).any() and np.isfinite(want).sum() > 0.9 * p.size
 

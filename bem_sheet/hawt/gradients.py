@@ -8,7 +8,7 @@ At a converged element the inflow angle phi is a root of Ning's residual R(phi, 
 
 per element; the loads per span L(phi, x) then change by dL/dx + dL/dphi d phi/dx (10.3),
 and the rotor totals by the integration weights' own derivatives (10.4-10.5). The partials
-come from forward-mode dual numbers (:mod:`bem_sheet.hawt.dual`) run through the same
+come from forward-mode dual numbers (:mod:`bem_sheet.numerics.dual`) run through the same
 equations the kernel evaluates at the root, with one seed per element input (the inflow
 angle, theta = twist + pitch, the local speed ratio V_y / V_x (eq. 10.11), and sigma' and the
 loss factor F (eq. 10.13), or r, chord, tip and hub radius where the skew or stall-delay
@@ -43,6 +43,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..inputs.case import Case
+from ..numerics.dual import Dual, concatenate, cumsum, where
+from ..numerics.jet import Jet
 from . import fastchain as _fastchain
 from . import stall_delay as _stall_delay
 from .airfoil import (
@@ -63,9 +65,7 @@ from .corrections import (
     prandtl_factor,
     spera_induction,
 )
-from .dual import Dual, concatenate, cumsum, where
 from .geometry import sector_azimuths
-from .jet import Jet
 from .kernel import ElementProblem, force_coefficients, local_solidity
 from .problem import (
     CHUNK_ELEMENTS,

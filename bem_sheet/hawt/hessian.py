@@ -3,7 +3,7 @@
 At a maximum of power over pitch (regions 1.5 and 2.5 of a power curve, eq. O12) the pitch
 moves with the blade as d theta_p / dx = -P_{theta x} / P_{theta theta}. These second
 derivatives are exact here: at each converged element, along the tangent of its solution
-t_theta = (d phi / d theta, 1) (eq. 10.1), a jet (:mod:`bem_sheet.hawt.jet`) carries the
+t_theta = (d phi / d theta, 1) (eq. 10.1), a jet (:mod:`bem_sheet.numerics.jet`) carries the
 element's residual R and torque load Q through the kernel's own equations, giving the mixed
 second partials D^2 f [t_theta, e_k] for every inner input k (phi, theta, chord, and the
 blade's Viterna aspect ratio where the polars depend on it). The second-order implicit
@@ -25,10 +25,10 @@ from typing import Any
 import numpy as np
 
 from ..inputs.case import Case
+from ..numerics.dual import Dual
+from ..numerics.jet import Jet
+from ..numerics.jet import seed as jet_seed
 from . import gradients as _g
-from .dual import Dual
-from .jet import Jet
-from .jet import seed as jet_seed
 from .problem import build_problem
 from .skew import inflow_skew
 

@@ -20,15 +20,32 @@ import numpy as np
 
 from . import stall_delay as _stall_delay
 from .airfoil import AirfoilSet
-from .corrections import (
+from .corrections import effective_k
+from .element import (
     HIGH_INDUCTION,
     axial_induction,
-    effective_k,
     empirical_induction,
+    force_coefficients,
+    hub_loss_exponent,
+    inflow_angle,
+    inplane_force_coefficient,
+    inplane_load_parameter,
+    load_parameter,
+    local_solidity,
+    normal_force_coefficient,
     prandtl_factor,
+    relative_velocity,
+    residual_axial_part,
+    residual_tangential_part,
+    section_loads_per_span,
     tangential_induction,
+    tip_loss_exponent,
 )
 from .workspace import Scratch, WorkViews, thread_scratch
+
+__all__ = ["ElementLoads", "ElementProblem", "ElementState", "Switches", "element_quantities",
+           "element_state", "force_coefficients", "local_solidity", "residual", "residual_from",
+           "residual_parts", "section_loads_per_span", "sin_cos"]
 
 
 @dataclass(frozen=True)
@@ -81,10 +98,11 @@ class ElementProblem:
                 "solidity": local_solidity(self.blades, self.chord, self.r),
                 "local_tsr": self.vy / self.vx,
                 "theta_deg": self.twist_deg + self.pitch_deg,
-                "tip_factor": 0.5 * self.blades * (self.tip_radius - self.r) / self.r,
+                # the Prandtl exponents at |sin phi| = 1: divided by |sin phi| at each phi
+                "tip_factor": tip_loss_exponent(self.blades, self.r, self.tip_radius),
             }
             if self.hub_radius > 0:
-                const["hub_factor"] = 0.5 * self.blades * (self.r - self.hub_radius) / self.hub_radius
+                const["hub_factor"] = hub_loss_exponent(self.blades, self.r, self.hub_radius)
             if self.switches.tip_loss and self.switches.hub_loss and self.hub_radius > 0:
                 # both Prandtl exponents' numerators stacked: one exp and arccos for both
                 const["loss_factors"] = np.stack([const.pop("tip_factor"),
@@ -198,37 +216,6 @@ class ElementState(ElementLoads):
     """Load parameter k' = sigma' C_in-plane / (4 F sin phi cos phi) (-)."""
 
 
-# --------------------------------------------------------------------------- equations
-
-
-def local_solidity(blades: int, chord: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """sigma' = B c / (2 pi r) (docs/theory.md section 1)."""
-    return blades * chord / (2.0 * np.pi * r)
-
-
-def force_coefficients(cl: np.ndarray, cd: np.ndarray, phi: np.ndarray,
-                       sin_phi: np.ndarray | None = None,
-                       cos_phi: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """C_N = CL cos phi + CD sin phi (5.6); C_in-plane = CL sin phi - CD cos phi (5.7)."""
-    s = np.sin(phi) if sin_phi is None else sin_phi
-    c = np.cos(phi) if cos_phi is None else cos_phi
-    return cl * c + cd * s, cl * s - cd * c
-
-
-def section_loads_per_span(v_rel: np.ndarray, cn: np.ndarray, ct: np.ndarray, chord: np.ndarray,
-                           r: np.ndarray, blades: int, rho: float,
-                           cos_cone: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Thrust and torque per unit span (N/m, N m/m): B (1/2) rho V_rel^2 c C_N and
-    B (1/2) rho V_rel^2 c C_in-plane r (Swift eqs 5.10 and 5.11 without dr).
-
-    On a coned or curved blade (docs/theory.md section 7) ``r`` is the torque arm z_az and
-    the thrust is projected to the shaft by ``cos_cone``, per unit arc length.
-    """
-    q = 0.5 * rho * v_rel ** 2 * chord * blades
-    thrust = q * cn if cos_cone is None else q * cn * cos_cone
-    return thrust, q * ct * r
-
-
 # --------------------------------------------------------------------------- kernels
 
 
@@ -257,8 +244,11 @@ def sin_cos(phi: np.ndarray, sin_out: np.ndarray | None = None,
     return d, c
 
 
-def _aero(phi: np.ndarray, p: ElementProblem, reuse: bool = False) -> dict[str, np.ndarray]:
-    """Everything that follows from phi: alpha, CL, CD, C_N, C_in-plane, F, k, kp.
+def element_quantities(phi: np.ndarray, p: ElementProblem, reuse: bool = False
+                       ) -> dict[str, np.ndarray]:
+    """Everything that follows from the inflow angle phi (rad) for the elements of ``p``:
+    F, F_tip, F_hub (-), alpha_deg (deg), cl, cd, cn, ct (C_N, C_in-plane), k, kp (-), and
+    sin and cos of phi; the equations of :mod:`.element` (eqs 5.5-5.7, 7.2, section 3).
 
     With ``reuse`` the arrays are this thread's :class:`Scratch` (valid until the next
     evaluation with ``reuse``): the root finder's inner loop, whose caller holds
@@ -266,32 +256,44 @@ def _aero(phi: np.ndarray, p: ElementProblem, reuse: bool = False) -> dict[str, 
     """
     if not reuse:
         with np.errstate(divide="ignore", invalid="ignore"):
-            return _aero_in(phi, p, WorkViews(None, phi.size))
-    return _aero_in(phi, p, thread_scratch().at(phi.size))
+            return _quantities_into(phi, p, WorkViews(None, phi.size))
+    return _quantities_into(phi, p, thread_scratch().at(phi.size))
 
 
-def _aero_in(phi: np.ndarray, p: ElementProblem, w: WorkViews) -> dict[str, np.ndarray]:
-    """:func:`_aero` with the work arrays from ``w`` and errstate already set."""
-    sw = p.switches
-    const = p._const
-    s, c = sin_cos(phi, w["sin"], w["cos"], w["tmp"])
+#: The former private name of :func:`element_quantities`, until hawt/solvers.py and
+#: hawt/api.py import the public one (a seam the lead closes at merge).
+_aero = element_quantities
+
+
+def _loss_factors(s: np.ndarray, p: ElementProblem, w: WorkViews
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(F, F_tip, F_hub) at sin phi = ``s``: element.prandtl_factor of the exponents
+    element.tip_loss_exponent and hub_loss_exponent, whose phi-free part (their value at
+    |sin phi| = 1, ElementProblem's constants) is divided by |sin phi| here (eq. 7.2)."""
+    sw, const = p.switches, p._const
     abs_s = np.abs(s, out=w["abs_sin"])
-    # Prandtl (section 3), as tip_loss() and hub_loss(), with the constants precomputed
     if "loss_factors" in const:  # tip and hub in one evaluation
         f = np.divide(const["loss_factors"], abs_s, out=w["loss"])
         F_tip, F_hub = prandtl_factor(f, out=f)
-        F = np.multiply(F_tip, F_hub, out=w["F"])
+        return np.multiply(F_tip, F_hub, out=w["F"]), F_tip, F_hub
+    F_tip = prandtl_factor(const["tip_factor"] / abs_s) if sw.tip_loss else None
+    F_hub = prandtl_factor(const["hub_factor"] / abs_s) if sw.hub_loss else None
+    if F_tip is None and F_hub is None:
+        F_tip = F_hub = F = np.ones_like(s)
+    elif F_hub is None:
+        F_hub, F = np.ones_like(s), F_tip
+    elif F_tip is None:
+        F_tip, F = np.ones_like(s), F_hub
     else:
-        F_tip = prandtl_factor(const["tip_factor"] / abs_s) if sw.tip_loss else None
-        F_hub = prandtl_factor(const["hub_factor"] / abs_s) if sw.hub_loss else None
-        if F_tip is None and F_hub is None:
-            F_tip = F_hub = F = np.ones_like(phi)
-        elif F_hub is None:
-            F_hub, F = np.ones_like(phi), F_tip
-        elif F_tip is None:
-            F_tip, F = np.ones_like(phi), F_hub
-        else:
-            F = F_tip * F_hub
+        F = F_tip * F_hub
+    return F, F_tip, F_hub
+
+
+def _quantities_into(phi: np.ndarray, p: ElementProblem, w: WorkViews) -> dict[str, np.ndarray]:
+    """:func:`element_quantities` with the work arrays from ``w`` and errstate already set."""
+    const = p._const
+    s, c = sin_cos(phi, w["sin"], w["cos"], w["tmp"])
+    F, F_tip, F_hub = _loss_factors(s, p, w)
     alpha_deg = np.degrees(phi, out=w["alpha"])
     alpha_deg -= const["theta_deg"]  # eq. 5.5
     if "key_offset" in const:
@@ -301,22 +303,15 @@ def _aero_in(phi: np.ndarray, p: ElementProblem, w: WorkViews) -> dict[str, np.n
         cl, cd = p.airfoils.coefficients(alpha_deg, p.airfoil_index)
     if "sd_fl" in const:  # rotational augmentation of the 2-D polar (theory.md eqs 9.1-9.2)
         cl, cd = _stall_delay.apply(cl, cd, alpha_deg, const)
-    # C_N = CL cos phi + CD sin phi (5.6), C_in-plane = CL sin phi - CD cos phi (5.7)
     tmp = w["tmp"]
-    cn = np.multiply(cl, c, out=w["cn"])
-    cn += np.multiply(cd, s, out=tmp)
-    ct = np.multiply(cl, s, out=w["ct"])
-    ct -= np.multiply(cd, c, out=tmp)
+    cn = normal_force_coefficient(cl, cd, s, c, out=w["cn"], work=tmp)  # 5.6
+    ct = inplane_force_coefficient(cl, cd, s, c, out=w["ct"], work=tmp)  # 5.7
     sigma = const["solidity"]
-    four_f_s = np.multiply(F, s, out=w["four_f_s"])
-    four_f_s *= 4.0
-    k = np.multiply(sigma, cn, out=w["k"])
-    k /= np.multiply(four_f_s, s, out=tmp)  # k = sigma' C_N / (4 F sin^2 phi)
+    k = load_parameter(sigma, cn, F, s, out=w["k"], work=w["four_f_s"])
     if "skew_tan2" in const:  # Glauert's yawed momentum as k_eff (theory.md eqs 9.13-9.14)
         k[...] = effective_k(k, const["skew_tan2"])
-    if sw.tangential_induction:
-        kp = np.multiply(sigma, ct, out=w["kp"])
-        kp /= np.multiply(four_f_s, c, out=tmp)  # k' = sigma' C_T / (4 F sin cos)
+    if p.switches.tangential_induction:
+        kp = inplane_load_parameter(sigma, ct, F, s, c, out=w["kp"], work=tmp)
     else:
         kp = np.zeros_like(phi)
     return dict(F=F, F_tip=F_tip, F_hub=F_hub, alpha_deg=alpha_deg, cl=cl, cd=cd, cn=cn,
@@ -331,13 +326,14 @@ def residual(phi: np.ndarray, p: ElementProblem) -> np.ndarray:
     element's own loads.
     """
     with np.errstate(divide="ignore", invalid="ignore"):
-        return residual_from(_aero(phi, p, reuse=True), phi, p)
+        return residual_from(element_quantities(phi, p, reuse=True), phi, p)
 
 
 def residual_from(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem,
                   out: np.ndarray | None = None) -> np.ndarray:
-    """:func:`residual` from the element quantities ``q = _aero(phi, p)`` already computed
-    (into ``out`` when given): G - H / lambda_r with G and H of :func:`residual_parts`."""
+    """:func:`residual` from the element quantities ``q = element_quantities(phi, p)`` already computed
+    (into ``out`` when given): G - H / lambda_r with G and H of :func:`residual_parts`
+    (element.ning_residual, in place)."""
     g, h = _residual_parts(q, phi, p, out, thread_scratch().at(phi.size)["inv"])
     h /= p.local_tsr
     g -= h
@@ -347,7 +343,7 @@ def residual_from(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem,
 def residual_parts(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem
                    ) -> tuple[np.ndarray, np.ndarray]:
     """Ning's residual as R = G(phi) - H(phi) / lambda_r: G = sin phi/(1 - a) (phi > 0;
-    sin phi (1 - k) for phi <= 0) and H = cos phi (1 - kp), from ``q = _aero(phi, p)``.
+    sin phi (1 - k) for phi <= 0) and H = cos phi (1 - kp), from ``q = element_quantities(phi, p)``.
 
     Neither part depends on the local speed ratio lambda_r, only on phi and the element,
     so one table of G and H serves an element at every tip speed ratio
@@ -372,12 +368,11 @@ def _residual_parts(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem
             a = empirical_induction(k[m], q["F"][m], hi)
             with np.errstate(divide="ignore", invalid="ignore"):
                 inv[m] = 1.0 / (1.0 - a)
-    g = np.multiply(s, inv, out=g_out)
-    h = np.subtract(1.0, kp, out=inv)
-    h *= c
+    g = residual_axial_part(s, inv, out=g_out)
+    h = residual_tangential_part(c, kp, out=inv)
     brake = phi <= 0
     if brake.any():  # propeller brake (Ning 2014): sin phi (1 - k)
-        np.copyto(g, s * (1.0 - k), where=brake)
+        np.copyto(g, residual_axial_part(s, 1.0 - k), where=brake)
     return g, h
 
 
@@ -392,13 +387,11 @@ def element_state(a: np.ndarray, a_prime: np.ndarray, p: ElementProblem) -> Elem
     B (1/2) rho V_rel^2 c C_N and B (1/2) rho V_rel^2 c C_in-plane r (5.10, 5.11)
     without rho and dr (the caller applies them).
     """
-    ax = p.vx * (1.0 - a)
-    tg = p.vy * (1.0 + a_prime)
-    phi = np.arctan2(ax, tg)
-    q = _aero(phi, p)
+    phi = inflow_angle(p.vx, p.vy, a, a_prime)
+    q = element_quantities(phi, p)
     del q["sin"], q["cos"]
     a_new = axial_induction(q["k"], q["F"], phi, p.switches.high_induction)
     ap_new = tangential_induction(q["kp"]) if p.switches.tangential_induction else np.zeros_like(a)
-    v_rel = np.hypot(ax, tg)
+    v_rel = relative_velocity(p.vx, p.vy, a, a_prime)
     return ElementState(a=a, a_prime=a_prime, a_new=a_new, a_prime_new=ap_new, error=a - a_new,
                         error_prime=a_prime - ap_new, phi=phi, v_rel=v_rel, **q)

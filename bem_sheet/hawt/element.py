@@ -1,0 +1,798 @@
+"""The blade-element equations, each written once (docs/theory.md sections 1, 3 and 10.1).
+
+Every equation of one blade element that the solver (:mod:`.kernel`), the derivative passes
+(:mod:`.gradients`, :mod:`.hessian`, :mod:`.fastchain`) and the workbook sheets (BEM.Basic,
+BEM.Refined, Design, Jacobian) evaluate stands here once: the Prandtl tip and hub loss, the
+force coefficients, the load parameters k and k', the axial induction a(k) of momentum theory
+and of each high-induction model with its slope da/dk, Ning's residual and the loads per span.
+
+Each equation is a function written with numpy's ufuncs and Python's operators only, so that
+it runs unchanged on numpy arrays, on floats and on the forward-mode numbers of the
+derivative passes (:class:`bem_sheet.numerics.dual.Dual` and
+:class:`bem_sheet.numerics.jet.Jet`, whose ufuncs apply the chain rule). Where the solver's
+inner loop needs it, a function takes ``out`` (and ``work``) arrays and then writes into them
+(the solver reuses its work arrays, :mod:`.workspace`); without them it allocates, which is
+what the forward-mode numbers need. The operations are the same either way, in the same
+order, so that the results are the same to the last bit.
+
+Each function carries its spreadsheet formula as its attribute ``formula``: a function of the
+cells' references (Excel text) returning the cell's formula, so that the workbook writes the
+same equation as the engine computes (the pattern :data:`HIGH_INDUCTION` set first: each
+high-induction model's function, its formula, its branch point and its slope in one entry).
+``equation`` names the equation in docs/theory.md. :data:`EQUATIONS` lists them all by name.
+
+Symbols: s = sin phi, c = cos phi, B blades, r the element's radius (m), R the tip radius (m),
+R_hub the hub radius (m), sigma' = B c / (2 pi r) the local solidity, F the Prandtl factor.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+#: Every element equation by name (each a function with ``formula`` and ``equation``).
+EQUATIONS: dict[str, Callable[..., Any]] = {}
+
+#: Largest Prandtl exponent evaluated: there exp(-f) < 2e-22 and F = 1.0 to the last bit.
+PRANDTL_EXPONENT_CAP = 50.0
+
+
+def _equation(formula: Callable[..., str], equation: str
+              ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Register a numeric function with its spreadsheet formula and its equation number."""
+
+    def register(fn: Callable[..., Any]) -> Callable[..., Any]:
+        fn.formula = formula  # type: ignore[attr-defined]
+        fn.equation = equation  # type: ignore[attr-defined]
+        EQUATIONS[fn.__name__] = fn
+        return fn
+
+    return register
+
+
+def value(x: Any) -> Any:
+    """The value of a forward-mode number (Dual, Jet), or ``x`` itself."""
+    return getattr(x, "v", x)
+
+
+# --------------------------------------------------------------------------- geometry
+
+
+@_equation(lambda blades, chord, r: f"{blades}*{chord}/(2*PI()*{r})", "section 1")
+def local_solidity(blades: Any, chord: Any, r: Any) -> Any:
+    """Local solidity sigma' = B c / (2 pi r) (-), docs/theory.md section 1.
+
+    Parameters
+    ----------
+    blades : int
+        Number of blades B.
+    chord, r : array_like
+        Chord c and radius r of the element (m).
+    """
+    return blades * chord / (2.0 * np.pi * r)
+
+
+# --------------------------------------------------------------------------- Prandtl
+
+
+@_equation(lambda blades, r, tip_radius, sin_phi:
+           f"{blades}/2*({tip_radius}-{r})/({r}*ABS({sin_phi}))", "eq. 7.2")
+def tip_loss_exponent(blades: Any, r: Any, tip_radius: Any, sin_phi: Any = 1.0) -> Any:
+    """Prandtl's tip-loss exponent f = (B/2)(R - r)/(r |sin phi|) (-), eq. 7.2.
+
+    Parameters
+    ----------
+    blades : int
+        Number of blades B.
+    r, tip_radius : array_like
+        Element radius r and tip radius R (m).
+    sin_phi : array_like, optional
+        sin phi of the inflow angle. The exponent is (B/2)(R - r)/r divided by |sin phi|:
+        the solver evaluates it once at the default 1.0 and divides by |sin phi| at each
+        phi (the same operations, so the same numbers).
+
+    Notes
+    -----
+    Where sin phi = 0 the exponent is inf (the caller holds ``np.errstate``);
+    :func:`prandtl_factor` caps it.
+    """
+    return 0.5 * blades * (tip_radius - r) / r / np.abs(sin_phi)
+
+
+@_equation(lambda blades, r, hub_radius, sin_phi:
+           f"{blades}/2*({r}-{hub_radius})/({hub_radius}*ABS({sin_phi}))", "eq. 7.2")
+def hub_loss_exponent(blades: Any, r: Any, hub_radius: Any, sin_phi: Any = 1.0) -> Any:
+    """Prandtl's hub-loss exponent f = (B/2)(r - R_hub)/(R_hub |sin phi|) (-), eq. 7.2
+    (the AeroDyn/CCBlade form; some texts divide by r).
+
+    Parameters are as :func:`tip_loss_exponent`'s, with ``hub_radius`` R_hub (m).
+    """
+    return 0.5 * blades * (r - hub_radius) / hub_radius / np.abs(sin_phi)
+
+
+@_equation(lambda f: f"2/PI()*ACOS(EXP(-{f}))", "eq. 7.2")
+def prandtl_factor(f: Any, out: np.ndarray | None = None) -> Any:
+    """Prandtl's loss factor F = (2/pi) arccos(exp(-f)) (-) for the exponent f >= 0, eq. 7.2.
+
+    f is capped at :data:`PRANDTL_EXPONENT_CAP` (also where it is inf or nan from a
+    division by sin phi = 0): there exp(-f) < 2e-22 and F is 1.0 to the last bit, and the
+    cap keeps exp clear of slow subnormal results. Every element is evaluated: no masks.
+
+    Parameters
+    ----------
+    f : array_like
+        The exponent (:func:`tip_loss_exponent`, :func:`hub_loss_exponent`).
+    out : numpy.ndarray, optional
+        An array of f's shape (possibly f itself) that receives F.
+    """
+    if not isinstance(f, np.ndarray) or f.ndim == 0:  # a scalar or a forward-mode number
+        return (2.0 / np.pi) * np.arccos(np.exp(-np.fmin(f, PRANDTL_EXPONENT_CAP)))
+    capped = np.fmin(f, PRANDTL_EXPONENT_CAP, out=out)  # fmin: nan -> cap (and no warning)
+    np.negative(capped, out=capped)
+    np.exp(capped, out=capped)
+    np.arccos(capped, out=capped)
+    capped *= 2.0 / np.pi
+    return capped
+
+
+def _prandtl_slope_formula(f: str, times: str = "") -> str:
+    return f"IF({f}>=50,0,2/PI()*EXP(-{f})/SQRT(1-EXP(-2*{f})){times})"
+
+
+@_equation(_prandtl_slope_formula, "eq. 10.15")
+def prandtl_slope(f: Any) -> Any:
+    """dF/df = (2/pi) e^-f / sqrt(1 - e^-2f) of :func:`prandtl_factor` (-), eq. 10.15;
+    0 where f is capped (f >= 50: F is 1 to the last bit there).
+
+    ``prandtl_slope.formula(f, times)`` puts the factor ``times`` (Excel text starting with
+    ``*``) inside the IF: the Jacobian sheet's dF/dphi = dF/df (-f cos phi / sin phi).
+    """
+    e = np.exp(-np.fmin(f, PRANDTL_EXPONENT_CAP))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(f < PRANDTL_EXPONENT_CAP, (2.0 / np.pi) * e / np.sqrt(1.0 - e * e), 0.0)
+
+
+def tip_loss(blades: int, r: np.ndarray, tip_radius: float, phi: np.ndarray,
+             sin_phi: np.ndarray | None = None) -> np.ndarray:
+    """Prandtl's tip loss F_tip (-) at the inflow angle ``phi`` (rad), eq. 7.2:
+    :func:`prandtl_factor` of :func:`tip_loss_exponent`."""
+    s = np.sin(phi) if sin_phi is None else sin_phi
+    with np.errstate(divide="ignore"):
+        return prandtl_factor(tip_loss_exponent(blades, r, tip_radius, s))
+
+
+def hub_loss(blades: int, r: np.ndarray, hub_radius: float, phi: np.ndarray,
+             sin_phi: np.ndarray | None = None) -> np.ndarray:
+    """Prandtl's hub loss F_hub (-) at the inflow angle ``phi`` (rad), eq. 7.2:
+    :func:`prandtl_factor` of :func:`hub_loss_exponent`."""
+    s = np.sin(phi) if sin_phi is None else sin_phi
+    with np.errstate(divide="ignore"):
+        return prandtl_factor(hub_loss_exponent(blades, r, hub_radius, s))
+
+
+# --------------------------------------------------------------------------- angles
+
+
+@_equation(lambda vx, vy, a, a_prime: f"DEGREES(ATAN2({vy}*(1+{a_prime}),{vx}*(1-{a})))",
+           "eqs 5.3, 7.1.a")
+def inflow_angle(vx: Any, vy: Any, a: Any, a_prime: Any) -> Any:
+    """Inflow angle phi = atan2(V_x (1 - a), V_y (1 + a')) (rad), eqs 5.3 and 7.1.a.
+
+    V_x and V_y (m/s) are the wind's axial and in-plane speeds at the element (V and
+    omega r on a flat rotor, section 7 otherwise); the formula returns degrees.
+    """
+    return np.arctan2(vx * (1.0 - a), vy * (1.0 + a_prime))
+
+
+@_equation(lambda wind, a, omega, r: f"DEGREES(ATAN({wind}*(1-{a})/({omega}*{r})))", "eq. 5.3")
+def basic_inflow_angle(wind: Any, a: Any, omega: Any, r: Any) -> Any:
+    """Swift's basic inflow angle phi = atan(V (1 - a) / (omega r)) (rad), eq. 5.3
+    (BEM.Basic; the formula returns degrees)."""
+    return np.arctan(wind * (1.0 - a) / (omega * r))
+
+
+@_equation(lambda phi_deg, pitch_deg, twist_deg: f"{phi_deg}-({pitch_deg}+{twist_deg})",
+           "eq. 5.5")
+def angle_of_attack(phi_deg: Any, pitch_deg: Any, twist_deg: Any) -> Any:
+    """Angle of attack alpha = phi - (pitch + twist) (deg), eq. 5.5."""
+    return phi_deg - (pitch_deg + twist_deg)
+
+
+# --------------------------------------------------------------------------- forces
+
+
+@_equation(lambda cl, cd, sin_phi, cos_phi: f"{cl}*{cos_phi}+{cd}*{sin_phi}", "eq. 5.6")
+def normal_force_coefficient(cl: Any, cd: Any, sin_phi: Any, cos_phi: Any,
+                             out: np.ndarray | None = None,
+                             work: np.ndarray | None = None) -> Any:
+    """Normal (thrust-wise) force coefficient C_N = C_L cos phi + C_D sin phi (-), eq. 5.6.
+
+    ``out`` receives C_N, ``work`` the temporary, where given. The formula applied to the
+    slopes dC_L/dalpha, dC_D/dalpha gives dC_N/dalpha (eq. 10.14).
+    """
+    cn = np.multiply(cl, cos_phi, out=out)
+    cn += np.multiply(cd, sin_phi, out=work)
+    return cn
+
+
+@_equation(lambda cl, cd, sin_phi, cos_phi: f"{cl}*{sin_phi}-{cd}*{cos_phi}", "eq. 5.7")
+def inplane_force_coefficient(cl: Any, cd: Any, sin_phi: Any, cos_phi: Any,
+                              out: np.ndarray | None = None,
+                              work: np.ndarray | None = None) -> Any:
+    """In-plane (torque-wise) force coefficient C_in-plane = C_L sin phi - C_D cos phi (-),
+    eq. 5.7. ``out`` and ``work`` as :func:`normal_force_coefficient`'s."""
+    ct = np.multiply(cl, sin_phi, out=out)
+    ct -= np.multiply(cd, cos_phi, out=work)
+    return ct
+
+
+def force_coefficients(cl: Any, cd: Any, phi: Any, sin_phi: Any = None,
+                       cos_phi: Any = None) -> tuple[Any, Any]:
+    """(C_N, C_in-plane) at the inflow angle ``phi`` (rad): eqs 5.6 and 5.7."""
+    s = np.sin(phi) if sin_phi is None else sin_phi
+    c = np.cos(phi) if cos_phi is None else cos_phi
+    return normal_force_coefficient(cl, cd, s, c), inplane_force_coefficient(cl, cd, s, c)
+
+
+# --------------------------------------------------------------------------- load parameters
+
+
+def _load_parameter_formula(sigma: str, cn: str, F: str | None, sin_phi: str) -> str:
+    if F is None:  # BEM.Basic: no loss factor
+        return f"{sigma}*{cn}/(4*{sin_phi}^2)"
+    return f"{sigma}*{cn}/(4*{F}*{sin_phi}^2)"
+
+
+@_equation(_load_parameter_formula, "section 3")
+def load_parameter(sigma: Any, cn: Any, F: Any, sin_phi: Any,
+                   out: np.ndarray | None = None, work: np.ndarray | None = None) -> Any:
+    """The element's axial load parameter k = sigma' C_N / (4 F sin^2 phi) (-), section 3:
+    momentum theory gives a = k / (1 + k) (Swift's eq. 5.8 with F).
+
+    ``out`` receives k, ``work`` the temporary 4 F sin^2 phi, where given. The formula with
+    ``F=None`` is BEM.Basic's (no loss factor).
+    """
+    k = np.multiply(sigma, cn, out=out)
+    den = np.multiply(F, sin_phi, out=work)
+    den *= 4.0
+    den *= sin_phi
+    k /= den
+    return k
+
+
+@_equation(lambda sigma, ct, F, sin_phi, cos_phi:
+           f"{sigma}*{ct}/(4*{F}*{sin_phi}*{cos_phi})", "section 3, eq. 7.1")
+def inplane_load_parameter(sigma: Any, ct: Any, F: Any, sin_phi: Any, cos_phi: Any,
+                           out: np.ndarray | None = None,
+                           work: np.ndarray | None = None) -> Any:
+    """The element's tangential load parameter k' = sigma' C_in-plane / (4 F sin phi cos phi)
+    (-), section 3: eq. 7.1 reads a' = k' / (1 - k'). ``out``, ``work`` as
+    :func:`load_parameter`'s."""
+    kp = np.multiply(sigma, ct, out=out)
+    den = np.multiply(F, sin_phi, out=work)
+    den *= 4.0
+    den *= cos_phi
+    kp /= den
+    return kp
+
+
+def load_parameter_phi_slope_formula(sigma: str, cn_phi: str, F: str, sin_phi: str,
+                                     cos_phi: str, k: str, F_phi: str) -> str:
+    """dk/dphi = sigma' / (4 F s^2) dC_N/dphi - k (F_phi / F + 2 c / s), eq. 10.16
+    (``cn_phi`` the text of dC_N/dphi, eq. 10.14)."""
+    return (f"{sigma}/(4*{F}*{sin_phi}^2)*({cn_phi})-{k}*({F_phi}/{F}+2*{cos_phi}/{sin_phi})")
+
+
+def inplane_load_parameter_phi_slope_formula(sigma: str, ct_phi: str, F: str, sin_phi: str,
+                                             cos_phi: str, kp: str, F_phi: str) -> str:
+    """dk'/dphi = sigma' / (4 F s c) dC_T/dphi - k' (F_phi / F + c / s - s / c), eq. 10.16."""
+    return (f"{sigma}/(4*{F}*{sin_phi}*{cos_phi})*({ct_phi})"
+            f"-{kp}*({F_phi}/{F}+{cos_phi}/{sin_phi}-{sin_phi}/{cos_phi})")
+
+
+# --------------------------------------------------------------------------- induction
+
+
+@_equation(lambda k: f"{k}/(1+{k})", "eq. 5.8, section 3")
+def momentum_induction(k: Any) -> Any:
+    """Axial induction of momentum theory a = k / (1 + k) (-): Swift's eq. 5.8 with F."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return k / (1.0 + k)
+
+
+@_equation(lambda k: f"1/(1+{k})^2", "eq. 10.17")
+def momentum_induction_slope(k: Any) -> Any:
+    """da/dk = 1 / (1 + k)^2 of :func:`momentum_induction` (-), eq. 10.17."""
+    return 1.0 / ((1.0 + k) * (1.0 + k))
+
+
+@_equation(lambda sigma, cn, sin_phi: f"1/(1+4*{sin_phi}^2/({sigma}*{cn}))", "eq. 5.8")
+def swift_induction(sigma: Any, cn: Any, sin_phi: Any) -> Any:
+    """Swift's basic a = 1 / (1 + 4 sin^2 phi / (sigma' C_N)) (-), eq. 5.8 (BEM.Basic:
+    :func:`momentum_induction` with F = 1, written as Swift writes it)."""
+    return 1.0 / (1.0 + 4.0 * sin_phi * sin_phi / (sigma * cn))
+
+
+@_equation(lambda k: f"IF({k}>1,{k}/({k}-1),0)", "section 3 (Ning 2014)")
+def brake_induction(k: Any) -> Any:
+    """Axial induction in the propeller-brake state (phi < 0; Ning 2014): a = k / (k - 1)
+    for k > 1, else 0 (no physical solution; the residual still brackets) (-)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(k > 1.0, k / (k - 1.0), 0.0 * k)
+
+
+@_equation(lambda k: f"IF({k}>1,-1/({k}-1)^2,0)", "eq. 10.17")
+def brake_induction_slope(k: Any) -> Any:
+    """da/dk of :func:`brake_induction`: -1 / (k - 1)^2 for k > 1, else 0 (-)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(k > 1.0, -1.0 / ((k - 1.0) * (k - 1.0)), 0.0 * k)
+
+
+@_equation(lambda kp: f"{kp}/(1-{kp})", "eq. 7.1")
+def tangential_induction(kp: Any) -> Any:
+    """Tangential induction a' = k' / (1 - k') (-), Swift's eq. 7.1."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return kp / (1.0 - kp)
+
+
+# ----------------------------------------------------- high induction: Buhl
+
+
+def _buhl_terms(k: Any, F: Any) -> tuple[Any, Any, Any, Any]:
+    """u = 2Fk, g1 = u - (10/9 - F), g2 = max(u - F(4/3 - F), 0), g3 = u - (25/9 - 2F)."""
+    fk2 = 2.0 * F * k
+    return (fk2, fk2 - (10.0 / 9.0 - F), np.maximum(fk2 - F * (4.0 / 3.0 - F), 0.0),
+            fk2 - (25.0 / 9.0 - 2.0 * F))
+
+
+def _buhl_terms_formula(k: str, F: str) -> tuple[str, str, str]:
+    return (f"(2*{F}*{k}-(10/9-{F}))", f"MAX(2*{F}*{k}-{F}*(4/3-{F}),0)",
+            f"(2*{F}*{k}-(25/9-2*{F}))")
+
+
+#: |g3| below which Buhl's quadratic is solved as the linear equation it degenerates to.
+BUHL_LINEAR_G3 = 1e-6
+
+
+def buhl_induction(k: Any, F: Any) -> Any:
+    """Axial induction on Buhl's empirical branch (-) (NREL/TP-500-36834; section 3).
+
+    Solves 4 F k (1-a)^2 = 8/9 + (4F - 40/9) a + (50/9 - 4F) a^2 for the root below 1:
+    a = (g1 - sqrt(g2)) / g3 with g1 = 2Fk - (10/9 - F), g2 = 2Fk - F(4/3 - F),
+    g3 = 2Fk - (25/9 - 2F); as g3 -> 0 the quadratic degenerates to a linear equation.
+
+    On forward-mode numbers g1 - sqrt(g2) cancels as g3 -> 0, and the derivative loses its
+    digits twice over (a_F in the 4th digit at g3 = 7e-5): the derivatives then come from
+    the equal form a = (2Fk - 4/9) / (g1 + sqrt(g2)) (g1^2 - g2 = g3 (2Fk - 4/9)) wherever
+    g1 > 0 (its denominator then at least g1), the value from the form above.
+    """
+    fk2, g1, g2, g3 = _buhl_terms(k, F)
+    small = np.abs(g3) < BUHL_LINEAR_G3
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if not np.any(small) and isinstance(fk2, np.ndarray | float):
+            return (g1 - np.sqrt(g2)) / g3  # the solver's inner loop, nearly always
+        quad = (g1 - np.sqrt(g2)) / np.where(small, 1.0, g3)
+        lin = (fk2 - 4.0 / 9.0) / (2.0 * np.where(small, g1, 1.0))
+        a = np.where(small, lin, quad)
+        if isinstance(fk2, np.ndarray | float):
+            return a
+        pos = g1 > 0
+        stable = (fk2 - 4.0 / 9.0) / (np.where(pos, g1, 1.0) + np.sqrt(g2))
+        chosen = np.where(pos, stable, a)
+    return chosen + (value(a) - value(chosen))
+
+
+def _buhl_formula(k: str, F: str, cells: dict[str, str]) -> dict[str, str]:
+    g1, g2, g3 = _buhl_terms_formula(k, F)
+    return {"a": f"IF(ABS({g3})<1E-6,(2*{F}*{k}-4/9)/(2*{g1}),({g1}-SQRT({g2}))/{g3})"}
+
+
+def buhl_slope(k: Any, F: Any, a: Any) -> tuple[Any, Any]:
+    """(da/dk, da/dF) on Buhl's branch at (k, F), ``a`` its a (eq. 10.17).
+
+    Where g1 > 0 from the cancellation-free form a_s = (2Fk - 4/9)/D, D = g1 + sqrt(g2),
+    h = 1/(2 sqrt(g2)): da/dk = 2F (1 - a_s (1 + h)) / D, da/dF = (2k - a_s ((2k + 1) +
+    h (2k - 4/3 + 2F))) / D; otherwise from the quadratic's form, and at |g3| < 1e-6 from
+    the linear limit.
+    """
+    fk2, g1, g2, g3 = _buhl_terms(k, F)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sq = np.sqrt(g2)
+        D = g1 + sq
+        half = 0.5 / sq
+        a_s = (fk2 - 4.0 / 9.0) / D
+        g2_F = 2.0 * k - 4.0 / 3.0 + 2.0 * F
+        stable_k = 2.0 * F * (1.0 - a_s * (1.0 + half)) / D
+        stable_F = (2.0 * k - a_s * ((2.0 * k + 1.0) + half * g2_F)) / D
+        lin_k = F * (1.0 - 2.0 * a) / g1
+        lin_F = (k - a * (2.0 * k + 1.0)) / g1
+        quad_k = 2.0 * F * (1.0 - 1.0 / (2.0 * sq) - a) / g3
+        quad_F = ((2.0 * k + 1.0) - g2_F / (2.0 * sq) - a * (2.0 * k + 2.0)) / g3
+    pos, small = g1 > 0, np.abs(g3) < BUHL_LINEAR_G3
+    return (np.where(pos, stable_k, np.where(small, lin_k, quad_k)),
+            np.where(pos, stable_F, np.where(small, lin_F, quad_F)))
+
+
+def _buhl_slope_formula(k: str, F: str, a: str) -> tuple[str, str]:
+    g1, g2, g3 = _buhl_terms_formula(k, F)
+    D = f"({g1}+SQRT({g2}))"
+    h = f"(1/(2*SQRT({g2})))"
+    a_s = f"((2*{F}*{k}-4/9)/{D})"
+    a_k = (f"IF({g1}>0,2*{F}*(1-{a_s}*(1+{h}))/{D},"
+           f"IF(ABS({g3})<1E-6,{F}*(1-2*{a})/{g1},"
+           f"2*{F}*(1-1/(2*SQRT({g2}))-{a})/{g3}))")
+    a_F = (f"IF({g1}>0,(2*{k}-{a_s}*((2*{k}+1)+{h}*(2*{k}-4/3+2*{F})))/{D},"
+           f"IF(ABS({g3})<1E-6,({k}-{a}*(2*{k}+1))/{g1},"
+           f"((2*{k}+1)-(2*{k}-4/3+2*{F})/(2*SQRT({g2}))-{a}*(2*{k}+2))/{g3}))")
+    return a_k, a_F
+
+
+@_equation(lambda a, F: f"8/9+(4*{F}-40/9)*{a}+(50/9-4*{F})*{a}^2", "section 3 (Buhl 2005)")
+def buhl_thrust(a: Any, F: Any = 1.0) -> Any:
+    """Buhl's empirical thrust coefficient C_T = 8/9 + (4F - 40/9) a + (50/9 - 4F) a^2 (-)
+    (NREL/TP-500-36834; section 3), tangent to momentum theory's at a = 0.4."""
+    return 8.0 / 9.0 + (4.0 * F - 40.0 / 9.0) * a + (50.0 / 9.0 - 4.0 * F) * a * a
+
+
+@_equation(lambda a, F: f"4*{a}*{F}*(1-{a})", "eq. 3.9, section 3")
+def momentum_thrust(a: Any, F: Any = 1.0) -> Any:
+    """Momentum theory's thrust coefficient C_T = 4 a F (1 - a) (-), eq. 3.9 with F."""
+    return 4.0 * F * a * (1.0 - a)
+
+
+# ----------------------------------------------------- high induction: Spera
+
+#: Spera's critical induction factor a_c (Spera 1994; Hansen, Aerodynamics of WT).
+SPERA_AC = 0.2
+
+
+def spera_induction(k: Any, F: Any = None) -> Any:
+    """Axial induction on Spera's branch, CT = 4F[a_c^2 + (1 - 2a_c) a] for a > a_c = 0.2 (-).
+
+    With the element CT = 4 F k (1-a)^2: k a^2 - (2k + 1 - 2a_c) a + (k - a_c^2) = 0.
+    """
+    b = 2.0 * k + 1.0 - 2.0 * SPERA_AC
+    disc = 4.0 * k * (1.0 - SPERA_AC) ** 2 + (1.0 - 2.0 * SPERA_AC) ** 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (b - np.sqrt(disc)) / (2.0 * k)
+
+
+def _spera_formula(k: str, F: str, cells: dict[str, str]) -> dict[str, str]:
+    ac = SPERA_AC
+    return {"a": f"((2*{k}+1-2*{ac!r})-SQRT(4*{k}*(1-{ac!r})^2+(1-2*{ac!r})^2))/(2*{k})"}
+
+
+def spera_slope(k: Any, F: Any, a: Any) -> tuple[Any, None]:
+    """(da/dk, None) on Spera's branch (eq. 10.17):
+    da/dk = (1 - (1 - a_c)^2 / sqrt(4k (1 - a_c)^2 + (1 - 2a_c)^2) - a) / k."""
+    ac = SPERA_AC
+    disc = 4.0 * k * (1.0 - ac) ** 2 + (1.0 - 2.0 * ac) ** 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (1.0 - (1.0 - ac) ** 2 / np.sqrt(disc) - a) / k, None
+
+
+def _spera_slope_formula(k: str, F: str, a: str) -> tuple[str, str]:
+    ac = repr(SPERA_AC)
+    return f"(1-(1-{ac})^2/SQRT(4*{k}*(1-{ac})^2+(1-2*{ac})^2)-{a})/{k}", "0"
+
+
+# ----------------------------------------------------- high induction: Glauert
+
+#: Newton steps of the Glauert cubic (from the start below, 4 steps give 3.4e-15 relative
+#: in b = 1 - a over k in (1/2, 1e6], checked against brentq in the tests).
+GLAUERT_NEWTON_STEPS = 4
+
+
+def glauert_start(k: np.ndarray) -> np.ndarray:
+    """The start of Newton's method for b = 1 - a on Glauert's branch: the root of the
+    cubic's quadratic part, 4/(3 + sqrt(32k - 23)), at most 2/3 (its value at k = 1/2).
+    The cubic is positive there (it equals 3 b^3), so Newton's steps approach the root
+    from above and, the cubic being convex there, never overshoot."""
+    return np.minimum(2.0 / 3.0, 4.0 / (3.0 + np.sqrt(np.maximum(32.0 * k - 23.0, 0.0))))
+
+
+def glauert_newton(b: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """One Newton step on g(b) = 3b^3 + 4(k-1)b^2 + 3b - 2 (Glauert's cubic in b = 1 - a)."""
+    g = ((3.0 * b + 4.0 * (k - 1.0)) * b + 3.0) * b - 2.0
+    dg = (9.0 * b + 8.0 * (k - 1.0)) * b + 3.0
+    return b - g / dg
+
+
+def glauert_iterates(k: np.ndarray) -> list[np.ndarray]:
+    """b = 1 - a after each Newton step on Glauert's cubic (the workbook's helper cells),
+    for k taken as max(k, 1/2)."""
+    kk = np.maximum(np.asarray(k, dtype=float), 0.5)
+    b = glauert_start(kk)
+    out = []
+    for _ in range(GLAUERT_NEWTON_STEPS):
+        b = glauert_newton(b, kk)
+        out.append(b)
+    return out
+
+
+def glauert_induction(k: np.ndarray, F: np.ndarray | None = None) -> np.ndarray:
+    """Axial induction on Glauert's empirical branch, CT = 4aF[1 - a(5 - 3a)/4], a > 1/3 (-).
+
+    With the element CT = 4 F k (1-a)^2 this is the cubic
+    (3/4) a^3 - (5/4 + k) a^2 + (1 + 2k) a - k = 0; in b = 1 - a it reads
+    g(b) = 3b^3 + 4(k-1)b^2 + 3b - 2 = 0, whose one root in (0, 2/3) for k > 1/2 keeps
+    every digit as k grows (b ~ 1/sqrt(2k); Cardano's form in a loses them all by
+    k ~ 1e6). Solved by :data:`GLAUERT_NEWTON_STEPS` Newton steps from
+    :func:`glauert_start`, exactly as the workbook's helper cells do. k below 1/2 is
+    taken as 1/2 (a = 1/3, where the branch meets momentum theory).
+    """
+    return 1.0 - glauert_iterates(k)[-1]
+
+
+def _glauert_formula(k: str, F: str, cells: dict[str, str]) -> dict[str, str]:
+    kk = f"MAX({k},0.5)"
+    start = f"MIN(2/3,4/(3+SQRT(MAX(32*{kk}-23,0))))"
+
+    def newton(b: str) -> str:
+        return (f"{b}-(((3*{b}+4*({kk}-1))*{b}+3)*{b}-2)/((9*{b}+8*({kk}-1))*{b}+3)")
+
+    out = {}
+    prev = start
+    for n in range(1, GLAUERT_NEWTON_STEPS + 1):
+        out[f"glauert_b{n}"] = newton(prev if n == 1 else cells[f"glauert_b{n - 1}"])
+        prev = cells[f"glauert_b{n}"]
+    out["a"] = f"1-{cells[f'glauert_b{GLAUERT_NEWTON_STEPS}']}"
+    return out
+
+
+def glauert_slope(k: Any, F: Any, a: Any) -> tuple[Any, None]:
+    """(da/dk, None) on Glauert's branch through its converged cubic g(b, k) = 0, b = 1 - a
+    (eq. 10.8): da/dk = -db/dk = 4 b^2 / (9 b^2 + 8 (k - 1) b + 3) for k > 1/2, else 0.
+    Runs on forward-mode numbers (the second-order pass evaluates it on inner duals)."""
+    b = 1.0 - a
+    kk = np.maximum(k, 0.5)
+    return np.where(k > 0.5, 4.0 * b * b / ((9.0 * b + 8.0 * (kk - 1.0)) * b + 3.0),
+                    0.0 * k), None
+
+
+def _glauert_slope_formula(k: str, F: str, a: str) -> tuple[str, str]:
+    return f"4*(1-{a})^2/((9*(1-{a})+8*({k}-1))*(1-{a})+3)", "0"
+
+
+# ----------------------------------------------------- the table of the corrections
+
+
+def _momentum_slope(k: Any, F: Any, a: Any) -> tuple[Any, None]:
+    return momentum_induction_slope(k), None
+
+
+@dataclass(frozen=True)
+class HighInduction:
+    """One high-induction (turbulent-wake) correction, everything about it in one place.
+
+    ``branch_k``: the load parameter k = sigma' C_N / (4 F sin^2 phi) past which the
+    empirical branch replaces momentum theory (a = k/(1+k) below it). ``induction(k, F)``:
+    a on the branch (vectorized). ``sheet(k, F, cells)``: the spreadsheet formulas, given
+    the cell references of k, F and of the helper cells named in ``helpers``; returns the
+    helper cells' formulas and ``"a"``. ``slope(k, F, a)``: (da/dk, da/dF or None) on the
+    branch (eq. 10.17), ``slope_formula(k, F, a)`` their formulas.
+    """
+
+    name: str
+    branch_k: float
+    source: str
+    induction: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None
+    sheet: Callable[[str, str, dict[str, str]], dict[str, str]] | None = None
+    helpers: tuple[tuple[str, str], ...] = ()  # (key, column header)
+    branch_formula: str = ""  # the branch point as the sheet writes it
+    helper_values: Callable[[np.ndarray, np.ndarray], dict[str, np.ndarray]] | None = None
+    slope: Callable[[Any, Any, Any], tuple[Any, Any]] = _momentum_slope
+    slope_formula: Callable[[str, str, str], tuple[str, str]] | None = None
+
+
+#: The high-induction corrections by name (the case key ``model.high_induction``, the
+#: workbook's drop-down list and the solver all read this one table).
+HIGH_INDUCTION: dict[str, HighInduction] = {m.name: m for m in (
+    HighInduction("none", math.inf, "momentum theory only (Swift eq. 5.8)"),
+    HighInduction("glauert", 0.5, "Glauert's empirical CT = 4aF[1 - a(5-3a)/4] for a > 1/3 "
+                  "(Hansen 2008 eq. 6.38), Newton on the cubic in 1 - a",
+                  glauert_induction, _glauert_formula,
+                  tuple((f"glauert_b{n}", f"Glauert: 1 - a, Newton step {n}")
+                        for n in range(1, GLAUERT_NEWTON_STEPS + 1)), "0.5",
+                  lambda k, F: {f"glauert_b{n + 1}": b for n, b in enumerate(glauert_iterates(k))},
+                  glauert_slope, _glauert_slope_formula),
+    HighInduction("buhl", 2.0 / 3.0, "Buhl (2005), NREL/TP-500-36834: CT = 8/9 + (4F - 40/9)a "
+                  "+ (50/9 - 4F)a^2 for a > 0.4", buhl_induction, _buhl_formula, (), "2/3",
+                  None, buhl_slope, _buhl_slope_formula),
+    HighInduction("spera", SPERA_AC / (1.0 - SPERA_AC), "Spera (1994): CT = 4F[a_c^2 + "
+                  f"(1 - 2a_c)a] for a > a_c = {SPERA_AC:g}", spera_induction, _spera_formula, (),
+                  f"{SPERA_AC!r}/(1-{SPERA_AC!r})", None, spera_slope, _spera_slope_formula),
+)}
+
+
+def empirical_induction(k: Any, F: Any, high_induction: str) -> Any:
+    """a on the high-induction branch named, for k past its branch point (-)."""
+    model = HIGH_INDUCTION[high_induction]
+    if model.induction is None:
+        return momentum_induction(k)
+    return model.induction(k, F)
+
+
+def axial_induction(k: np.ndarray, F: np.ndarray, phi: np.ndarray,
+                    high_induction: str = "none") -> np.ndarray:
+    """Axial induction factor a (-) from k = sigma' C_N / (4 F sin^2 phi), section 3.
+
+    phi > 0 (windmill): momentum a = k/(1+k), or past the branch point the chosen
+    high-induction correction. phi < 0 (propeller brake, Ning 2014): a = k/(k-1) for
+    k > 1, else 0 (no physical solution; the residual still brackets).
+    """
+    k = np.asarray(k, dtype=float)
+    a = momentum_induction(k)
+    if high_induction != "none":
+        m = k > HIGH_INDUCTION[high_induction].branch_k
+        if np.any(m):
+            a[m] = empirical_induction(k[m], np.broadcast_to(F, k.shape)[m], high_induction)
+    brake = phi < 0
+    if brake.any():
+        a[brake] = brake_induction(k[brake])
+    return a
+
+
+def axial_induction_formula(phi_deg: str, k: str, F: str, high_induction: str,
+                            helper_cells: dict[str, str]) -> dict[str, str]:
+    """BEM.Refined's a_new (eq. 5.8 with section 3): momentum theory, or past its branch
+    point the correction named in the switch cell ``high_induction``, or the brake's branch
+    where phi < 0. Returns the helper cells' formulas (Glauert's Newton steps, by key) and
+    ``"a_new"``; ``helper_cells`` maps the helpers' keys to their cells."""
+    out: dict[str, str] = {}
+    a_new = momentum_induction.formula(k)
+    for model in reversed(HIGH_INDUCTION.values()):
+        if model.sheet is None:
+            continue
+        forms = model.sheet(k, F, {key: helper_cells.get(key, "") for key, _ in model.helpers})
+        for key, _ in model.helpers:
+            out[key] = forms[key]
+        a_new = (f'IF(AND({high_induction}="{model.name}",{k}>{model.branch_formula}),'
+                 f'{forms["a"]},{a_new})')
+    out["a_new"] = f'IF({phi_deg}<0,{brake_induction.formula(k)},{a_new})'
+    return out
+
+
+def basic_axial_induction_formula(phi_deg: str, sigma: str, cn: str, sin_phi: str) -> str:
+    """BEM.Basic's a_new: Swift's eq. 5.8, or for phi < 0 (propeller brake) Ning's branch."""
+    k = load_parameter.formula(sigma, cn, None, sin_phi)
+    return f"IF({phi_deg}<0,{brake_induction.formula(k)},{swift_induction.formula(sigma, cn, sin_phi)})"
+
+
+#: The branches whose slopes the Jacobian sheet's da/dk formula names, in its order.
+SLOPE_FORMULA_ORDER = ("buhl", "glauert", "spera")
+
+
+def branch_formula(phi_deg: str, k: str, high_induction: str) -> str:
+    """The branch of a(k) an element is on (eq. 10.17), as text: "brake" where phi <= 0,
+    else the correction named in the switch cell where k is past its branch point, else
+    "momentum"."""
+    br = '"momentum"'
+    for model in reversed(HIGH_INDUCTION.values()):
+        if model.sheet is None:
+            continue
+        br = (f'IF(AND({high_induction}="{model.name}",{k}>{model.branch_formula}),'
+              f'"{model.name}",{br})')
+    return f'IF({phi_deg}<=0,"brake",{br})'
+
+
+def induction_slope_formulas(branch: str, k: str, F: str, a: str) -> tuple[str, str]:
+    """(da/dk, da/dF) as formulas of the branch cell ``branch`` (:func:`branch_formula`'s
+    text), k, F and a (eq. 10.17): each correction's ``slope_formula``, the brake's and
+    momentum theory's."""
+    a_k = (f"IF({branch}=\"brake\",{brake_induction_slope.formula(k)},"
+           f"{momentum_induction_slope.formula(k)})")
+    a_F = "0"
+    for name in reversed(SLOPE_FORMULA_ORDER):
+        s_k, s_F = HIGH_INDUCTION[name].slope_formula(k, F, a)
+        a_k = f'IF({branch}="{name}",{s_k},{a_k})'
+        if s_F != "0":
+            a_F = f'IF({branch}="{name}",{s_F},{a_F})'
+    return a_k, a_F
+
+
+def induction_slope(k: np.ndarray, F: np.ndarray, a: np.ndarray, phi: np.ndarray,
+                    high_induction: str) -> tuple[np.ndarray, np.ndarray]:
+    """(da/dk, da/dF) (-) of :func:`axial_induction` at (k, F), ``a`` its value (eq. 10.17):
+    momentum theory's, the branch's past its branch point, the brake's where phi < 0."""
+    k = np.asarray(k, dtype=float)
+    a_k = momentum_induction_slope(k)
+    a_F = np.zeros_like(k)
+    model = HIGH_INDUCTION[high_induction]
+    if model.induction is not None:
+        m = k > model.branch_k
+        if np.any(m):
+            s_k, s_F = model.slope(k[m], np.broadcast_to(F, k.shape)[m], np.asarray(a)[m])
+            a_k[m] = s_k
+            if s_F is not None:
+                a_F[m] = s_F
+    brake = np.asarray(phi) < 0
+    if brake.any():
+        a_k[brake] = brake_induction_slope(k[brake])
+        a_F[brake] = 0.0
+    return a_k, a_F
+
+
+# --------------------------------------------------------------------------- Ning's residual
+
+
+@_equation(lambda sin_phi, inv: f"{sin_phi}*{inv}", "section 3, eq. 10.18")
+def residual_axial_part(sin_phi: Any, inv: Any, out: np.ndarray | None = None) -> Any:
+    """G = sin phi I of Ning's residual R = G - H / lambda_r (-), I = 1/(1 - a) (phi > 0;
+    1 + k on momentum theory's branch) or 1 - k (phi <= 0, the propeller brake)."""
+    return np.multiply(sin_phi, inv, out=out)
+
+
+@_equation(lambda cos_phi, kp: f"{cos_phi}*(1-{kp})", "section 3, eq. 10.18")
+def residual_tangential_part(cos_phi: Any, kp: Any, out: np.ndarray | None = None) -> Any:
+    """H = cos phi (1 - k') of Ning's residual R = G - H / lambda_r (-)."""
+    h = np.subtract(1.0, kp, out=out)
+    h *= cos_phi
+    return h
+
+
+@_equation(lambda sin_phi, cos_phi, inv, kp, lam: f"{sin_phi}*{inv}-{cos_phi}*(1-{kp})/{lam}",
+           "section 3, eq. 10.18")
+def ning_residual(sin_phi: Any, cos_phi: Any, inv: Any, kp: Any, lam: Any) -> Any:
+    """Ning's residual R(phi) = sin phi I - cos phi (1 - k') / lambda_r (-) (Ning 2014;
+    section 3, eq. 10.18): zero where eqs 5.3-5.8, 7.1 and 7.1.a all hold. I as
+    :func:`residual_axial_part`'s, lambda_r = V_y / V_x the local speed ratio."""
+    return residual_axial_part(sin_phi, inv) - residual_tangential_part(cos_phi, kp) / lam
+
+
+def residual_inverse_formula(branch: str, k: str, a: str) -> str:
+    """I of Ning's residual on the branch the cell ``branch`` names (eq. 10.18)."""
+    return f'IF({branch}="brake",1-{k},IF({branch}="momentum",1+{k},1/(1-{a})))'
+
+
+# --------------------------------------------------------------------------- loads
+
+
+@_equation(lambda v_axial, a, sin_phi: f"{v_axial}*(1-{a})/{sin_phi}", "eqs 5.4, 7.1.a")
+def relative_velocity(vx: Any, vy: Any, a: Any, a_prime: Any) -> Any:
+    """Relative velocity V_rel = V_x (1 - a) / sin phi (m/s), eq. 5.4, evaluated as the
+    hypotenuse of V_x (1 - a) and V_y (1 + a') so that it stays finite at a = 1 (the
+    formula, of V_x, a and sin phi, is the sheet's eq. 5.4)."""
+    return np.hypot(vx * (1.0 - a), vy * (1.0 + a_prime))
+
+
+def dynamic_load(v_rel: Any, chord: Any, blades: Any, rho: Any) -> Any:
+    """q = B (1/2) rho V_rel^2 c (N/m per unit force coefficient), eqs 5.10-5.11."""
+    return 0.5 * rho * v_rel ** 2 * chord * blades
+
+
+@_equation(lambda blades, rho, v_rel, chord, dr, cn:
+           f"{blades}*0.5*{rho}*{v_rel}^2*{chord}*{dr}*{cn}", "eq. 5.10")
+def thrust_per_span(v_rel: Any, cn: Any, chord: Any, blades: Any, rho: Any,
+                    cos_cone: Any = None) -> Any:
+    """Thrust per unit span B (1/2) rho V_rel^2 c C_N (N/m), eq. 5.10 without dr; on a
+    coned or curved blade projected to the shaft by ``cos_cone`` (section 7). The formula
+    (with the cell ``dr``) is the element's thrust dT (N)."""
+    q = dynamic_load(v_rel, chord, blades, rho)
+    return q * cn if cos_cone is None else q * cn * cos_cone
+
+
+@_equation(lambda blades, rho, v_rel, chord, dr, ct, arm:
+           f"{blades}*0.5*{rho}*{v_rel}^2*{chord}*{dr}*{ct}*{arm}", "eq. 5.11")
+def torque_per_span(v_rel: Any, ct: Any, chord: Any, blades: Any, rho: Any, arm: Any) -> Any:
+    """Torque per unit span B (1/2) rho V_rel^2 c C_in-plane r (N m/m), eq. 5.11 without dr;
+    ``arm`` the torque arm (m: r, or z_az on a coned or curved blade, section 7). The
+    formula (with the cell ``dr``) is the element's torque dQ (N m)."""
+    return dynamic_load(v_rel, chord, blades, rho) * ct * arm
+
+
+def section_loads_per_span(v_rel: np.ndarray, cn: np.ndarray, ct: np.ndarray, chord: np.ndarray,
+                           r: np.ndarray, blades: int, rho: float,
+                           cos_cone: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(thrust per span N/m, torque per span N m/m): :func:`thrust_per_span` and
+    :func:`torque_per_span` with the arm ``r`` (eqs 5.10 and 5.11 without dr).
+
+    On a coned or curved blade (docs/theory.md section 7) ``r`` is the torque arm z_az and
+    the thrust is projected to the shaft by ``cos_cone``, per unit arc length.
+    """
+    return (thrust_per_span(v_rel, cn, chord, blades, rho, cos_cone),
+            torque_per_span(v_rel, ct, chord, blades, rho, r))

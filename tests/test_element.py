@@ -1,0 +1,160 @@
+"""bem_sheet.hawt.element: each element equation once, its formula text and its numbers.
+
+The expected formula texts are the ones sheets/bem.py, sheets/design.py and
+sheets/jacobian.py wrote before they took them from element.py (so that switching a sheet to
+the entries changes no workbook cell).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bem_sheet.hawt import element as el
+from bem_sheet.numerics.dual import Dual
+
+
+def test_every_entry_has_formula_and_equation():
+    assert len(el.EQUATIONS) >= 20
+    for name, fn in el.EQUATIONS.items():
+        assert callable(fn.formula), name
+        assert fn.equation, name
+
+
+def test_prandtl_formulas_are_the_sheets():
+    B, R, Rh, r, S = "N_blades", "R_tip", "R_hub", "B12", "SIN(RADIANS(D12))"
+    tip = el.prandtl_factor.formula(el.tip_loss_exponent.formula(B, r, R, S))
+    assert tip == f"2/PI()*ACOS(EXP(-{B}/2*({R}-{r})/({r}*ABS({S}))))"
+    hub = el.prandtl_factor.formula(el.hub_loss_exponent.formula(B, r, Rh, S))
+    assert hub == f"2/PI()*ACOS(EXP(-{B}/2*({r}-{Rh})/({Rh}*ABS({S}))))"
+    # the Design sheet's
+    design = el.prandtl_factor.formula(el.tip_loss_exponent.formula("Des_Blades", "B5", "Des_R_tip",
+                                                                    "SIN(RADIANS(D5))"))
+    assert design == "2/PI()*ACOS(EXP(-Des_Blades/2*(Des_R_tip-B5)/(B5*ABS(SIN(RADIANS(D5))))))"
+    # the Jacobian sheet's dF/dphi of one factor times the other
+    f, C = "(X)", "COS(RADIANS(D12))"
+    text = el.prandtl_slope.formula(f, f"*(-{f})*{C}/{S}") + "*G12"
+    assert text == (f"IF({f}>=50,0,2/PI()*EXP(-{f})/SQRT(1-EXP(-2*{f}))*(-{f})"
+                    f"*{C}/{S})*G12")
+
+
+def test_element_formulas_are_the_sheets():
+    S, C = "SIN(RADIANS(D5))", "COS(RADIANS(D5))"
+    assert el.normal_force_coefficient.formula("F5", "G5", S, C) == f"F5*{C}+G5*{S}"
+    assert el.inplane_force_coefficient.formula("F5", "G5", S, C) == f"F5*{S}-G5*{C}"
+    assert el.load_parameter.formula("J5", "H5", "K5", S) == f"J5*H5/(4*K5*{S}^2)"
+    assert el.load_parameter.formula("J5", "H5", None, S) == f"J5*H5/(4*{S}^2)"
+    assert el.inplane_load_parameter.formula("J5", "I5", "K5", S, C) == f"J5*I5/(4*K5*{S}*{C})"
+    assert el.tangential_induction.formula("M5") == "M5/(1-M5)"
+    assert el.local_solidity.formula("N_blades", "C5", "B5") == "N_blades*C5/(2*PI()*B5)"
+    assert (el.inflow_angle.formula("V5", "W5", "N5", "O5")
+            == "DEGREES(ATAN2(W5*(1+O5),V5*(1-N5)))")
+    assert (el.basic_inflow_angle.formula("U_inf", "N5", "Omega", "B5")
+            == "DEGREES(ATAN(U_inf*(1-N5)/(Omega*B5)))")
+    assert el.angle_of_attack.formula("D5", "Pitch_deg", "E5") == "D5-(Pitch_deg+E5)"
+    assert (el.relative_velocity.formula("U_inf", "N5", "SIN(RADIANS(D5))")
+            == "U_inf*(1-N5)/SIN(RADIANS(D5))")
+    assert (el.thrust_per_span.formula("N_blades", "Rho_air", "P5", "C5", "Q5", "H5")
+            == "N_blades*0.5*Rho_air*P5^2*C5*Q5*H5")
+    assert (el.torque_per_span.formula("N_blades", "Rho_air", "P5", "C5", "Q5", "I5", "B5")
+            == "N_blades*0.5*Rho_air*P5^2*C5*Q5*I5*B5")
+    assert el.ning_residual.formula(S, C, "X5", "L5", "Y5") == f"{S}*X5-{C}*(1-L5)/Y5"
+    assert (el.residual_inverse_formula("B5", "K5", "N5")
+            == 'IF(B5="brake",1-K5,IF(B5="momentum",1+K5,1/(1-N5)))')
+
+
+def _bem_a_new(k, F, phi, hi, cells):
+    """sheets/bem.py's a_new loop as it was written there."""
+    f = {}
+    a_new = f"{k}/(1+{k})"
+    for model in reversed(el.HIGH_INDUCTION.values()):
+        if model.sheet is None:
+            continue
+        forms = model.sheet(k, F, {key: cells.get(key, "") for key, _ in model.helpers})
+        for key, _ in model.helpers:
+            f[key] = forms[key]
+        a_new = (f'IF(AND({hi}="{model.name}",{k}>{model.branch_formula}),{forms["a"]},'
+                 f"{a_new})")
+    f["a_new"] = f'IF({phi}<0,IF({k}>1,{k}/({k}-1),0),{a_new})'
+    return f
+
+
+def test_axial_induction_formula_is_the_sheets():
+    cells = {f"glauert_b{n}": f"Z{n}" for n in range(1, 5)}
+    got = el.axial_induction_formula("D5", "K5", "J5", "High_induction", cells)
+    assert got == _bem_a_new("K5", "J5", "D5", "High_induction", cells)
+    S = "SIN(RADIANS(D5))"
+    assert el.basic_axial_induction_formula("D5", "J5", "H5", S) == (
+        f"IF(D5<0,IF(J5*H5/(4*{S}^2)>1,J5*H5/(4*{S}^2)/(J5*H5/(4*{S}^2)-1),0),"
+        f"1/(1+4*{S}^2/(J5*H5)))")
+
+
+def test_branch_and_slope_formulas_are_the_jacobians():
+    X_phi, k, F, a, hi, b = "D5", "K5", "J5", "N5", "High_induction", "B5"
+    br = '"momentum"'
+    for model in reversed(el.HIGH_INDUCTION.values()):
+        if model.sheet is None:
+            continue
+        br = f'IF(AND({hi}="{model.name}",{k}>{model.branch_formula}),"{model.name}",{br})'
+    assert el.branch_formula(X_phi, k, hi) == f'IF({X_phi}<=0,"brake",{br})'
+    g1 = f"(2*{F}*{k}-(10/9-{F}))"
+    g2 = f"MAX(2*{F}*{k}-{F}*(4/3-{F}),0)"
+    g3 = f"(2*{F}*{k}-(25/9-2*{F}))"
+    D = f"({g1}+SQRT({g2}))"
+    h = f"(1/(2*SQRT({g2})))"
+    a_s = f"((2*{F}*{k}-4/9)/{D})"
+    buhl_k = (f"IF({g1}>0,2*{F}*(1-{a_s}*(1+{h}))/{D},"
+              f"IF(ABS({g3})<1E-6,{F}*(1-2*{a})/{g1},"
+              f"2*{F}*(1-1/(2*SQRT({g2}))-{a})/{g3}))")
+    buhl_F = (f"IF({g1}>0,(2*{k}-{a_s}*((2*{k}+1)+{h}*(2*{k}-4/3+2*{F})))/{D},"
+              f"IF(ABS({g3})<1E-6,({k}-{a}*(2*{k}+1))/{g1},"
+              f"((2*{k}+1)-(2*{k}-4/3+2*{F})/(2*SQRT({g2}))-{a}*(2*{k}+2))/{g3}))")
+    glauert_k = f"4*(1-{a})^2/((9*(1-{a})+8*({k}-1))*(1-{a})+3)"
+    ac = repr(el.SPERA_AC)
+    spera_k = f"(1-(1-{ac})^2/SQRT(4*{k}*(1-{ac})^2+(1-2*{ac})^2)-{a})/{k}"
+    a_k = (f'IF({b}="buhl",{buhl_k},IF({b}="glauert",{glauert_k},'
+           f'IF({b}="spera",{spera_k},IF({b}="brake",IF({k}>1,-1/({k}-1)^2,0),'
+           f"1/(1+{k})^2))))")
+    a_F = f'IF({b}="buhl",{buhl_F},0)'
+    assert el.induction_slope_formulas(b, k, F, a) == (a_k, a_F)
+    S, C = "SIN(RADIANS(D5))", "COS(RADIANS(D5))"
+    assert (el.load_parameter_phi_slope_formula("J5", "U5*180/PI()-I5", F, S, C, k, "T5")
+            == f"J5/(4*{F}*{S}^2)*(U5*180/PI()-I5)-{k}*(T5/{F}+2*{C}/{S})")
+    assert (el.inplane_load_parameter_phi_slope_formula("J5", "V5*180/PI()+H5", F, S, C, "L5",
+                                                        "T5")
+            == f"J5/(4*{F}*{S}*{C})*(V5*180/PI()+H5)-L5*(T5/{F}+{C}/{S}-{S}/{C})")
+
+
+@pytest.mark.parametrize("name", ["glauert", "buhl", "spera"])
+def test_branch_slopes_are_the_derivative_of_the_branch(name):
+    """Each correction's slope against a central difference of its own a(k, F)."""
+    rng = np.random.default_rng(7)
+    model = el.HIGH_INDUCTION[name]
+    k = model.branch_k + rng.uniform(0.05, 20.0, 200)
+    F = rng.uniform(0.3, 1.0, 200)
+    a = model.induction(k, F)
+    a_k, a_F = model.slope(k, F, a)
+    h = 1e-6 * k
+    fd_k = (model.induction(k + h, F) - model.induction(k - h, F)) / (2 * h)
+    np.testing.assert_allclose(a_k, fd_k, rtol=1e-6, atol=1e-9)
+    if a_F is not None:
+        fd_F = (model.induction(k, F + 1e-7) - model.induction(k, F - 1e-7)) / 2e-7
+        np.testing.assert_allclose(a_F, fd_F, rtol=1e-5, atol=1e-8)
+
+
+def test_equations_run_on_dual_numbers():
+    """The same definitions differentiate themselves (the derivative passes use them)."""
+    s = Dual.seed(np.array([0.3, 0.5]), 0, 1)
+    f = el.tip_loss_exponent(3, np.array([10.0, 20.0]), 30.0, s)
+    F = el.prandtl_factor(f)
+    slope = el.prandtl_slope(f.v) * f.d[0]
+    np.testing.assert_allclose(F.d[0], slope, rtol=1e-12)
+    k = el.load_parameter(0.05, 1.1, F, s)
+    assert isinstance(k, Dual)
+    a = el.momentum_induction(k)
+    np.testing.assert_allclose(a.d[0], el.momentum_induction_slope(k.v) * k.d[0], rtol=1e-12)
+
+
+def test_buhl_thrust_and_momentum_meet_at_the_branch_point():
+    a = np.array([0.4])
+    np.testing.assert_allclose(el.buhl_thrust(a), el.momentum_thrust(a), rtol=1e-15)
