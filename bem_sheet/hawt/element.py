@@ -762,7 +762,7 @@ def relative_velocity(vx: Any, vy: Any, a: Any, a_prime: Any) -> Any:
 
 def dynamic_load(v_rel: Any, chord: Any, blades: Any, rho: Any) -> Any:
     """q = B (1/2) rho V_rel^2 c (N/m per unit force coefficient), eqs 5.10-5.11."""
-    return 0.5 * rho * v_rel ** 2 * chord * blades
+    return 0.5 * rho * (v_rel * v_rel) * chord * blades
 
 
 @_equation(lambda blades, rho, v_rel, chord, dr, cn:

@@ -57,16 +57,28 @@ from .airfoil import (
     Polar,
     wrap_deg,
 )
-from .corrections import (
+from .element import (
     HIGH_INDUCTION,
-    buhl_induction,
+    brake_induction,
+    dynamic_load,
+    empirical_induction,
+    force_coefficients,
     glauert_induction,
+    glauert_slope,
+    hub_loss_exponent,
+    inflow_angle,
+    inplane_load_parameter,
+    load_parameter,
+    local_solidity,
     momentum_induction,
+    ning_residual,
     prandtl_factor,
-    spera_induction,
+    relative_velocity,
+    tangential_induction,
+    tip_loss_exponent,
 )
 from .geometry import sector_azimuths
-from .kernel import ElementProblem, force_coefficients, local_solidity
+from .kernel import ElementProblem
 from .problem import (
     CHUNK_ELEMENTS,
     build_problem,
@@ -413,24 +425,16 @@ def _aspect_ratio_terms(case: Case) -> dict[str, Any] | None:
 
 
 def _glauert(k: Dual) -> Dual:
-    """Glauert's branch a(k) (corrections.glauert_induction) differentiated through its
-    converged cubic g(b, k) = 3b^3 + 4(k-1)b^2 + 3b - 2 = 0, b = 1 - a (eq. 10.8):
-    db/dk = -4 b^2 / (9 b^2 + 8 (k-1) b + 3); not through the Newton steps. On a jet
-    (eq. 10.24) the same slope evaluated on the inner duals."""
+    """Glauert's branch a(k) (element.glauert_induction) differentiated through its
+    converged cubic g(b, k) = 0, b = 1 - a (eq. 10.8, element.glauert_slope); not through
+    the Newton steps. On a jet (eq. 10.24) the same slope evaluated on the inner duals."""
     if isinstance(k, Jet):
         a_in = _glauert(k.a)
         if k.b is None:
             return Jet(a_in)
-        b_in = 1.0 - a_in
-        kk = np.maximum(k.a, 0.5)
-        slope = where(k.v > 0.5, -4.0 * b_in * b_in / ((9.0 * b_in + 8.0 * (kk - 1.0)) * b_in + 3.0),
-                      0.0 * k.a)
-        return Jet(a_in, -(slope * k.b))
+        return Jet(a_in, glauert_slope(k.a, None, a_in)[0] * k.b)
     a = glauert_induction(k.v)
-    b = 1.0 - a
-    kk = np.maximum(k.v, 0.5)
-    db = np.where(k.v > 0.5, -4.0 * b * b / ((9.0 * b + 8.0 * (kk - 1.0)) * b + 3.0), 0.0)
-    return Dual(a, -db * k._full_dd(), k.idx, k.seeds)
+    return Dual(a, glauert_slope(k.v, None, a)[0] * k._full_dd(), k.idx, k.seeds)
 
 
 def _effective_k(k: Dual, t2: Dual) -> Dual:
@@ -466,13 +470,13 @@ def _effective_k(k: Dual, t2: Dual) -> Dual:
     return Dual(ke, d)
 
 
-def _aero(phi: Dual, x: dict[str, Any], p: ElementProblem, flags: dict[str, bool],
-          need_k: bool = True) -> dict[str, Any]:
-    """kernel._aero on duals: F, alpha, C_L, C_D, C_N, C_in-plane, k, k' at phi."""
+def _quantities(phi: Dual, x: dict[str, Any], p: ElementProblem, flags: dict[str, bool],
+                need_k: bool = True) -> dict[str, Any]:
+    """kernel.element_quantities on forward-mode numbers: F, C_N, C_in-plane, k, k' at phi
+    (the equations of :mod:`.element`, eqs 5.5-5.7, 7.2, section 3)."""
     sw = p.switches
     B = p.blades
     s, c = np.sin(phi), np.cos(phi)
-    abs_s = np.abs(s)
     r, chord = x["r"], x["chord"]
     F = None
     if need_k and "compact" in x:  # F and sigma' their own seeds (eq. 10.13)
@@ -480,13 +484,7 @@ def _aero(phi: Dual, x: dict[str, Any], p: ElementProblem, flags: dict[str, bool
         F = Dual(F_v, np.stack([dF[0], np.ones_like(F_v)]), (0, x["compact"]["F"]), phi.seeds)
         x["dF"] = dF[1:]  # dF/dr, dF/dR, dF/dR_hub
     elif need_k:
-        if sw.tip_loss:
-            F = prandtl_factor(0.5 * B * (x["tip"] - r) / r / abs_s)
-        if sw.hub_loss and p.hub_radius > 0:
-            F_hub = prandtl_factor(0.5 * B * (r - x["hub"]) / x["hub"] / abs_s)
-            F = F_hub if F is None else F * F_hub
-        if F is None:
-            F = 1.0 + 0.0 * phi
+        F = _prandtl(s, r, x["tip"], x["hub"], p)
     alpha = np.degrees(phi) - x["theta"]
     cl, cd = _polar(p.airfoils, alpha, p.airfoil_index, flags, x.get("ar"))
     if "sd" in x:  # rotational augmentation (theory.md eqs 9.1-9.4), stall_delay.apply
@@ -495,12 +493,26 @@ def _aero(phi: Dual, x: dict[str, Any], p: ElementProblem, flags: dict[str, bool
     out = {"s": s, "c": c, "F": F, "cn": cn, "ct": ct}
     if need_k:
         sigma = x["sigma"] if "sigma" in x else local_solidity(B, chord, r)
-        k = sigma * cn / (4.0 * F * s * s)
+        k = load_parameter(sigma, cn, F, s)
         if "t2" in x:
             k = _effective_k(k, x["t2"])
         out["k"] = k
-        out["kp"] = sigma * ct / (4.0 * F * s * c) if sw.tangential_induction else 0.0 * phi
+        out["kp"] = (inplane_load_parameter(sigma, ct, F, s, c) if sw.tangential_induction
+                     else 0.0 * phi)
     return out
+
+
+def _prandtl(s: Any, r: Any, tip: Any, hub: Any, p: ElementProblem) -> Any:
+    """F = F_tip F_hub (eq. 7.2) at sin phi = ``s`` as the switches of ``p`` ask, on
+    forward-mode numbers or arrays (element.prandtl_factor of the element's exponents)."""
+    sw, B = p.switches, p.blades
+    F = None
+    if sw.tip_loss:
+        F = prandtl_factor(tip_loss_exponent(B, r, tip, s))
+    if sw.hub_loss and p.hub_radius > 0:
+        F_hub = prandtl_factor(hub_loss_exponent(B, r, hub, s))
+        F = F_hub if F is None else F * F_hub
+    return 1.0 + 0.0 * s if F is None else F
 
 
 def stall_delay_inputs(model: str, problem: ElementProblem, x: dict[str, Any]) -> dict[str, Any]:
@@ -519,75 +531,60 @@ def stall_delay_inputs(model: str, problem: ElementProblem, x: dict[str, Any]) -
 
 def _loss_factor(phi: np.ndarray, r: np.ndarray, p: ElementProblem
                  ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
-    """F = F_tip F_hub as the kernel computes it (section 3; corrections.prandtl_factor) and
-    its partials in phi, r, R and R_hub: F_x = (2/pi) (e^-f / sqrt(1 - e^-2f)) f' per factor,
-    zero where the exponent f is capped at 50 (F = 1 to the last bit there)."""
-    sw, B = p.switches, p.blades
-    abs_s = np.abs(np.sin(phi))
-    cot = np.cos(phi) / np.sin(phi)  # d|sin phi|/dphi / |sin phi|
-    F = np.ones_like(phi)
-    parts = []
-    if sw.tip_loss:  # f = (B/2)(R - r)/(r |sin phi|)
-        f = 0.5 * B * (p.tip_radius - r) / r / abs_s
-        parts.append((f, -cot, -0.5 * B * p.tip_radius / (r * r * abs_s),
-                      0.5 * B / (r * abs_s), np.zeros_like(phi)))
-    if sw.hub_loss and p.hub_radius > 0:  # f = (B/2)(r - R_hub)/(R_hub |sin phi|)
-        h = p.hub_radius
-        f = 0.5 * B * (r - h) / h / abs_s
-        parts.append((f, -cot, 0.5 * B / (h * abs_s), np.zeros_like(phi),
-                      -0.5 * B * r / (h * h * abs_s)))
-    factors = [prandtl_factor(f) for f, *_ in parts]
-    if factors:
-        F = factors[0] if len(factors) == 1 else factors[0] * factors[1]  # as the kernel
-    d = [np.zeros_like(phi) for _ in range(4)]
-    for i, (f, d_phi_rel, d_r, d_tip, d_hub) in enumerate(parts):
-        e = np.exp(-np.fmin(f, 50.0))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            dF_df = np.where(f < 50.0, (2.0 / np.pi) * e / np.sqrt(1.0 - e * e), 0.0)
-        g = dF_df * factors[1 - i] if len(factors) == 2 else dF_df  # times the other factor
-        for k, df in enumerate((f * d_phi_rel, d_r, d_tip, d_hub)):
-            d[k] = d[k] + g * df
-    return F, tuple(d)
+    """F = F_tip F_hub (eq. 7.2; element.prandtl_factor of the element's exponents) and its
+    partials in phi, r, R and R_hub, by forward-mode numbers through the same definitions
+    (zero where an exponent is capped at 50, F = 1 to the last bit there)."""
+    n = phi.size
+    seeds = [Dual.seed(v, i, 4) for i, v in enumerate(
+        (phi, r, np.full(n, p.tip_radius), np.full(n, p.hub_radius)))]
+    F = _prandtl(np.sin(seeds[0]), *seeds[1:], p)
+    d = F.d
+    return F.v, (d[0], d[1], d[2], d[3])
 
 
 def _empirical(k: Dual, F: Dual, hi: str) -> Dual:
+    """a on the high-induction branch ``hi`` on forward-mode numbers: Glauert's through its
+    converged cubic (:func:`_glauert`), the closed forms through themselves."""
     if hi == "glauert":
         return _glauert(k)
-    if hi == "buhl":
-        return buhl_induction(k, F)
-    if hi == "spera":
-        return spera_induction(k, F)
-    return momentum_induction(k)
+    return empirical_induction(k, F, hi)
 
 
-def _chain(phi: Dual, x: dict[str, Any], p: ElementProblem, rho: float, pitt: dict | None,
-           flags: dict[str, bool]) -> tuple[Dual, Dual, Dual]:
-    """Ning's residual and the loads per span before projection, q C_N and q C_in-plane
-    (q = B rho V_rel^2 c / 2), at phi (eqs 5.6-5.11, 7.1, Ning 2014), on duals."""
-    sw = p.switches
-    q = _aero(phi, x, p, flags)
-    k, kp, s, c = q["k"], q["kp"], q["s"], q["c"]
-    hi = sw.high_induction
+def _induction(k: Dual, F: Dual, phi: Dual, hi: str, flags: dict[str, bool]
+               ) -> tuple[Dual, Dual]:
+    """(I, a) on forward-mode numbers: a(k) on the branch each element is on (section 3:
+    momentum theory, the high-induction branch ``hi`` past its branch point, the brake's
+    for phi < 0) and I of Ning's residual (1 + k, 1/(1 - a) on a branch, 1 - k for
+    phi <= 0; eq. 10.18)."""
     inv = 1.0 + k
     a = momentum_induction(k)
     if hi != "none":
         m = k.v > HIGH_INDUCTION[hi].branch_k
         flags["branch"] |= bool(np.any(k.v == HIGH_INDUCTION[hi].branch_k))
         if m.any():
-            a_emp = _empirical(k[m], q["F"][m], hi)
+            a_emp = _empirical(k[m], F[m], hi)
             inv[m] = 1.0 / (1.0 - a_emp)
             a[m] = a_emp
-    g = s * inv
     brake = phi.v <= 0
     if brake.any():
-        g = where(brake, s * (1.0 - k), g)
-        a = where(phi.v < 0, where(k.v > 1.0, k / (k - 1.0), 0.0 * k), a)
-    h = c * (1.0 - kp)
+        inv = where(brake, 1.0 - k, inv)
+        a = where(phi.v < 0, brake_induction(k), a)
+    return inv, a
+
+
+def _chain(phi: Dual, x: dict[str, Any], p: ElementProblem, rho: float, pitt: dict | None,
+           flags: dict[str, bool]) -> tuple[Dual, Dual, Dual]:
+    """Ning's residual and the loads per span before projection, q C_N and q C_in-plane
+    (q = B rho V_rel^2 c / 2), at phi (eqs 5.6-5.11, 7.1, Ning 2014), on forward-mode
+    numbers through the equations of :mod:`.element`."""
+    sw = p.switches
+    q = _quantities(phi, x, p, flags)
+    k, kp, s, c = q["k"], q["kp"], q["s"], q["c"]
+    inv, a = _induction(k, q["F"], phi, sw.high_induction, flags)
     lam = x["lam"]
-    R = g - h / lam
-    ap = kp / (1.0 - kp) if sw.tangential_induction else 0.0 * phi
+    R = ning_residual(s, c, inv, kp, lam)
+    ap = tangential_induction(kp) if sw.tangential_induction else 0.0 * phi
     cn, ct = q["cn"], q["ct"]
-    vx = x["vx"]
     if pitt is not None:  # eqs 9.9-9.11, then Swift's chain from (a_skew, a')
         m_fac = WAKE_SKEW_SLOPE * a + 1.0
         if pitt["chi0"] == 0.0:
@@ -595,11 +592,10 @@ def _chain(phi: Dual, x: dict[str, Any], p: ElementProblem, rho: float, pitt: di
         else:
             pf = np.tan(0.5 * m_fac * x["chi0"]) * x["npsi"] / np.sin(x["chi0"])
         a = a * (1.0 + PITT_PETERS_FACTOR * (x["r"] / x["tip"]) * pf)
-        phi2 = np.arctan2(1.0 - a, lam * (1.0 + ap))
-        q2 = _aero(phi2, x, p, flags, need_k=False)
+        q2 = _quantities(inflow_angle(1.0, lam, a, ap), x, p, flags, need_k=False)
         cn, ct = q2["cn"], q2["ct"]
-    v_rel = vx * np.hypot(1.0 - a, lam * (1.0 + ap))  # V_x held: eq. 10.11
-    qd = 0.5 * rho * (v_rel * v_rel) * x["chord"] * p.blades  # v ** 2 is numpy's v * v
+    v_rel = x["vx"] * relative_velocity(1.0, lam, a, ap)  # V_x held: eq. 10.11
+    qd = dynamic_load(v_rel, x["chord"], p.blades, rho)
     return R, qd * cn, qd * ct
 
 
