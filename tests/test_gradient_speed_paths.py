@@ -1,5 +1,5 @@
 """The element chain's partials in closed form (bem_sheet.hawt.fastchain) against the dual
-evaluation (gradients._chain) they replace where a case qualifies (docs/theory.md section 10).
+evaluation (element_chain.element_chain) they replace where a case qualifies (docs/theory.md section 10).
 
 Two independent evaluations of the same derivatives: hand-written partials in plain arrays,
 and forward-mode dual numbers through the kernel's own functions. Buhl's branch
@@ -16,9 +16,11 @@ from decimal import Decimal, getcontext
 import numpy as np
 import pytest
 
+from bem_sheet.hawt import element_chain as EC
 from bem_sheet.hawt import fastchain, kernel
 from bem_sheet.hawt import gradients as G
-from bem_sheet.hawt.corrections import HIGH_INDUCTION, buhl_induction
+from bem_sheet.hawt.element import HIGH_INDUCTION, buhl_induction
+from bem_sheet.hawt.gradient_polar import aspect_ratio_terms
 from bem_sheet.hawt.problem import build_problem
 from bem_sheet.inputs.case import load_case
 from bem_sheet.numerics.dual import Dual
@@ -44,7 +46,7 @@ def element_census(case, V, om, pitch):
     """(elements past the high-induction branch point, elements with phi < 0, largest k)
     at the roots."""
     p = build_problem(case, V, om, pitch)
-    _, phi = G._solve(case, p, case.blade.sections * case.sectors)
+    _, phi = EC.solve_roots(case, p, case.blade.sections * case.sectors)
     k = kernel.element_quantities(phi, p)["k"]
     return (int((k > HIGH_INDUCTION[case.model.high_induction].branch_k).sum()),
             int((phi < 0).sum()), float(np.max(k)))
@@ -54,7 +56,7 @@ def both_paths(monkeypatch, case, V, om, pitch):
     """point_gradients by the fast path (checking that it ran for every block and the dual
     chain never) and by the dual path (Buhl's derivative in the stable form)."""
     calls = {"fast": 0, "none": 0, "dual": 0}
-    fast_partials, chain = G._fast_partials, G._chain
+    fast_partials, chain = EC.fast_partials, EC.element_chain
 
     def counting_fast(*a, **k):
         got = fast_partials(*a, **k)
@@ -65,8 +67,8 @@ def both_paths(monkeypatch, case, V, om, pitch):
         calls["dual"] += 1
         return chain(*a, **k)
 
-    monkeypatch.setattr(G, "_fast_partials", counting_fast)
-    monkeypatch.setattr(G, "_chain", counting_chain)
+    monkeypatch.setattr(EC, "fast_partials", counting_fast)
+    monkeypatch.setattr(EC, "element_chain", counting_chain)
     monkeypatch.setattr(G, "USE_FAST_CHAIN", True)
     fast = G.point_gradients(case, V, om, pitch)
     assert calls["fast"] >= 1 and calls["none"] == 0 and calls["dual"] == 0
@@ -121,7 +123,7 @@ def test_fast_chain_equals_the_dual_chain(monkeypatch, name, overrides, tsr, pit
     case = load_case(name).with_overrides(**overrides) if overrides else load_case(name)
     V, om, pit = points(case, tsr, pitch)
     assert fastchain.qualifies(case, ["phi", "sigma", "theta", "lam", "F"],
-                               G._aspect_ratio_terms(case))
+                               aspect_ratio_terms(case))
     branch, brake, k_max = element_census(case, V, om, pit)
     if case.model.high_induction != "none":
         assert branch > 0  # elements past the high-induction branch point are covered
@@ -144,21 +146,21 @@ def test_the_benchmark_sweep_by_both_paths(monkeypatch):
 def test_models_the_closed_form_does_not_cover_use_the_dual_chain(monkeypatch, overrides):
     case = load_case("nrel5mw").with_overrides(yaw_deg=10.0, **overrides)
     calls = {"dual": 0}
-    chain = G._chain
+    chain = EC.element_chain
 
     def counting_chain(*a, **k):
         calls["dual"] += 1
         return chain(*a, **k)
 
-    monkeypatch.setattr(G, "_chain", counting_chain)
-    monkeypatch.setattr(G, "_fast_partials", lambda *a: pytest.fail("fast path used"))
+    monkeypatch.setattr(EC, "element_chain", counting_chain)
+    monkeypatch.setattr(EC, "fast_partials", lambda *a: pytest.fail("fast path used"))
     G.point_gradients(case, *points(case, [7.5], [0.0]))
     assert calls["dual"] == 1
 
 
 def test_the_blades_own_aspect_ratio_uses_the_dual_chain():
     case = load_case("swift_example1").with_overrides(post_stall="viterna", tip_loss=True)
-    ar = G._aspect_ratio_terms(case)
+    ar = aspect_ratio_terms(case)
     assert ar is not None
     assert not fastchain.qualifies(case, ["phi", "sigma", "theta", "lam", "F"], ar)
 

@@ -219,14 +219,14 @@ def test_span_outputs(name):
 
     t0, q0 = span(case)
     np.testing.assert_allclose(pg.values["thrust_per_span_N_m"], t0, rtol=1e-10)
-    np.testing.assert_allclose(pg.values["torque_per_span_N"], q0, rtol=1e-10)
+    np.testing.assert_allclose(pg.values["torque_per_span_Nm_m"], q0, rtol=1e-10)
     for var in STATION_VARIABLES:
         for j in (0, 6, 12, 16):
             h = STEP[var]
             tp, qp = span(perturbed(case, var, h, V, om, pitch, j)[0])
             tm, qm = span(perturbed(case, var, -h, V, om, pitch, j)[0])
             for out, fd in (("thrust_per_span_N_m", (tp - tm)[:, j] / (2 * h)),
-                            ("torque_per_span_N", (qp - qm)[:, j] / (2 * h))):
+                            ("torque_per_span_Nm_m", (qp - qm)[:, j] / (2 * h))):
                 g = pg.gradients[out][var][:, j]
                 scale = np.abs(pg.gradients[out][var]).max()
                 assert np.max(np.abs(g - fd)) < 1e-5 * scale, (var, j, out, g, fd)
@@ -234,7 +234,7 @@ def test_span_outputs(name):
 
 def test_polar_slope_at_a_node_is_the_segment_above(flat):
     """At a table node the derivative is the slope of the segment above it (right-hand)."""
-    from bem_sheet.hawt.gradients import _polar
+    from bem_sheet.hawt.gradient_polar import polar_duals
     from bem_sheet.numerics.dual import Dual
     airfoils = flat.solver_airfoils
     k = 5
@@ -242,7 +242,7 @@ def test_polar_slope_at_a_node_is_the_segment_above(flat):
     i = int(np.searchsorted(af.alpha_deg, 4.0))
     node, above, below = af.alpha_deg[i], af.alpha_deg[i + 1], af.alpha_deg[i - 1]
     flags = {"node": False, "clamped": False}
-    cl, cd = _polar(airfoils, Dual.seed(np.array([node]), 0, 1), np.array([k]), flags)
+    cl, cd = polar_duals(airfoils, Dual.seed(np.array([node]), 0, 1), np.array([k]), flags)
     right = (af.cl[i + 1] - af.cl[i]) / (above - node)
     left = (af.cl[i] - af.cl[i - 1]) / (node - below)
     assert right != left

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from bem_sheet.hawt import api
-from bem_sheet.hawt.gradients import _aspect_ratio_terms, point_gradients
+from bem_sheet.hawt.gradient_polar import aspect_ratio_terms
+from bem_sheet.hawt.gradients import point_gradients
 from bem_sheet.hawt.hessian import pitch_second_derivatives
 from bem_sheet.inputs.case import load_case
 from bem_sheet.numerics.dual import Dual, where
@@ -127,7 +128,7 @@ def test_viterna_aspect_ratio_of_the_blade(viterna_cases):
     chord: the nominal airfoil and a short table, at low tip speed ratios."""
     nominal, table = viterna_cases
     for case in (nominal, table):
-        assert _aspect_ratio_terms(case) is not None
+        assert aspect_ratio_terms(case) is not None
         V, om, p = operating(case, tsr=(1.5, 2.5, 3.5), V=(10.0,) * 3, pitch=(0.0, 1.0, 2.0))
         check(case, V, om, p, stations=(0, 4), tol=1e-5)
 

@@ -21,6 +21,10 @@ same equation as the engine computes (the pattern :data:`HIGH_INDUCTION` set fir
 high-induction model's function, its formula, its branch point and its slope in one entry).
 ``equation`` names the equation in docs/theory.md. :data:`EQUATIONS` lists them all by name.
 
+The module is longer than the project's 700 lines on purpose: it is the one home of every
+element equation (issue 31), and its parts (Prandtl, forces, load parameters, induction and
+the high-induction corrections, Ning's residual, loads) are read together.
+
 Symbols: s = sin phi, c = cos phi, B blades, r the element's radius (m), R the tip radius (m),
 R_hub the hub radius (m), sigma' = B c / (2 pi r) the local solidity, F the Prandtl factor.
 """

@@ -26,7 +26,7 @@ Each derivative row (one seed) is a sum of the derivatives along that seed of s,
 C_T, k, k', F and lambda_r times coefficients common to every row (:func:`chain`). The
 derivative in phi is the total one: F moves with phi (F_phi, :func:`loss_factor`), as the
 dual evaluation seeds it (gradients._aero). The temporaries live in work arrays kept per
-thread (:func:`_work`): allocated afresh, 17,000-element arrays cost page faults on every
+thread (:func:`work_arrays`): allocated afresh, 17,000-element arrays cost page faults on every
 call, which made the chain five times slower.
 """
 
@@ -59,7 +59,7 @@ def qualifies(case: Any, prims: list[str], ar_terms: Any) -> bool:
 _local = threading.local()
 
 
-def _work(n: int) -> tuple[Scratch, WorkViews]:
+def work_arrays(n: int) -> tuple[Scratch, WorkViews]:
     """This thread's work arrays for :func:`chain` and :func:`loss_factor` (their own
     :class:`~.workspace.Scratch`, apart from the solver's): arrays allocated afresh on every
     call cost the operating system's page faults again each time (measured: 8.2 ms against
@@ -130,10 +130,10 @@ def loss_factor(phi: np.ndarray, p: Any
     (valid until the next call)."""
     sw, B, r = p.switches, p.blades, p.r
     n = phi.size
-    _, w = _work(n)
+    _, w = work_arrays(n)
     s, c = sin_cos(phi, w["fc_s"], w["fc_c"], w["fc_t"])
     abs_s = np.abs(s, out=w["fc_abs_s"])
-    const = p._const  # the exponents' numerators (kernel.ElementProblem)
+    const = p.constants  # the exponents' numerators (kernel.ElementProblem)
     both = const.get("loss_factors")
     parts = []
     if sw.tip_loss:  # f = (B/2)(R - r)/(r |sin phi|)
@@ -206,11 +206,11 @@ def keyed_polar(airfoils: Any, alpha_deg: np.ndarray, p: Any, flags: dict[str, b
     slope of that segment (eq. 10.7), as gradients._polar gives them; sets flags["node"]
     where alpha is within ``node_tol`` deg of a table node. None where the set is not keyed
     (the caller then uses gradients._polar). The arrays are this thread's work arrays."""
-    const = p._const
+    const = p.constants
     if not airfoils.keyed or "key_offset" not in const:
         return None
     n = alpha_deg.size
-    _, w = _work(n)
+    _, w = work_arrays(n)
     if n and -180.0 <= alpha_deg.min() and alpha_deg.max() < 180.0:
         wrapped = alpha_deg  # wrap_deg would return the same numbers
     else:
@@ -280,7 +280,7 @@ def chain(phi: np.ndarray, s: np.ndarray, c: np.ndarray, sigma: np.ndarray,
         dT_n = 2 q C_N dW / ((1-a)^2 + Y^2) + q dC_N,  Y = lambda_r (1 + a')
     """
     N = phi.size
-    sc, w = _work(N)
+    sc, w = work_arrays(N)
     t, t2 = w["fc_t1"], w["fc_t2"]
     cn = _sum(w["fc_cn"], t, (cl, c), (cd, s))  # 5.6
     ct = np.multiply(cl, s, out=w["fc_ct"])  # 5.7

@@ -28,7 +28,10 @@ from ..inputs.case import Case
 from ..numerics.dual import Dual
 from ..numerics.jet import Jet
 from ..numerics.jet import seed as jet_seed
-from . import gradients as _g
+from . import element_chain
+from .gradient_geometry import cached_geometry
+from .gradient_polar import aspect_ratio_terms
+from .gradients import BLOCK_ELEMENTS, kink_notes, operating_arrays
 from .problem import build_problem
 from .skew import inflow_skew
 
@@ -57,15 +60,12 @@ def pitch_second_derivatives(case: Case, wind_speed: np.ndarray, omega: np.ndarr
     (wind speed m/s, omega rad/s, pitch deg: equal-length 1-D arrays), eq. 10.25, with the
     rotor speed and wind speed held; the elements solved as
     :func:`bem_sheet.hawt.gradients.point_gradients` solves them."""
-    wind_speed, omega, pitch_deg = _g.operating_arrays(wind_speed, omega, pitch_deg,
-                                                       "pitch_second_derivatives")
+    wind_speed, omega, pitch_deg = operating_arrays(wind_speed, omega, pitch_deg,
+                                                    "pitch_second_derivatives")
     m = case.model
     n_op, n_st, n_sec = wind_speed.size, case.blade.sections, case.sectors
     n_el = n_st * n_sec
-    cached = _g._GEOMETRY.get(case)
-    if cached is None:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            cached = _g._GEOMETRY[case] = _g._geometry(case)
+    cached = cached_geometry(case)
     geo, notes = cached[0], list(cached[2])
     wq = np.broadcast_to((geo["w"] * geo["z"]).v, (n_sec, n_st)).reshape(-1)  # (E,)
     rho = case.operating.air_density_kg_m3
@@ -73,7 +73,7 @@ def pitch_second_derivatives(case: Case, wind_speed: np.ndarray, omega: np.ndarr
     if m.skew_correction == "pitt-peters":
         pitt = {"chi0": inflow_skew(case.operating.yaw_deg, case.rotor.tilt_deg)}
     use_t2 = m.skew_momentum and inflow_skew(case.operating.yaw_deg, case.rotor.tilt_deg) > 0
-    ar_terms = _g._aspect_ratio_terms(case)
+    ar_terms = aspect_ratio_terms(case)
     K = 4 if ar_terms is not None else 3  # inner seeds: phi, theta, chord (, AR)
     flags = {"node": False, "clamped": False, "branch": False, "unconverged": False}
 
@@ -82,7 +82,7 @@ def pitch_second_derivatives(case: Case, wind_speed: np.ndarray, omega: np.ndarr
     P_tc = np.zeros((n_op, n_st))
     P_tw = np.zeros((n_op, n_st))
     conv = np.ones(n_op, dtype=bool)
-    per = max(1, _g.BLOCK_ELEMENTS // n_el)
+    per = max(1, BLOCK_ELEMENTS // n_el)
 
     def inputs(problem: Any, theta: Any, npts: int) -> dict[str, Any]:
         N = problem.size
@@ -91,14 +91,14 @@ def pitch_second_derivatives(case: Case, wind_speed: np.ndarray, omega: np.ndarr
                              "tip": np.full(N, problem.tip_radius),
                              "hub": np.full(N, problem.hub_radius)}
         if use_t2:
-            x["t2"] = Dual.const(problem._const["skew_tan2"], K)
+            x["t2"] = Dual.const(problem.constants["skew_tan2"], K)
         if pitt is not None:
             x["npsi"] = np.tile(np.broadcast_to(geo["npsi"].v, (n_sec, n_st)).ravel(), npts)
             if pitt["chi0"] > 0:
                 x["chi0"] = np.full(N, pitt["chi0"])
         if m.stall_delay != "none":  # as point_gradients: eqs 9.1-9.8
             x["omega"], x["wind"] = problem.omega, problem.wind_speed
-            x["sd"] = _g.stall_delay_inputs(m.stall_delay, problem, x)
+            x["sd"] = element_chain.stall_delay_inputs(m.stall_delay, problem, x)
         if ar_terms is not None:
             x["ar"] = (ar_terms, 3)
         return x
@@ -108,17 +108,19 @@ def pitch_second_derivatives(case: Case, wind_speed: np.ndarray, omega: np.ndarr
             sl = slice(b0, min(b0 + per, n_op))
             npts = sl.stop - sl.start
             problem = build_problem(case, wind_speed[sl], omega[sl], pitch_deg[sl])
-            sol, phi_root = _g._solve(case, problem, n_el)
+            sol, phi_root = element_chain.solve_roots(case, problem, n_el)
             theta0 = problem.twist_deg + problem.pitch_deg
             # first order: the tangent d phi / d theta of each element's root (eq. 10.1)
-            R1, _, _ = _g._chain(Dual.seed(phi_root, 0, K), inputs(problem, Dual.seed(theta0, 1, K),
-                                                                    npts), problem, rho, pitt, flags)
+            x1 = inputs(problem, Dual.seed(theta0, 1, K), npts)
+            R1, _, _ = element_chain.element_chain(Dual.seed(phi_root, 0, K), x1, problem, rho,
+                                                   pitt, flags)
             d1 = R1.d
             phi_t = -d1[1] / d1[0]
             # second order along t_theta (eq. 10.24)
             phi = jet_seed(phi_root, 0, K, outer=np.where(np.isfinite(phi_t), phi_t, 0.0))
             theta = jet_seed(theta0, 1, K, outer=1.0)
-            R, _, Q = _g._chain(phi, inputs(problem, theta, npts), problem, rho, pitt, flags)
+            R, _, Q = element_chain.element_chain(phi, inputs(problem, theta, npts), problem, rho,
+                                                  pitt, flags)
             if not isinstance(Q, Jet) or not isinstance(R, Jet):
                 raise TypeError("the element chain lost its jet")  # an internal error
             r1, q1 = R.a.d, Q.a.d  # first partials along the inner seeds
@@ -150,7 +152,7 @@ def pitch_second_derivatives(case: Case, wind_speed: np.ndarray, omega: np.ndarr
                 ta = per_station[3].sum(axis=(1, 2)) * omega[sl]
                 P_tc[sl] += ta[:, None] * ar_terms["dc"][None, :]
             conv[sl] = sol.converged.reshape(npts, n_el).all(axis=1)
-    notes += _g.kink_notes(flags)  # (along a polar segment the second derivative in alpha is 0)
+    notes += kink_notes(flags)  # (along a polar segment the second derivative in alpha is 0)
     return PitchSecondDerivatives(P_t, P_tt, P_tc, P_tw, conv, notes)
 
 

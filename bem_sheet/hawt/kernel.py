@@ -124,6 +124,14 @@ class ElementProblem:
         return int(self.r.size)
 
     @property
+    def constants(self) -> dict[str, np.ndarray]:
+        """The per-element constants of the residual by name, computed once (solidity,
+        local_tsr, theta_deg, the Prandtl exponents at |sin phi| = 1 as tip_factor,
+        hub_factor or both stacked as loss_factors, and the models' own where switched on:
+        skew_tan2, the stall-delay factors, the keyed lookup's offsets)."""
+        return self._const
+
+    @property
     def solidity(self) -> np.ndarray:
         """Local solidity sigma' = B c / (2 pi r)."""
         return self._const["solidity"]
