@@ -11,6 +11,7 @@ form), while a separate test checks both forms' derivatives against 60-digit ari
 
 from __future__ import annotations
 
+from dataclasses import replace
 from decimal import Decimal, getcontext
 
 import numpy as np
@@ -234,3 +235,74 @@ def test_buhl_first_form_loses_digits_near_its_degenerate_point():
     assert abs(first.d[0][0] - ref_k) > 1e-9 * abs(ref_k)
     assert abs(fastchain._branch("buhl", np.array([k]), np.array([F]))[1][0] - ref_k) \
         <= 1e-12 * abs(ref_k)
+
+
+# --------------------------------------------------------------------------- randomised
+#: Every switch the closed form covers: (tip loss, hub loss, tangential induction,
+#: high-induction model), on a keyed full-circle table (nrel5mw_flat) and on the nominal
+#: airfoil (swift_example1, its polar by the forward-mode lookup).
+SWITCHES = [(tip, hub, tang, hi) for tip in (False, True) for hub in (False, True)
+            for tang in (False, True) for hi in fastchain.MODELS]
+
+
+def _random_block(case, rng, n_points):
+    """A block of random operating points and random inflow angles (not roots: the partials
+    of R and of the loads are defined at any phi), away from phi = 0, pi/2 and from
+    k' = 1 and k = -1, where R or the loads have poles."""
+    V = rng.uniform(3.0, 16.0, n_points)
+    om = rng.uniform(2.0, 18.0, n_points) * V / case.rotor.tip_radius_m
+    pitch = rng.uniform(-15.0, 10.0, n_points)
+    p = build_problem(case, V, om, pitch)
+    phi = rng.uniform(0.03, 1.45, p.size) * np.where(rng.random(p.size) < 0.15, -0.4, 1.0)
+    q = kernel.element_quantities(phi, p)
+    keep = (np.abs(1.0 - q["kp"]) > 0.05) & (np.abs(1.0 + q["k"]) > 0.05) & (q["k"] < HEAVY_K)
+    return p, phi, keep
+
+
+def _compare_partials(fast, dual, keep, what):
+    names = ("R_d", "T_n", "T_d", "Q_n", "Q_d", "dF/dr", "dF/dR", "dF/dR_hub")
+    got = [*fast[:5], *fast[5]]
+    ref = [*dual[:5], *dual[5]]
+    for name, g, r in zip(names, got, ref, strict=True):
+        g, r = np.asarray(g)[..., keep], np.asarray(r)[..., keep]
+        assert g.shape == r.shape, (what, name)
+        # each element against its own scale along the rows (a derivative row's entries
+        # differ by orders of magnitude between elements)
+        scale = np.max(np.abs(r), axis=0) if r.ndim > 1 else np.abs(r)
+        err = np.abs(g - r)
+        bad = err > RTOL_HEAVY * np.maximum(scale, 1e-300) + 1e-300
+        assert not bad.any(), (what, name, float(np.max(err / np.maximum(scale, 1e-300))))
+
+
+@pytest.mark.parametrize("case_name", ["nrel5mw_flat", "swift_example1"])
+@pytest.mark.parametrize(("tip", "hub", "tang", "hi"), SWITCHES)
+def test_closed_form_equals_forward_mode_at_random_points(case_name, tip, hub, tang, hi):
+    """fastchain's partials against element_chain's forward-mode ones (the element
+    equations differentiated through their one definition) at random points under every
+    switch: a change to either side that makes them differ fails here."""
+    base = load_case(case_name)
+    if base.rotor.hub_radius_m == 0:  # a hub inside the first element, for the hub loss
+        base = replace(base, rotor=replace(base.rotor, hub_radius_m=0.5 * base.blade.r_m[0]))
+    case = base.with_overrides(tip_loss=tip, hub_loss=hub, tangential_induction=tang,
+                               high_induction=hi)
+    rng = np.random.default_rng(hash((case_name, tip, hub, tang, hi)) % 2**32)
+    seeds = EC.element_seeds(case)
+    assert fastchain.qualifies(case, list(seeds.names), seeds.ar_terms)
+    rho = case.operating.air_density_kg_m3
+    covered = 0
+    with np.errstate(all="ignore"):
+        for _ in range(3):
+            p, phi, keep = _random_block(case, rng, 40)
+            flags = {"node": False, "clamped": False, "branch": False, "unconverged": False}
+            fast = EC.fast_partials(p, phi, rho, dict(flags))
+            if fast is None:  # an edge of Buhl's branch: left to the forward-mode path
+                continue
+            fast = tuple(np.array(a) for a in fast[:5]) + (tuple(np.array(d) for d in fast[5]),)
+            dual = EC.dual_partials(seeds, p, phi, 40, rho, dict(flags))
+            _compare_partials(fast, dual, keep, (case_name, tip, hub, tang, hi))
+            covered += int(keep.sum())
+            if hi != "none":  # the branch itself is exercised
+                k = kernel.element_quantities(phi, p)["k"]
+                assert np.any((k > HIGH_INDUCTION[hi].branch_k) & keep & (phi > 0))
+            assert np.any((phi < 0) & keep)  # and the propeller brake
+    assert covered > 1000
