@@ -90,6 +90,8 @@ from ..casefile import (
 )
 from ..errors import InputError
 from ..hawt.airfoil import ReynoldsPolars
+from ..hawt.element import buhl_thrust
+from ..hawt.element import momentum_thrust as element_momentum_thrust
 from ..hawt.solvers import chandrupatla
 from ..inputs.case import MAX_WIND_SPEED_M_S
 from ..inputs.polars import load_reynolds_polars, resolve_airfoil_path
@@ -217,15 +219,17 @@ class DmstResult:
 
 
 def momentum_thrust(a: np.ndarray, high_induction: str) -> np.ndarray:
-    """C_T,momentum(a): 4a(1-a), or past a = 0.4 Glauert's (D7a) or Buhl's (D7b) relation."""
-    ct = 4.0 * a * (1.0 - a)
+    """C_T,momentum(a) (-) of a streamtube at the induction factor ``a`` (-): momentum
+    theory's 4a(1-a) (eq. 3.9), or past a = 0.4 Glauert's (D7a) or Buhl's (D7b) relation,
+    Buhl's with F = 1 (hawt.element.buhl_thrust, the blade element's own)."""
+    ct = element_momentum_thrust(a)
     if high_induction == "none":
         return ct
     hi = a > A_CRIT
     if high_induction == "glauert":
         emp = 0.889 - (0.0203 - (a - 0.143) ** 2) / 0.6427
     else:
-        emp = 8.0 / 9.0 - 4.0 / 9.0 * a + 14.0 / 9.0 * a * a
+        emp = buhl_thrust(a, 1.0)
     return np.where(hi, emp, ct)
 
 
