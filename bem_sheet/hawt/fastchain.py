@@ -187,9 +187,10 @@ def keyed_polar(airfoils: Any, alpha_deg: np.ndarray, p: Any, flags: dict[str, b
     """(C_L, C_D, dC_L/dalpha, dC_D/dalpha per deg) where every airfoil is a full-circle
     table (AirfoilSet.keyed): the row the solver's lookup takes (AirfoilSet._locate, exactly
     numpy.searchsorted's), the values as AirfoilSet.keyed_coefficients computes them and the
-    slope of that segment (eq. 10.7), as gradients._polar gives them; sets flags["node"]
+    slope of that segment (eq. 10.7), as gradient_polar.polar_duals gives them; sets flags["node"]
     where alpha is within ``node_tol`` deg of a table node. None where the set is not keyed
-    (the caller then uses gradients._polar). The arrays are this thread's work arrays."""
+    (the caller then uses gradient_polar.polar_duals). The arrays are this thread's work
+    arrays."""
     const = p.constants
     if not airfoils.keyed or "key_offset" not in const:
         return None

@@ -232,13 +232,13 @@ def sin_cos(phi: np.ndarray, sin_out: np.ndarray | None = None,
             ) -> tuple[np.ndarray, np.ndarray]:
     """(sin phi, cos phi) from t = tan(phi/2): sin = 2t/(1 + t^2), cos = (1 - t^2)/(1 + t^2).
 
-    numpy evaluates float64 sin and cos one element at a time through the C library
-    (about 11 ns an element here) but tan in SIMD (2.6 ns): from one tan and eight
-    arithmetic passes both come at a fifth of the cost (at 17,000 elements 70 us against
-    364 us). Against np.sin and np.cos on [-pi, pi]: sin within 3 units in the last
-    place, cos within 2.3e-16 absolute (the test allows 4 ulp and 3e-16), which near
-    phi = pi/2 is cos's own uncertainty (phi itself is known to 2.2e-16 there). ``sin_out``, ``cos_out`` and
-    ``work`` (arrays of phi's shape) receive the results and the temporary when given.
+    numpy evaluates float64 sin and cos one element at a time through the C library but
+    tan in SIMD, so one tan and eight arithmetic passes give both for less
+    (benchmarks/README.md). Against np.sin and np.cos on [-pi, pi]: sin within 3 units in
+    the last place, cos within 2.3e-16 absolute (the test allows 4 ulp and 3e-16), which
+    near phi = pi/2 is cos's own uncertainty (phi itself is known to 2.2e-16 there).
+    ``sin_out``, ``cos_out`` and ``work`` (arrays of phi's shape) receive the results and
+    the temporary when given.
     """
     t = np.multiply(phi, 0.5, out=work)
     np.tan(t, out=t)

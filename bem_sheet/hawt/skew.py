@@ -22,6 +22,7 @@ With no yaw and no tilt chi_0 = 0 and nothing is changed.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -54,11 +55,12 @@ def pitt_peters_induction(a: np.ndarray, r_over_R: np.ndarray, cos_psi_d: np.nda
     return a * (1.0 + PITT_PETERS_FACTOR * r_over_R * np.tan(0.5 * chi) * cos_psi_d)
 
 
-def correct_solution(sol, problem, sectors: int, sections: int, yaw_deg: float,
-                     tilt_deg: float):
+def correct_solution(sol: Any, problem: Any, sectors: int, sections: int, yaw_deg: float,
+                     tilt_deg: float) -> Any:
     """The solved elements (a solvers.ElementSolution of ``problem``, laid out point, sector,
-    element as api.build_problem does) with a replaced by eq. 9.11 and the state recomputed
-    from (a_skew, a') (kernel.element_state). Unchanged without skew (chi_0 = 0)."""
+    element as problem.build_problem does) with a replaced by eq. 9.11 and the state
+    recomputed from (a_skew, a') (kernel.element_state). Unchanged without skew
+    (chi_0 = 0). yaw and tilt in deg."""
     from dataclasses import replace
 
     from .geometry import sector_azimuths

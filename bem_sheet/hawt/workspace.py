@@ -16,13 +16,13 @@ class Scratch:
 
     Every residual evaluation needs some twenty temporaries the size of the active set;
     allocated afresh, each large one costs the operating system's page faults again once
-    freed memory is returned to it (measured: a fifth of the 1000-point sweep). Each
+    freed memory is returned to it (benchmarks/README.md). Each
     thread keeps one (:func:`thread_scratch`). ``scratch(name, m)`` is the first ``m``
     entries of the array kept under ``name``, grown when a larger one is asked for;
     ``scratch.at(m)`` maps names to those views (``at(m)["sin"]``), the form the kernel
     uses: a dictionary lookup costs less than a call, which matters on small problems.
     Gathers into them use ``take(..., out=..., mode="wrap")``: with the default
-    mode="raise" numpy buffers ``out`` (16 us against 8 us at 17,000 elements); the
+    mode="raise" numpy buffers ``out``, which costs time; the
     indices are in range, where "wrap" changes nothing.
     """
 
