@@ -346,8 +346,9 @@ def tangential_induction(kp: Any) -> Any:
 # ----------------------------------------------------- high induction: Buhl
 
 
-def _buhl_terms(k: Any, F: Any) -> tuple[Any, Any, Any, Any]:
-    """u = 2Fk, g1 = u - (10/9 - F), g2 = max(u - F(4/3 - F), 0), g3 = u - (25/9 - 2F)."""
+def buhl_terms(k: Any, F: Any) -> tuple[Any, Any, Any, Any]:
+    """Buhl's terms (section 3): u = 2Fk, g1 = u - (10/9 - F), g2 = max(u - F(4/3 - F), 0),
+    g3 = u - (25/9 - 2F) (-)."""
     fk2 = 2.0 * F * k
     return (fk2, fk2 - (10.0 / 9.0 - F), np.maximum(fk2 - F * (4.0 / 3.0 - F), 0.0),
             fk2 - (25.0 / 9.0 - 2.0 * F))
@@ -374,7 +375,7 @@ def buhl_induction(k: Any, F: Any) -> Any:
     the equal form a = (2Fk - 4/9) / (g1 + sqrt(g2)) (g1^2 - g2 = g3 (2Fk - 4/9)) wherever
     g1 > 0 (its denominator then at least g1), the value from the form above.
     """
-    fk2, g1, g2, g3 = _buhl_terms(k, F)
+    fk2, g1, g2, g3 = buhl_terms(k, F)
     small = np.abs(g3) < BUHL_LINEAR_G3
     with np.errstate(divide="ignore", invalid="ignore"):
         if not np.any(small) and isinstance(fk2, np.ndarray | float):
@@ -403,7 +404,7 @@ def buhl_slope(k: Any, F: Any, a: Any) -> tuple[Any, Any]:
     h (2k - 4/3 + 2F))) / D; otherwise from the quadratic's form, and at |g3| < 1e-6 from
     the linear limit.
     """
-    fk2, g1, g2, g3 = _buhl_terms(k, F)
+    fk2, g1, g2, g3 = buhl_terms(k, F)
     with np.errstate(divide="ignore", invalid="ignore"):
         sq = np.sqrt(g2)
         D = g1 + sq

@@ -45,6 +45,7 @@ from .element import (
     HIGH_INDUCTION,
     brake_induction,
     brake_induction_slope,
+    buhl_terms,
     inplane_force_coefficient,
     inplane_load_parameter,
     load_parameter,
@@ -98,9 +99,7 @@ def _branch(hi: str, k: np.ndarray, F: np.ndarray
     |g3| < 1e-6 where buhl_induction takes the linear form)."""
     model = HIGH_INDUCTION[hi]
     if hi == "buhl":
-        fk2 = 2.0 * F * k
-        g2 = fk2 - F * (4.0 / 3.0 - F)
-        g3 = fk2 - (25.0 / 9.0 - 2.0 * F)
+        _, _, g2, g3 = buhl_terms(k, F)
         if np.any(np.abs(g3) < BUHL_LINEAR_G3) or not np.all(g2 > 0.0):
             return None
     a = model.induction(k, F)

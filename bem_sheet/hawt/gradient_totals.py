@@ -20,6 +20,7 @@ import numpy as np
 from ..inputs.case import Case
 from ..numerics.dual import Dual
 from . import fastchain
+from .element import local_solidity
 from .element_chain import ElementSeeds
 from .kernel import ElementProblem
 
@@ -201,7 +202,7 @@ def _element_inputs(run: GradientRun, problem: ElementProblem, npts: int, DT: np
     if run.seeds.compact:  # sigma' and F back to c, r, R and R_hub (eq. 10.13)
         dFr, dFt, dFh = (d.reshape(sh) for d in dF_el)
         r2, c2 = problem.r.reshape(sh), problem.chord.reshape(sh)
-        ds_dc = problem.blades / (2.0 * np.pi * r2)  # sigma' = B c / (2 pi r)
+        ds_dc = local_solidity(problem.blades, 1.0, r2)  # sigma' = B c / (2 pi r)
         sig2 = problem.solidity.reshape(sh)
         for D, L in ((DTd, Tl.reshape(sh)), (DQd, Ql.reshape(sh))):
             ds, dF = D.pop("sigma"), D.pop("F")
