@@ -356,3 +356,62 @@ def test_unequal_point_arrays_refused(flat):
     from bem_sheet.errors import InputError
     with pytest.raises(InputError):
         point_gradients(flat, np.array([8.0, 9.0]), np.array([1.0]), np.array([0.0, 0.0]))
+
+
+def test_renamed_arguments_and_key_still_work_with_a_warning():
+    """point_gradients(case, wind_speed_m_s, omega_rad_s, pitch_deg); the former keywords
+    wind_speed and omega, and the former output key torque_per_span_N, warn and still
+    give the same numbers."""
+    case = load_case("nrel5mw_flat")
+    V, om, pitch = operating(case)
+    new = point_gradients(case, wind_speed_m_s=V, omega_rad_s=om, pitch_deg=pitch)
+    with pytest.warns(DeprecationWarning) as caught:
+        old = point_gradients(case, wind_speed=V, omega=om, pitch_deg=pitch)
+    assert {str(w.message).split("renamed ")[1] for w in caught} == {"'wind_speed_m_s'",
+                                                                     "'omega_rad_s'"}
+    np.testing.assert_array_equal(old.values["power_W"], new.values["power_W"])
+    with pytest.warns(DeprecationWarning, match="torque_per_span_Nm_m"):
+        q_old = new.values["torque_per_span_N"]
+    np.testing.assert_array_equal(q_old, new.values["torque_per_span_Nm_m"])
+    with pytest.warns(DeprecationWarning):
+        g_old = new.gradients["torque_per_span_N"]["chord_m"]
+    np.testing.assert_array_equal(g_old, new.gradients["torque_per_span_Nm_m"]["chord_m"])
+    assert "torque_per_span_N" not in list(new.values)  # only the new name is listed
+    with pytest.raises(TypeError):
+        point_gradients(case, V, om, pitch, windspeed=V)
+
+
+@pytest.mark.parametrize("overrides", [{}, {"high_induction": "buhl"},
+                                       {"high_induction": "glauert", "hub_loss": False}])
+def test_element_partials_against_central_differences(overrides):
+    """element_chain.element_partials (the Jacobian sheet's partials) against central
+    differences of the kernel's own residual and loads in phi, theta and chord."""
+    from bem_sheet.hawt import element_chain, kernel
+    from bem_sheet.hawt.problem import build_problem
+    case = load_case("nrel5mw_flat").with_overrides(**overrides) if overrides else \
+        load_case("nrel5mw_flat")
+    V, om, pitch = operating(case, tsr=(5.0, 8.0))
+    p = build_problem(case, V, om, pitch)
+    phi = np.full(p.size, 0.3) + 0.2 * np.linspace(0.0, 1.0, p.size)
+    rho = case.operating.air_density_kg_m3
+    got = element_chain.element_partials(p, phi, rho)
+
+    def quantities(phi_, prob):
+        R = kernel.residual(phi_, prob)
+        st = kernel.element_quantities(phi_, prob)
+        inv = kernel.residual_parts(st, phi_, prob)[0] / st["sin"]
+        return {"R": R, "k": st["k"], "F": st["F"], "cn": st["cn"], "inv": inv}
+
+    h = 1e-6
+    up, dn = quantities(phi + h, p), quantities(phi - h, p)
+    for name in ("R", "k", "F", "cn", "inv"):
+        np.testing.assert_allclose(got[name]["value"], quantities(phi, p)[name], rtol=1e-12)
+        fd = (up[name] - dn[name]) / (2 * h)
+        np.testing.assert_allclose(got[name]["phi"], fd, rtol=2e-6, atol=1e-7 * np.max(np.abs(fd)))
+    for var, dx in (("theta", 1e-5), ("chord", 1e-6)):
+        def moved(sign, var=var, dx=dx):
+            q = replace(p, twist_deg=p.twist_deg + sign * dx) if var == "theta" else \
+                replace(p, chord=p.chord + sign * dx)
+            return quantities(phi, q)
+        fd = (moved(1)["R"] - moved(-1)["R"]) / (2 * dx)
+        np.testing.assert_allclose(got["R"][var], fd, rtol=2e-6, atol=1e-7 * np.max(np.abs(fd)))

@@ -349,3 +349,52 @@ def fast_partials(p: ElementProblem, phi: np.ndarray, rho: float, flags: dict[st
                            p.switches.tangential_induction, flags)
     return None if got is None else (*got, dF)
 
+
+
+#: The element inputs :func:`element_partials` differentiates along, in seed order.
+PARTIAL_SEEDS = ("phi", "theta", "chord")
+
+
+def element_partials(problem: ElementProblem, phi: np.ndarray, rho: float
+                     ) -> dict[str, dict[str, np.ndarray]]:
+    """The element quantities at the inflow angles ``phi`` (rad) and their partials in phi
+    (per rad), theta = twist + pitch (per deg) and the chord (per m), by forward-mode
+    numbers through the equations of :mod:`.element` (eqs 10.14-10.21: what the Jacobian
+    sheet writes out cell by cell).
+
+    Returns ``{name: {"value": ..., "phi": ..., "theta": ..., "chord": ...}}`` for
+    ``F`` (-), ``cn``, ``ct`` (-), ``k``, ``kp`` (-), ``a`` (-), ``inv`` (I of Ning's
+    residual, eq. 10.18), ``R`` (Ning's residual, -), ``thrust`` and ``torque`` (the loads
+    per span before projection, q C_N in N/m and q C_in-plane r in N m/m, with V_x held:
+    eq. 10.11), each an array over the elements of ``problem``. ``rho`` in kg/m^3.
+    """
+    K = len(PARTIAL_SEEDS)
+    N = problem.size
+    flags = {"node": False, "clamped": False, "branch": False, "unconverged": False}
+    x: dict[str, Any] = {
+        "theta": Dual.seed(problem.twist_deg + problem.pitch_deg, 1, K),
+        "chord": Dual.seed(problem.chord, 2, K), "r": problem.r,
+        "tip": np.full(N, problem.tip_radius), "hub": np.full(N, problem.hub_radius),
+        "lam": problem.local_tsr, "vx": problem.vx}
+    if "skew_tan2" in problem.constants:
+        x["t2"] = Dual.const(problem.constants["skew_tan2"], K)
+    if problem.switches.stall_delay != "none":
+        x["omega"], x["wind"] = problem.omega, problem.wind_speed
+        x["sd"] = stall_delay_inputs(problem.switches.stall_delay, problem, x)
+    phi_d = Dual.seed(np.asarray(phi, float), 0, K)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        q = _quantities(phi_d, x, problem, flags)
+        inv, a = _induction(q["k"], q["F"], phi_d, problem.switches.high_induction, flags)
+        R = ning_residual(q["s"], q["c"], inv, q["kp"], x["lam"])
+        ap = (tangential_induction(q["kp"]) if problem.switches.tangential_induction
+              else 0.0 * phi_d)
+        v_rel = x["vx"] * relative_velocity(1.0, x["lam"], a, ap)
+        qd = dynamic_load(v_rel, x["chord"], problem.blades, rho)
+        out = {"F": q["F"], "cn": q["cn"], "ct": q["ct"], "k": q["k"], "kp": q["kp"], "a": a,
+               "inv": inv, "R": R, "thrust": qd * q["cn"], "torque": qd * q["ct"] * problem.r}
+    result = {}
+    for name, d in out.items():
+        d = d if isinstance(d, Dual) else Dual.const(np.broadcast_to(d, (N,)), K)
+        dense = d.d
+        result[name] = {"value": np.asarray(d.v), **{s: dense[i] for i, s in enumerate(PARTIAL_SEEDS)}}
+    return result
