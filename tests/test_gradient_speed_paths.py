@@ -2,10 +2,10 @@
 evaluation (element_chain.element_chain) they replace where a case qualifies (docs/theory.md section 10).
 
 Two independent evaluations of the same derivatives: hand-written partials in plain arrays,
-and forward-mode dual numbers through the kernel's own functions. Buhl's branch
+and forward-mode dual numbers through the element equations (bem_sheet.hawt.element). Buhl's branch
 a = (g1 - sqrt(g2)) / g3 loses digits where g3 -> 0 (its derivative by 1/g3^2); the fast
 path differentiates the equal form (2Fk - 4/9) / (g1 + sqrt(g2)), and so does the
-reference here (the dual path with corrections.buhl_induction's derivative taken from that
+reference here (the dual path with element.buhl_induction's derivative taken from that
 form), while a separate test checks both forms' derivatives against 60-digit arithmetic.
 """
 
@@ -208,7 +208,7 @@ def test_buhl_derivative_against_60_digit_arithmetic(g3):
     assert a[0] == buhl_induction(np.array([k]), np.array([F]))[0]  # the solver's value
     assert abs(a_k[0] - ref_k) <= 1e-12 * abs(ref_k)
     assert abs(a_F[0] - ref_F) <= 1e-12 * max(abs(ref_F), abs(ref_k))
-    # the dual path's (corrections.buhl_induction on duals: the stable form) is as exact
+    # the dual path's (element.buhl_induction on duals: the stable form) is as exact
     kk = Dual(np.array([k]), np.array([[1.0], [0.0]]))
     FF = Dual(np.array([F]), np.array([[0.0], [1.0]]))
     st = buhl_induction(kk, FF)

@@ -139,7 +139,7 @@ def test_momentum_identities_all_corrections_nrel5mw():
 
 @pytest.mark.parametrize("hi", ["glauert", "spera", "buhl"])
 def test_high_induction_branches_are_continuous_and_satisfy_their_ct(hi):
-    from bem_sheet.hawt.corrections import axial_induction
+    from bem_sheet.hawt.element import axial_induction
 
     k = np.linspace(0.01, 20, 4001)
     F = np.full_like(k, 0.8)
@@ -334,7 +334,7 @@ def test_heavily_loaded_elements_roots_equal_brentq_on_the_whole_windmill_bracke
 
 
 def test_public_prandtl_functions_equal_the_solvers_factors():
-    from bem_sheet.hawt.corrections import hub_loss, tip_loss
+    from bem_sheet.hawt.element import hub_loss, tip_loss
 
     t2 = bem_sheet.solve("nrel5mw_flat").table2
     phi = np.radians(t2.phi_deg.to_numpy())
@@ -348,7 +348,7 @@ def test_glauert_newton_keeps_every_digit_up_to_k_1e6():
     against scipy's brentq on the same cubic in a, for k from the branch point to 1e6."""
     from scipy.optimize import brentq
 
-    from bem_sheet.hawt.corrections import glauert_induction, glauert_iterates
+    from bem_sheet.hawt.element import glauert_induction, glauert_iterates
 
     k = np.concatenate([np.linspace(0.5 + 1e-9, 3.0, 400), np.logspace(0.5, 6, 400)])
     a = glauert_induction(k)
