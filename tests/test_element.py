@@ -158,3 +158,13 @@ def test_equations_run_on_dual_numbers():
 def test_buhl_thrust_and_momentum_meet_at_the_branch_point():
     a = np.array([0.4])
     np.testing.assert_allclose(el.buhl_thrust(a), el.momentum_thrust(a), rtol=1e-15)
+
+
+def test_design_sheet_formulas_are_the_sheets():
+    """The Design sheet's normal force and Schmitz induction (sheets/design.py)."""
+    rad, c, r = "RADIANS(D5)", "H5", "B5"
+    assert (el.normal_force_coefficient.formula("Des_CL", "Des_CD", f"SIN({rad})", f"COS({rad})")
+            == f"Des_CL*COS({rad})+Des_CD*SIN({rad})")
+    sigma = el.local_solidity.formula("Des_Blades", c, r)
+    assert (el.swift_induction.formula(sigma, f"Des_CL*COS({rad})", f"SIN({rad})")
+            == f"1/(1+4*SIN({rad})^2/(Des_Blades*{c}/(2*PI()*{r})*Des_CL*COS({rad})))")
