@@ -11,6 +11,7 @@ form), while a separate test checks both forms' derivatives against 60-digit ari
 
 from __future__ import annotations
 
+import zlib
 from dataclasses import replace
 from decimal import Decimal, getcontext
 
@@ -243,6 +244,12 @@ def test_buhl_first_form_loses_digits_near_its_degenerate_point():
 #: airfoil (swift_example1, its polar by the forward-mode lookup).
 SWITCHES = [(tip, hub, tang, hi) for tip in (False, True) for hub in (False, True)
             for tang in (False, True) for hi in fastchain.MODELS]
+#: At random points (not roots) a derivative's terms may cancel to a small part of their
+#: size, and the two evaluations' last-bit differences (sin phi by tan(phi/2) or by np.sin)
+#: show at that scale: measured up to 3.4e-11 of each element's largest derivative over
+#: 1920 random blocks. A change to either side that changes the derivative shows at 1e-4
+#: and above.
+RTOL_RANDOM = 1e-10
 
 
 def _random_block(case, rng, n_points):
@@ -263,14 +270,19 @@ def _compare_partials(fast, dual, keep, what):
     names = ("R_d", "T_n", "T_d", "Q_n", "Q_d", "dF/dr", "dF/dR", "dF/dR_hub")
     got = [*fast[:5], *fast[5]]
     ref = [*dual[:5], *dual[5]]
+    # the loads' own scale q sqrt(C_L^2 + C_D^2) = |(T_n, Q_n)|: C_in-plane (or C_N) is a
+    # difference that may cancel, and the two evaluations' sin phi differ in the last bits
+    load_scale = np.hypot(np.asarray(dual[1])[keep], np.asarray(dual[3])[keep])
     for name, g, r in zip(names, got, ref, strict=True):
         g, r = np.asarray(g)[..., keep], np.asarray(r)[..., keep]
         assert g.shape == r.shape, (what, name)
         # each element against its own scale along the rows (a derivative row's entries
         # differ by orders of magnitude between elements)
         scale = np.max(np.abs(r), axis=0) if r.ndim > 1 else np.abs(r)
+        if name in ("T_n", "Q_n"):
+            scale = load_scale
         err = np.abs(g - r)
-        bad = err > RTOL_HEAVY * np.maximum(scale, 1e-300) + 1e-300
+        bad = err > RTOL_RANDOM * np.maximum(scale, 1e-300) + 1e-300
         assert not bad.any(), (what, name, float(np.max(err / np.maximum(scale, 1e-300))))
 
 
@@ -285,7 +297,7 @@ def test_closed_form_equals_forward_mode_at_random_points(case_name, tip, hub, t
         base = replace(base, rotor=replace(base.rotor, hub_radius_m=0.5 * base.blade.r_m[0]))
     case = base.with_overrides(tip_loss=tip, hub_loss=hub, tangential_induction=tang,
                                high_induction=hi)
-    rng = np.random.default_rng(hash((case_name, tip, hub, tang, hi)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(repr((case_name, tip, hub, tang, hi)).encode()))
     seeds = EC.element_seeds(case)
     assert fastchain.qualifies(case, list(seeds.names), seeds.ar_terms)
     rho = case.operating.air_density_kg_m3
