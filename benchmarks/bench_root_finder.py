@@ -21,8 +21,9 @@ from scipy.optimize import elementwise
 import bem_sheet
 from bem_sheet.hawt.api import build_problem
 from bem_sheet.hawt.kernel import residual
-from bem_sheet.hawt.solvers import _windmill_brackets, chandrupatla
+from bem_sheet.hawt.solvers import _windmill_brackets
 from bem_sheet.hawt.workspace import thread_scratch
+from bem_sheet.numerics.roots import chandrupatla
 
 
 def main() -> None:

@@ -374,7 +374,7 @@ def test_root_finder_against_brentq_and_its_third_point_first_step():
     inverse is a quadratic, where the plain start (linear) needs two."""
     from scipy.optimize import brentq
 
-    from bem_sheet.hawt.solvers import chandrupatla
+    from bem_sheet.numerics.roots import chandrupatla
 
     c = np.linspace(0.2, 3.0, 15)
 
@@ -488,7 +488,7 @@ def test_branch_free_select_and_in_place_step_are_bit_exact():
     """The root finder's in-place helpers give numpy.where's and the allocating step's
     numbers bit for bit, including nan, inf and -0.0, and with the output aliasing an
     input."""
-    from bem_sheet.hawt.solvers import _iqi_step, _select
+    from bem_sheet.numerics.roots import _iqi_step, _select
 
     rng = np.random.default_rng(3)
     a = rng.normal(size=400)
@@ -570,7 +570,8 @@ def test_given_brackets_give_the_cold_roots_and_fall_back_where_they_fail():
     root leave the solve exactly as without them; a mix takes what holds and solves the
     rest as before."""
     from bem_sheet.hawt.api import build_problem
-    from bem_sheet.hawt.solvers import solve_bracket, warm_brackets
+    from bem_sheet.hawt.solvers import solve_bracket
+    from bem_sheet.numerics.roots import warm_brackets
 
     case = bem_sheet.load_case("nrel5mw_flat")
     n_el = case.blade.sections
@@ -800,6 +801,7 @@ def test_tabulated_brackets_third_point_lies_beyond_hi_so_the_first_step_is_quad
     the 1000-point NREL 5-MW sweep the step is taken for over 99 % of the elements."""
     from bem_sheet.hawt import solvers
     from bem_sheet.hawt.api import build_problem
+    from bem_sheet.numerics.roots import _iqi_step
 
     case = bem_sheet.load_case("nrel5mw_flat")
     tsr = np.linspace(3.0, 14.0, 1000)
@@ -817,6 +819,6 @@ def test_tabulated_brackets_third_point_lies_beyond_hi_so_the_first_step_is_quad
     assert (x3[has] > hi[has]).all() and (f3[has] >= 0).all() and (r_hi[has] >= 0).all()
     # the first step: inverse quadratic (finite) nearly everywhere
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = solvers._iqi_step(hi[has], r_hi[has], lo[has], r_lo[has], x3[has], f3[has],
-                              lo[has] - hi[has], np.nan)
+        t = _iqi_step(hi[has], r_hi[has], lo[has], r_lo[has], x3[has], f3[has],
+                      lo[has] - hi[has], np.nan)
     assert np.isfinite(t).mean() > 0.99

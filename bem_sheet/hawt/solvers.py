@@ -4,20 +4,24 @@ Both share the element equations of :mod:`bem_sheet.hawt.kernel`:
 
 * :func:`solve_bracket` -- Ning's one-equation residual in the inflow angle phi
   (Ning 2014; docs/theory.md section 3), solved with a bracketing root finder
-  (Chandrupatla's method, vectorized: :func:`chandrupatla`). It covers the
-  windmill region phi in (0, pi/2], the propeller-brake region phi in [-pi/4, 0)
-  and phi in (pi/2, pi).
+  (Chandrupatla's method, vectorised: :func:`bem_sheet.numerics.roots.chandrupatla`).
+  It covers the windmill region phi in (0, pi/2], the propeller-brake region phi in
+  [-pi/4, 0) and phi in (pi/2, pi). This module finds the brackets (Ning's, tighter
+  ones inside them, ones from a table of the residual on sweeps); the root finders
+  themselves know nothing of rotors and live in :mod:`bem_sheet.numerics.roots`.
 * :func:`solve_fixed_point` -- Swift's spreadsheet iteration: start from a = 0.333,
   compute a_new (eq. 5.8, with the refinements of section 7), relax, repeat.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..numerics.roots import SELECT_BITS_MIN, brent, chandrupatla
+from ..numerics.roots import warm_brackets as warm_brackets  # seam: hawt/operation.py imports it from here
 from .corrections import axial_induction, tangential_induction
 from .kernel import (
     ElementLoads,
@@ -28,7 +32,7 @@ from .kernel import (
     residual_from,
     residual_parts,
 )
-from .workspace import Scratch, thread_scratch
+from .workspace import thread_scratch
 
 #: What :func:`solve_bracket` keeps of the element quantities (kernel._aero) at each root.
 _KEPT = ("k", "F", "kp", "cn", "ct")
@@ -69,7 +73,8 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
 
     ``phi_brackets`` (pairs lo, hi; rad, nan where there is none) are brackets known from
     elsewhere, e.g. from the roots of the same element at neighbouring operating points
-    (the power curve's pitch iteration, :func:`warm_brackets`), tried in turn: where the
+    (the power curve's pitch iteration, :func:`bem_sheet.numerics.roots.warm_brackets`),
+    tried in turn: where the
     residual rises through zero in one (R(lo) <= 0 <= R(hi)), the root finder starts
     there, and Ning's brackets are tried only for the elements none of them holds.
 
@@ -87,69 +92,20 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
     is the one this path reaches, which a sweep's table and a point solve need not share.
     With ``p.switches.root_choice == "ning"`` none of the above is used: every element
     gets Ning's bracket as CCBlade chooses it (:func:`_ning_brackets`) and Brent's method
-    step for step as scipy's ``brentq`` (:func:`brent`), so that the root depends on the
-    element alone and is CCBlade's.
+    step for step as scipy's ``brentq`` (:func:`bem_sheet.numerics.roots.brent`), so that
+    the root depends on the element alone and is CCBlade's.
 
-    The root finder is this module's own vectorized Chandrupatla (:func:`chandrupatla`), not
+    The root finder is bem_sheet's own vectorised Chandrupatla
+    (:func:`bem_sheet.numerics.roots.chandrupatla`), not
     ``scipy.optimize.elementwise.find_root`` (the same method, scipy >= 1.15): find_root
     cannot take the residuals at the bracket ends that the bracketing already computed
-    (it evaluates them again) and its general machinery costs more per step; on the
-    1000-point NREL 5MW sweep it took 1.9-2.2x as long for the same roots (to 7e-14 rad).
+    (it evaluates them again) and its general machinery costs more per step.
     benchmarks/bench_root_finder.py measures the two on the NREL 5MW sweep.
     """
     n = p.size
-    lo = np.full(n, np.nan)
-    hi = np.full(n, np.nan)
-    r_lo = np.full(n, np.nan)
-    r_hi = np.full(n, np.nan)
-    found = np.zeros(n, dtype=bool)
-    x3 = np.full(n, np.nan)  # a third point for the root finder's first step, where known
-    f3 = np.full(n, np.nan)
-
-    def try_bracket(b_lo: float, b_hi: float, skip: np.ndarray | None = None,
-                    rising: bool = False) -> None:
-        todo = ~found if skip is None else ~found & ~skip
-        if not todo.any():
-            return
-        cand = np.flatnonzero(todo)
-        f_lo, f_hi = _residual_at_ends(p, cand, np.full(cand.size, b_lo),
-                                       np.full(cand.size, b_hi))
-        ok = np.isfinite(f_lo) & np.isfinite(f_hi) & (np.sign(f_lo) * np.sign(f_hi) <= 0)
-        if rising:
-            ok &= (f_lo < 0) & (f_hi > 0)
-        idx = cand[ok]
-        lo[idx], hi[idx] = b_lo, b_hi
-        r_lo[idx], r_hi[idx] = f_lo[ok], f_hi[ok]
-        found[idx] = True
-
     ning = p.switches.root_choice == "ning"
-    if ning:  # Ning's bracket and Brent's path, element by element (no table, no given brackets)
-        found, lo, hi, r_lo, r_hi = _ning_brackets(p)
-    else:
-        groups = _block_groups(p, elements_per_point, TABLE_MIN_POINTS_FEW) \
-            if elements_per_point else None
-        if groups is not None:
-            _tabulated_brackets(p, elements_per_point, groups, found, lo, hi, r_lo, r_hi, x3, f3)
-        for given in phi_brackets or ():
-            _given_bracket(p, given, found, lo, hi, r_lo, r_hi)
-        rest = np.flatnonzero(~found)
-        if rest.size == n:
-            decided = _windmill_brackets(p, found, lo, hi, r_lo, r_hi, x3, f3)
-        else:  # Ning's brackets for the elements the given bracket does not hold
-            decided = np.ones(n, dtype=bool)
-            if rest.size:
-                arrays = (found, lo, hi, r_lo, r_hi, x3, f3)
-                parts = [a[rest] for a in arrays]
-                decided[rest] = _windmill_brackets(p.take(rest), *parts)
-                for a, part in zip(arrays, parts, strict=True):
-                    a[rest] = part
-        try_bracket(PHI_EPS, np.pi / 2, skip=decided)  # a residual not finite at phi0 or phi_u
-        _scan_windmill(p, found, lo, hi, r_lo, r_hi)
-        # Ning 2014 (and CCBlade): the propeller-brake root only where R(-pi/4) < 0 < R(-eps);
-        # a sign change the other way round is the pole of a' (a' of order 100), not a root
-        try_bracket(-np.pi / 4, -PHI_EPS, rising=True)
-        try_bracket(np.pi / 2, np.pi - PHI_EPS)
-
+    found, lo, hi, r_lo, r_hi, x3, f3 = _find_brackets(p, ning, phi_brackets,
+                                                       elements_per_point)
     phi = np.zeros(n)
     res = np.full(n, np.inf)
     converged = np.zeros(n, dtype=bool)
@@ -159,49 +115,20 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
     have = np.zeros(n, dtype=bool)
     if found.any():
         idx = np.flatnonzero(found)
-        last: dict[str, object] = {}
-        work = thread_scratch()
-
-        def f(x: np.ndarray, sel: np.ndarray) -> np.ndarray:
-            # the active set changes only when elements finish: slice the problem then only
-            big = sel.size >= SELECT_BITS_MIN  # work arrays pay off on many elements only
-            if last.get("sel") is not sel:
-                last["sel"], last["sub"] = sel, p.take(idx[sel], residual_only=True,
-                                                       scratch=work if big else None)
-            q = last["q"] = _aero(x, last["sub"], reuse=True)
-            return residual_from(q, x, last["sub"], out=work("residual", x.size) if big else None)
-
-        def keep(finished: np.ndarray, stop: np.ndarray) -> None:
-            q, at = last["q"], idx[finished]
-            for name in _KEPT:
-                kept[name][at] = q[name].take(stop)
-            have[at] = True
-
         if ning:
             x, ok, nit = brent(lambda x, sel: residual(x, p.take(idx[sel], residual_only=True)),
                                lo[idx], hi[idx], r_lo[idx], r_hi[idx])
             fx = residual(x, p.take(idx, residual_only=True))
         else:
-            x, ok, nit, fx = chandrupatla(f, lo[idx], hi[idx], r_lo[idx], r_hi[idx],
-                                          xatol=xatol, maxiter=maxiter, x3=x3[idx],
-                                          f3=f3[idx], on_stop=keep, scratch=work)
+            x, ok, nit, fx = _chandrupatla_roots(p, idx, lo, hi, r_lo, r_hi, x3, f3, maxiter,
+                                                 xatol, kept, have)
         phi[idx] = x
         res[idx] = fx
         converged[idx] = ok
         iterations[idx] = nit
     missing = ~found | ~converged
     if missing.any():
-        sub = p.take(missing)
-        grid = np.linspace(-np.pi / 4, np.pi - PHI_EPS, 721)
-        grid = grid[np.abs(grid) > PHI_EPS]
-        best = np.full(sub.size, np.pi / 4)
-        best_val = np.full(sub.size, np.inf)
-        for g in grid:  # a loop over scan angles, vectorized across elements
-            val = np.abs(residual(np.full(sub.size, g), sub))
-            better = np.isfinite(val) & (val < best_val)
-            best[better], best_val[better] = g, val[better]
-        phi[missing] = best
-        res[missing] = best_val
+        phi[missing], res[missing] = _least_residual_scan(p.take(missing))
     redo = np.flatnonzero(missing | ~have)  # roots at a bracket end, and the scanned ones
     if redo.size:
         q = _aero(phi[redo], p.take(redo, residual_only=True))
@@ -219,73 +146,114 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
     return ElementSolution(state, converged & finite, iterations, res, "bracket")
 
 
-#: scipy.optimize.brentq's default tolerances (xtol, rtol = 4 eps), as CCBlade calls it.
-BRENT_XTOL = 2e-12
-BRENT_RTOL = 4.0 * np.finfo(float).eps
+def _find_brackets(p: ElementProblem, ning: bool,
+                   phi_brackets: Sequence[tuple[np.ndarray, np.ndarray]] | None,
+                   elements_per_point: int | None) -> tuple[np.ndarray, ...]:
+    """:func:`solve_bracket`'s brackets, in its order: (found, lo, hi, R(lo), R(hi), x3,
+    f3), with x3, f3 a third point for the root finder's first step where known (nan
+    elsewhere). With ``ning``, Ning's bracket as CCBlade chooses it and nothing else."""
+    n = p.size
+    x3 = np.full(n, np.nan)  # a third point for the root finder's first step, where known
+    f3 = np.full(n, np.nan)
+    if ning:  # Ning's bracket and Brent's path, element by element (no table, no given brackets)
+        found, lo, hi, r_lo, r_hi = _ning_brackets(p)
+        return found, lo, hi, r_lo, r_hi, x3, f3
+    lo = np.full(n, np.nan)
+    hi = np.full(n, np.nan)
+    r_lo = np.full(n, np.nan)
+    r_hi = np.full(n, np.nan)
+    found = np.zeros(n, dtype=bool)
+    groups = _block_groups(p, elements_per_point, TABLE_MIN_POINTS_FEW) \
+        if elements_per_point else None
+    if groups is not None:
+        _tabulated_brackets(p, elements_per_point, groups, found, lo, hi, r_lo, r_hi, x3, f3)
+    for given in phi_brackets or ():
+        _given_bracket(p, given, found, lo, hi, r_lo, r_hi)
+    rest = np.flatnonzero(~found)
+    if rest.size == n:
+        decided = _windmill_brackets(p, found, lo, hi, r_lo, r_hi, x3, f3)
+    else:  # Ning's brackets for the elements the given bracket does not hold
+        decided = np.ones(n, dtype=bool)
+        if rest.size:
+            arrays = (found, lo, hi, r_lo, r_hi, x3, f3)
+            parts = [a[rest] for a in arrays]
+            decided[rest] = _windmill_brackets(p.take(rest), *parts)
+            for a, part in zip(arrays, parts, strict=True):
+                a[rest] = part
+    ends = (found, lo, hi, r_lo, r_hi)
+    # a residual not finite at phi0 or phi_u
+    _try_bracket(p, *ends, PHI_EPS, np.pi / 2, skip=decided)
+    _scan_windmill(p, found, lo, hi, r_lo, r_hi)
+    # Ning 2014 (and CCBlade): the propeller-brake root only where R(-pi/4) < 0 < R(-eps);
+    # a sign change the other way round is the pole of a' (a' of order 100), not a root
+    _try_bracket(p, *ends, -np.pi / 4, -PHI_EPS, rising=True)
+    _try_bracket(p, *ends, np.pi / 2, np.pi - PHI_EPS)
+    return found, lo, hi, r_lo, r_hi, x3, f3
 
 
-def brent(f, xa: np.ndarray, xb: np.ndarray, fa: np.ndarray, fb: np.ndarray, *,
-          xtol: float = BRENT_XTOL, rtol: float = BRENT_RTOL, maxiter: int = 100
-          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Brent's method (Brent 1973, ch. 4), vectorized, step for step as scipy's ``brentq``
-    (scipy/optimize/Zeros/brentq.c) with its default tolerances: for each element the same
-    sequence of points, so where a bracket holds several roots the same one.
+def _try_bracket(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                 r_lo: np.ndarray, r_hi: np.ndarray, b_lo: float, b_hi: float,
+                 skip: np.ndarray | None = None, rising: bool = False) -> None:
+    """Take the bracket [``b_lo``, ``b_hi``] (rad) for the elements not found yet (nor in
+    ``skip``) whose residual changes sign there (with ``rising``: from below zero to
+    above it). Updates the arrays in place."""
+    todo = ~found if skip is None else ~found & ~skip
+    if not todo.any():
+        return
+    cand = np.flatnonzero(todo)
+    f_lo, f_hi = _residual_at_ends(p, cand, np.full(cand.size, b_lo),
+                                   np.full(cand.size, b_hi))
+    ok = np.isfinite(f_lo) & np.isfinite(f_hi) & (np.sign(f_lo) * np.sign(f_hi) <= 0)
+    if rising:
+        ok &= (f_lo < 0) & (f_hi > 0)
+    idx = cand[ok]
+    lo[idx], hi[idx] = b_lo, b_hi
+    r_lo[idx], r_hi[idx] = f_lo[ok], f_hi[ok]
+    found[idx] = True
 
-    ``f(x, sel)`` evaluates at ``x`` for the elements ``sel`` (indices into ``xa``);
-    ``fa``, ``fb`` are f at the bracket ends (of opposite sign, or one zero). Returns
-    (root, converged, iterations)."""
-    n = xa.size
-    xpre, xcur = np.array(xa, float), np.array(xb, float)
-    fpre, fcur = np.array(fa, float), np.array(fb, float)
-    xblk, fblk = np.zeros(n), np.zeros(n)
-    spre, scur = np.zeros(n), np.zeros(n)
-    root = np.where(fpre == 0, xpre, xcur)
-    done = (fpre == 0) | (fcur == 0)
-    conv = done.copy()
-    nit = np.zeros(n, dtype=int)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        for _ in range(maxiter):
-            a = np.flatnonzero(~done)
-            if a.size == 0:
-                break
-            nit[a] += 1
-            xp, xc, xb_, fp, fc, fb_ = xpre[a], xcur[a], xblk[a], fpre[a], fcur[a], fblk[a]
-            sp, sc = spre[a], scur[a]
-            new = (fp != 0) & (fc != 0) & (np.signbit(fp) != np.signbit(fc))
-            xb_ = np.where(new, xp, xb_)
-            fb_ = np.where(new, fp, fb_)
-            sp = np.where(new, xc - xp, sp)
-            sc = np.where(new, xc - xp, sc)
-            swap = np.abs(fb_) < np.abs(fc)
-            xp, xc, xb_ = np.where(swap, xc, xp), np.where(swap, xb_, xc), \
-                np.where(swap, xc, xb_)
-            fp, fc, fb_ = np.where(swap, fc, fp), np.where(swap, fb_, fc), \
-                np.where(swap, fc, fb_)
-            delta = (xtol + rtol * np.abs(xc)) / 2
-            sbis = (xb_ - xc) / 2
-            stop = (fc == 0) | (np.abs(sbis) < delta)
-            interp = (np.abs(sp) > delta) & (np.abs(fc) < np.abs(fp))
-            linear = xp == xb_
-            dpre = (fp - fc) / (xp - xc)
-            dblk = (fb_ - fc) / (xb_ - xc)
-            stry = np.where(linear, -fc * (xc - xp) / (fc - fp),
-                            -fc * (fb_ * dblk - fp * dpre) / (dblk * dpre * (fb_ - fp)))
-            good = interp & (2 * np.abs(stry) < np.minimum(np.abs(sp), 3 * np.abs(sbis) - delta))
-            sp, sc = np.where(good, sc, sbis), np.where(good, stry, sbis)
-            xp, fp = xc, fc
-            xn = np.where(np.abs(sc) > delta, xc + sc,
-                          xc + np.where(sbis > 0, delta, -delta))
-            fin = a[stop]
-            root[fin], conv[fin], done[fin] = xc[stop], True, True
-            go = ~stop
-            a, xn = a[go], xn[go]
-            xpre[a], fpre[a], xblk[a], fblk[a] = xp[go], fp[go], xb_[go], fb_[go]
-            spre[a], scur[a], xcur[a] = sp[go], sc[go], xn
-            if a.size:
-                fcur[a] = f(xn, a)
-    rest = ~done
-    root[rest] = xcur[rest]
-    return root, conv, nit
+
+def _chandrupatla_roots(p: ElementProblem, idx: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                        r_lo: np.ndarray, r_hi: np.ndarray, x3: np.ndarray, f3: np.ndarray,
+                        maxiter: int, xatol: float, kept: dict[str, np.ndarray],
+                        have: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The roots of the bracketed elements ``idx`` by Chandrupatla's method, in this
+    thread's work arrays; the element quantities :data:`_KEPT` at each root are kept from
+    the root finder's last evaluation there into ``kept`` (``have`` set where they are).
+    Returns (root, converged, iterations, residual at the root)."""
+    last: dict[str, object] = {}
+    work = thread_scratch()
+
+    def f(x: np.ndarray, sel: np.ndarray) -> np.ndarray:
+        # the active set changes only when elements finish: slice the problem then only
+        big = sel.size >= SELECT_BITS_MIN  # work arrays pay off on many elements only
+        if last.get("sel") is not sel:
+            last["sel"], last["sub"] = sel, p.take(idx[sel], residual_only=True,
+                                                   scratch=work if big else None)
+        q = last["q"] = _aero(x, last["sub"], reuse=True)
+        return residual_from(q, x, last["sub"], out=work("residual", x.size) if big else None)
+
+    def keep(finished: np.ndarray, stop: np.ndarray) -> None:
+        q, at = last["q"], idx[finished]
+        for name in _KEPT:
+            kept[name][at] = q[name].take(stop)
+        have[at] = True
+
+    return chandrupatla(f, lo[idx], hi[idx], r_lo[idx], r_hi[idx], xatol=xatol,
+                        maxiter=maxiter, x3=x3[idx], f3=f3[idx], on_stop=keep, scratch=work)
+
+
+def _least_residual_scan(sub: ElementProblem) -> tuple[np.ndarray, np.ndarray]:
+    """For elements with no root found: the phi of least |residual| on a scan of
+    [-pi/4, pi) (rad) and that |residual|."""
+    grid = np.linspace(-np.pi / 4, np.pi - PHI_EPS, 721)
+    grid = grid[np.abs(grid) > PHI_EPS]
+    best = np.full(sub.size, np.pi / 4)
+    best_val = np.full(sub.size, np.inf)
+    for g in grid:  # a loop over scan angles, vectorized across elements
+        val = np.abs(residual(np.full(sub.size, g), sub))
+        better = np.isfinite(val) & (val < best_val)
+        best[better], best_val[better] = g, val[better]
+    return best, best_val
 
 
 def _ning_brackets(p: ElementProblem) -> tuple[np.ndarray, ...]:
@@ -309,302 +277,6 @@ def _ning_brackets(p: ElementProblem) -> tuple[np.ndarray, ...]:
             r_lo[back], r_hi[back] = _residual_at_ends(p, back, lo[back], hi[back])
     found = np.isfinite(r_lo) & np.isfinite(r_hi) & (np.sign(r_lo) * np.sign(r_hi) <= 0)
     return found, lo, hi, r_lo, r_hi
-
-
-def chandrupatla(f, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray | None = None,
-                 f_hi: np.ndarray | None = None, *, xatol: float = 1e-13, fatol: float = 1e-14,
-                 maxiter: int = 200, x3: np.ndarray | None = None,
-                 f3: np.ndarray | None = None, x_first: np.ndarray | None = None,
-                 on_stop: Callable[[np.ndarray, np.ndarray], None] | None = None,
-                 scratch: Scratch | None = None
-                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Vectorized bracketing root finder (Chandrupatla 1997, Adv. Eng. Softw. 28, 145).
-
-    ``f(x, sel)`` evaluates the function at ``x`` for the elements ``sel`` (indices into
-    ``lo``); ``f(lo)`` and ``f(hi)`` (given, or computed here) must differ in sign.
-    A first step by linear interpolation, then inverse quadratic interpolation where it
-    is safe, bisection otherwise (given a third point ``x3``, ``f3`` beyond ``hi``, with
-    f3 of f(hi)'s sign, already evaluated, the first step is inverse quadratic through the
-    three where that is safe; given ``x_first`` inside the bracket, the first point is that). Converged
-    elements leave the active set, so each iteration evaluates only the elements still
-    open. Returns (root, converged,
-    iterations, f(root)); the root is the bracket end of least |f| once the bracket is
-    narrower than 2 tol or |f| <= ``fatol``.
-
-    With ``on_stop`` the root is instead the last point evaluated (within 2 tol of the
-    root, or |f| <= ``fatol`` there), and ``on_stop(finished, stop)`` is called as elements
-    finish: ``finished`` their indices, ``stop`` their positions in the last call of ``f``,
-    so the caller can keep what it computed with f at the root.
-
-    The iteration keeps its state in work arrays (``scratch``, a new
-    :class:`~bem_sheet.hawt.workspace.Scratch` unless given; ``f`` must not use the same
-    one for names starting ``ch_``). From :data:`SELECT_BITS_MIN` elements up it works in
-    place with branch-free selects (a fresh array per operation costs page faults, and
-    ``numpy.where`` on a random mask mispredicts); below, with ``numpy.where``. The
-    numbers are the same either way.
-    """
-    n = lo.size
-    all_idx = np.arange(n)
-    f_lo = f(lo, all_idx) if f_lo is None else f_lo
-    f_hi = f(hi, all_idx) if f_hi is None else f_hi
-    lo_best = np.abs(f_lo) <= np.abs(f_hi)
-    root = np.where(lo_best, lo, hi)
-    f_root = np.where(lo_best, f_lo, f_hi)
-    done = np.zeros(n, dtype=bool)
-    nit = np.zeros(n, dtype=int)
-    exact = (f_lo == 0) | (f_hi == 0)
-    done |= exact
-    act = np.flatnonzero(~done)
-    m = act.size
-    w = scratch if scratch is not None else Scratch()
-    # the state (x1, f1 the newest point; x2, f2 the other bracket end; x3, f3 the point
-    # before; t the next step) and work arrays: views of length m of kept arrays
-    v = w.at(m)
-    x1, f1, x2, f2, x3_, f3_, t_ = (v[k] for k in _CH_STATE)
-    hi.take(act, out=x1, mode="wrap")
-    f_hi.take(act, out=f1, mode="wrap")
-    lo.take(act, out=x2, mode="wrap")
-    f_lo.take(act, out=f2, mode="wrap")
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.clip(f1 / (f1 - f2), 0.05, 0.95)  # first step: linear interpolation
-    t = np.where(np.isfinite(t), t, 0.5)
-    # termination width: xatol plus the rounding of phi itself (|phi| <= pi)
-    tol = xatol + 4.0 * np.finfo(float).eps * np.pi
-    if x3 is None:
-        np.copyto(x3_, x2)
-        np.copyto(f3_, f2)
-    else:
-        np.asarray(x3, float).take(act, out=x3_, mode="wrap")
-        np.asarray(f3, float).take(act, out=f3_, mode="wrap")
-        with np.errstate(divide="ignore", invalid="ignore"):
-            if m >= SELECT_BITS_MIN:  # in place, in the loop's work arrays (free here)
-                t_iqi = _iqi_step(x1, f1, x2, f2, x3_, f3_, np.subtract(x2, x1, out=v["ch_dx"]),
-                                  np.nan, out=v["ch_xt"],
-                                  work=tuple(v[k] for k in ("ch_u", "ch_u2", "ch_u3", "ch_u4")),
-                                  flags=(v["ch_b"], v["ch_same"], v["ch_mask"]))
-            else:
-                t_iqi = _iqi_step(x1, f1, x2, f2, x3_, f3_, x2 - x1, np.nan)
-        ok = np.isfinite(t_iqi) & (t_iqi > 0.0) & (t_iqi < 1.0)
-        t = np.where(ok, np.clip(t_iqi, 0.01, 0.99), t)
-    if x_first is not None:  # the caller's first point, where it lies inside the bracket
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t_first = (np.asarray(x_first, float)[act] - x1) / (x2 - x1)
-        t = np.where(np.isfinite(t_first) & (t_first > 0.0) & (t_first < 1.0), t_first, t)
-    np.copyto(t_, t)
-    x3, f3, t = x3_, f3_, t_
-    xt, dx, tl, am, u, u2, u3, u4 = (v[k] for k in _CH_WORK)
-    same, b, stop, best1 = (v[k] for k in _CH_FLAGS)
-    mask = v["ch_mask"]
-    mk = mask if m >= SELECT_BITS_MIN else None
-    with np.errstate(divide="ignore", invalid="ignore"):
-        for it in range(1, maxiter + 1):
-            if m == 0:
-                break
-            if mk is None:  # few elements: the loop with the state in one array
-                act = _chandrupatla_few(f, act, (x1, f1, x2, f2, x3, f3, t), it, maxiter,
-                                        tol, fatol, root, f_root, done, nit, on_stop)
-                break
-            np.subtract(x2, x1, out=xt)  # xt = x1 + t (x2 - x1)
-            xt *= t
-            xt += x1
-            ft = f(xt, act)
-            np.greater(ft, 0, out=b)
-            np.greater(f1, 0, out=same)
-            np.equal(b, same, out=same)  # the new point on x1's side
-            np.copyto(mk, same)
-            np.negative(mk, out=mk)  # all bits set where same
-            _select(same, mk, x1, x2, x3)  # x3 = where(same, x1, x2)
-            _select(same, mk, f1, f2, f3)
-            _select(same, mk, x2, x1, x2)  # x2 = where(same, x2, x1)
-            _select(same, mk, f2, f1, f2)
-            x1, xt = xt, x1  # x1 <- xt: the two arrays swap roles
-            np.copyto(f1, ft)
-            if on_stop is None:
-                np.abs(f1, out=am)
-                np.abs(f2, out=u)
-                np.less(am, u, out=best1)
-                np.minimum(am, u, out=am)
-            else:  # the root is x1: stop on its own |f|
-                np.abs(f1, out=am)
-            np.subtract(x2, x1, out=dx)
-            np.abs(dx, out=tl)
-            np.divide(tol, tl, out=tl)
-            np.greater(tl, 0.5, out=stop)
-            stop |= np.less_equal(am, fatol, out=b)
-            stop |= np.logical_not(np.isfinite(am, out=b), out=b)
-            # the next step, kept at least tol from x1 and x2 (np.clip with array bounds)
-            _iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5, out=t, work=(u, u2, u3, u4),
-                      flags=(b, same, mk))
-            np.maximum(t, tl, out=t)
-            np.subtract(1.0, tl, out=u)
-            np.minimum(t, u, out=t)
-            if stop.any():
-                _record_stops(stop, act, it, x1, f1, x2, f2, am, best1, root, f_root, done,
-                              nit, on_stop)
-                keep = np.flatnonzero(~stop)  # indices gather faster than a mask
-                act = act[keep]
-                m = keep.size
-                # compact the state to the elements still open, each into the first m
-                # entries of its own array (through u, which is free here)
-                state = []
-                for arr in (x1, f1, x2, f2, x3, f3, t):
-                    arr.take(keep, out=u[:m], mode="wrap")
-                    arr = arr[:m]
-                    np.copyto(arr, u[:m])
-                    state.append(arr)
-                x1, f1, x2, f2, x3, f3, t = state
-                xt, dx, tl, am, u, u2, u3, u4 = (a[:m] for a in (xt, dx, tl, am, u, u2, u3,
-                                                                  u4))
-                same, b, stop, best1 = (a[:m] for a in (same, b, stop, best1))
-                mk = mask[:m] if m >= SELECT_BITS_MIN else None
-    nit[act] = maxiter
-    return root, done, nit, f_root
-
-
-def _chandrupatla_few(f, act: np.ndarray, state: tuple[np.ndarray, ...], it0: int,
-                      maxiter: int, tol: float, fatol: float, root: np.ndarray,
-                      f_root: np.ndarray, done: np.ndarray, nit: np.ndarray,
-                      on_stop: Callable[[np.ndarray, np.ndarray], None] | None) -> np.ndarray:
-    """:func:`chandrupatla`'s iterations ``it0`` to ``maxiter`` below
-    :data:`SELECT_BITS_MIN` elements, with the same operations in the same order (so the
-    same numbers), but the state (x1, f1, x2, f2, x3, f3, t) held as the rows of one
-    array: the selects take two calls instead of four, and keeping the elements still
-    open is one gather instead of seven, which is most of the cost of an iteration on a
-    few hundred elements. Returns the indices still open at ``maxiter``."""
-    S = np.stack(state)
-    for it in range(it0, maxiter + 1):
-        if act.size == 0:
-            break
-        x1, f1, x2, f2, x3, f3, t = S
-        xt = x2 - x1  # xt = x1 + t (x2 - x1)
-        xt *= t
-        xt += x1
-        ft = f(xt, act)
-        same = np.equal(ft > 0, f1 > 0)  # the new point on x1's side
-        newest, other = S[0:2], S[2:4]
-        S[4:6] = np.where(same, newest, other)  # x3, f3 = where(same, x1, x2), (f1, f2)
-        S[2:4] = np.where(same, other, newest)  # x2, f2 = where(same, x2, x1), (f2, f1)
-        S[0], S[1] = xt, ft
-        am = np.abs(f1)
-        best1 = None
-        if on_stop is None:
-            u = np.abs(f2)
-            best1 = am < u
-            am = np.minimum(am, u)
-        dx = x2 - x1
-        tl = tol / np.abs(dx)
-        stop = (tl > 0.5) | (am <= fatol) | ~np.isfinite(am)
-        t_next = _iqi_step(x1, f1, x2, f2, x3, f3, dx, 0.5)
-        np.maximum(t_next, tl, out=t_next)
-        np.minimum(t_next, 1.0 - tl, out=t)  # kept at least tol from x1 and x2
-        if stop.any():
-            _record_stops(stop, act, it, x1, f1, x2, f2, am, best1, root, f_root, done, nit,
-                          on_stop)
-            keep = np.flatnonzero(~stop)
-            act = act.take(keep)
-            S = S.take(keep, axis=1)
-    return act
-
-
-def _record_stops(stop: np.ndarray, act: np.ndarray, it: int, x1: np.ndarray,
-                  f1: np.ndarray, x2: np.ndarray, f2: np.ndarray, am: np.ndarray,
-                  best1: np.ndarray | None, root: np.ndarray, f_root: np.ndarray,
-                  done: np.ndarray, nit: np.ndarray,
-                  on_stop: Callable[[np.ndarray, np.ndarray], None] | None) -> None:
-    """:func:`chandrupatla`'s bookkeeping for the open elements ``act`` that stop at
-    iteration ``it``: their root and f(root) (the bracket end of least |f|, ``best1``
-    where that is x1; or x1 itself with ``on_stop``, which is then told), done (|f|
-    finite) and the iteration count."""
-    at = np.flatnonzero(stop)  # indices gather faster than a mask
-    finished = act.take(at)
-    if on_stop is None:
-        st1 = best1.take(at)
-        root[finished] = np.where(st1, x1.take(at), x2.take(at))
-        f_root[finished] = np.where(st1, f1.take(at), f2.take(at))
-    else:
-        root[finished], f_root[finished] = x1.take(at), f1.take(at)
-        on_stop(finished, at)
-    done[finished] = np.isfinite(am.take(at))
-    nit[finished] = it
-
-
-#: Chandrupatla's state, work arrays and flags (names in the Scratch; workspace.WORK_ARRAYS
-#: gives the flags' and the mask's types).
-_CH_STATE = ("ch_x1", "ch_f1", "ch_x2", "ch_f2", "ch_x3", "ch_f3", "ch_t")
-_CH_WORK = ("ch_xt", "ch_dx", "ch_tl", "ch_am", "ch_u", "ch_u2", "ch_u3", "ch_u4")
-_CH_FLAGS = ("ch_same", "ch_b", "ch_stop", "ch_best1")
-
-#: From this many elements up the root finder works in place and selects with bit masks
-#: (numpy.where mispredicts its branches on a random mask: 44 us against 10 us at 14,000
-#: elements); below, numpy.where and new arrays cost less than the extra calls.
-SELECT_BITS_MIN = 4096
-
-
-def _select(cond: np.ndarray, mask: np.ndarray | None, a: np.ndarray, b: np.ndarray,
-            out: np.ndarray) -> None:
-    """out = where(cond, a, b), bit for bit; ``out`` may be ``a`` but not ``b``. With
-    ``mask`` (int64, -1 where cond, 0 elsewhere) branch-free, by bits."""
-    if mask is None:
-        np.copyto(out, np.where(cond, a, b))
-        return
-    o, bi = out.view(np.int64), b.view(np.int64)
-    np.bitwise_xor(a.view(np.int64), bi, out=o)
-    o &= mask
-    o ^= bi
-
-
-def _iqi_step(x1: np.ndarray, f1: np.ndarray, x2: np.ndarray, f2: np.ndarray, x3: np.ndarray,
-              f3: np.ndarray, dx: np.ndarray, default: float, out: np.ndarray | None = None,
-              work: tuple[np.ndarray, ...] | None = None,
-              flags: tuple[np.ndarray, np.ndarray, np.ndarray | None] | None = None
-              ) -> np.ndarray:
-    """Chandrupatla's next step t (x = x1 + t (x2 - x1), ``dx`` = x2 - x1) by inverse
-    quadratic interpolation through the three points, where his test finds it safe;
-    ``default`` elsewhere (0.5: bisect). Where the test passes, t is finite.
-
-    ``out``, ``work`` (four float arrays) and ``flags`` (two bool arrays and an int64 one
-    or None, see :func:`_select`), all of x1's length, make it work in place; the numbers
-    are the same either way."""
-    if out is None:
-        d21, d31, d23 = f2 - f1, f3 - f1, f2 - f3
-        xi = -dx / (x3 - x2)  # (x1 - x2) / (x3 - x2)
-        ph = d21 / d23  # (f1 - f2) / (f3 - f2)
-        iqi = (ph * ph < xi) & ((1.0 - ph) ** 2 < 1.0 - xi)
-        t = f1 * (f3 / (d21 * d23) - (x3 - x1) / dx * f2 / (d31 * d23))
-        return np.where(iqi, t, default)
-    d21, d23, xi, sq = work
-    ok, ok2, mk = flags
-    t = out
-    np.subtract(f2, f1, out=d21)
-    np.subtract(f2, f3, out=d23)
-    np.subtract(x3, x2, out=xi)
-    np.divide(dx, xi, out=xi)
-    np.negative(xi, out=xi)  # (x1 - x2) / (x3 - x2)
-    np.divide(d21, d23, out=t)  # ph = (f1 - f2) / (f3 - f2)
-    np.less(np.multiply(t, t, out=sq), xi, out=ok)  # ph^2 < xi
-    np.subtract(1.0, xi, out=xi)
-    np.subtract(1.0, t, out=t)
-    np.multiply(t, t, out=t)
-    ok &= np.less(t, xi, out=ok2)  # (1 - ph)^2 < 1 - xi
-    # t = f1 (f3 / (d21 d23) - (x3 - x1) / dx f2 / (d31 d23)), in that order of operations
-    np.subtract(x3, x1, out=xi)
-    xi /= dx
-    xi *= f2
-    np.multiply(d21, d23, out=t)
-    np.divide(f3, t, out=t)
-    np.subtract(f3, f1, out=d21)  # d31
-    d21 *= d23
-    xi /= d21
-    t -= xi
-    t *= f1
-    if mk is None:
-        np.copyto(t, np.where(ok, t, default))
-        return t
-    np.copyto(mk, ok)
-    np.negative(mk, out=mk)
-    np.copyto(d23, default)
-    _select(ok, mk, t, d23, t)
-    return t
 
 
 def _residual_at_ends(p: ElementProblem, idx: np.ndarray | None, phi_lo: np.ndarray,
@@ -639,48 +311,6 @@ def _given_bracket(p: ElementProblem, given: tuple[np.ndarray, np.ndarray],
     found[idx] = True
 
 
-def warm_brackets(x: np.ndarray, x_a: np.ndarray, phi_a: np.ndarray, x_b: np.ndarray,
-                  phi_b: np.ndarray, x_c: np.ndarray | None = None,
-                  phi_c: np.ndarray | None = None, margin: float = 1e-12
-                  ) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Brackets for each element's root at an operating parameter ``x`` (the pitch, say)
-    from its roots ``phi_a``, ``phi_b`` (rad) at ``x_a <= x <= x_b`` and, optionally,
-    ``phi_c`` at a third value ``x_c``; for :func:`solve_bracket`'s ``phi_brackets``,
-    tightest first. The x arrays broadcast against the phi arrays (one x per operating
-    point, one phi per element: shapes (m, 1) and (m, n)).
-
-    * wide: [min(phi_a, phi_b) - margin, max(phi_a, phi_b) + margin], which holds the
-      root wherever phi moves monotonically with x between x_a and x_b (``margin``
-      covers the roots' own tolerance);
-    * tight, given the third point: q +- (2 |q - l| + |phi_b - phi_a| / 100 + margin)
-      within the wide one, with q the quadratic through the three points at x and l the
-      straight line between a and b (their difference estimates l's error, which is q's
-      error at the previous order; the hundredth of the spread covers the kinks of the
-      polars' linear interpolation, which the quadratic does not follow: on the NREL
-      5-MW power curve 1 % of the tight brackets miss the root, against 11 % without).
-
-    solve_bracket checks the residual's signs at each and goes on to the next where
-    they do not hold the root."""
-    x, x_a, x_b = (np.asarray(v, dtype=float) for v in (x, x_a, x_b))
-    phi_a = np.asarray(phi_a, dtype=float)
-    phi_b = np.asarray(phi_b, dtype=float)
-    wide = (np.minimum(phi_a, phi_b) - margin, np.maximum(phi_a, phi_b) + margin)
-    if x_c is None or phi_c is None:
-        return [wide]
-    x_c = np.asarray(x_c, dtype=float)
-    span = x_b - x_a
-    with np.errstate(divide="ignore", invalid="ignore"):
-        slope = np.where(span > 0, (phi_b - phi_a) / span, 0.0)
-        line = phi_a + slope * (x - x_a)
-        # Newton's form: q = l + (phi_c - l(x_c)) (x - x_a)(x - x_b) / ((x_c - x_a)(x_c - x_b))
-        bend = (np.asarray(phi_c, dtype=float) - (phi_a + slope * (x_c - x_a))) * \
-            ((x - x_a) * (x - x_b) / ((x_c - x_a) * (x_c - x_b)))
-    q = line + bend
-    half = 2.0 * np.abs(bend) + 0.01 * np.abs(phi_b - phi_a) + margin
-    tight = (np.maximum(q - half, wide[0]), np.minimum(q + half, wide[1]))
-    return [tight, wide]
-
-
 #: The fewest operating points per pitch, sharing one block of elements (solve_bracket's
 #: ``elements_per_point``), for which their windmill roots are bracketed from a table
 #: of the residual (:func:`_tabulated_brackets`) with TABLE_PHI_POINTS angles and the
@@ -703,8 +333,7 @@ TABLE_PHI_POINTS_FEW = 32
 #: Their spacing: phi = PHI_EPS + (pi/2 - PHI_EPS) u ** 1.5 for even u, cells narrower
 #: at small phi, where the roots of elements at high local speed ratios lie (the power
 #: curve's cut-in winds at minimum rotor speed: phi of 0.01-0.05 rad, a single even cell
-#: wide). The NREL 5-MW power curve's first solve then takes 7 root-finder steps
-#: instead of 8 (1.9 % fewer instructions in all; the 50 x 50 surface 2.5 % fewer).
+#: wide), which saves the root finder a step there.
 TABLE_FEW_SPACING_POWER = 1.5
 
 
@@ -781,8 +410,8 @@ def _tabulated_brackets(p: ElementProblem, per_point: int,
     from the table with the same operations as kernel.residual_from, without evaluating
     the element again. From TABLE_MIN_POINTS points per pitch the cells are some 0.006
     rad wide against 0.14 rad for Ning's first bracket, and the airfoil table's kinks lie
-    on their ends: on the 1000-point NREL 5-MW sweep the root finder takes 3 steps where
-    it took 4 to 15. With fewer points per pitch the grid is TABLE_PHI_POINTS_FEW
+    on their ends, so the root finder needs fewer steps. With fewer points per pitch the
+    grid is TABLE_PHI_POINTS_FEW
     angles (cells of 0.009-0.075 rad, :data:`TABLE_FEW_SPACING_POWER`), which costs less
     than the bracket ends it replaces.
 
