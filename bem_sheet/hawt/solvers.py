@@ -191,6 +191,12 @@ def _find_brackets(p: ElementProblem, ning: bool,
     return found, lo, hi, r_lo, r_hi, x3, f3
 
 
+def _holds_root(r_a: np.ndarray, r_b: np.ndarray) -> np.ndarray:
+    """Where the residuals ``r_a``, ``r_b`` at a bracket's two ends are finite and differ
+    in sign (or one is zero): the bracket holds a root."""
+    return np.isfinite(r_a) & np.isfinite(r_b) & (np.sign(r_a) * np.sign(r_b) <= 0)
+
+
 def _try_bracket(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                  r_lo: np.ndarray, r_hi: np.ndarray, b_lo: float, b_hi: float,
                  skip: np.ndarray | None = None, rising: bool = False) -> None:
@@ -203,7 +209,7 @@ def _try_bracket(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.nd
     cand = np.flatnonzero(todo)
     f_lo, f_hi = _residual_at_ends(p, cand, np.full(cand.size, b_lo),
                                    np.full(cand.size, b_hi))
-    ok = np.isfinite(f_lo) & np.isfinite(f_hi) & (np.sign(f_lo) * np.sign(f_hi) <= 0)
+    ok = _holds_root(f_lo, f_hi)
     if rising:
         ok &= (f_lo < 0) & (f_hi > 0)
     idx = cand[ok]
@@ -275,7 +281,7 @@ def _ning_brackets(p: ElementProblem) -> tuple[np.ndarray, ...]:
         back = cand[~brake]
         if back.size:
             r_lo[back], r_hi[back] = _residual_at_ends(p, back, lo[back], hi[back])
-    found = np.isfinite(r_lo) & np.isfinite(r_hi) & (np.sign(r_lo) * np.sign(r_hi) <= 0)
+    found = _holds_root(r_lo, r_hi)
     return found, lo, hi, r_lo, r_hi
 
 
@@ -508,7 +514,7 @@ def _windmill_brackets(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi:
 
     def take(cand: np.ndarray, a: np.ndarray, ra: np.ndarray, b: np.ndarray,
              rb: np.ndarray) -> np.ndarray:
-        ok = np.isfinite(ra) & np.isfinite(rb) & (np.sign(ra) * np.sign(rb) <= 0)
+        ok = _holds_root(ra, rb)
         idx = cand[ok]
         lo[idx], hi[idx], r_lo[idx], r_hi[idx] = a[ok], b[ok], ra[ok], rb[ok]
         found[idx] = True
@@ -563,8 +569,7 @@ def _scan_windmill(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi: np.
     sub = p.take(todo)
     grid = np.linspace(PHI_EPS, np.pi / 2, points)
     vals = np.array([residual(np.full(sub.size, g), sub) for g in grid])  # (points, m)
-    change = (np.sign(vals[:-1]) * np.sign(vals[1:]) <= 0) & np.isfinite(vals[:-1]) & \
-        np.isfinite(vals[1:])
+    change = _holds_root(vals[:-1], vals[1:])
     has = change.any(axis=0)
     if not has.any():
         return

@@ -432,8 +432,7 @@ def brent(f: ElementFunction, xa: np.ndarray, xb: np.ndarray, fa: np.ndarray,
     Parameters
     ----------
     f : callable
-        ``f(x, sel)``: the function at ``x`` for the elements ``sel`` (indices into
-        ``xa``).
+        As for :func:`chandrupatla` (indices into ``xa``).
     xa, xb : numpy.ndarray
         The brackets' ends.
     fa, fb : numpy.ndarray
