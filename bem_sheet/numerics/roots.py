@@ -2,7 +2,7 @@
 
 * :func:`chandrupatla` -- Chandrupatla's (1997) hybrid of inverse quadratic
   interpolation and bisection, with the elements that have converged leaving the active
-  set (the blade-element solver's root finder).
+  set.
 * :func:`brent` -- Brent's (1973) method, step for step as scipy's ``brentq``, so that
   where a bracket holds several roots each element reaches the one ``brentq`` reaches.
 * :func:`warm_brackets` -- brackets for the roots at a parameter value from the roots
@@ -14,11 +14,12 @@ evaluate only the elements still open.
 
 References
 ----------
-.. [1] T. R. Chandrupatla, "A new hybrid quadratic/bisection algorithm for finding the
-   zero of a nonlinear function without using derivatives", Advances in Engineering
-   Software 28(3), 145-149, 1997.
-.. [2] R. P. Brent, "Algorithms for Minimization without Derivatives", Prentice-Hall,
-   1973, chapter 4.
+T. R. Chandrupatla, "A new hybrid quadratic/bisection algorithm for finding the zero of a
+nonlinear function without using derivatives", Advances in Engineering Software 28(3),
+145-149, 1997.
+
+R. P. Brent, "Algorithms for Minimization without Derivatives", Prentice-Hall, 1973,
+chapter 4.
 """
 
 from __future__ import annotations
@@ -40,7 +41,8 @@ StopCallback = Callable[[np.ndarray, np.ndarray], None]
 
 class WorkArrays(Protocol):
     """Work arrays kept from one call to the next: ``work(name, m, dtype)`` is a writable
-    array of ``m`` entries kept under ``name`` (its contents are not kept)."""
+    array of ``m`` entries, the same memory on every request of ``name`` (its values on
+    return are whatever the last user left there)."""
 
     def __call__(self, name: str, m: int, dtype: type = float) -> np.ndarray: ...
 
@@ -423,7 +425,7 @@ BRENT_RTOL = 4.0 * np.finfo(float).eps
 def brent(f: ElementFunction, xa: np.ndarray, xb: np.ndarray, fa: np.ndarray,
           fb: np.ndarray, *, xtol: float = BRENT_XTOL, rtol: float = BRENT_RTOL,
           maxiter: int = 100) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Find one root in each bracket by Brent's method [2]_, vectorised, step for step as
+    """Find one root in each bracket by Brent's method [1]_, vectorised, step for step as
     scipy's ``brentq`` (scipy/optimize/Zeros/brentq.c).
 
     For each element the sequence of points is ``brentq``'s, so where a bracket holds
@@ -454,7 +456,7 @@ def brent(f: ElementFunction, xa: np.ndarray, xb: np.ndarray, fa: np.ndarray,
 
     References
     ----------
-    .. [2] R. P. Brent, Algorithms for Minimization without Derivatives, Prentice-Hall,
+    .. [1] R. P. Brent, Algorithms for Minimization without Derivatives, Prentice-Hall,
        1973, chapter 4.
     """
     n = xa.size
