@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..numerics.roots import SELECT_BITS_MIN, brent, chandrupatla
-from ..numerics.roots import warm_brackets as warm_brackets  # seam: hawt/operation.py imports it from here
+from ..numerics.roots import warm_brackets as warm_brackets  # for hawt/operation.py (a seam)
 from .corrections import axial_induction, tangential_induction
 from .kernel import (
     ElementLoads,
