@@ -62,6 +62,31 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
                   elements_per_point: int | None = None) -> ElementSolution:
     """Solve every element with Ning's residual and a bracketing root finder.
 
+    Parameters
+    ----------
+    p : ElementProblem
+        The elements (one per operating point, blade section and sector).
+    maxiter : int
+        Most root-finder iterations per element.
+    xatol : float
+        Absolute tolerance on the inflow angle phi (rad).
+    full_state : bool
+        True: the whole Table 2 state, evaluated again from (a, a'); False (sweeps): the
+        loads at the root only.
+    phi_brackets : sequence of (numpy.ndarray, numpy.ndarray), optional
+        Brackets (lo, hi; rad, nan where there is none) known from elsewhere, tried first.
+    elements_per_point : int, optional
+        The elements come in blocks of that many, one per operating point.
+
+    Returns
+    -------
+    ElementSolution
+        At each root: a, a', phi (rad), V_rel (m/s), C_N and the in-plane coefficient
+        (``ct``, eq. 5.7); converged flags, root-finder iterations and Ning's residual
+        R(phi) there (docs/theory.md section 3, dimensionless); method "bracket".
+
+    Notes
+    -----
     Brackets are tried in Ning's order: (0, pi/2], in three pieces, the tightest first
     (:func:`_windmill_brackets`: [atan((2/3)/lambda_r), atan(1/lambda_r)] holds every root
     with 0 <= a <= 1/3, a' >= 0); where the ends of (0, pi/2] have the same sign, the
@@ -588,10 +613,34 @@ def solve_fixed_point(p: ElementProblem, initial_a: float = 0.333, relaxation: f
                       freeze: bool = True, keep_history: bool = False) -> ElementSolution:
     """Swift's iteration: a <- a + w (a_new(a) - a), likewise a', from a = ``initial_a``.
 
-    An element has converged when |a - a_new| and |a' - a'_new| are below
-    ``tolerance``; with ``freeze`` it then stops changing. ``keep_history`` records
-    (a, a') before every step, as the workbook's unrolled iteration lays it out
-    (use ``freeze=False`` for that: every element takes every step).
+    a_new and a'_new are eqs. (5.8) and (7.1) of docs/theory.md with the refinements of its
+    section 3 (Prandtl's losses, the high-induction branch).
+
+    Parameters
+    ----------
+    p : ElementProblem
+        The elements (one per operating point, blade section and sector).
+    initial_a : float
+        Axial induction a at the start (a' starts at 0).
+    relaxation : float
+        w: the share of each step taken (1: the plain iteration).
+    max_iterations : int
+        Most steps.
+    tolerance : float
+        An element has converged when |a - a_new| and |a' - a'_new| are below it; with
+        ``freeze`` it then stops changing.
+    freeze : bool
+        Stop each element once it has converged (False: every element takes every step).
+    keep_history : bool
+        Record (a, a') before every step, as the workbook's unrolled iteration lays it out
+        (use ``freeze=False`` for that).
+
+    Returns
+    -------
+    ElementSolution
+        The Table 2 state at the last (a, a'), converged flags, steps taken, Ning's
+        residual at the final phi; method "fixed-point"; with ``keep_history`` the array
+        (steps + 1, 2, N) of (a, a').
     """
     n = p.size
     a = np.full(n, float(initial_a))
