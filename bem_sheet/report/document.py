@@ -92,7 +92,9 @@ def new_figure(title: str, xlabel: str, ylabel: str):
     return fig, ax
 
 
-def _finish(fig, ax) -> None:
+def finish_figure(fig: Any, ax: Any) -> None:
+    """Draw ``ax``'s legend (small, where it hides least) and tighten ``fig``'s layout: the
+    last step of every report figure."""
     ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
 

@@ -12,13 +12,19 @@ from NREL/turbine-models).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from ..api import power_curve, solve
+from ..hawt.airfoil import Polar
+from ..inputs.case import load_case
+from ..inputs.polars import load_airfoil
 from ..resources import templates_dir
+from .document import Finding, Report, ReportFigure, ReportTable, bounded, finish_figure, new_figure
 
 #: Wind-speed bands of the rms errors (m/s, inclusive).
 BANDS = ((5.0, 8.0), (9.0, 15.0), (16.0, 25.0))
@@ -50,9 +56,6 @@ def measured_comparison(case=None) -> pd.DataFrame:
     density, beside the measured ones. Columns: model, wind_speed_m_s, power_W,
     torque_Nm, measured_power_W, measured_torque_Nm, power_error and torque_error
     (relative), converged."""
-    from ..hawt.api import solve
-    from ..inputs.case import load_case
-
     case = case if case is not None else load_case("nrel_phase6")
     m = load_measured()
     rows = []
@@ -87,9 +90,6 @@ def yaw_ratios(case=None) -> pd.DataFrame:
     """P(yaw)/P(0) of ``nrel_phase6`` at :data:`YAW_WIND_M_S` and :data:`YAW_DEG`, 72 rpm:
     the plain BEM, the Pitt-Peters correction (docs/theory.md eq. 9.11), Glauert's yawed
     momentum (eq. 9.13) and both."""
-    from ..hawt.api import solve
-    from ..inputs.case import load_case
-
     case = case if case is not None else load_case("nrel_phase6")
     rows = []
     for v in YAW_WIND_M_S:
@@ -124,11 +124,6 @@ def polar_variant(case, polar: str, post_stall: str = "none"):
     cylinder (C = w C_S809 + (1 - w) C_cyl, w = (r - 0.8835)/(1.2575 - 0.8835), on the union of
     the table's angles and -180, 0, 180 deg, as make_nrel_phase6.py blends the default), with
     ``[model] post_stall``. Built in memory (no files)."""
-    import dataclasses
-
-    from ..hawt.airfoil import Polar
-    from ..inputs.polars import load_airfoil
-
     tab = load_airfoil(polar)
     b = case.blade
     airfoils = []
@@ -152,8 +147,6 @@ def polar_study(case=None) -> pd.DataFrame:
     """rms power error per band (:data:`BANDS`) of each stall-delay model with each table of
     :data:`POLAR_STUDY` (:func:`polar_variant`): columns polar, post_stall, model and
     rms_<band>."""
-    from ..inputs.case import load_case
-
     case = case if case is not None else load_case("nrel_phase6")
     out = []
     for polar, post in POLAR_STUDY:
@@ -193,9 +186,6 @@ def published_comparison(case_name: str) -> tuple[pd.DataFrame, pd.DataFrame, di
     speeds (bem_sheet's found by the solver; the published one where its power first
     reaches 99.9 % of rated), rms and largest relative differences below rated (power, Cp,
     Ct) and above it (Ct), and the smallest power of the curve between cut-in and cut-out."""
-    from ..hawt.operation import power_curve
-    from ..inputs.case import load_case
-
     case = load_case(case_name)
     pub = load_published(case_name)
     lo, hi, step = CURVE_GRID_M_S
@@ -239,11 +229,9 @@ def published_comparison(case_name: str) -> tuple[pd.DataFrame, pd.DataFrame, di
     return curve, at, summary
 
 
-def _published_figures(rep, case_name: str, title: str, thrust_col: str, curve: pd.DataFrame,
+def _published_figures(rep: Report, case_name: str, title: str, thrust_col: str, curve: pd.DataFrame,
                        at: pd.DataFrame, caption_note: str) -> None:
     """Power, thrust (or Ct), and pitch with rotor speed: bem_sheet against published."""
-    from .document import ReportFigure, _finish, new_figure
-
     labels = {"electrical_power_W": ("electrical power", "MW", 1e-6),
               "thrust_N": ("thrust", "kN", 1e-3), "ct": ("thrust coefficient Ct", "-", 1.0)}
     for col in ("electrical_power_W", thrust_col):
@@ -252,7 +240,7 @@ def _published_figures(rep, case_name: str, title: str, thrust_col: str, curve: 
         ax.plot(curve.wind_speed_m_s, curve[col] * scale, "-", label="bem_sheet (power_curve)")
         ax.plot(at.wind_speed_m_s, at[col] * scale, "o", ms=3, color="k",
                 label="published (NREL/turbine-models)")
-        _finish(fig, ax)
+        finish_figure(fig, ax)
         rep.figures.append(ReportFigure(
             f"{case_name}_{col}_wind", fig, f"{title}: {label} against wind speed, bem_sheet "
             f"under the case's controller and the published curve. {caption_note}",
@@ -261,7 +249,7 @@ def _published_figures(rep, case_name: str, title: str, thrust_col: str, curve: 
                          "pitch (deg), rotor speed (rpm)")
     ax.plot(curve.wind_speed_m_s, curve.pitch_deg, "-", label="pitch (deg)")
     ax.plot(curve.wind_speed_m_s, curve.rotor_speed_rpm, "--", label="rotor speed (rpm)")
-    _finish(fig, ax)
+    finish_figure(fig, ax)
     rep.figures.append(ReportFigure(
         f"{case_name}_pitch_rpm_wind", fig, f"{title}: the controller's pitch and rotor speed "
         "in bem_sheet (the published curve file has no pitch or rotor-speed column, so there "
@@ -269,28 +257,10 @@ def _published_figures(rep, case_name: str, title: str, thrust_col: str, curve: 
         curve[["wind_speed_m_s", "region", "rotor_speed_rpm", "pitch_deg"]]))
 
 
-def build_measured_hawt():
-    """The ``measured-hawt`` report (registered in report/catalog.py)."""
-    from .document import Finding, Report, ReportFigure, ReportTable, _finish, bounded, new_figure
-
-    rep = Report(
-        "measured-hawt", "NREL Phase VI: power and torque against the measured sequence S",
-        "The NREL Phase VI rotor (NASA Ames, Hand et al. 2001, NREL/TP-500-29955; the bundled "
-        "case nrel_phase6: 2 blades, tip 5.029 m, S809 OSU Re 1e6 polars, 3 deg tip pitch) "
-        "at the 21 measured wind speeds of sequence S (upwind, 0 deg yaw), each at its own "
-        "rotor speed and air density, by bem_sheet with each stall-delay model of "
-        "docs/theory.md section 9 and with none, against the measured low-speed-shaft power "
-        "and torque. CCBlade (wisdem, the same blade and polars with linear lookup; "
-        "benchmarks/bench_phase6.py, recorded in templates/data/ccblade_phase6.json) is the "
-        "independent BEM for reference. Then the NREL 5-MW and IEA 15-MW power curves under "
-        "their cases' controllers (bem_sheet's power_curve, rigid rotors in uniform inflow) "
-        "beside their published curves (NREL/turbine-models; templates/data/README.md). No "
-        "yawed Phase VI measurement is bundled and none with provenance was found: the yaw "
-        "table gives the model's numbers only, and the comparison waits for data.")
-    df = measured_comparison()
-    meas = load_measured()
-    cc = load_ccblade()
-    cc_power = np.asarray(cc["power_W"])
+def _phase6_figures(rep: Report, df: pd.DataFrame, meas: pd.DataFrame,
+                    cc_power: np.ndarray) -> None:
+    """Power and torque against wind speed (measured, each stall-delay model, CCBlade) and the
+    relative power error of each model."""
     omega = meas["rpm"].to_numpy() * np.pi / 30.0
     labels = {"none": "BEM, 2-D polars (none)", "snel": "Snel et al. 1994",
               "du-selig": "Du & Selig 1998", "chaviaropoulos-hansen": "Chaviaropoulos & Hansen 2000"}
@@ -307,7 +277,7 @@ def build_measured_hawt():
             ax.plot(g.wind_speed_m_s, g[col] * scale, "-", label=labels[model])
         ax.plot(meas.wind_speed_m_s, cc_vals * scale, "x", color="grey", ms=5,
                 label="CCBlade (none)")
-        _finish(fig, ax)
+        finish_figure(fig, ax)
         data = df.pivot(index="wind_speed_m_s", columns="model", values=col)[list(MODELS)]
         data.columns = [f"{col}_{c}" for c in data.columns]
         data = data.reset_index()
@@ -322,10 +292,16 @@ def build_measured_hawt():
         g = df[df.model == model]
         ax.plot(g.wind_speed_m_s, 100 * g.power_error, "-o", ms=3, label=labels[model])
     ax.axhline(0.0, color="k", lw=0.8)
-    _finish(fig, ax)
+    finish_figure(fig, ax)
     rep.figures.append(ReportFigure("power_error_wind", fig, "Relative power error of each "
                                     "model against the measured power.",
                                     df[["model", "wind_speed_m_s", "power_error"]]))
+
+
+def _phase6_tables(rep: Report, df: pd.DataFrame, meas: pd.DataFrame,
+                   cc_power: np.ndarray) -> tuple[pd.DataFrame, pd.DataFrame, np.ndarray]:
+    """The rms errors per band, CCBlade's agreement, the polar study and the yaw table; returns
+    (rms per band, polar study, bem_sheet / CCBlade - 1 per measured point)."""
     rms = band_rms(df)
     none_p = df[df.model == "none"].power_W.to_numpy()
     cc_rel = none_p / cc_power - 1.0
@@ -364,6 +340,12 @@ def build_measured_hawt():
         "eq. 9.11), with Glauert's momentum of a yawed rotor (eq. 9.13), and both; cos^3(yaw) "
         "for scale. No yawed measurement is bundled (the measured data are sequence S, at "
         "0 deg yaw, only), so the models are not compared with one."))
+    return rms, study, cc_rel
+
+
+def _phase6_findings(rep: Report, rms: pd.DataFrame, study: pd.DataFrame,
+                     cc_rel: np.ndarray) -> None:
+    """The findings on CCBlade's agreement, the stall-delay models and issue 24's bounds."""
     by = {r["model"]: r for r in rms.to_dict("records")}
     best = min(MODELS[1:], key=lambda mdl: by[mdl]["rms_9_15_m_s"])
     rep.findings.append(Finding(
@@ -403,14 +385,37 @@ def build_measured_hawt():
         "5-8 m/s within 6 %) with any stall-delay model at its published constants",
         both.empty, f"lowest 9-15 m/s: {near.model} with {near.polar} "
         f"{100 * near.rms_9_15_m_s:.1f} %, whose 5-8 m/s is {100 * near.rms_5_8_m_s:.1f} %"))
+
+
+def build_measured_hawt() -> Report:
+    """The ``measured-hawt`` report (registered in :mod:`bem_sheet.report.registry`)."""
+
+    rep = Report(
+        "measured-hawt", "NREL Phase VI: power and torque against the measured sequence S",
+        "The NREL Phase VI rotor (NASA Ames, Hand et al. 2001, NREL/TP-500-29955; the bundled "
+        "case nrel_phase6: 2 blades, tip 5.029 m, S809 OSU Re 1e6 polars, 3 deg tip pitch) "
+        "at the 21 measured wind speeds of sequence S (upwind, 0 deg yaw), each at its own "
+        "rotor speed and air density, by bem_sheet with each stall-delay model of "
+        "docs/theory.md section 9 and with none, against the measured low-speed-shaft power "
+        "and torque. CCBlade (wisdem, the same blade and polars with linear lookup; "
+        "benchmarks/bench_phase6.py, recorded in templates/data/ccblade_phase6.json) is the "
+        "independent BEM for reference. Then the NREL 5-MW and IEA 15-MW power curves under "
+        "their cases' controllers (bem_sheet's power_curve, rigid rotors in uniform inflow) "
+        "beside their published curves (NREL/turbine-models; templates/data/README.md). No "
+        "yawed Phase VI measurement is bundled and none with provenance was found: the yaw "
+        "table gives the model's numbers only, and the comparison waits for data.")
+    df = measured_comparison()
+    meas = load_measured()
+    cc_power = np.asarray(load_ccblade()["power_W"])
+    _phase6_figures(rep, df, meas, cc_power)
+    rms, study, cc_rel = _phase6_tables(rep, df, meas, cc_power)
+    _phase6_findings(rep, rms, study, cc_rel)
     _published_section(rep)
     return rep
 
 
-def _published_section(rep) -> None:
+def _published_section(rep: Report) -> None:
     """The NREL 5-MW and IEA 15-MW power curves beside their published curves."""
-    from .document import Finding, ReportTable
-
     rows = []
     for name, title, thrust_col, note in (
             ("nrel5mw", "NREL 5-MW", "thrust_N", "The nrel5mw case: precone 2.5 deg, tilt "

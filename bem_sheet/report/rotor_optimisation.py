@@ -13,13 +13,19 @@ convergence history; each constraint and its margin; whether both starts meet.
 
 from __future__ import annotations
 
+import tempfile
 from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from .document import Finding, Report, ReportFigure, ReportTable, _finish, bounded, new_figure
+from ..api import design_rotor, optimize_blade, power_curve
+from ..hawt.operation import aep
+from ..hawt.optimize import write_case
+from ..inputs.case import Case, load_case
+from .document import Finding, Report, ReportFigure, ReportTable, bounded, finish_figure, new_figure
 
 #: The site and the limits of the report's optimisation.
 MEAN_WIND_M_S = 7.5
@@ -44,8 +50,6 @@ def betz_start(case: Any, max_chord_m: float) -> Any:
     twist interpolated onto ``case``'s stations (which keep their airfoils), the chord
     clipped at ``max_chord_m``. The design airfoil: the outboard NREL 5-MW section,
     NACA64_A17, at its maximum C_L / C_D."""
-    from ..hawt.design import design_rotor
-
     rot = case.rotor
     d = design_rotor(blades=rot.blades, tip_radius_m=rot.tip_radius_m,
                      hub_radius_m=rot.hub_radius_m, design_tsr=case.control.optimal_tsr,
@@ -60,8 +64,6 @@ def betz_start(case: Any, max_chord_m: float) -> Any:
 def schmitz_ideal(case: Any) -> pd.DataFrame:
     """The Schmitz blade for the same rotor, TSR and design airfoil (r_m, chord_m,
     twist_deg)."""
-    from ..hawt.design import design_rotor
-
     rot = case.rotor
     d = design_rotor(blades=rot.blades, tip_radius_m=rot.tip_radius_m,
                      hub_radius_m=rot.hub_radius_m, design_tsr=case.control.optimal_tsr,
@@ -69,14 +71,9 @@ def schmitz_ideal(case: Any) -> pd.DataFrame:
     return d.table[["r_m", "chord_m", "twist_deg"]]
 
 
-def build_rotor_optimisation() -> Report:
-    from ..hawt.operation import aep, power_curve
-    from ..hawt.optimize import optimize_blade
-    from ..inputs.case import load_case
-
-    base = load_case("nrel5mw")
-    max_chord = float(base.blade.chord_m.max())
-    peak_r = float(base.blade.r_m[int(np.argmax(base.blade.chord_m))])
+def _optimise(base: Case, max_chord: float, peak_r: float) -> tuple[dict[str, Any], Case, Any]:
+    """Both optimisations: (runs by start, the Betz start, its design) for ``base`` with the
+    largest chord ``max_chord`` (m) peaking at ``peak_r`` (m)."""
     betz, betz_design = betz_start(base, max_chord)
     kw = dict(mean_wind_m_s=MEAN_WIND_M_S, weibull_k=WEIBULL_K, max_chord_m=max_chord,
               thrust_ratio=1.0, max_tip_speed_m_s=MAX_TIP_SPEED_M_S,
@@ -84,7 +81,12 @@ def build_rotor_optimisation() -> Report:
               restart_rtol=RESTART_RTOL)
     runs = {"baseline blade": optimize_blade(base, "aep", **kw),
             "Betz blade": optimize_blade(base, "aep", start=betz, **kw)}
-    rep = Report("rotor-optimisation", "Rotor optimisation: the NREL 5-MW blade for annual "
+    return runs, betz, betz_design
+
+
+def _report(max_chord: float, peak_r: float) -> Report:
+    """The report, titled and introduced, before its figures."""
+    return Report("rotor-optimisation", "Rotor optimisation: the NREL 5-MW blade for annual "
                  "energy, with exact gradients", (
                      f"The bundled nrel5mw (precone 2.5 deg, tilt 5 deg, 4 azimuth sectors, "
                      f"its controller: 5 MW, 6.9-12.1 rpm, TSR 7.55, fine pitch 0) optimised "
@@ -105,7 +107,11 @@ def build_rotor_optimisation() -> Report:
                      f"design (TSR 7.55, NACA64_A17 at its best lift-to-drag, clipped at the "
                      f"largest chord), each as the spline's least-squares fit. Airfoils stay at "
                      f"their stations; the Viterna aspect ratio at the baseline's."))
-    # --- chord and twist
+
+
+def _blade_figures(rep: Report, base: Case, runs: dict[str, Any], betz: Case,
+                   max_chord: float) -> None:
+    """Chord and twist before and after, with the Betz start and the Schmitz ideal."""
     ideal = schmitz_ideal(base)
     R = base.rotor.tip_radius_m
     for col, label, unit in (("chord", "chord", "m"), ("twist", "twist", "deg")):
@@ -133,7 +139,7 @@ def build_rotor_optimisation() -> Report:
                 color="tab:purple", label="Schmitz ideal (TSR 7.55, NACA64_A17)")
         if col == "chord":
             ax.axhline(max_chord, color="k", ls=":", lw=1, label=f"max chord {max_chord:g} m")
-        _finish(fig, ax)
+        finish_figure(fig, ax)
         rep.figures.append(ReportFigure(f"{col}_before_after", fig, (
             f"The {label} of the baseline blade, the Betz start, the optimum reached from each "
             f"(control points as crosses) and the Schmitz ideal blade (shown where its {label} "
@@ -146,7 +152,10 @@ def build_rotor_optimisation() -> Report:
                "polar does not depend on the angle of attack); the root control value acts "
                "through the spline on the DU40 and DU35 stations alone, so it wanders far "
                "before the optimum settles (its AEP gain is 0.03 %).")), data))
-    # --- convergence
+
+
+def _convergence_figures(rep: Report, runs: dict[str, Any]) -> None:
+    """AEP, its gap to the optimum and the largest thrust against SLSQP iteration."""
     fig, ax = new_figure("Convergence: AEP against SLSQP iteration", "iteration (-)",
                          "AEP (GWh)")
     frames = []
@@ -160,7 +169,7 @@ def build_rotor_optimisation() -> Report:
     base_aep = float(runs["baseline blade"].figures.set_index("rotor").loc["baseline",
                                                                            "aep_MWh"])
     ax.axhline(base_aep / 1e3, color="k", ls=":", lw=1, label="baseline blade (as given)")
-    _finish(fig, ax)
+    finish_figure(fig, ax)
     history = pd.concat(frames, ignore_index=True)
     rep.figures.append(ReportFigure("convergence_aep", fig, (
         "AEP at each SLSQP iteration from both starts (iteration 0: the start as the spline "
@@ -176,7 +185,7 @@ def build_rotor_optimisation() -> Report:
         ax.semilogy(h.iteration, gap, "-o", ms=2, label=f"from the {name}")
         gaps.append(pd.DataFrame({"start": name, "iteration": h.iteration, "run": h.run,
                                   "aep_gap": gap, "thrust_violation_N": h.thrust_violation_N}))
-    _finish(fig, ax)
+    finish_figure(fig, ax)
     rep.figures.append(ReportFigure("convergence_gap", fig, (
         "How far each iterate's AEP is from AEP_opt, the higher of the two optima (relative, "
         "held at 1e-12 where it is smaller), on a log scale. SLSQP's iterates need not meet "
@@ -189,11 +198,14 @@ def build_rotor_optimisation() -> Report:
         ax.plot(res.history.iteration, res.history.max_thrust_N / 1e3, "-o", ms=3,
                 label=f"from the {name}")
     ax.axhline(limit / 1e3, color="k", ls=":", lw=1, label="limit: the baseline's rated thrust")
-    _finish(fig, ax)
+    finish_figure(fig, ax)
     rep.figures.append(ReportFigure("convergence_thrust", fig, (
         "The largest thrust on the power curve at each iteration, against its limit."),
         history[["start", "iteration", "max_thrust_N"]]))
-    # --- the power and thrust curves before and after
+
+
+def _curve_figures(rep: Report, base: Case, runs: dict[str, Any], limit: float) -> None:
+    """Thrust and Cp under the controller, the baseline blade and both optima."""
     cases = {"baseline blade": base, "optimum from the baseline blade":
              runs["baseline blade"].case, "optimum from the Betz blade": runs["Betz blade"].case}
     curves = {k: power_curve(c) for k, c in cases.items()}
@@ -205,7 +217,7 @@ def build_rotor_optimisation() -> Report:
         frames.append(cv[["wind_speed_m_s", "region", "pitch_deg", "electrical_power_W", "cp",
                           "thrust_N"]].assign(rotor=k))
     ax.axhline(limit / 1e3, color="k", ls=":", lw=1, label="thrust limit")
-    _finish(fig, ax)
+    finish_figure(fig, ax)
     curve_data = pd.concat(frames, ignore_index=True)
     rep.figures.append(ReportFigure("thrust_curve", fig, (
         "Thrust under the controller, the baseline blade and both optima (the two optima "
@@ -214,12 +226,16 @@ def build_rotor_optimisation() -> Report:
                          "wind speed (m/s)", "Cp (-)")
     for k, cv in curves.items():
         ax.plot(cv.wind_speed_m_s, cv.cp, label=k)
-    _finish(fig, ax)
+    finish_figure(fig, ax)
     rep.figures.append(ReportFigure("cp_curve", fig, (
         "Cp under the controller (region 2 at TSR 7.55 and fine pitch, region 3 pitched to "
         "rated; the two optima coincide)."),
         curve_data[["rotor", "wind_speed_m_s", "region", "cp"]]))
-    # --- tables
+
+
+def _tables(rep: Report, runs: dict[str, Any], betz_design: Any) -> pd.DataFrame:
+    """The AEP and thrust, constraint, run, station and Betz-design tables; returns the
+    constraints of both runs."""
     fig_rows = []
     for name, res in runs.items():
         for _, row in res.figures.iterrows():
@@ -242,7 +258,20 @@ def build_rotor_optimisation() -> Report:
     rep.tables.append(ReportTable("runs", iters, "SLSQP's outcome from each start: iterations, "
                                   "power-curve evaluations (each with its gradient), the AEP "
                                   "reached and its gain over the baseline blade as given."))
-    # --- findings
+    a, b = runs["baseline blade"], runs["Betz blade"]
+    rep.tables.append(ReportTable("stations", a.stations.assign(
+        chord_from_betz_m=b.stations.chord_m, twist_from_betz_deg=b.stations.twist_deg),
+        "Per station: chord (m) and twist (deg) of the baseline, the start and the optimum "
+        "from the baseline blade, and the optimum from the Betz blade."))
+    rep.tables.append(ReportTable("betz_design", betz_design.table[
+        ["r_m", "chord_m", "twist_deg", "clipped"]], "The Betz design of the second start "
+        "(design_rotor, 60 sections) before it is put on the NREL stations."))
+    return cons
+
+
+def _findings(rep: Report, runs: dict[str, Any], cons: pd.DataFrame, limit: float,
+              R: float) -> None:
+    """The gain, the constraints, the two starts' agreement and the written case's AEP."""
     a = runs["baseline blade"]
     fa = a.figures.set_index("rotor")
     rep.findings.append(Finding(
@@ -276,11 +305,6 @@ def build_rotor_optimisation() -> Report:
         f"largest chord difference {dchord:.3f} m, twist {dtwist:.3f} deg outboard of r/R "
         f"{ROOT_FRACTION:g}"))
     # the written case file reads back to the reported AEP
-    import tempfile
-    from pathlib import Path
-
-    from ..hawt.optimize import write_case
-
     with tempfile.TemporaryDirectory() as tmp:
         path = write_case(a.case, Path(tmp) / "optimised.toml")
         again = aep(power_curve(load_case(path)), mean_wind_m_s=MEAN_WIND_M_S,
@@ -289,11 +313,19 @@ def build_rotor_optimisation() -> Report:
         "The optimum written as a case file reads back to the reported AEP",
         bool(abs(again / fa.loc["optimum", "aep_MWh"] - 1) < 1e-9),
         f"{again:.4f} MWh against {fa.loc['optimum', 'aep_MWh']:.4f} MWh"))
-    rep.tables.append(ReportTable("stations", a.stations.assign(
-        chord_from_betz_m=b.stations.chord_m, twist_from_betz_deg=b.stations.twist_deg),
-        "Per station: chord (m) and twist (deg) of the baseline, the start and the optimum "
-        "from the baseline blade, and the optimum from the Betz blade."))
-    rep.tables.append(ReportTable("betz_design", betz_design.table[
-        ["r_m", "chord_m", "twist_deg", "clipped"]], "The Betz design of the second start "
-        "(design_rotor, 60 sections) before it is put on the NREL stations."))
+
+
+def build_rotor_optimisation() -> Report:
+    """The ``rotor-optimisation`` report (registered in :mod:`bem_sheet.report.registry`)."""
+    base = load_case("nrel5mw")
+    max_chord = float(base.blade.chord_m.max())
+    peak_r = float(base.blade.r_m[int(np.argmax(base.blade.chord_m))])
+    runs, betz, betz_design = _optimise(base, max_chord, peak_r)
+    rep = _report(max_chord, peak_r)
+    limit = runs["baseline blade"].settings["thrust_limit_N"]
+    _blade_figures(rep, base, runs, betz, max_chord)
+    _convergence_figures(rep, runs)
+    _curve_figures(rep, base, runs, limit)
+    cons = _tables(rep, runs, betz_design)
+    _findings(rep, runs, cons, limit, base.rotor.tip_radius_m)
     return rep

@@ -1,0 +1,60 @@
+"""Your own comparisons: several cases or model settings side by side.
+
+:func:`compare_cases` solves each case over a tip-speed-ratio grid (Cp and Ct, docs/theory.md
+eqs. 5.17 and 5.16); :func:`compare_spanwise` stacks Table 2 columns of several results.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..api import sweep
+from ..errors import InputError
+from ..inputs.case import Case, load_case
+from ..inputs.validate import BETZ_LIMIT
+from .document import finish_figure, new_figure
+
+
+def compare_cases(cases: Sequence[Case | str], tsr: Sequence[float] | np.ndarray, *,
+                  labels: Sequence[str] | None = None,
+                  overrides: Sequence[dict[str, Any]] | None = None) -> tuple[pd.DataFrame, Any]:
+    """Cp and Ct against tip speed ratio for several cases or model settings, side by side.
+
+    ``overrides[i]`` are :func:`bem_sheet.solve` overrides for ``cases[i]`` (e.g.
+    ``{"tip_loss": True}``), so one case can be compared with itself under other
+    settings. Returns a long DataFrame (label, tsr, cp, ct, converged) and a figure.
+    """
+    cases = [c if isinstance(c, Case) else load_case(c) for c in cases]
+    if not cases:
+        raise InputError("give at least one case", key="cases")
+    overrides = list(overrides) if overrides is not None else [{}] * len(cases)
+    labels = list(labels) if labels is not None else [c.title or f"case {i + 1}"
+                                                      for i, c in enumerate(cases)]
+    if not (len(labels) == len(cases) == len(overrides)):
+        raise InputError("cases, labels and overrides must have the same length", key="labels")
+    frames = []
+    for case, label, ov in zip(cases, labels, overrides, strict=True):
+        df = sweep(case, tsr=tsr, **ov)
+        frames.append(pd.DataFrame({"label": label, "tsr": df.tsr, "cp": df.cp, "ct": df.ct,
+                                    "converged": df.converged}))
+    data = pd.concat(frames, ignore_index=True)
+    fig, ax = new_figure("Power coefficient against tip speed ratio", "tip speed ratio (-)",
+                         "CP (-)")
+    for label, g in data.groupby("label", sort=False):
+        ax.plot(g.tsr, g.cp, label=label)
+    ax.axhline(BETZ_LIMIT, color="k", ls=":", lw=1, label="Betz limit 16/27")
+    finish_figure(fig, ax)
+    return data, fig
+
+
+def compare_spanwise(results: dict[str, Any], columns: Sequence[str]) -> pd.DataFrame:
+    """Stack Table 2 columns of several :class:`~bem_sheet.api.BemResult` s (long format)."""
+    frames = []
+    for label, res in results.items():
+        t2 = res.table2
+        frames.append(t2[["section", "r_m", *columns]].assign(label=label))
+    return pd.concat(frames, ignore_index=True)
