@@ -632,11 +632,12 @@ def _format_inputs(wb: openpyxl.Workbook, values: dict[str, Any]) -> None:
 
 def _frame_to_sheet(wb: openpyxl.Workbook, title: str, df: pd.DataFrame) -> None:
     """A DataFrame as a new sheet."""
-    _write_frame(SheetWriter(wb, title), df, 1)
+    write_frame(SheetWriter(wb, title), df, 1)
 
 
-def _write_frame(w: SheetWriter, df: pd.DataFrame, header_row: int) -> None:
-    """Header and rows of a DataFrame: numbers as numbers, every text (ids, names) as text."""
+def write_frame(w: SheetWriter, df: pd.DataFrame, header_row: int) -> None:
+    """Write ``df``'s header in row ``header_row`` (1-based) of ``w``'s sheet and its rows
+    below: numbers as numbers, every text (ids, names) as text."""
     for j, col in enumerate(df.columns):
         w.text(header_row, j + 1, str(col), HEADER_FONT)
     for i, row in enumerate(df.itertuples(index=False)):

@@ -33,7 +33,7 @@ from openpyxl.xml.functions import tostring
 from ..errors import InternalError
 from ..fileio import atomic_path
 from ..sheets import style
-from ..sheets.cells import SheetWriter, _sheet_paths, save_workbook
+from ..sheets.cells import SheetWriter, save_workbook, sheet_paths
 
 _SHEET_DATA = re.compile(r"<sheetData>.*?</sheetData>|<sheetData\s*/>", re.S)
 _COLS = re.compile(r"<cols>.*?</cols>", re.S)
@@ -199,7 +199,7 @@ class LayoutSaver:
         layout and style tables as they were before saving)."""
         with zipfile.ZipFile(path) as z:
             self.parts = [(info, z.read(info)) for info in z.infolist()]
-            self.sheet_parts = _sheet_paths(z)
+            self.sheet_parts = sheet_paths(z)
         self.layout, self.widths, self.styles = layout, widths, styles
         # openpyxl numbers the cell styles in the order it meets them, writing the sheets:
         # a spliced workbook that meets the same styles in the same order gets this file's
@@ -342,7 +342,7 @@ def save_frames(path: str | Path, frames: list[tuple[str, Any]]) -> Path:
         wb.save(raw)
         with zipfile.ZipFile(raw) as z:
             parts = [(info, z.read(info)) for info in z.infolist()]
-            where = _sheet_paths(z)
+            where = sheet_paths(z)
     letters = [get_column_letter(j + 1) for j in range(max((len(df.columns) for _, df in frames),
                                                            default=0))]
     new: dict[str, bytes] = {}

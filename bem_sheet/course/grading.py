@@ -27,7 +27,7 @@ from ..errors import BemSheetError, InputError
 from ..fileio import atomic_path, check_writable, read_text, write_csv
 from ..progress import iterate
 from ..sheets.cells import HEADER_FONT, NOTE_FONT, SheetWriter, clean_text
-from .assignment import DEFAULT_RTOL, SHEETS, _write_frame, safe_file_stem
+from .assignment import DEFAULT_RTOL, SHEETS, safe_file_stem, write_frame
 
 #: Limits on one returned workbook, checked on the file and its zip directory before
 #: anything is decompressed or parsed (a "zip bomb" is refused, never expanded). An
@@ -586,7 +586,7 @@ def _write_grade_report(report: Path, csv_path: Path, results: list[StudentGrade
     w = SheetWriter(wb, "Summary")
     w.text(1, 1, f"Class summary (relative tolerance {rtol:g}; error columns: absolute)",
            HEADER_FONT)
-    _write_frame(w, summary, 3)
+    write_frame(w, summary, 3)
     used: set[str] = {"Summary"}
     for r in results:
         title = _sheet_title(r.student_id, used)
@@ -599,7 +599,7 @@ def _write_grade_report(report: Path, csv_path: Path, results: list[StudentGrade
             off = r.feedback[r.feedback.status != "correct"]
             fw.text(3, 1, "Cells that are off:" if len(off) else "Every graded cell is correct.",
                     NOTE_FONT)
-            _write_frame(fw, off, 4)
+            write_frame(fw, off, 4)
     with atomic_path(report, force=force) as tmp:
         wb.save(tmp)
     write_csv(summary, csv_path, force=force)

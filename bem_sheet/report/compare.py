@@ -1,7 +1,7 @@
 """Your own comparisons: several cases or model settings side by side.
 
 :func:`compare_cases` solves each case over a tip-speed-ratio grid (Cp and Ct, docs/theory.md
-eqs. 5.17 and 5.16); :func:`compare_spanwise` stacks Table 2 columns of several results.
+eqs. 5.15 and 5.16); :func:`compare_spanwise` stacks Table 2 columns of several results.
 """
 
 from __future__ import annotations

@@ -20,7 +20,7 @@ from ..hawt.airfoil import (
 from ..inputs.case import Case
 from . import style
 from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, SheetWriter
-from .charts import _col, _scatter
+from .charts import add_scatter_chart, column_letter
 
 
 @dataclass
@@ -112,7 +112,7 @@ class AirfoilSheet:
             cl_f, cd_f = nominal_viterna_formulas(x)
             w.formula(r, 4, cl_f, cl_v[i], fmt=style.COEFFICIENT)
             w.formula(r, 5, cd_f, cd_v[i], fmt=style.COEFFICIENT)
-        _scatter(w.ws, "Nominal airfoil: CL and CD (Viterna-Corrigan past stall)", "alpha (deg)",
+        add_scatter_chart(w.ws, "Nominal airfoil: CL and CD (Viterna-Corrigan past stall)", "alpha (deg)",
                  "coefficient", 1, t0, t0 + len(alphas) - 1, [(4, "CL"), (5, "CD")], "G4",
                  x_fmt="0", y_fmt="0.0")
         self.next_col = max(self.next_col, 7)
@@ -180,10 +180,10 @@ class AirfoilSheet:
         w.name(f"{key}_cl", first, col + 1, last, col + 1)
         w.name(f"{key}_cd", first, col + 2, last, col + 2)
         if len(self.tables) < 8:
-            anchor = f"{_col(col + 4)}{r0 + 3 + 18 * 0}"
+            anchor = f"{column_letter(col + 4)}{r0 + 3 + 18 * 0}"
             if k > 1:
-                anchor = f"{_col(col + 4)}{r0 + 3}"
-            _scatter(w.ws, f"{key} {polar.name}: CL and CD", "alpha (deg)", "coefficient", col,
+                anchor = f"{column_letter(col + 4)}{r0 + 3}"
+            add_scatter_chart(w.ws, f"{key} {polar.name}: CL and CD", "alpha (deg)", "coefficient", col,
                      first, last, [(col + 1, "CL"), (col + 2, "CD")], anchor, x_fmt="0",
                      y_fmt="0.0")
         self.next_col = col + 4  # the charts go right of all tables

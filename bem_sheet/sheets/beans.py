@@ -14,7 +14,7 @@ from openpyxl import Workbook
 from ..vawt.beans import DarrieusRotor, load_vawt_case
 from . import style
 from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, SheetWriter
-from .charts import _scatter
+from .charts import add_scatter_chart
 
 SHEET = "Beans VAWT"
 DEFAULT_VAWT_CASE = "beans_base"
@@ -133,7 +133,7 @@ def write_vawt_sheet(wb: Workbook, rotor: DarrieusRotor | None = None) -> SheetW
                   f"ISNUMBER(VAWT_x_0),VAWT_x_0,VAWT_x_a1)),FALSE)", bool(df.valid[i]))
         w.formula(rr, col + 3, f"IF(VAWT_m<=2,1,0.5)*VAWT_beta*{xc}", df.a_max[i], fmt=style.INDUCTION)
     last = t0 + len(x) - 1
-    _scatter(w.ws, "Beans model: average power coefficient against tip speed ratio",
+    add_scatter_chart(w.ws, "Beans model: average power coefficient against tip speed ratio",
              "tip speed ratio x (-)", "Cp (-)", col, t0, last, [(col + 1, "Cp, eq. 53")], "J4",
              x_fmt="0", y_fmt="0.00")
     w.widths({1: 62})

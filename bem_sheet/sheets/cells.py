@@ -178,8 +178,9 @@ def save_workbook(wb: Workbook, path: str | Path, writers: list[SheetWriter], *,
 _C_FORMULA = re.compile(r'<c r="([A-Z]+\d+)"([^>]*)><f>(.*?)</f><v\s*/></c>', re.S)
 
 
-def _sheet_paths(z: zipfile.ZipFile) -> dict[str, str]:
-    """Map sheet titles to their XML part names."""
+def sheet_paths(z: zipfile.ZipFile) -> dict[str, str]:
+    """Map the sheet titles of the open .xlsx ``z`` to their XML part names
+    (``"xl/worksheets/sheet1.xml"``)."""
     wb_xml = z.read("xl/workbook.xml").decode("utf-8")
     rels = z.read("xl/_rels/workbook.xml.rels").decode("utf-8")
     targets = {m.group(2): m.group(1) for m in re.finditer(r'Target="([^"]+)"\s+Id="([^"]+)"', rels)}
@@ -198,7 +199,7 @@ def _sheet_paths(z: zipfile.ZipFile) -> dict[str, str]:
 
 def _inject(src: Path, dst: Path, cached: dict[str, dict[str, Any]]) -> None:
     with zipfile.ZipFile(src) as zin:
-        parts = _sheet_paths(zin)
+        parts = sheet_paths(zin)
         by_part = {parts[t]: v for t, v in cached.items() if t in parts and v}
         with zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
             for item in zin.infolist():

@@ -1,23 +1,30 @@
-"""Native spreadsheet charts (openpyxl scatter charts with visible axes)."""
+"""Native spreadsheet charts (openpyxl scatter charts with visible axes), and the column
+letters the sheet writers put in their formulas."""
 
 from __future__ import annotations
+
+from typing import Any
 
 from openpyxl.chart import Reference, ScatterChart, Series
 from openpyxl.chart.data_source import NumFmt
 from openpyxl.utils import get_column_letter
 
 
-def _col(c: int) -> str:
-    return get_column_letter(c)
+def column_letter(column: int) -> str:
+    """The spreadsheet letters of the 1-based ``column`` (1 -> ``"A"``, 28 -> ``"AB"``)."""
+    return get_column_letter(column)
 
 
-def _scatter(ws, title: str, x_title: str, y_title: str, x_col: int, r1: int, r2: int,
-             series: list[tuple[int, str]], anchor: str, *, x_fmt: str = "General",
-             y_fmt: str = "General") -> None:
-    """A scatter chart of columns ``series`` against ``x_col`` over rows r1..r2. Its axes'
-    labels are in ``x_fmt``, ``y_fmt`` and sit at the low end of the other axis (never on
-    the curves); style.finish moves the chart right of the sheet's cells, whatever
-    ``anchor`` says."""
+def add_scatter_chart(ws: Any, title: str, x_title: str, y_title: str, x_col: int, r1: int,
+                      r2: int, series: list[tuple[int, str]], anchor: str, *,
+                      x_fmt: str = "General", y_fmt: str = "General") -> None:
+    """Add to worksheet ``ws`` a scatter chart of the columns ``series`` (1-based column, legend
+    label) against column ``x_col``, over the rows ``r1`` to ``r2``.
+
+    Its axes' labels are in the number formats ``x_fmt``, ``y_fmt`` and sit at the low end of
+    the other axis (never on the curves); style.finish moves the chart right of the sheet's
+    cells, whatever ``anchor`` (a cell such as ``"H4"``) says.
+    """
     chart = ScatterChart()
     chart.title = title
     chart.style = 13
@@ -39,3 +46,9 @@ def _scatter(ws, title: str, x_title: str, y_title: str, x_col: int, r1: int, r2
         s.smooth = False
         chart.series.append(s)
     ws.add_chart(chart, anchor)
+
+
+# The old private names, for sheets/bem.py, design.py, jacobian.py and iteration.py (E2's
+# files) until the lead renames their calls at merge; then these two lines go.
+_col = column_letter
+_scatter = add_scatter_chart

@@ -17,6 +17,7 @@ solver's curve only (the sheet says so).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from openpyxl import Workbook
@@ -25,7 +26,7 @@ from ..hawt.airfoil import wrap_deg
 from ..vawt.dmst import DmstRotor, dmst, momentum_thrust
 from . import style
 from .cells import HEADER_FONT, INPUT_FILL, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter
-from .charts import _col
+from .charts import column_letter
 
 SHEET = "VAWT DMST"
 TABLE_SHEET = "DMST airfoil"
@@ -71,7 +72,7 @@ def write_polar_table(wb: Workbook, rotor: DmstRotor) -> SheetWriter:
     w.text(2, 1, "ln Re")
     w.text(3, 1, "Re")
     for b in range(n_re):
-        w.formula(2, 2 + b, f"LN({_col(2 + b)}3)", float(np.log(p.reynolds[b])), fmt=style.LOG)
+        w.formula(2, 2 + b, f"LN({column_letter(2 + b)}3)", float(np.log(p.reynolds[b])), fmt=style.LOG)
         w.number(3, 2 + b, float(p.reynolds[b]), is_input=True, fmt=style.REYNOLDS)
     # C_L at rows first.., C_D below it (the same Reynolds columns)
     w.text(4, 1, "alpha (deg)", HEADER_FONT)
@@ -102,15 +103,44 @@ def write_polar_table(wb: Workbook, rotor: DmstRotor) -> SheetWriter:
 
 def write_dmst_sheet(wb: Workbook, rotor: DmstRotor, tsr: float = SHEET_TSR
                      ) -> list[SheetWriter]:
-    """Add the VAWT DMST sheet (and its airfoil table) for ``rotor`` at equatorial ``tsr``."""
+    """Add the VAWT DMST sheet and its airfoil table (:func:`write_polar_table`) for ``rotor``.
+
+    Parameters
+    ----------
+    wb
+        The workbook the two sheets are added to.
+    rotor
+        The DMST case; the sheet solves its equatorial slice (:func:`equator_rotor`).
+    tsr
+        The equatorial tip speed ratio x = Omega R / V_inf (-).
+
+    Returns
+    -------
+    list of SheetWriter
+        The airfoil table's writer and the sheet's, holding their cached values.
+    """
     eq = equator_rotor(rotor)
     res = dmst(eq, [tsr])
-    tubes = res.tubes
     N = rotor.streamtubes // 2
-    p = rotor.polars
-    n_re, n_a = p.reynolds.size, p.alpha_deg.size
     table = write_polar_table(wb, rotor)
     w = SheetWriter(wb, SHEET)
+    _write_inputs(w, rotor, tsr, N)
+    head = 9
+    cols = {key: i + 1 for i, (key, _) in enumerate(COLUMNS)}
+    for key, label in COLUMNS:
+        hc = w.text(head, cols[key], label, HEADER_FONT)
+        hc.alignment = WRAP
+    w.title_rows = f"{head}:{head}"
+    first = head + 1
+    last = _write_discs(w, rotor, tsr, res.tubes, cols, first)
+    _write_totals(w, rotor, tsr, res, cols, first, last)
+    w.title_cols = "A:C"  # side, tube and azimuth on every printed page
+    w.ws.freeze_panes = w.ws.cell(row=first, column=4)
+    return [table, w]
+
+
+def _write_inputs(w: SheetWriter, rotor: DmstRotor, tsr: float, N: int) -> None:
+    """The title, the notes and the inputs (each a defined name DMST_*) in rows 1-6."""
     w.text(1, 1, f"Double-multiple streamtube model, equatorial slice: {rotor.title or 'VAWT'}",
            TITLE_FONT)
     w.text(2, 1, "Paraschivoiu (2002) ch. 4, Strickland (1975); eqs D1-D11, docs/theory.md section 8. "
@@ -151,17 +181,18 @@ def write_dmst_sheet(wb: Workbook, rotor: DmstRotor, tsr: float = SHEET_TSR
         else:
             w.number(r0 + 1, col, value, is_input=True)
         w.name(name, r0 + 1, col)
-    head = 9
-    cols = {key: i + 1 for i, (key, _) in enumerate(COLUMNS)}
-    for key, label in COLUMNS:
-        hc = w.text(head, cols[key], label, HEADER_FONT)
-        hc.alignment = WRAP
-    w.title_rows = f"{head}:{head}"
-    first = head + 1
-    rows_up = {}
+
+
+def _write_discs(w: SheetWriter, rotor: DmstRotor, tsr: float, tubes: Any,
+                 cols: dict[str, int], first: int) -> int:
+    """One row per disc from row ``first``, upwind then downwind: the solver's a (an input)
+    and every other column a formula with the engine's value cached. Returns the last row."""
+    p = rotor.polars
+    N = rotor.streamtubes // 2
+    rows_up: dict[int, int] = {}
 
     def ref(key: str, row: int) -> str:
-        return f"{_col(cols[key])}{row}"
+        return f"{column_letter(cols[key])}{row}"
 
     q_fmt = style.load(tubes.torque_Nm)
     order = [("upwind", j) for j in range(N)] + [("downwind", j) for j in range(N)]
@@ -180,77 +211,101 @@ def write_dmst_sheet(wb: Workbook, rotor: DmstRotor, tsr: float = SHEET_TSR
             a_up = float(tubes.a.iloc[j])
             vin_f = f"MAX(1-2*{ref('a', rows_up[j])},0.000001)*DMST_V"
             vin_v = max(1.0 - 2.0 * a_up, 1e-6) * float(rotor.omega_rad_s * rotor.radius_m / tsr)
-        th = f"RADIANS({ref('theta', row)})"
-        # cached values: the engine's tube (a, W, alpha, Re, coefficients, torque) and the
-        # intermediates and lookup helpers the sheet shows besides
-        a, W, alpha_deg, re = float(t.a), float(t.W_m_s), float(t.alpha_deg), float(t.Re)
-        vu = (1.0 - a) * vin_v
-        theta = math.radians(float(t.theta_deg))
-        aw = float(wrap_deg(np.array([alpha_deg]))[0])
-        kk = int(min(max(np.searchsorted(p.alpha_deg, aw, side="right"), 1), n_a - 1))
-        u = (aw - p.alpha_deg[kk - 1]) / (p.alpha_deg[kk] - p.alpha_deg[kk - 1])
-        logs = np.log(p.reynolds)
-        lnre = float(min(max(math.log(re), logs[0]), logs[-1]))
-        ii = int(min(max(np.searchsorted(logs, lnre, side="right"), 1), n_re - 1))
-        tt = (lnre - logs[ii - 1]) / (logs[ii] - logs[ii - 1])
-        ctb = (rotor.blades * rotor.chord_m / (2 * math.pi * rotor.radius_m) * (W / vin_v) ** 2
-               * (float(t.cn) * math.cos(theta) + float(t.ct) * math.sin(theta))
-               / abs(math.cos(theta)))
-        ctm = float(momentum_thrust(np.array([a]), rotor.high_induction)[0])
-        values = {"theta": float(t.theta_deg), "a": a, "vin": vin_v, "vu": vu,
-                  "wt": rotor.omega_rad_s * rotor.radius_m - vu * math.sin(theta),
-                  "wn": vu * math.cos(theta), "w": W, "alpha": alpha_deg, "re": re, "aw": aw,
-                  "k": kk, "u": u, "lnre": lnre, "i": ii, "t": tt, "cl": float(t.cl),
-                  "cd": float(t.cd), "cn": float(t.cn), "ct": float(t.ct), "ctb": ctb,
-                  "ctm": ctm, "res": ctb - ctm, "q": float(t.torque_Nm)}
-
-        def look(tab: str, row: int = row) -> str:
-            k, uu, i, tw = (ref(c, row) for c in ("k", "u", "i", "t"))
-            lo = f"(INDEX({tab},{k},{i})+{uu}*(INDEX({tab},{k}+1,{i})-INDEX({tab},{k},{i})))"
-            hi = (f"(INDEX({tab},{k},{i}+1)+{uu}*(INDEX({tab},{k}+1,{i}+1)"
-                  f"-INDEX({tab},{k},{i}+1)))")
-            return f"{lo}+{tw}*({hi}-{lo})"
-
-        formulas = {
-            "theta": theta_f,
-            "vin": vin_f,
-            "vu": f"(1-{ref('a', row)})*{ref('vin', row)}",
-            "wt": f"DMST_omega*DMST_R-{ref('vu', row)}*SIN({th})",
-            "wn": f"{ref('vu', row)}*COS({th})",
-            "w": f"SQRT({ref('wt', row)}^2+{ref('wn', row)}^2)",
-            "alpha": f"DEGREES(ATAN2({ref('wt', row)},{ref('wn', row)}))",
-            "re": f"MAX({ref('w', row)}*DMST_c/DMST_nu,1)",
-            "aw": f"MOD({ref('alpha', row)}+180,360)-180",
-            "k": f"MIN(MATCH({ref('aw', row)},DMST_alpha,1),{n_a - 1})",
-            "u": (f"({ref('aw', row)}-INDEX(DMST_alpha,{ref('k', row)}))/(INDEX(DMST_alpha,"
-                  f"{ref('k', row)}+1)-INDEX(DMST_alpha,{ref('k', row)}))"),
-            "lnre": (f"MAX(INDEX(DMST_lnRe,1),MIN(INDEX(DMST_lnRe,{n_re}),"
-                     f"LN({ref('re', row)})))"),
-            "i": f"MIN(MATCH({ref('lnre', row)},DMST_lnRe,1),{n_re - 1})",
-            "t": (f"({ref('lnre', row)}-INDEX(DMST_lnRe,{ref('i', row)}))/(INDEX(DMST_lnRe,"
-                  f"{ref('i', row)}+1)-INDEX(DMST_lnRe,{ref('i', row)}))"),
-            "cl": look("DMST_CL"),
-            "cd": look("DMST_CD"),
-            "cn": (f"{ref('cl', row)}*COS(RADIANS({ref('alpha', row)}))+{ref('cd', row)}"
-                   f"*SIN(RADIANS({ref('alpha', row)}))"),
-            "ct": (f"{ref('cl', row)}*SIN(RADIANS({ref('alpha', row)}))-{ref('cd', row)}"
-                   f"*COS(RADIANS({ref('alpha', row)}))"),
-            "ctb": (f"DMST_B*DMST_c/(2*PI()*DMST_R)*({ref('w', row)}/{ref('vin', row)})^2*("
-                    f"{ref('cn', row)}*COS({th})+{ref('ct', row)}*SIN({th}))/ABS(COS({th}))"),
-            "ctm": (f'IF(OR(DMST_high="none",{ref("a", row)}<=0.4),4*{ref("a", row)}*(1-'
-                    f'{ref("a", row)}),IF(DMST_high="glauert",0.889-(0.0203-({ref("a", row)}'
-                    f'-0.143)^2)/0.6427,8/9-4/9*{ref("a", row)}+14/9*{ref("a", row)}^2))'),
-            "res": f"{ref('ctb', row)}-{ref('ctm', row)}",
-            "q": (f"DMST_B*DMST_dtheta/(2*PI())*0.5*DMST_rho*{ref('w', row)}^2*DMST_c*DMST_dz*"
-                  f"{ref('ct', row)}*DMST_R"),
-        }
-        w.number(row, cols["a"], a, is_input=True, fmt=FORMAT["a"])
+        values = _disc_values(rotor, t, vin_v)
+        formulas = _disc_formulas(ref, row, theta_f, vin_f, p.alpha_deg.size, p.reynolds.size)
+        w.number(row, cols["a"], values["a"], is_input=True, fmt=FORMAT["a"])
         for key, text in formulas.items():
             w.formula(row, cols[key], text, values[key], fmt=FORMAT.get(key, q_fmt))
-    last = first + len(order) - 1
+    return first + len(order) - 1
+
+
+def _disc_values(rotor: DmstRotor, t: Any, vin_v: float) -> dict[str, float]:
+    """The cached value of every column of one disc (the engine's tube ``t``; ``vin_v`` the
+    velocity entering the disc, m/s)."""
+    p = rotor.polars
+    n_re, n_a = p.reynolds.size, p.alpha_deg.size
+    # cached values: the engine's tube (a, W, alpha, Re, coefficients, torque) and the
+    # intermediates and lookup helpers the sheet shows besides
+    a, W, alpha_deg, re = float(t.a), float(t.W_m_s), float(t.alpha_deg), float(t.Re)
+    vu = (1.0 - a) * vin_v
+    theta = math.radians(float(t.theta_deg))
+    aw = float(wrap_deg(np.array([alpha_deg]))[0])
+    kk = int(min(max(np.searchsorted(p.alpha_deg, aw, side="right"), 1), n_a - 1))
+    u = (aw - p.alpha_deg[kk - 1]) / (p.alpha_deg[kk] - p.alpha_deg[kk - 1])
+    logs = np.log(p.reynolds)
+    lnre = float(min(max(math.log(re), logs[0]), logs[-1]))
+    ii = int(min(max(np.searchsorted(logs, lnre, side="right"), 1), n_re - 1))
+    tt = (lnre - logs[ii - 1]) / (logs[ii] - logs[ii - 1])
+    ctb = (rotor.blades * rotor.chord_m / (2 * math.pi * rotor.radius_m) * (W / vin_v) ** 2
+           * (float(t.cn) * math.cos(theta) + float(t.ct) * math.sin(theta))
+           / abs(math.cos(theta)))
+    ctm = float(momentum_thrust(np.array([a]), rotor.high_induction)[0])
+    values = {"theta": float(t.theta_deg), "a": a, "vin": vin_v, "vu": vu,
+              "wt": rotor.omega_rad_s * rotor.radius_m - vu * math.sin(theta),
+              "wn": vu * math.cos(theta), "w": W, "alpha": alpha_deg, "re": re, "aw": aw,
+              "k": kk, "u": u, "lnre": lnre, "i": ii, "t": tt, "cl": float(t.cl),
+              "cd": float(t.cd), "cn": float(t.cn), "ct": float(t.ct), "ctb": ctb,
+              "ctm": ctm, "res": ctb - ctm, "q": float(t.torque_Nm)}
+    return values
+
+
+def _disc_formulas(ref: Any, row: int, theta_f: str, vin_f: str, n_a: int,
+                   n_re: int) -> dict[str, str]:
+    """The formula of every computed column of the disc in ``row`` (``theta_f`` and ``vin_f``
+    differ upwind and downwind); ``n_a``, ``n_re``: the airfoil table's angles and blocks."""
+    th = f"RADIANS({ref('theta', row)})"
+
+    def look(tab: str, row: int = row) -> str:
+        k, uu, i, tw = (ref(c, row) for c in ("k", "u", "i", "t"))
+        lo = f"(INDEX({tab},{k},{i})+{uu}*(INDEX({tab},{k}+1,{i})-INDEX({tab},{k},{i})))"
+        hi = (f"(INDEX({tab},{k},{i}+1)+{uu}*(INDEX({tab},{k}+1,{i}+1)"
+              f"-INDEX({tab},{k},{i}+1)))")
+        return f"{lo}+{tw}*({hi}-{lo})"
+
+    formulas = {
+        "theta": theta_f,
+        "vin": vin_f,
+        "vu": f"(1-{ref('a', row)})*{ref('vin', row)}",
+        "wt": f"DMST_omega*DMST_R-{ref('vu', row)}*SIN({th})",
+        "wn": f"{ref('vu', row)}*COS({th})",
+        "w": f"SQRT({ref('wt', row)}^2+{ref('wn', row)}^2)",
+        "alpha": f"DEGREES(ATAN2({ref('wt', row)},{ref('wn', row)}))",
+        "re": f"MAX({ref('w', row)}*DMST_c/DMST_nu,1)",
+        "aw": f"MOD({ref('alpha', row)}+180,360)-180",
+        "k": f"MIN(MATCH({ref('aw', row)},DMST_alpha,1),{n_a - 1})",
+        "u": (f"({ref('aw', row)}-INDEX(DMST_alpha,{ref('k', row)}))/(INDEX(DMST_alpha,"
+              f"{ref('k', row)}+1)-INDEX(DMST_alpha,{ref('k', row)}))"),
+        "lnre": (f"MAX(INDEX(DMST_lnRe,1),MIN(INDEX(DMST_lnRe,{n_re}),"
+                 f"LN({ref('re', row)})))"),
+        "i": f"MIN(MATCH({ref('lnre', row)},DMST_lnRe,1),{n_re - 1})",
+        "t": (f"({ref('lnre', row)}-INDEX(DMST_lnRe,{ref('i', row)}))/(INDEX(DMST_lnRe,"
+              f"{ref('i', row)}+1)-INDEX(DMST_lnRe,{ref('i', row)}))"),
+        "cl": look("DMST_CL"),
+        "cd": look("DMST_CD"),
+        "cn": (f"{ref('cl', row)}*COS(RADIANS({ref('alpha', row)}))+{ref('cd', row)}"
+               f"*SIN(RADIANS({ref('alpha', row)}))"),
+        "ct": (f"{ref('cl', row)}*SIN(RADIANS({ref('alpha', row)}))-{ref('cd', row)}"
+               f"*COS(RADIANS({ref('alpha', row)}))"),
+        "ctb": (f"DMST_B*DMST_c/(2*PI()*DMST_R)*({ref('w', row)}/{ref('vin', row)})^2*("
+                f"{ref('cn', row)}*COS({th})+{ref('ct', row)}*SIN({th}))/ABS(COS({th}))"),
+        "ctm": (f'IF(OR(DMST_high="none",{ref("a", row)}<=0.4),4*{ref("a", row)}*(1-'
+                f'{ref("a", row)}),IF(DMST_high="glauert",0.889-(0.0203-({ref("a", row)}'
+                f'-0.143)^2)/0.6427,8/9-4/9*{ref("a", row)}+14/9*{ref("a", row)}^2))'),
+        "res": f"{ref('ctb', row)}-{ref('ctm', row)}",
+        "q": (f"DMST_B*DMST_dtheta/(2*PI())*0.5*DMST_rho*{ref('w', row)}^2*DMST_c*DMST_dz*"
+              f"{ref('ct', row)}*DMST_R"),
+    }
+    return formulas
+
+
+def _write_totals(w: SheetWriter, rotor: DmstRotor, tsr: float, res: Any,
+                  cols: dict[str, int], first: int, last: int) -> None:
+    """The slice's torque, power, Cp and sum of squared residuals below the discs, and the
+    whole rotor's Cp by the solver (a number)."""
+    tubes = res.tubes
     r1 = last + 2
-    q = f"{_col(cols['q'])}{first}:{_col(cols['q'])}{last}"
-    rs = f"{_col(cols['res'])}{first}:{_col(cols['res'])}{last}"
+    q = f"{column_letter(cols['q'])}{first}:{column_letter(cols['q'])}{last}"
+    rs = f"{column_letter(cols['res'])}{first}:{column_letter(cols['res'])}{last}"
     Q = float(tubes.torque_Nm.sum())
     cp = float(res.curve.cp.iloc[0])
     totals = [
@@ -272,9 +327,6 @@ def write_dmst_sheet(wb: Workbook, rotor: DmstRotor, tsr: float = SHEET_TSR
     w.text(r1 + 3, 1, f"The whole rotor by the solver ({rotor.slices} slices x "
                       f"{rotor.streamtubes} discs): Cp {float(dmst(rotor, [tsr]).curve.cp.iloc[0]):.6f} "
                       f"at x = {tsr:g} (a number, not a formula).", NOTE_FONT)
-    w.title_cols = "A:C"  # side, tube and azimuth on every printed page
-    w.ws.freeze_panes = w.ws.cell(row=first, column=4)
-    return [table, w]
 
 
 def _residuals(w: SheetWriter, cols: dict[str, int], first: int, last: int) -> np.ndarray:

@@ -20,7 +20,7 @@ from ..hawt.operation import HOURS_PER_YEAR, aep, power_curve
 from ..inputs.case import Case
 from . import style
 from .cells import BLANK_FILL, HEADER_FONT, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter
-from .charts import _col, _scatter
+from .charts import add_scatter_chart, column_letter
 
 SHEET = "Power curve"
 #: The mean wind speed and Weibull shape the sheet starts with (inputs a user changes).
@@ -101,7 +101,7 @@ def write_power_sheet(wb: Workbook, case: Case, *, blank: bool = False,
            for key, _, f in COLUMNS}
     # row V_0 = V_1 - 0.5 m/s, P_0 = 0 (IEC 61400-12-1)
     r0 = FIRST_ROW
-    v = lambda key, r: f"{_col(cols[key])}{r}"  # noqa: E731
+    v = lambda key, r: f"{column_letter(cols[key])}{r}"  # noqa: E731
     w.formula(r0, cols["V"], f"{v('V', r0 + 1)}-0.5", float(curve.wind_speed_m_s.iloc[0]) - 0.5,
               fmt="0.00")
     w.text(r0, cols["region"], "V_0: P_0 = 0")
@@ -136,16 +136,16 @@ def write_power_sheet(wb: Workbook, case: Case, *, blank: bool = False,
         _put(w, r, 2, formula, value, fmt, blank, blanked, label)
         w.name(name, r, 2)
     first_data = r0 + 1
-    _scatter(w.ws, "Power against wind speed", "wind speed (m/s)", "power (W)", cols["V"],
+    add_scatter_chart(w.ws, "Power against wind speed", "wind speed (m/s)", "power (W)", cols["V"],
              first_data, last, [(cols["P"], "aerodynamic"), (cols["Pel"], "electrical")],
-             f"{_col(len(COLUMNS) + 2)}4", x_fmt="0", y_fmt="#,##0")
-    _scatter(w.ws, "Cp against wind speed", "wind speed (m/s)", "Cp (-)", cols["V"], first_data,
-             last, [(cols["cp"], "Cp")], f"{_col(len(COLUMNS) + 2)}21", x_fmt="0",
+             f"{column_letter(len(COLUMNS) + 2)}4", x_fmt="0", y_fmt="#,##0")
+    add_scatter_chart(w.ws, "Cp against wind speed", "wind speed (m/s)", "Cp (-)", cols["V"], first_data,
+             last, [(cols["cp"], "Cp")], f"{column_letter(len(COLUMNS) + 2)}21", x_fmt="0",
              y_fmt="0.00")
-    _scatter(w.ws, "Pitch and rotor speed against wind speed", "wind speed (m/s)",
+    add_scatter_chart(w.ws, "Pitch and rotor speed against wind speed", "wind speed (m/s)",
              "pitch (deg), rotor speed (rpm)", cols["V"], first_data, last,
              [(cols["pitch"], "pitch (deg)"), (cols["rpm"], "rotor speed (rpm)")],
-             f"{_col(len(COLUMNS) + 2)}38", x_fmt="0", y_fmt="0")
+             f"{column_letter(len(COLUMNS) + 2)}38", x_fmt="0", y_fmt="0")
     w.widths({1: 44})
     return w, blanked
 
@@ -157,7 +157,7 @@ def _cdf_values(curve: pd.DataFrame, A: float, k: float) -> np.ndarray:
 
 def _f_formula(w: SheetWriter, r: int, cols: dict[str, int], value: float, blank: bool,
                blanked: list) -> None:
-    vref = f"{_col(cols['V'])}{r}"
+    vref = f"{column_letter(cols['V'])}{r}"
     # Excel's unary minus binds tighter than ^: the power is bracketed before the sign
     formula = f"IF({vref}>0,1-EXP(-(({vref}/PC_Weibull_A)^PC_Weibull_k)),0)"
     _put(w, r, cols["F"], formula, float(value), style.RATIO, blank, blanked, "Weibull F(V)")
@@ -166,7 +166,7 @@ def _f_formula(w: SheetWriter, r: int, cols: dict[str, int], value: float, blank
 def _put(w: SheetWriter, r: int, c: int, formula: str, value: float, fmt: str, blank: bool,
          blanked: list, quantity: str) -> None:
     if blank:
-        cell = f"{_col(c)}{r}"
+        cell = f"{column_letter(c)}{r}"
         w.ws[cell].fill = BLANK_FILL
         w.ws[cell].number_format = fmt
         blanked.append((cell, quantity, None))

@@ -9,7 +9,7 @@ from ..hawt.api import sweep
 from ..inputs.case import Case
 from . import style
 from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, SheetWriter
-from .charts import _scatter
+from .charts import add_scatter_chart
 
 
 def write_sweep_sheet(wb: Workbook, basic: Case, refined: Case, points: int) -> SheetWriter:
@@ -38,9 +38,9 @@ def write_sweep_sheet(wb: Workbook, basic: Case, refined: Case, points: int) -> 
         w.number(r, 6, bool(sb.converged[i]))
         w.number(r, 7, bool(sr.converged[i]))
     last = 4 + points
-    _scatter(w.ws, "Power coefficient CP against tip speed ratio", "tip speed ratio (-)", "CP (-)",
+    add_scatter_chart(w.ws, "Power coefficient CP against tip speed ratio", "tip speed ratio (-)", "CP (-)",
              1, 5, last, [(2, "CP basic"), (4, "CP refined")], "I4", x_fmt="0", y_fmt="0.00")
-    _scatter(w.ws, "Thrust coefficient CT against tip speed ratio", "tip speed ratio (-)",
+    add_scatter_chart(w.ws, "Thrust coefficient CT against tip speed ratio", "tip speed ratio (-)",
              "CT (-)", 1, 5, last, [(3, "CT basic"), (5, "CT refined")], "I22", x_fmt="0",
              y_fmt="0.00")
     w.title_rows = "4:4"

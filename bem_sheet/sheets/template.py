@@ -11,13 +11,33 @@ from ..errors import InputError
 from ..inputs.case import Case
 from .cells import clean_text
 
+#: The sheet of a template that holds its named cells, and those names.
 TEMPLATE_SHEET = "Cover"
 TEMPLATE_NAMES = ("Cover_case_title", "Cover_generated")
 
 
-def _open_template(template: str | Path) -> Workbook:
-    """Open an instructor's template safely (openpyxl parses with defusedxml when it is
-    installed, which bem_sheet requires) and check it has the expected sheet and names."""
+def open_template(template: str | Path) -> Workbook:
+    """Open an instructor's template workbook safely and check it.
+
+    openpyxl parses with defusedxml when it is installed (bem_sheet requires it). The
+    template must have the sheet :data:`TEMPLATE_SHEET` with the defined names
+    :data:`TEMPLATE_NAMES`, and none of the sheets bem_sheet writes.
+
+    Parameters
+    ----------
+    template
+        The .xlsx file (``--template``).
+
+    Returns
+    -------
+    openpyxl.Workbook
+        The template, marked as one (its own default font stays).
+
+    Raises
+    ------
+    InputError
+        No such file, not a readable .xlsx, unsafe XML, or a missing or clashing sheet or name.
+    """
     import openpyxl
 
     p = Path(template)
@@ -56,8 +76,9 @@ def _open_template(template: str | Path) -> Workbook:
     return wb
 
 
-def _fill_template(wb: Workbook, case: Case) -> None:
-    """Write the case title and a generation note into the template's named cells, as text."""
+def fill_template(wb: Workbook, case: Case) -> None:
+    """Write the case title and a generation note (bem_sheet's version, the date, the case
+    file) into the template's named cells :data:`TEMPLATE_NAMES`, as text."""
     import datetime
 
     texts = {

@@ -47,7 +47,7 @@ from .design import write_design_sheet
 from .iteration import write_iteration_sheet
 from .power import write_power_sheet
 from .sweep import write_sweep_sheet
-from .template import TEMPLATE_NAMES, TEMPLATE_SHEET, _fill_template, _open_template  # noqa: F401
+from .template import TEMPLATE_NAMES, TEMPLATE_SHEET, fill_template, open_template  # noqa: F401
 
 ITERATION_MODES = ("solver", "unrolled", "circular")
 DEFAULT_OUTPUT = "bem_sheet_example1.xlsx"
@@ -183,9 +183,9 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
     why)."""
     basic = basic_model(case)
     refined = refined_model(case)
-    wb = _open_template(template) if template else Workbook()
+    wb = open_template(template) if template else Workbook()
     if template:
-        _fill_template(wb, case)
+        fill_template(wb, case)
     else:
         wb.remove(wb.active)
     writers: list[SheetWriter] = []

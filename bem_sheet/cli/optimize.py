@@ -1,0 +1,94 @@
+"""The ``optimize`` command: a blade's chord and twist optimised for AEP or Cp."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError
+from ..fileio import check_writable
+from .output import PROG, emit, print_warnings, warnings_of
+
+
+def cmd_optimize(args: argparse.Namespace) -> int:
+    """Optimise a blade's chord and twist (SLSQP) and write the optimum as a case file.
+    Returns the exit status (0)."""
+    from ..hawt.optimize import _airfoil_specs, optimize_blade, write_case
+    from ..inputs.case import load_case
+
+    out = Path(args.output)
+    if out.suffix.lower() != ".toml":
+        raise InputError("the case file name must end in .toml", key="-o", value=args.output)
+    for p in (out, out.with_name(out.stem + "_blade.csv")):  # before any work
+        check_writable(p, force=args.force)
+    if args.weibull_k is not None and args.mean_wind is None and args.objective == "cp":
+        raise InputError("--weibull-k goes with --objective aep", key="--weibull-k",
+                         value=args.weibull_k)
+    case = load_case(args.case)
+    _airfoil_specs(case)  # a case whose airfoils cannot be written is refused now
+    res = optimize_blade(case, args.objective, mean_wind_m_s=args.mean_wind,
+                         weibull_k=args.weibull_k, max_chord_m=args.max_chord,
+                         max_thrust_N=args.max_thrust, thrust_ratio=args.thrust_ratio,
+                         max_tip_speed_m_s=args.max_tip_speed,
+                         control_points=args.control_points, optimize_tsr=args.optimize_tsr,
+                         max_iterations=args.max_iterations)
+    if not res.settings["feasible"]:
+        worst = res.constraints.loc[res.constraints.margin.idxmin()]
+        raise InputError(f"the optimiser ended without meeting the constraints (none "
+                         f"written): {worst.constraint} is {worst.value:.6g} against the limit "
+                         f"{worst.limit:.6g} after {res.iterations} iterations "
+                         f"({res.message.split('; ')[-1]}); relax the limits or give more "
+                         "--max-iterations", key="optimize", show_value=False)
+    col = res.objective_column
+    f = res.figures.set_index("rotor")
+    write_case(res.case, out, force=args.force, comments=(
+        f"Optimised by bem_sheet (bem-sheet optimize, objective {args.objective}) from "
+        f"{case.path or case.title}",
+        f"{col}: baseline {f.loc['baseline', col]:.8g}, optimum {f.loc['optimum', col]:.8g}; "
+        f"max thrust {f.loc['baseline', 'max_thrust_N']:.8g} -> "
+        f"{f.loc['optimum', 'max_thrust_N']:.8g} N"))
+    print(f"{PROG}: wrote {out} and {out.stem}_blade.csv", file=sys.stderr)
+    lines = [f"{res.case.title}: {res.message} after {res.iterations} iterations "
+             f"({res.evaluations} evaluations)",
+             f"{col}: baseline {f.loc['baseline', col]:.6g}, optimum {f.loc['optimum', col]:.6g} "
+             f"({100 * res.gain:+.3f} %)", "",
+             res.constraints.to_string(index=False, float_format=lambda x: f"{x:.6g}")]
+    print_warnings(args, warnings_of(args))
+    emit("\n".join(lines) + "\n", None)
+    return 0
+
+
+def add_parser(sub: Any) -> argparse.ArgumentParser:
+    """Add the ``optimize`` command to ``sub``."""
+    s = sub.add_parser("optimize", help="optimise a blade's chord and twist for AEP or Cp "
+                       "(SLSQP with exact gradients) and write it as a case file")
+    s.add_argument("case", help="case file (TOML) or bundled case name (a station blade; "
+                   "objective aep needs its [control] table)")
+    s.add_argument("--objective", required=True, choices=["aep", "cp"], help="aep: annual "
+                   "energy under the case's controller; cp: Cp at the case's operating point")
+    s.add_argument("--mean-wind", type=float, metavar="V", help="annual mean wind speed, m/s "
+                   "(objective aep; default: the case's [site] mean_wind_m_s)")
+    s.add_argument("--weibull-k", type=float, metavar="K", help="Weibull shape (default: the "
+                   "case's [site] weibull_k, else 2, Rayleigh)")
+    s.add_argument("--max-chord", type=float, metavar="M", help="largest chord, m (default: the "
+                   "case's largest)")
+    g = s.add_mutually_exclusive_group()
+    g.add_argument("--max-thrust", type=float, metavar="N", help="largest thrust, N (aep: at "
+                   "every wind speed of the power curve, so at rated)")
+    g.add_argument("--thrust-ratio", type=float, metavar="F", help="largest thrust as a "
+                   "fraction of the case's own (default 1: no higher than the baseline)")
+    s.add_argument("--max-tip-speed", type=float, metavar="V", help="largest tip speed, m/s "
+                   "(aep: caps the controller's max_rotor_speed_rpm)")
+    s.add_argument("--control-points", type=int, default=6, metavar="N", help="control points "
+                   "of chord and of twist along the span, 2..stations (default 6)")
+    s.add_argument("--optimize-tsr", action="store_true", help="optimise the controller's "
+                   "optimal TSR (aep) or the operating TSR (cp) too")
+    s.add_argument("--max-iterations", type=int, default=100, metavar="N", help="SLSQP's "
+                   "iterations at most (default 100)")
+    s.add_argument("-o", "--output", required=True, metavar="optimized.toml", help="write the "
+                   "case file, and its station table STEM_blade.csv beside it")
+    s.add_argument("--force", action="store_true", help="overwrite existing files")
+
+    return s
