@@ -31,6 +31,8 @@ def geometry_overrides(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def add_geometry_flags(s: argparse.ArgumentParser) -> None:
+    """--yaw, --shear, --precone, --tilt, --hub-height (docs/theory.md section 7) and the
+    model flags of :func:`add_model_flags`."""
     s.add_argument("--yaw", type=float, metavar="DEG", help="yaw angle, deg (-60..60)")
     s.add_argument("--shear", type=float, metavar="ALPHA", help="power-law shear exponent "
                    "(needs the case's hub height, or --hub-height)")
@@ -51,6 +53,7 @@ def add_model_flags(s: argparse.ArgumentParser) -> None:
 
 
 def tsr_range(text: str, flag: str = "--tsr") -> np.ndarray:
+    """Tip speed ratios (-) of ``flag``: in (0, MAX_TIP_SPEED_RATIO]."""
     from ..inputs.case import MAX_TIP_SPEED_RATIO
 
     return parse_range(text, flag, low=0.0, high=MAX_TIP_SPEED_RATIO, low_open=True,
@@ -58,4 +61,5 @@ def tsr_range(text: str, flag: str = "--tsr") -> np.ndarray:
 
 
 def pitch_range(text: str) -> np.ndarray:
+    """Pitch angles (deg) of --pitch: in [-90, 90]."""
     return parse_range(text, "--pitch", low=-90.0, high=90.0, what="pitch angles", unit="deg")

@@ -55,6 +55,7 @@ def to_json(obj: Any) -> str:
 
 
 def show_value(v: Any) -> str:
+    """A table's value as text: booleans and integers as such, floats to 6 significant digits."""
     if isinstance(v, (bool, np.bool_)):
         return str(bool(v))
     if isinstance(v, (int, np.integer)):
@@ -65,6 +66,8 @@ def show_value(v: Any) -> str:
 
 
 def emit(text: str, output: str | None, force: bool = False) -> None:
+    """Write ``text`` to the file ``output`` (atomically; ``force`` replaces one that exists)
+    and say so on stderr, or, without ``output``, to stdout."""
     if output:
         atomic_write_text(output, text, force=force)
         print(f"{PROG}: wrote {output}", file=sys.stderr)

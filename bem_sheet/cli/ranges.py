@@ -32,11 +32,31 @@ def _bounds_text(low: float | None, high: float | None, low_open: bool) -> str:
 
 def parse_range(text: str, name: str, *, low: float | None = None, high: float | None = None,
                 low_open: bool = False, what: str = "values", unit: str = "") -> np.ndarray:
-    """START:STOP:STEP (STOP included when on the grid), or a single number.
+    """The values of a START:STOP:STEP range (STOP included when on the grid), or of a single
+    number, as a flag gives them.
 
-    ``low``/``high`` bound every value (``low_open``: ``low`` itself excluded); a range of
-    more than :data:`MAX_RANGE_POINTS` points is refused before any work, naming the flag,
-    the count and the cap.
+    Parameters
+    ----------
+    text
+        ``"START:STOP:STEP"`` or ``"NUMBER"``, in the flag's unit.
+    name
+        The flag (``"--tsr"``), named in every error.
+    low, high
+        Bounds of every value, in the flag's unit (``low_open``: ``low`` itself excluded).
+    what, unit
+        How an error names the values (``"wind speeds"``, ``"m/s"``).
+
+    Returns
+    -------
+    numpy.ndarray
+        The grid as written (:func:`grid_as_written`), or the one number.
+
+    Raises
+    ------
+    InputError
+        Not numbers, STEP <= 0 or STOP < START, a value out of bounds, or more than
+        :data:`MAX_RANGE_POINTS` points (refused before any work, naming the flag, the count
+        and the cap).
     """
     parts = text.split(":")
     try:

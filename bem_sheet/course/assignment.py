@@ -101,6 +101,9 @@ _UNSAFE = re.compile(r"[^A-Za-z0-9_-]+")
 
 @dataclass
 class Student:
+    """One roster row: id, name, the case values the roster fixes (``fixed``, by case key),
+    its line in the roster, and every value the student's case gets (``values``)."""
+
     student_id: str
     name: str
     fixed: dict[str, Any]
@@ -392,6 +395,8 @@ def _with_tables(case: Case, values: dict[str, Any], source: str) -> Case:
 
 @dataclass
 class GenerateResult:
+    """What :func:`generate` wrote: the folder, the students and the answers table."""
+
     folder: Path
     students: list[Student]
     answers: pd.DataFrame

@@ -49,6 +49,9 @@ _CELL = re.compile(r"^[A-Z]{1,3}[1-9]\d{0,6}$")
 
 @dataclass
 class StudentGrade:
+    """One student's grade: status (graded, missing, unreadable, unrelated), score (%),
+    cells correct of graded, a note, the per-cell feedback and the file graded."""
+
     student_id: str
     name: str
     status: str

@@ -4,6 +4,7 @@ model, each of the paper's stated findings checked."""
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -13,10 +14,12 @@ from .document import Finding, Report, ReportFigure, bounded, finish_figure, new
 
 
 def _beans_base() -> DarrieusRotor:
+    """Beans' base case (the bundled beans_base)."""
     return load_vawt_case("beans_base")
 
 
 def _param_sweep(values: np.ndarray, make: Callable[[float], DarrieusRotor]) -> pd.DataFrame:
+    """Cp_max, x_m and x_0 of the rotor ``make(v)`` for each design value ``v``."""
     rows = []
     for v in values:
         r = make(float(v))
@@ -26,7 +29,7 @@ def _param_sweep(values: np.ndarray, make: Callable[[float], DarrieusRotor]) -> 
     return pd.DataFrame(rows)
 
 
-def _optimum_figure(title: str, xlabel: str, data: pd.DataFrame):
+def _optimum_figure(title: str, xlabel: str, data: pd.DataFrame) -> Any:
     """Cp_max (left axis) and x_m, x_0 (right axis) against a swept design parameter."""
     fig, ax = new_figure(title, xlabel, "Cp_max (-)")
     ax.plot(data.value, data.cp_max, color="tab:blue", label="Cp_max")

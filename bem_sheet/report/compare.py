@@ -24,9 +24,29 @@ def compare_cases(cases: Sequence[Case | str], tsr: Sequence[float] | np.ndarray
                   overrides: Sequence[dict[str, Any]] | None = None) -> tuple[pd.DataFrame, Any]:
     """Cp and Ct against tip speed ratio for several cases or model settings, side by side.
 
-    ``overrides[i]`` are :func:`bem_sheet.solve` overrides for ``cases[i]`` (e.g.
-    ``{"tip_loss": True}``), so one case can be compared with itself under other
-    settings. Returns a long DataFrame (label, tsr, cp, ct, converged) and a figure.
+    Parameters
+    ----------
+    cases
+        Cases, case files or bundled case names.
+    tsr
+        Tip speed ratios Omega R / V (-), solved at each case's wind speed.
+    labels
+        One label per case (default: each case's title).
+    overrides
+        ``overrides[i]`` are :func:`bem_sheet.solve` overrides for ``cases[i]`` (e.g.
+        ``{"tip_loss": True}``), so one case can be compared with itself under other settings.
+
+    Returns
+    -------
+    data : pandas.DataFrame
+        Long format: label, tsr (-), cp (docs/theory.md eq. 5.15), ct (eq. 5.16), converged.
+    figure : matplotlib.figure.Figure
+        Cp against tip speed ratio, one line per case, with the Betz limit 16/27.
+
+    Raises
+    ------
+    InputError
+        No case, or labels, cases and overrides of different lengths.
     """
     cases = [c if isinstance(c, Case) else load_case(c) for c in cases]
     if not cases:
@@ -52,7 +72,20 @@ def compare_cases(cases: Sequence[Case | str], tsr: Sequence[float] | np.ndarray
 
 
 def compare_spanwise(results: dict[str, Any], columns: Sequence[str]) -> pd.DataFrame:
-    """Stack Table 2 columns of several :class:`~bem_sheet.api.BemResult` s (long format)."""
+    """Stack Table 2 columns of several results, long format.
+
+    Parameters
+    ----------
+    results
+        Label -> :class:`~bem_sheet.BemResult` (from :func:`bem_sheet.solve`).
+    columns
+        Table 2 columns to keep beside section and r_m (e.g. ``["a", "alpha_deg"]``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        section, r_m (m), the ``columns`` and label: the results one below the other.
+    """
     frames = []
     for label, res in results.items():
         t2 = res.table2

@@ -47,7 +47,7 @@ def _pyplot():
 
 @dataclass
 class ReportFigure:
-    """A figure, its caption and the data it plots."""
+    """A figure, its caption and the data it plots: written as NAME.png and NAME.csv."""
 
     name: str
     figure: Any
@@ -57,6 +57,8 @@ class ReportFigure:
 
 @dataclass
 class ReportTable:
+    """A table and its caption: shown in the page and written as NAME.csv."""
+
     name: str
     data: pd.DataFrame
     caption: str
@@ -73,6 +75,9 @@ class Finding:
 
 @dataclass
 class Report:
+    """One report: its folder name, title and introduction, then its figures, tables and
+    findings in the order they are shown."""
+
     name: str
     title: str
     intro: str
@@ -81,8 +86,9 @@ class Report:
     findings: list[Finding] = field(default_factory=list)
 
 
-def new_figure(title: str, xlabel: str, ylabel: str):
-    """A figure of the standard size with a title and labelled axes."""
+def new_figure(title: str, xlabel: str, ylabel: str) -> tuple[Any, Any]:
+    """A matplotlib figure of :data:`FIG_SIZE_IN` at :data:`FIG_DPI` with a title, labelled
+    axes (labels with their units, e.g. ``"radius r (m)"``) and a light grid: (figure, axes)."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=FIG_SIZE_IN, dpi=FIG_DPI)
     ax.set_title(title)
@@ -126,6 +132,8 @@ def _table_html(df: pd.DataFrame) -> str:
 
 
 def render_html(rep: Report, pngs: dict[str, bytes]) -> str:
+    """The self-contained HTML page of ``rep``: its findings (PASS or FAIL), tables and
+    figures, each figure's PNG (``pngs[name]``) embedded as base64."""
     parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
              f"<title>{html.escape(rep.title)}</title><style>"
              "body{font-family:sans-serif;max-width:900px;margin:2em auto;line-height:1.4}"

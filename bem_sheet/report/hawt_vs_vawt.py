@@ -15,6 +15,7 @@ from .document import Finding, Report, ReportFigure, ReportTable, finish_figure,
 
 
 def build_hawt_vs_vawt() -> Report:
+    """The ``hawt-vs-vawt`` report: every bundled HAWT and VAWT case's Cp against tip speed ratio."""
     rep = Report("hawt-vs-vawt", "Horizontal- and vertical-axis rotors: Cp against tip speed ratio",
                  "The HAWT cases (BEM, bracketing solver) and the Darrieus cases (Beans' closed "
                  "form, shown where a < 1; the Sandia 5-m also by the double-multiple streamtube "

@@ -16,6 +16,7 @@ from .document import Finding, Report, ReportFigure, ReportTable, bounded, finis
 
 
 def build_iea15mw() -> Report:
+    """The ``iea15mw`` report: the deck and the windIO file, flat and with geometry, against CCBlade."""
     rep = Report("iea15mw", "IEA 15-MW: the published deck and windIO file, rotor geometry, "
                  "CCBlade",
                  "The IEA 15-MW reference rotor (Gaertner et al. 2020) read from its published "

@@ -21,7 +21,7 @@ import pandas as pd
 
 from ..api import power_curve, solve
 from ..hawt.airfoil import Polar
-from ..inputs.case import load_case
+from ..inputs.case import Case, load_case
 from ..inputs.polars import load_airfoil
 from ..resources import templates_dir
 from .document import Finding, Report, ReportFigure, ReportTable, bounded, finish_figure, new_figure
@@ -31,7 +31,8 @@ BANDS = ((5.0, 8.0), (9.0, 15.0), (16.0, 25.0))
 
 
 def load_measured() -> pd.DataFrame:
-    """Measured sequence S: wind_speed_m_s, rotor_power_W, lss_torque_Nm, rpm, rho_kg_m3."""
+    """Measured sequence S: wind_speed_m_s (m/s), rotor_power_W (W), lss_torque_Nm (N m), rpm
+    (rotor speed, rpm), rho_kg_m3 (air density, kg/m^3)."""
     return pd.read_csv(templates_dir() / "data" / "nrel_phase6_measured_S_power.csv",
                        comment="#")
 
@@ -50,7 +51,7 @@ YAW_WIND_M_S = (5.0, 7.0)
 YAW_SECTORS = 8
 
 
-def measured_comparison(case=None) -> pd.DataFrame:
+def measured_comparison(case: Case | None = None) -> pd.DataFrame:
     """One row per (model, measured point): power and torque of ``nrel_phase6`` (or
     ``case``) with that stall-delay model at the point's wind speed, rotor speed and air
     density, beside the measured ones. Columns: model, wind_speed_m_s, power_W,
@@ -86,7 +87,7 @@ def band_rms(df: pd.DataFrame, column: str = "power_error") -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
-def yaw_ratios(case=None) -> pd.DataFrame:
+def yaw_ratios(case: Case | None = None) -> pd.DataFrame:
     """P(yaw)/P(0) of ``nrel_phase6`` at :data:`YAW_WIND_M_S` and :data:`YAW_DEG`, 72 rpm:
     the plain BEM, the Pitt-Peters correction (docs/theory.md eq. 9.11), Glauert's yawed
     momentum (eq. 9.13) and both."""
@@ -118,7 +119,7 @@ POLAR_STUDY = (("S809_OSU_Re1M_total", "none"), ("S809_OSU_Re1M_viterna", "none"
 CYLINDER_END_M, S809_START_M, CYLINDER_CD = 0.8835, 1.2575, 0.30
 
 
-def polar_variant(case, polar: str, post_stall: str = "none"):
+def polar_variant(case: Case, polar: str, post_stall: str = "none") -> Case:
     """``nrel_phase6`` (``case``) with the bundled S809 table ``polar`` at its S809 stations
     and, at the three transition stations, that table blended linearly in r with the root
     cylinder (C = w C_S809 + (1 - w) C_cyl, w = (r - 0.8835)/(1.2575 - 0.8835), on the union of
@@ -143,7 +144,7 @@ def polar_variant(case, polar: str, post_stall: str = "none"):
     return dataclasses.replace(case, blade=blade).with_overrides(post_stall=post_stall)
 
 
-def polar_study(case=None) -> pd.DataFrame:
+def polar_study(case: Case | None = None) -> pd.DataFrame:
     """rms power error per band (:data:`BANDS`) of each stall-delay model with each table of
     :data:`POLAR_STUDY` (:func:`polar_variant`): columns polar, post_stall, model and
     rms_<band>."""
@@ -167,7 +168,8 @@ CURVE_GRID_M_S = (3.0, 25.0, 0.25)
 
 
 def load_published(case_name: str) -> pd.DataFrame:
-    """A published power curve: wind_speed_m_s, electrical_power_W, cp, thrust_N, ct."""
+    """The published power curve of ``case_name`` (a key of :data:`PUBLISHED`):
+    wind_speed_m_s (m/s), electrical_power_W (W), cp (-), thrust_N (N), ct (-)."""
     df = pd.read_csv(templates_dir() / "data" / PUBLISHED[case_name], comment="#")
     # the file's wind speeds carry single-precision noise (2.999999831 for the cut-in 3 m/s):
     # rounded to 1e-6 m/s, so that cut-in is cut-in

@@ -25,6 +25,7 @@ def _published_nrel() -> list[tuple[str, pd.DataFrame]]:
 
 
 def build_nrel5mw() -> Report:
+    """The ``nrel5mw`` report: Cp and Ct against the two published tables, and the induction."""
     rep = Report("nrel5mw", "NREL 5-MW: Cp and Ct against published tables",
                  "The NREL 5-MW reference rotor (17 AeroDyn stations, hub 1.5 m, tip 63 m, "
                  "tangential induction, Prandtl tip and hub loss, Buhl, trapezoid integration, no "

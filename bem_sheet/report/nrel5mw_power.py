@@ -22,6 +22,7 @@ def _published_power_curve() -> pd.DataFrame:
 
 
 def build_nrel5mw_power() -> Report:
+    """The ``nrel5mw-power`` report: the power curve under the controller, and AEP."""
     rep = Report("nrel5mw-power", "NREL 5-MW: power curve under its controller, and AEP",
                  "The NREL 5-MW rotor under the controller of its definition report (Jonkman et "
                  "al. 2009: 5 MW electrical, drivetrain efficiency 94.4 %, 6.9-12.1 rpm, optimal "

@@ -21,6 +21,8 @@ from .rotor_optimisation import build_rotor_optimisation
 from .swift_example1 import build_swift_example1
 from .vawt_measured import build_vawt_measured
 
+#: Every report by name, in the order ``bem-sheet report`` lists and writes them: name ->
+#: the function that builds it.
 REPORTS: dict[str, Callable[[], Report]] = {
     "swift-example1": build_swift_example1,
     "nrel5mw": build_nrel5mw,
@@ -36,7 +38,23 @@ REPORTS: dict[str, Callable[[], Report]] = {
 
 
 def build(name: str) -> Report:
-    """Build one named report (see :data:`REPORTS`)."""
+    """Build one named report, its warnings silenced (a report states what it checks).
+
+    Parameters
+    ----------
+    name
+        A key of :data:`REPORTS` (``bem-sheet report --list``).
+
+    Returns
+    -------
+    Report
+        Its figures, tables and findings, not yet written (:func:`write_report`).
+
+    Raises
+    ------
+    InputError
+        No report of that name.
+    """
     if name not in REPORTS:
         raise InputError(f"no such report; available: {', '.join(REPORTS)}", key="report",
                          value=name)
@@ -46,7 +64,26 @@ def build(name: str) -> Report:
 
 
 def write_reports(names: Sequence[str], outdir: str | Path) -> list[Path]:
-    """Build and write several reports (``["all"]`` for every one)."""
+    """Build and write several reports, each into ``outdir/NAME/``.
+
+    Parameters
+    ----------
+    names
+        Keys of :data:`REPORTS`; ``["all"]`` (or none) for every one.
+    outdir
+        The output folder, created when missing.
+
+    Returns
+    -------
+    list of pathlib.Path
+        Every file written (:func:`~bem_sheet.report.document.write_report`).
+
+    Raises
+    ------
+    InputError
+        An unknown name (before any work), an output path that is a file, or a folder
+        that is not writable.
+    """
     if not names or list(names) == ["all"]:
         names = list(REPORTS)
     for n in names:

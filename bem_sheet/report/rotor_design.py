@@ -14,6 +14,7 @@ from .document import Finding, Report, ReportFigure, ReportTable, finish_figure,
 
 
 def build_rotor_design() -> Report:
+    """The ``rotor-design`` report: the three design methods analysed by the BEM."""
     rep = Report("rotor-design", "Rotor design: Betz, Schmitz and Glauert with tip loss and drag",
                  "Three blades designed for 3 blades, R = 38.5 m, hub 1.9 m, design TSR 7, the "
                  "nominal airfoil at its maximum CL/CD, 30 sections (bem_sheet.design_rotor), then "

@@ -45,11 +45,11 @@ SAME_CHORD_ATOL_M = 0.02
 ROOT_FRACTION = 0.25
 
 
-def betz_start(case: Any, max_chord_m: float) -> Any:
+def betz_start(case: Case, max_chord_m: float) -> tuple[Case, Any]:
     """The Betz blade of design_rotor for ``case``'s rotor and controller TSR, its chord and
     twist interpolated onto ``case``'s stations (which keep their airfoils), the chord
-    clipped at ``max_chord_m``. The design airfoil: the outboard NREL 5-MW section,
-    NACA64_A17, at its maximum C_L / C_D."""
+    clipped at ``max_chord_m`` (m). The design airfoil: the outboard NREL 5-MW section,
+    NACA64_A17, at its maximum C_L / C_D. Returns (the start case, the design)."""
     rot = case.rotor
     d = design_rotor(blades=rot.blades, tip_radius_m=rot.tip_radius_m,
                      hub_radius_m=rot.hub_radius_m, design_tsr=case.control.optimal_tsr,
@@ -61,9 +61,9 @@ def betz_start(case: Any, max_chord_m: float) -> Any:
     return replace(case, blade=replace(case.blade, chord_m=chord, twist_deg=twist)), d
 
 
-def schmitz_ideal(case: Any) -> pd.DataFrame:
-    """The Schmitz blade for the same rotor, TSR and design airfoil (r_m, chord_m,
-    twist_deg)."""
+def schmitz_ideal(case: Case) -> pd.DataFrame:
+    """The Schmitz blade for ``case``'s rotor, controller TSR and the design airfoil: r_m (m),
+    chord_m (m), twist_deg (deg), 60 sections."""
     rot = case.rotor
     d = design_rotor(blades=rot.blades, tip_radius_m=rot.tip_radius_m,
                      hub_radius_m=rot.hub_radius_m, design_tsr=case.control.optimal_tsr,

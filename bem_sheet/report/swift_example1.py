@@ -28,6 +28,7 @@ def _swift_variants() -> list[tuple[str, dict[str, Any]]]:
 
 
 def build_swift_example1() -> Report:
+    """The ``swift-example1`` report: Swift's refinements one at a time."""
     rep = Report("swift-example1", "Swift's Example 1: what each refinement does",
                  "Swift (2011) Example 1 (GE 1.5 MW: V = 10 m/s, omega = 2.2 rad/s, R = 38.5 m, "
                  "3 blades, chord 1.5 m, 10 sections, nominal airfoil), solved with his basic "

@@ -29,6 +29,7 @@ BEANS_FIG4_CHORD_RATIO = 0.075
 
 
 def build_vawt_measured() -> Report:
+    """The ``vawt-measured`` report: Beans and DMST against the Sandia 5-m."""
     rot = load_vawt_case("sandia_5m")
     rep = Report("vawt-measured", "Beans' model and the streamtube model against the Sandia "
                  "5-m measurements",

@@ -13,6 +13,9 @@ from .cells import HEADER_FONT, TITLE_FONT, SheetWriter
 
 def write_about_sheet(wb: Workbook, case: Case, refined: Case, iteration: str,
                       extra: list[tuple[str, str]]) -> SheetWriter:
+    """Add the About sheet: the case, every switch of ``refined``'s model, the ``iteration``
+    mode, the versions of bem_sheet and its libraries, units and equations, then the
+    ``extra`` (label, text) rows of the other sheets."""
     import numpy
     import openpyxl
     import pandas

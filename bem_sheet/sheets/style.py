@@ -204,6 +204,7 @@ MIN_WIDTH = 6.0
 
 
 def char_width(font: Font | None) -> float:
+    """Width of one character of ``font`` (default: the body font) in column-width units."""
     size = (font.sz if font is not None and font.sz else BODY_SIZE) / BODY_SIZE
     bold = font is not None and font.b
     return (CHAR_BOLD if bold else CHAR_REGULAR) * size
@@ -235,6 +236,7 @@ def wrapped_lines(text: str, width_units: float, font: Font | None) -> int:
 
 
 def row_height_for(lines: int, font: Font | None) -> float:
+    """Height (pt) of a row showing ``lines`` lines of ``font`` (default: the body font)."""
     size = font.sz if font is not None and font.sz else BODY_SIZE
     return math.ceil(lines * size * LINE + 3)
 

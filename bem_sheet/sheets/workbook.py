@@ -98,9 +98,8 @@ def unrolled_iteration(case: Case, minimum: int = 40, maximum: int = 400) -> tup
 
 
 #: Most formula rows of an unrolled iteration sheet (elements x steps; the bundled iea15mw
-#: refined sheet has 15,360, 51 s and 680 MB to write): a sheet past it takes
-#: minutes and gigabytes to write (200 stations x 400 steps: 82 s, 1.8 GB) and is no help to
-#: a reader; the solver mode has no such sheet.
+#: refined sheet has 15,360): a sheet past it takes minutes and gigabytes to write and is no
+#: help to a reader; the solver mode has no such sheet.
 MAX_UNROLLED_ROWS = 16_000
 
 
@@ -134,15 +133,35 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
 
     Parameters
     ----------
-    case: a Case, a case file, a bundled case name, or None for the built-in default.
-    path: the .xlsx to write; it is written atomically (temporary file, then rename).
-    iteration: ``solver`` (converged a as numbers), ``unrolled`` (fixed-point steps as
-        formulas) or ``circular`` (a refers to itself; iterative calculation on).
-    force: overwrite an existing file.
-    sweep_points: points of the Cp-TSR sheet.
-    template: an instructor's .xlsx whose own sheets are kept (the BEM sheets are added).
-    include_vawt: add the Beans VAWT sheet (default: only for the built-in default).
-    jacobian: add the Jacobian sheet where its model is covered (docs/theory.md section 10.1).
+    case
+        A Case, a case file, a bundled case name, or None for the built-in default. A VAWT
+        case file gives the VAWT workbook (:func:`write_vawt_workbook`).
+    path
+        The .xlsx to write; it is written atomically (temporary file, then rename).
+    iteration
+        ``solver`` (converged a as numbers), ``unrolled`` (fixed-point steps as formulas) or
+        ``circular`` (a refers to itself; iterative calculation on).
+    force
+        Overwrite an existing file.
+    sweep_points
+        Points of the Cp-TSR sheet.
+    template
+        An instructor's .xlsx whose own sheets are kept (the BEM sheets are added).
+    include_vawt
+        Add the Beans VAWT sheet (default: only for the built-in default).
+    jacobian
+        Add the Jacobian sheet where its model is covered (docs/theory.md section 10.1).
+
+    Returns
+    -------
+    pathlib.Path
+        The workbook written.
+
+    Raises
+    ------
+    InputError
+        An unknown iteration mode, a name not ending in .xlsx, an existing file without
+        ``force``, or a case the chosen sheets cannot hold.
     """
     if iteration not in ITERATION_MODES:
         raise InputError(f"must be one of: {', '.join(ITERATION_MODES)}", key="--iteration",
