@@ -211,7 +211,8 @@ def read_roster(path: str | Path) -> list[Student]:
 
 
 def parse_vary(specs: list[str]) -> dict[str, tuple[float, float]]:
-    """``KEY=LOW:HIGH`` items to {key: (low, high)}."""
+    """The ``--vary`` items ``KEY=LOW:HIGH`` as {case key: (low, high)}, in the key's unit
+    (``operating.wind_speed_m_s=6:9`` in m/s)."""
     out: dict[str, tuple[float, float]] = {}
     for spec in specs or []:
         if "=" not in spec or ":" not in spec.split("=", 1)[1]:
@@ -413,8 +414,37 @@ def generate(case: Case | str, roster: str | Path, outdir: str | Path, *,
              workers: int | None = None) -> GenerateResult:
     """Write student workbooks, answer keys, answers.csv/.xlsx and manifest.json.
 
-    ``workers``: processes writing workbooks (default: one per CPU, at most MAX_WORKERS, for
-    a class of at least PARALLEL_FROM, else 1); the files are the same whatever the number.
+    Parameters
+    ----------
+    case
+        The HAWT case (a Case, a case file or a bundled name) every student's case starts from.
+    roster
+        ROSTER.csv (:func:`read_roster`): student_id, name and optional case-key columns.
+    outdir
+        The folder written (refused when it holds files, unless ``force``).
+    vary
+        {case key: (low, high)} in the key's unit: drawn on the key's grid, without
+        replacement, for the students the roster leaves unset (:func:`draw`).
+    seed
+        The seed of the draw (the same seed gives the same sets).
+    sheet
+        The sheet handed out: a key of :data:`SHEETS` (basic, refined, power, design).
+    force
+        Write into a folder that holds files.
+    workers
+        Processes writing workbooks (default: one per CPU, at most MAX_WORKERS, for a
+        class of at least PARALLEL_FROM, else 1); the files are the same whatever the number.
+
+    Returns
+    -------
+    GenerateResult
+        The folder, the students (with their values) and the answers table.
+
+    Raises
+    ------
+    InputError
+        An unknown sheet, a case without what the sheet needs, a bad roster or ``vary``, or
+        a non-empty folder without ``force``.
     """
     if sheet not in SHEETS:
         raise InputError(f"must be one of: {', '.join(SHEETS)}", key="--sheet", value=sheet)
@@ -484,8 +514,8 @@ def generate(case: Case | str, roster: str | Path, outdir: str | Path, *,
 
 
 def manifest_text(manifest: dict[str, Any]) -> str:
-    """manifest.json's text: indented, each student's entry on one line (json's indenting
-    encoder is pure Python, its compact one C: a class of 200 in a third of the time)."""
+    """manifest.json's text: indented, each student's entry compact on one line (written by
+    json's compact encoder)."""
     rest = {k: v for k, v in manifest.items() if k != "students"}
     head = json.dumps(rest, indent=1)
     entries = ",\n".join(f"  {json.dumps(k)}: {json.dumps(v)}"

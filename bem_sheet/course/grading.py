@@ -492,6 +492,11 @@ def grade(key_dir: str | Path, submissions_dir: str | Path, report: str | Path =
     """Grade every submission against its key; write REPORT (.xlsx: Summary plus one feedback
     sheet per student) and REPORT with .csv (the class summary).
 
+    ``key_dir`` is the folder :func:`bem_sheet.course.assignment.generate` wrote,
+    ``submissions_dir`` the returned workbooks; a value is correct within the relative
+    tolerance ``rtol`` (-); ``force`` replaces an existing report. Returns one
+    :class:`StudentGrade` per student of the manifest.
+
     Matching (stated in the README): a file belongs to the student whose id is stored in it
     (the About sheet's Student_id), else to the student its file name names (copy marks
     such as " (1)" ignored). A file named for one student that holds another's id is

@@ -51,9 +51,29 @@ LOAD_SOURCE = {"P": "power_W", "Pel": "electrical_power_W", "T": "thrust_N"}
 def write_power_sheet(wb: Workbook, case: Case, *, blank: bool = False,
                       mean_wind_m_s: float | None = None,
                       weibull_k: float | None = None) -> tuple[SheetWriter, list]:
-    """Add the Power curve sheet; returns the writer and (for a student's copy, ``blank``)
-    the graded cells left empty: [(cell, quantity, None)]. The mean wind and Weibull k
-    default to the case's ``[site]``, else DEFAULT_MEAN_WIND_M_S and DEFAULT_WEIBULL_K."""
+    """Add the Power curve sheet: the controller's schedule and live IEC AEP formulas.
+
+    Parameters
+    ----------
+    wb
+        The workbook.
+    case
+        A case with a ``[control]`` table.
+    blank
+        A student's copy: the graded cells are left empty.
+    mean_wind_m_s
+        The annual mean wind speed (m/s) of the AEP cells (default: the case's ``[site]``,
+        else DEFAULT_MEAN_WIND_M_S).
+    weibull_k
+        The Weibull shape (-) (default: the case's ``[site]``, else DEFAULT_WEIBULL_K).
+
+    Returns
+    -------
+    writer : SheetWriter
+        The sheet's writer, holding its cached values.
+    blanked : list
+        The graded cells left empty, [(cell, quantity, None)] (none unless ``blank``).
+    """
     site = case.site
     if mean_wind_m_s is None:
         mean_wind_m_s = (site.mean_wind_m_s if site and site.mean_wind_m_s is not None

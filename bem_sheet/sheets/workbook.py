@@ -194,12 +194,34 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
                    sheets: tuple[str, ...] = ("basic", "refined"), blank: bool = False,
                    student: dict[str, str] | None = None, jacobian: bool = False
                    ) -> tuple[Workbook, list[SheetWriter], list[BemSheet]]:
-    """Build the workbook in memory: (workbook, the writers holding cached values, the BEM
-    sheets). ``blank`` leaves every dependent cell of the BEM sheets empty (a student's
-    copy: no Cp-TSR sheet, no results); ``student`` = {"id", "name"} is written, as text,
-    on the About sheet under the names Student_id and Student_name. ``jacobian`` adds the
-    Jacobian sheet after BEM.Refined where its model is covered (else the About sheet says
-    why)."""
+    """Build the workbook of ``case`` in memory (:func:`write_workbook` saves it).
+
+    Parameters
+    ----------
+    case
+        The validated case.
+    iteration, sweep_points, template, include_vawt
+        As for :func:`write_workbook`.
+    sheets
+        The BEM sheets to write: ``"basic"``, ``"refined"``, or both.
+    blank
+        Leave every dependent cell of the BEM sheets empty (a student's copy: no Cp-TSR
+        sheet, no results).
+    student
+        ``{"id", "name"}``, written as text on the About sheet under the names Student_id
+        and Student_name.
+    jacobian
+        Add the Jacobian sheet after BEM.Refined where its model is covered (else the About
+        sheet says why).
+
+    Returns
+    -------
+    workbook : openpyxl.Workbook
+    writers : list of SheetWriter
+        The writers holding each sheet's cached values (:func:`save_workbook` injects them).
+    bem_sheets : list of BemSheet
+        The BEM sheets written.
+    """
     basic = basic_model(case)
     refined = refined_model(case)
     wb = open_template(template) if template else Workbook()
