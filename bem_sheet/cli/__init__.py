@@ -49,8 +49,17 @@ from .cases import cmd_cases
 from .course import cmd_assignment, cmd_grade
 from .cp_surface import cmd_cp_surface
 from .design import cmd_design
+from .flags import SOLVER_HELP
 from .optimize import cmd_optimize
-from .output import PROG, check_output, check_output_name, print_warnings, to_json, warnings_of
+from .output import (
+    CP_SURFACE_SUFFIXES,
+    PROG,
+    check_output,
+    check_output_name,
+    print_warnings,
+    to_json,
+    warnings_of,
+)
 from .power_curve import cmd_power_curve
 from .ranges import (
     MAX_GRID_POINTS,
@@ -67,9 +76,9 @@ from .vawt import cmd_vawt
 from .workbook import cmd_workbook
 
 __all__ = [
-    "MAX_GRID_POINTS", "MAX_OUTPUT_ROWS", "MAX_RANGE_POINTS", "PROG", "PROGRESS_MIN_POINTS",
-    "Parser", "build_parser", "check_output_name", "grid_as_written", "main", "parse_range",
-    "to_json",
+    "CP_SURFACE_SUFFIXES", "MAX_GRID_POINTS", "MAX_OUTPUT_ROWS", "MAX_RANGE_POINTS", "PROG",
+    "PROGRESS_MIN_POINTS", "SOLVER_HELP", "Parser", "build_parser", "check_output_name",
+    "grid_as_written", "main", "parse_range", "to_json",
 ]
 
 
@@ -120,7 +129,8 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-#: Functions that add further sub-commands (workbook, vawt, report, ...).
+#: Functions that add further sub-commands after the built-in ones (each called with the
+#: sub-parsers action).
 _EXTRA_COMMANDS: list[Callable[[Any], None]] = []
 
 

@@ -69,9 +69,11 @@ class SheetWriter:
 
     @property
     def title(self) -> str:
+        """The worksheet's name."""
         return self.ws.title
 
     def ref(self, row: int, col: int, absolute: bool = False) -> str:
+        """The A1 reference of the 1-based ``row``, ``col`` (``$B$5`` when ``absolute``)."""
         letter = get_column_letter(col)
         return f"${letter}${row}" if absolute else f"{letter}{row}"
 

@@ -55,7 +55,8 @@ COLUMNS = [
 
 
 def equator_rotor(rotor: DmstRotor) -> DmstRotor:
-    """The equatorial slice as a rotor of its own: r = R, delta = 0, height dz = 1 m."""
+    """The equatorial slice of ``rotor`` as a rotor of its own: r = R, delta = 0, height
+    dz = 1 m, one slice, no dynamic stall (the sheet's static model)."""
     return rotor.with_values(shape="straight", slices=1, height_ratio=0.5 / rotor.radius_m,
                              dynamic_stall="none")
 

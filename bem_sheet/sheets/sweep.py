@@ -13,7 +13,9 @@ from .charts import add_scatter_chart
 
 
 def write_sweep_sheet(wb: Workbook, basic: Case, refined: Case, points: int) -> SheetWriter:
-    """Cp-TSR: a solver sweep of both models with scatter charts of CP and CT."""
+    """Add the Cp-TSR sheet: a solver sweep of the ``basic`` and ``refined`` models at
+    ``points`` tip speed ratios from max(1, TSR/4) to 2 TSR (TSR the case's own, -), CP
+    (docs/theory.md eq. 5.15) and CT (eq. 5.16) as numbers, with their scatter charts."""
     w = SheetWriter(wb, "Cp-TSR")
     tsr0 = basic.tip_speed_ratio
     tsr = np.linspace(max(1.0, 0.25 * tsr0), 2.0 * tsr0, points)
