@@ -113,8 +113,8 @@ class AirfoilSheet:
             w.formula(r, 4, cl_f, cl_v[i], fmt=style.COEFFICIENT)
             w.formula(r, 5, cd_f, cd_v[i], fmt=style.COEFFICIENT)
         add_scatter_chart(w.ws, "Nominal airfoil: CL and CD (Viterna-Corrigan past stall)", "alpha (deg)",
-                 "coefficient", 1, t0, t0 + len(alphas) - 1, [(4, "CL"), (5, "CD")], "G4",
-                 x_fmt="0", y_fmt="0.0")
+                          "coefficient", 1, t0, t0 + len(alphas) - 1, [(4, "CL"), (5, "CD")], "G4",
+                          x_fmt="0", y_fmt="0.0")
         self.next_col = max(self.next_col, 7)
         self.nominal_end = t0 + len(alphas) - 1
 
@@ -184,8 +184,8 @@ class AirfoilSheet:
             if k > 1:
                 anchor = f"{column_letter(col + 4)}{r0 + 3}"
             add_scatter_chart(w.ws, f"{key} {polar.name}: CL and CD", "alpha (deg)", "coefficient", col,
-                     first, last, [(col + 1, "CL"), (col + 2, "CD")], anchor, x_fmt="0",
-                     y_fmt="0.0")
+                              first, last, [(col + 1, "CL"), (col + 2, "CD")], anchor, x_fmt="0",
+                              y_fmt="0.0")
         self.next_col = col + 4  # the charts go right of all tables
         ref = TableRef(key, polar, len(polar.alpha_deg), col, first)
         self.tables[id(polar)] = ref

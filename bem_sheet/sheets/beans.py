@@ -134,8 +134,8 @@ def write_vawt_sheet(wb: Workbook, rotor: DarrieusRotor | None = None) -> SheetW
         w.formula(rr, col + 3, f"IF(VAWT_m<=2,1,0.5)*VAWT_beta*{xc}", df.a_max[i], fmt=style.INDUCTION)
     last = t0 + len(x) - 1
     add_scatter_chart(w.ws, "Beans model: average power coefficient against tip speed ratio",
-             "tip speed ratio x (-)", "Cp (-)", col, t0, last, [(col + 1, "Cp, eq. 53")], "J4",
-             x_fmt="0", y_fmt="0.00")
+                      "tip speed ratio x (-)", "Cp (-)", col, t0, last, [(col + 1, "Cp, eq. 53")], "J4",
+                      x_fmt="0", y_fmt="0.00")
     w.widths({1: 62})
     return w
 

@@ -157,15 +157,15 @@ def write_power_sheet(wb: Workbook, case: Case, *, blank: bool = False,
         w.name(name, r, 2)
     first_data = r0 + 1
     add_scatter_chart(w.ws, "Power against wind speed", "wind speed (m/s)", "power (W)", cols["V"],
-             first_data, last, [(cols["P"], "aerodynamic"), (cols["Pel"], "electrical")],
-             f"{column_letter(len(COLUMNS) + 2)}4", x_fmt="0", y_fmt="#,##0")
+                      first_data, last, [(cols["P"], "aerodynamic"), (cols["Pel"], "electrical")],
+                      f"{column_letter(len(COLUMNS) + 2)}4", x_fmt="0", y_fmt="#,##0")
     add_scatter_chart(w.ws, "Cp against wind speed", "wind speed (m/s)", "Cp (-)", cols["V"], first_data,
-             last, [(cols["cp"], "Cp")], f"{column_letter(len(COLUMNS) + 2)}21", x_fmt="0",
-             y_fmt="0.00")
+                      last, [(cols["cp"], "Cp")], f"{column_letter(len(COLUMNS) + 2)}21", x_fmt="0",
+                      y_fmt="0.00")
     add_scatter_chart(w.ws, "Pitch and rotor speed against wind speed", "wind speed (m/s)",
-             "pitch (deg), rotor speed (rpm)", cols["V"], first_data, last,
-             [(cols["pitch"], "pitch (deg)"), (cols["rpm"], "rotor speed (rpm)")],
-             f"{column_letter(len(COLUMNS) + 2)}38", x_fmt="0", y_fmt="0")
+                      "pitch (deg), rotor speed (rpm)", cols["V"], first_data, last,
+                      [(cols["pitch"], "pitch (deg)"), (cols["rpm"], "rotor speed (rpm)")],
+                      f"{column_letter(len(COLUMNS) + 2)}38", x_fmt="0", y_fmt="0")
     w.widths({1: 44})
     return w, blanked
 

@@ -41,9 +41,9 @@ def write_sweep_sheet(wb: Workbook, basic: Case, refined: Case, points: int) -> 
         w.number(r, 7, bool(sr.converged[i]))
     last = 4 + points
     add_scatter_chart(w.ws, "Power coefficient CP against tip speed ratio", "tip speed ratio (-)", "CP (-)",
-             1, 5, last, [(2, "CP basic"), (4, "CP refined")], "I4", x_fmt="0", y_fmt="0.00")
+                      1, 5, last, [(2, "CP basic"), (4, "CP refined")], "I4", x_fmt="0", y_fmt="0.00")
     add_scatter_chart(w.ws, "Thrust coefficient CT against tip speed ratio", "tip speed ratio (-)",
-             "CT (-)", 1, 5, last, [(3, "CT basic"), (5, "CT refined")], "I22", x_fmt="0",
-             y_fmt="0.00")
+                      "CT (-)", 1, 5, last, [(3, "CT basic"), (5, "CT refined")], "I22", x_fmt="0",
+                      y_fmt="0.00")
     w.title_rows = "4:4"
     return w
