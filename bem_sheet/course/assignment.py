@@ -14,6 +14,7 @@ Values drawn by ``--vary`` lie on a grid whose step is the precision the sheet s
 (:data:`STEPS`; the input cell is formatted to show exactly that), drawn without
 replacement: no two students of a class get the same set of drawn values.
 
+:mod:`bem_sheet.course.roster` reads the roster and draws the values;
 :mod:`bem_sheet.course.grading` grades what the students return.
 """
 
@@ -21,13 +22,10 @@ from __future__ import annotations
 
 import contextlib
 import copy
-import csv
-import io
 import json
 import math
 import os
-import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -38,42 +36,26 @@ import pandas as pd
 from .._version import __version__
 from ..casefile import integer, number
 from ..errors import BemSheetError, InputError, InternalError
-from ..fileio import atomic_path, read_text, write_csv
+from ..fileio import atomic_path, write_csv
 from ..hawt.api import solve
 from ..inputs.case import Case, case_from_dict, load_case
-from ..sheets.cells import HEADER_FONT, NOTE_FONT, SheetWriter, clean_text
+from ..sheets.cells import HEADER_FONT, NOTE_FONT, SheetWriter
 from ..sheets.workbook import build_workbook
 from .fastsave import save_frames
+from .roster import (  # noqa: F401  (the roster's names, importable from here as before)
+    ASSIGNABLE,
+    MAX_ROSTER_STUDENTS,
+    STEPS,
+    Student,
+    draw,
+    grid_values,
+    parse_vary,
+    read_roster,
+    safe_file_stem,
+    sensible_round,
+    step_decimals,
+)
 
-#: Case keys a roster column or --vary may set (TOML key paths): their type.
-ASSIGNABLE = {
-    "operating.wind_speed_m_s": float, "operating.omega_rad_s": float,
-    "operating.rotor_speed_rpm": float, "operating.pitch_deg": float,
-    "operating.air_density_kg_m3": float, "rotor.blades": int, "rotor.tip_radius_m": float,
-    "rotor.hub_radius_m": float, "blade.sections": int, "blade.chord_m": float,
-    "blade.twist_deg": float,
-    # the Design sheet's inputs (a designed case is designed again with them)
-    "design.design_tsr": float, "design.cl_design": float,
-    # the Power curve sheet's: the AEP's site and the controller's values
-    "site.mean_wind_m_s": float, "site.weibull_k": float,
-    "control.rated_power_W": float, "control.cut_in_wind_m_s": float,
-    "control.cut_out_wind_m_s": float, "control.min_rotor_speed_rpm": float,
-    "control.max_rotor_speed_rpm": float, "control.optimal_tsr": float,
-    "control.fine_pitch_deg": float, "control.drivetrain_efficiency": float,
-}
-#: The grid step of each key's drawn values: the precision its input cell shows.
-STEPS = {
-    "operating.wind_speed_m_s": 0.1, "operating.omega_rad_s": 0.001,
-    "operating.rotor_speed_rpm": 0.1, "operating.pitch_deg": 0.1,
-    "operating.air_density_kg_m3": 0.001, "rotor.blades": 1, "rotor.tip_radius_m": 0.1,
-    "rotor.hub_radius_m": 0.1, "blade.sections": 1, "blade.chord_m": 0.01,
-    "blade.twist_deg": 0.1, "design.design_tsr": 0.1, "design.cl_design": 0.01,
-    "site.mean_wind_m_s": 0.1, "site.weibull_k": 0.1, "control.rated_power_W": 1000.0,
-    "control.cut_in_wind_m_s": 0.1, "control.cut_out_wind_m_s": 0.1,
-    "control.min_rotor_speed_rpm": 0.1, "control.max_rotor_speed_rpm": 0.1,
-    "control.optimal_tsr": 0.1, "control.fine_pitch_deg": 0.1,
-    "control.drivetrain_efficiency": 0.001,
-}
 #: Defined names of the input cells that show each key (a name, or a name after a sheet
 #: prefix such as ``R_``): formatted to show the grid step's decimals.
 CELL_NAMES = {
@@ -88,216 +70,9 @@ CELL_NAMES = {
 #: Keys whose change makes a designed case be designed again.
 DESIGN_INPUTS = ("design.design_tsr", "design.cl_design", "rotor.blades", "rotor.tip_radius_m",
                  "rotor.hub_radius_m")
-#: Largest grid drawn from exactly (without replacement); larger ones by rejection.
-_EXACT_GRID = 10**6
 SHEETS = {"basic": "BEM.Basic", "refined": "BEM.Refined", "power": "Power curve",
           "design": "Design"}
 DEFAULT_RTOL = 1e-3
-_UNSAFE = re.compile(r"[^A-Za-z0-9_-]+")
-
-
-# --------------------------------------------------------------------------- roster
-
-
-@dataclass
-class Student:
-    """One roster row: id, name, the case values the roster fixes (``fixed``, by case key),
-    its line in the roster, and every value the student's case gets (``values``)."""
-
-    student_id: str
-    name: str
-    fixed: dict[str, Any]
-    line: int
-    values: dict[str, Any] = field(default_factory=dict)
-
-    @property
-    def file_stem(self) -> str:
-        return safe_file_stem(self.student_id)
-
-
-def safe_file_stem(student_id: str) -> str:
-    """A file name from a student id: letters, digits, '-' and '_' only, no leading dot or
-    dash, never empty or '..'."""
-    stem = _UNSAFE.sub("_", student_id).strip("._-")
-    return stem[:64] or "student"
-
-
-#: Characters a student id may not hold: control characters (tab, newline, bell, ...).
-_CONTROL = re.compile(r"[\x00-\x1f\x7f]")
-
-
-#: Most students of one roster (a class of 200 is an ordinary week; each student is two
-#: workbooks): checked before any workbook is written.
-MAX_ROSTER_STUDENTS = 2000
-
-
-def read_roster(path: str | Path) -> list[Student]:
-    """Read ROSTER.csv: ``student_id,name`` and optional case-key columns.
-
-    UTF-8 with or without Excel's byte-order mark. Fields are trimmed of spaces only, so a
-    tab that hides a leading ``=`` stays visible (and is neutralised on output). Control
-    characters in a name are replaced by U+FFFD; in a student id they are an error.
-    """
-    path = Path(path)
-    text = read_text(path, "the roster")
-    try:  # quoted fields may hold line breaks: parse the text, not its lines
-        rows = list(csv.reader(io.StringIO(text, newline="")))
-    except csv.Error as exc:
-        raise InputError(f"not a valid CSV file ({exc})", source=path) from None
-    if not rows or not any(c.strip() for c in rows[0]):
-        raise InputError("empty roster; the first line must be the header student_id,name[,...]",
-                         source=path)
-    header = [h.strip() for h in rows[0]]
-    for need in ("student_id", "name"):
-        if need not in header:
-            raise InputError(f"missing column '{need}' (the header is {','.join(header)})",
-                             source=path, key="line 1")
-    if len(set(header)) != len(header):
-        raise InputError("a column appears twice in the header", source=path, key="line 1",
-                         value=",".join(header))
-    extra = [h for h in header if h not in ("student_id", "name")]
-    for h in extra:
-        if h not in ASSIGNABLE:
-            raise InputError(f"unknown column; case keys allowed: {', '.join(ASSIGNABLE)}",
-                             source=path, key="line 1", value=h)
-    students: list[Student] = []
-    seen: dict[str, int] = {}
-    stems: dict[str, tuple[str, int]] = {}
-    listed = sum(1 for row in rows[1:] if any(c.strip() for c in row))
-    if listed > MAX_ROSTER_STUDENTS:
-        raise InputError(f"lists {listed:,} students; at most {MAX_ROSTER_STUDENTS:,} in one "
-                         "class", source=path, show_value=False)
-    for lineno, row in enumerate(rows[1:], start=2):
-        if not any(c.strip() for c in row):
-            continue
-        if len(row) != len(header):
-            raise InputError(f"expected {len(header)} fields, found {len(row)}", source=path,
-                             key=f"line {lineno}", value=",".join(row))
-        rec = dict(zip(header, (c.strip(" ") for c in row), strict=True))
-        sid, name = rec["student_id"].strip(), clean_text(rec["name"])
-        if not sid:
-            raise InputError("empty student_id", source=path, key=f"line {lineno}")
-        if _CONTROL.search(sid):
-            raise InputError("a student_id may not hold control characters (tab, newline, ...)",
-                             source=path, key=f"line {lineno}", value=sid)
-        if sid in seen:
-            raise InputError(f"duplicate student_id (first on line {seen[sid]})", source=path,
-                             key=f"line {lineno}", value=sid)
-        seen[sid] = lineno
-        stem = safe_file_stem(sid)
-        if stem in stems:
-            other, oline = stems[stem]
-            raise InputError(f"student ids {other!r} (line {oline}) and {sid!r} give the same "
-                             f"file name {stem!r}; make them differ in letters or digits",
-                             source=path, key=f"line {lineno}", show_value=False)
-        stems[stem] = (sid, lineno)
-        fixed = {}
-        for h in extra:
-            if rec[h].strip() == "":
-                continue
-            kind = ASSIGNABLE[h]
-            try:
-                v = kind(float(rec[h])) if kind is int else float(rec[h])
-                if kind is int and float(rec[h]) != int(float(rec[h])):
-                    raise ValueError
-            except (ValueError, OverflowError):
-                raise InputError(f"must be {'a whole number' if kind is int else 'a number'}",
-                                 source=path, key=f"line {lineno}: {h}", value=rec[h]) from None
-            fixed[h] = v
-        students.append(Student(sid, name, fixed, lineno))
-    if not students:
-        raise InputError("the roster lists no students", source=path)
-    return students
-
-
-def parse_vary(specs: list[str]) -> dict[str, tuple[float, float]]:
-    """The ``--vary`` items ``KEY=LOW:HIGH`` as {case key: (low, high)}, in the key's unit
-    (``operating.wind_speed_m_s=6:9`` in m/s)."""
-    out: dict[str, tuple[float, float]] = {}
-    for spec in specs or []:
-        if "=" not in spec or ":" not in spec.split("=", 1)[1]:
-            raise InputError("expected KEY=LOW:HIGH", key="--vary", value=spec)
-        key, rng = spec.split("=", 1)
-        key = key.strip()
-        if key not in ASSIGNABLE:
-            raise InputError(f"unknown key; allowed: {', '.join(ASSIGNABLE)}", key="--vary",
-                             value=key)
-        try:
-            lo, hi = (float(v) for v in rng.split(":"))
-        except ValueError:
-            raise InputError("LOW and HIGH must be numbers", key="--vary", value=spec) from None
-        if not (math.isfinite(lo) and math.isfinite(hi)) or hi < lo:
-            raise InputError("need finite LOW <= HIGH", key="--vary", value=spec)
-        out[key] = (lo, hi)
-    return out
-
-
-def sensible_round(value: float, kind: type) -> float | int:
-    """Round a value as a person would write it: 3 significant digits (whole numbers for
-    integer keys). (Drawn values use :func:`grid_values` instead.)"""
-    if kind is int:
-        return int(round(value))
-    if value == 0:
-        return 0.0
-    digits = 2 - int(math.floor(math.log10(abs(value))))
-    return round(value, max(digits, 0))
-
-
-def _decimals(step: float) -> int:
-    return max(0, -int(math.floor(math.log10(step) + 1e-9)))
-
-
-def grid_values(key: str, low: float, high: float) -> list[float | int]:
-    """The values of ``key`` that can be drawn in [low, high]: multiples of its step."""
-    step = STEPS[key]
-    k0, k1 = math.ceil(low / step - 1e-9), math.floor(high / step + 1e-9)
-    if k1 < k0:
-        raise InputError(f"no value in {low:g}..{high:g} on the grid of step {step:g} the sheet "
-                         "shows; widen the range", key="--vary", value=key)
-    if k1 - k0 >= _EXACT_GRID * 100:
-        raise InputError(f"the range holds {k1 - k0 + 1} values of step {step:g}; at most "
-                         f"{_EXACT_GRID * 100} per key", key="--vary", value=key)
-    if ASSIGNABLE[key] is int:
-        return [int(k * step) for k in range(k0, k1 + 1)]
-    d = _decimals(step)
-    return [round(k * step, d) for k in range(k0, k1 + 1)]
-
-
-def draw(vary: dict[str, tuple[float, float]], count: int, seed: int) -> list[dict[str, Any]]:
-    """``count`` distinct sets of values, one value per key on its grid, drawn reproducibly
-    from ``seed`` without replacement. More sets than the grids hold is an error naming both
-    sizes."""
-    if not vary:
-        return [{} for _ in range(count)]
-    keys = list(vary)
-    grids = [grid_values(k, *vary[k]) for k in keys]
-    sizes = [len(g) for g in grids]
-    total = math.prod(sizes)
-    if count > total:
-        what = ", ".join(f"{k} {vary[k][0]:g}..{vary[k][1]:g} in steps of {STEPS[k]:g}: "
-                         f"{n} values" for k, n in zip(keys, sizes, strict=True))
-        raise InputError(f"the roster has {count} students but --vary allows only {total} "
-                         f"distinct sets of values ({what}); widen a range or vary another key",
-                         key="--vary", show_value=False)
-    rng = np.random.default_rng(seed)
-    if total <= _EXACT_GRID:
-        flat = [int(i) for i in rng.choice(total, size=count, replace=False)]
-        picks = []
-        for i in flat:
-            idx = []
-            for n in reversed(sizes):
-                i, r = divmod(i, n)
-                idx.append(r)
-            picks.append(list(reversed(idx)))
-    else:  # a grid far larger than the class: rejection is quick and needs no table
-        seen: set[tuple[int, ...]] = set()
-        picks = []
-        while len(picks) < count:
-            t = tuple(int(rng.integers(n)) for n in sizes)
-            if t not in seen:
-                seen.add(t)
-                picks.append(list(t))
-    return [{k: grids[j][p[j]] for j, k in enumerate(keys)} for p in picks]
 
 
 def _redesigned(case: Case, values: dict[str, Any], source: str) -> Case:
@@ -649,7 +424,7 @@ def _format_inputs(wb: openpyxl.Workbook, values: dict[str, Any]) -> None:
         names = CELL_NAMES.get(key)
         if not names:
             continue
-        d = _decimals(STEPS[key])
+        d = step_decimals(STEPS[key])
         while d < 10 and round(value, d) != value:  # a roster's value off the grid: all of it
             d += 1
         fmt = ("#,##0" if STEPS[key] >= 1000 else "0") + ("." + "0" * d if d else "")

@@ -27,7 +27,8 @@ from ..errors import BemSheetError, InputError
 from ..fileio import atomic_path, check_writable, read_text, write_csv
 from ..progress import iterate
 from ..sheets.cells import HEADER_FONT, NOTE_FONT, SheetWriter, clean_text
-from .assignment import DEFAULT_RTOL, SHEETS, safe_file_stem, write_frame
+from .assignment import DEFAULT_RTOL, SHEETS, write_frame
+from .roster import safe_file_stem
 
 #: Limits on one returned workbook, checked on the file and its zip directory before
 #: anything is decompressed or parsed (a "zip bomb" is refused, never expanded). An

@@ -233,35 +233,8 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
     airfoil = AirfoilSheet(wb, refined)
     if any(isinstance(a, NominalAirfoil) for a in case.blade.airfoils):
         airfoil.nominal()
-    built: list[BemSheet] = []
-    for title, c, is_ref, key in (("BEM.Basic", basic, False, "basic"),
-                                  ("BEM.Refined", refined, True, "refined")):
-        if key not in sheets:
-            continue
-        mode = iteration
-        if iteration == "circular" and is_ref:
-            # the refined chain inlined is far over Excel's formula limit, and LibreOffice
-            # iterates only linear cycles correctly: the refined sheet iterates unrolled
-            mode = "unrolled"
-        steps = 0
-        if mode == "unrolled":
-            c, steps = unrolled_iteration(c)
-            check_unrolled_size(c, steps, iteration)
-        elif mode == "circular":
-            check_circular(c)
-        model, res, run = _sheet_model(c, is_ref, mode, steps)
-        sheet = BemSheet(wb, title, model, airfoil, mode, steps, blank=blank)
-        sheet.requested_iteration = iteration
-        if case.design is not None and not blank:
-            sheet.design_first_row = DESIGN_FIRST_ROW
-        sheet.write_table1()
-        if mode == "unrolled":
-            write_iteration_sheet(sheet, run)
-            writers.append(sheet.iter_writer)
-        sheet.write_table2()
-        sheet.write_table3()
-        writers.append(sheet.w)
-        built.append(sheet)
+    built = _write_bem_sheets(wb, case, basic, refined, airfoil, writers, iteration=iteration,
+                              sheets=sheets, blank=blank)
     extra: list[tuple[str, str]] = []
     if jacobian and not blank and "refined" in sheets:
         from .jacobian import SHEET as JACOBIAN
@@ -298,14 +271,66 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
     writers.append(airfoil.w)
     about = write_about_sheet(wb, case, refined, iteration, extra)
     if student is not None:
-        r0 = about.ws.max_row + 2
-        for k, (label, name) in enumerate([("Student id", "Student_id"),
-                                           ("Student name", "Student_name")]):
-            about.text(r0 + k, 1, label, HEADER_FONT)
-            about.text(r0 + k, 2, student["id" if k == 0 else "name"])
-            about.name(name, r0 + k, 2)
+        _write_student(about, student)
     writers.append(about)
-    # order: template sheets first, then ours in a readable order
+    _order_sheets(wb, iteration)
+    for key, extra_sheet in (("power", power_sheet), ("design", design_sheet)):
+        if extra_sheet is not None and key in sheets:
+            built.append(extra_sheet)  # type: ignore[arg-type]  # graded like a BEM sheet
+    return wb, writers, built
+
+
+def _write_bem_sheets(wb: Workbook, case: Case, basic: Case, refined: Case, airfoil: AirfoilSheet,
+                      writers: list[SheetWriter], *, iteration: str, sheets: tuple[str, ...],
+                      blank: bool) -> list[BemSheet]:
+    """BEM.Basic and BEM.Refined (those in ``sheets``), each with its iteration sheet when
+    unrolled; their writers are appended to ``writers``. Returns the sheets written."""
+    built: list[BemSheet] = []
+    for title, c, is_ref, key in (("BEM.Basic", basic, False, "basic"),
+                                  ("BEM.Refined", refined, True, "refined")):
+        if key not in sheets:
+            continue
+        mode = iteration
+        if iteration == "circular" and is_ref:
+            # the refined chain inlined is far over Excel's formula limit, and LibreOffice
+            # iterates only linear cycles correctly: the refined sheet iterates unrolled
+            mode = "unrolled"
+        steps = 0
+        if mode == "unrolled":
+            c, steps = unrolled_iteration(c)
+            check_unrolled_size(c, steps, iteration)
+        elif mode == "circular":
+            check_circular(c)
+        model, res, run = _sheet_model(c, is_ref, mode, steps)
+        sheet = BemSheet(wb, title, model, airfoil, mode, steps, blank=blank)
+        sheet.requested_iteration = iteration
+        if case.design is not None and not blank:
+            sheet.design_first_row = DESIGN_FIRST_ROW
+        sheet.write_table1()
+        if mode == "unrolled":
+            write_iteration_sheet(sheet, run)
+            writers.append(sheet.iter_writer)
+        sheet.write_table2()
+        sheet.write_table3()
+        writers.append(sheet.w)
+        built.append(sheet)
+    return built
+
+
+def _write_student(about: SheetWriter, student: dict[str, str]) -> None:
+    """The student's id and name, as text, below the About sheet's rows, under the names
+    Student_id and Student_name."""
+    r0 = about.ws.max_row + 2
+    for k, (label, name) in enumerate([("Student id", "Student_id"),
+                                       ("Student name", "Student_name")]):
+        about.text(r0 + k, 1, label, HEADER_FONT)
+        about.text(r0 + k, 2, student["id" if k == 0 else "name"])
+        about.name(name, r0 + k, 2)
+
+
+def _order_sheets(wb: Workbook, iteration: str) -> None:
+    """The template's sheets first, then ours in a readable order; the calculation settings
+    (iterative for ``iteration="circular"``, a full recalculation on load)."""
     order = ["Design", "BEM.Basic", "BEM.Refined", "Jacobian", "Iteration (Basic)",
              "Iteration (Refined)", "Beans VAWT", "Cp-TSR", "Power curve", "Airfoil", "About"]
     ours = {ws.title: ws for ws in wb.worksheets if ws.title in order}
@@ -317,10 +342,6 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
         wb.calculation.iterateCount = CIRCULAR_COUNT
         wb.calculation.iterateDelta = CIRCULAR_DELTA
     wb.calculation.fullCalcOnLoad = True
-    for key, extra_sheet in (("power", power_sheet), ("design", design_sheet)):
-        if extra_sheet is not None and key in sheets:
-            built.append(extra_sheet)  # type: ignore[arg-type]  # graded like a BEM sheet
-    return wb, writers, built
 
 
 @dataclass
