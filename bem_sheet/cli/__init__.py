@@ -148,8 +148,19 @@ REPORT_HINT = ("this is a bug in bem_sheet, not a problem with your input: pleas
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line. Exit status: 0 done, 2 bad input (one line on stderr),
-    1 an internal error (a bug; one line and a hint to report it), 130/143 interrupted."""
+    """Run the command line.
+
+    Parameters
+    ----------
+    argv
+        The arguments after the program name (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status: 0 done, 2 bad input (one line on stderr), 1 an internal error (a
+        bug; one line and a hint to report it), 130 interrupted, 143 terminated.
+    """
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
