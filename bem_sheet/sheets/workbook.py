@@ -47,7 +47,7 @@ from .design import write_design_sheet
 from .iteration import write_iteration_sheet
 from .power import write_power_sheet
 from .sweep import write_sweep_sheet
-from .template import TEMPLATE_NAMES, TEMPLATE_SHEET, _fill_template, _open_template  # noqa: F401
+from .template import TEMPLATE_NAMES, TEMPLATE_SHEET, fill_template, open_template  # noqa: F401
 
 ITERATION_MODES = ("solver", "unrolled", "circular")
 DEFAULT_OUTPUT = "bem_sheet_example1.xlsx"
@@ -98,9 +98,8 @@ def unrolled_iteration(case: Case, minimum: int = 40, maximum: int = 400) -> tup
 
 
 #: Most formula rows of an unrolled iteration sheet (elements x steps; the bundled iea15mw
-#: refined sheet has 15,360, 51 s and 680 MB to write): a sheet past it takes
-#: minutes and gigabytes to write (200 stations x 400 steps: 82 s, 1.8 GB) and is no help to
-#: a reader; the solver mode has no such sheet.
+#: refined sheet has 15,360): a sheet past it takes minutes and gigabytes to write and is no
+#: help to a reader; the solver mode has no such sheet.
 MAX_UNROLLED_ROWS = 16_000
 
 
@@ -134,15 +133,35 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
 
     Parameters
     ----------
-    case: a Case, a case file, a bundled case name, or None for the built-in default.
-    path: the .xlsx to write; it is written atomically (temporary file, then rename).
-    iteration: ``solver`` (converged a as numbers), ``unrolled`` (fixed-point steps as
-        formulas) or ``circular`` (a refers to itself; iterative calculation on).
-    force: overwrite an existing file.
-    sweep_points: points of the Cp-TSR sheet.
-    template: an instructor's .xlsx whose own sheets are kept (the BEM sheets are added).
-    include_vawt: add the Beans VAWT sheet (default: only for the built-in default).
-    jacobian: add the Jacobian sheet where its model is covered (docs/theory.md section 10.1).
+    case
+        A Case, a case file, a bundled case name, or None for the built-in default. A VAWT
+        case file gives the VAWT workbook (:func:`write_vawt_workbook`).
+    path
+        The .xlsx to write; it is written atomically (temporary file, then rename).
+    iteration
+        ``solver`` (converged a as numbers), ``unrolled`` (fixed-point steps as formulas) or
+        ``circular`` (a refers to itself; iterative calculation on).
+    force
+        Overwrite an existing file.
+    sweep_points
+        Points of the Cp-TSR sheet.
+    template
+        An instructor's .xlsx whose own sheets are kept (the BEM sheets are added).
+    include_vawt
+        Add the Beans VAWT sheet (default: only for the built-in default).
+    jacobian
+        Add the Jacobian sheet where its model is covered (docs/theory.md section 10.1).
+
+    Returns
+    -------
+    pathlib.Path
+        The workbook written.
+
+    Raises
+    ------
+    InputError
+        An unknown iteration mode, a name not ending in .xlsx, an existing file without
+        ``force``, or a case the chosen sheets cannot hold.
     """
     if iteration not in ITERATION_MODES:
         raise InputError(f"must be one of: {', '.join(ITERATION_MODES)}", key="--iteration",
@@ -175,52 +194,47 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
                    sheets: tuple[str, ...] = ("basic", "refined"), blank: bool = False,
                    student: dict[str, str] | None = None, jacobian: bool = False
                    ) -> tuple[Workbook, list[SheetWriter], list[BemSheet]]:
-    """Build the workbook in memory: (workbook, the writers holding cached values, the BEM
-    sheets). ``blank`` leaves every dependent cell of the BEM sheets empty (a student's
-    copy: no Cp-TSR sheet, no results); ``student`` = {"id", "name"} is written, as text,
-    on the About sheet under the names Student_id and Student_name. ``jacobian`` adds the
-    Jacobian sheet after BEM.Refined where its model is covered (else the About sheet says
-    why)."""
+    """Build the workbook of ``case`` in memory (:func:`write_workbook` saves it).
+
+    Parameters
+    ----------
+    case
+        The validated case.
+    iteration, sweep_points, template, include_vawt
+        As for :func:`write_workbook`.
+    sheets
+        The BEM sheets to write: ``"basic"``, ``"refined"``, or both.
+    blank
+        Leave every dependent cell of the BEM sheets empty (a student's copy: no Cp-TSR
+        sheet, no results).
+    student
+        ``{"id", "name"}``, written as text on the About sheet under the names Student_id
+        and Student_name.
+    jacobian
+        Add the Jacobian sheet after BEM.Refined where its model is covered (else the About
+        sheet says why).
+
+    Returns
+    -------
+    workbook : openpyxl.Workbook
+    writers : list of SheetWriter
+        The writers holding each sheet's cached values (:func:`save_workbook` injects them).
+    bem_sheets : list of BemSheet
+        The BEM sheets written.
+    """
     basic = basic_model(case)
     refined = refined_model(case)
-    wb = _open_template(template) if template else Workbook()
+    wb = open_template(template) if template else Workbook()
     if template:
-        _fill_template(wb, case)
+        fill_template(wb, case)
     else:
         wb.remove(wb.active)
     writers: list[SheetWriter] = []
     airfoil = AirfoilSheet(wb, refined)
     if any(isinstance(a, NominalAirfoil) for a in case.blade.airfoils):
         airfoil.nominal()
-    built: list[BemSheet] = []
-    for title, c, is_ref, key in (("BEM.Basic", basic, False, "basic"),
-                                  ("BEM.Refined", refined, True, "refined")):
-        if key not in sheets:
-            continue
-        mode = iteration
-        if iteration == "circular" and is_ref:
-            # the refined chain inlined is far over Excel's formula limit, and LibreOffice
-            # iterates only linear cycles correctly: the refined sheet iterates unrolled
-            mode = "unrolled"
-        steps = 0
-        if mode == "unrolled":
-            c, steps = unrolled_iteration(c)
-            check_unrolled_size(c, steps, iteration)
-        elif mode == "circular":
-            check_circular(c)
-        model, res, run = _sheet_model(c, is_ref, mode, steps)
-        sheet = BemSheet(wb, title, model, airfoil, mode, steps, blank=blank)
-        sheet.requested_iteration = iteration
-        if case.design is not None and not blank:
-            sheet.design_first_row = DESIGN_FIRST_ROW
-        sheet.write_table1()
-        if mode == "unrolled":
-            write_iteration_sheet(sheet, run)
-            writers.append(sheet.iter_writer)
-        sheet.write_table2()
-        sheet.write_table3()
-        writers.append(sheet.w)
-        built.append(sheet)
+    built = _write_bem_sheets(wb, case, basic, refined, airfoil, writers, iteration=iteration,
+                              sheets=sheets, blank=blank)
     extra: list[tuple[str, str]] = []
     if jacobian and not blank and "refined" in sheets:
         from .jacobian import SHEET as JACOBIAN
@@ -257,14 +271,66 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
     writers.append(airfoil.w)
     about = write_about_sheet(wb, case, refined, iteration, extra)
     if student is not None:
-        r0 = about.ws.max_row + 2
-        for k, (label, name) in enumerate([("Student id", "Student_id"),
-                                           ("Student name", "Student_name")]):
-            about.text(r0 + k, 1, label, HEADER_FONT)
-            about.text(r0 + k, 2, student["id" if k == 0 else "name"])
-            about.name(name, r0 + k, 2)
+        _write_student(about, student)
     writers.append(about)
-    # order: template sheets first, then ours in a readable order
+    _order_sheets(wb, iteration)
+    for key, extra_sheet in (("power", power_sheet), ("design", design_sheet)):
+        if extra_sheet is not None and key in sheets:
+            built.append(extra_sheet)  # type: ignore[arg-type]  # graded like a BEM sheet
+    return wb, writers, built
+
+
+def _write_bem_sheets(wb: Workbook, case: Case, basic: Case, refined: Case, airfoil: AirfoilSheet,
+                      writers: list[SheetWriter], *, iteration: str, sheets: tuple[str, ...],
+                      blank: bool) -> list[BemSheet]:
+    """BEM.Basic and BEM.Refined (those in ``sheets``), each with its iteration sheet when
+    unrolled; their writers are appended to ``writers``. Returns the sheets written."""
+    built: list[BemSheet] = []
+    for title, c, is_ref, key in (("BEM.Basic", basic, False, "basic"),
+                                  ("BEM.Refined", refined, True, "refined")):
+        if key not in sheets:
+            continue
+        mode = iteration
+        if iteration == "circular" and is_ref:
+            # the refined chain inlined is far over Excel's formula limit, and LibreOffice
+            # iterates only linear cycles correctly: the refined sheet iterates unrolled
+            mode = "unrolled"
+        steps = 0
+        if mode == "unrolled":
+            c, steps = unrolled_iteration(c)
+            check_unrolled_size(c, steps, iteration)
+        elif mode == "circular":
+            check_circular(c)
+        model, res, run = _sheet_model(c, is_ref, mode, steps)
+        sheet = BemSheet(wb, title, model, airfoil, mode, steps, blank=blank)
+        sheet.requested_iteration = iteration
+        if case.design is not None and not blank:
+            sheet.design_first_row = DESIGN_FIRST_ROW
+        sheet.write_table1()
+        if mode == "unrolled":
+            write_iteration_sheet(sheet, run)
+            writers.append(sheet.iter_writer)
+        sheet.write_table2()
+        sheet.write_table3()
+        writers.append(sheet.w)
+        built.append(sheet)
+    return built
+
+
+def _write_student(about: SheetWriter, student: dict[str, str]) -> None:
+    """The student's id and name, as text, below the About sheet's rows, under the names
+    Student_id and Student_name."""
+    r0 = about.ws.max_row + 2
+    for k, (label, name) in enumerate([("Student id", "Student_id"),
+                                       ("Student name", "Student_name")]):
+        about.text(r0 + k, 1, label, HEADER_FONT)
+        about.text(r0 + k, 2, student["id" if k == 0 else "name"])
+        about.name(name, r0 + k, 2)
+
+
+def _order_sheets(wb: Workbook, iteration: str) -> None:
+    """The template's sheets first, then ours in a readable order; the calculation settings
+    (iterative for ``iteration="circular"``, a full recalculation on load)."""
     order = ["Design", "BEM.Basic", "BEM.Refined", "Jacobian", "Iteration (Basic)",
              "Iteration (Refined)", "Beans VAWT", "Cp-TSR", "Power curve", "Airfoil", "About"]
     ours = {ws.title: ws for ws in wb.worksheets if ws.title in order}
@@ -276,10 +342,6 @@ def build_workbook(case: Case, *, iteration: str = "solver", sweep_points: int =
         wb.calculation.iterateCount = CIRCULAR_COUNT
         wb.calculation.iterateDelta = CIRCULAR_DELTA
     wb.calculation.fullCalcOnLoad = True
-    for key, extra_sheet in (("power", power_sheet), ("design", design_sheet)):
-        if extra_sheet is not None and key in sheets:
-            built.append(extra_sheet)  # type: ignore[arg-type]  # graded like a BEM sheet
-    return wb, writers, built
 
 
 @dataclass
