@@ -9,13 +9,8 @@ import numpy as np
 from ..hawt.api import FixedPointRun
 from ..hawt.corrections import HIGH_INDUCTION
 from . import style
-from .bem import (
-    SKEW_MOMENTUM_COLUMNS,
-    BemSheet,
-    _lookup_values,
-    column_format,
-    correction_helper_values,
-)
+from .bem import SKEW_MOMENTUM_COLUMNS, BemSheet, column_format
+from .bem_values import correction_helper_values, lookup_values, skew_momentum_values
 from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, SheetWriter
 from .charts import _col
 
@@ -63,7 +58,7 @@ def write_iteration_sheet(self: BemSheet, run: FixedPointRun) -> None:
         history = run.history
         a_j, ap_j = history[j, 0], history[j, 1]
         st = run.state(j)
-        alook, rows = _lookup_values(m, st)
+        alook, rows = lookup_values(m, st)
         vals = {"phi": np.degrees(st.phi), "F_tip": st.F_tip, "F_hub": st.F_hub,
                 "F": st.F, "alpha": st.alpha_deg, "alook": alook, "row": rows,
                 "cl": st.cl, "cd": st.cd, "cn": st.cn, "ct": st.ct, "k": st.k,
@@ -71,7 +66,7 @@ def write_iteration_sheet(self: BemSheet, run: FixedPointRun) -> None:
                 "a_next": history[j + 1, 0], "ap_next": history[j + 1, 1],
                 **correction_helper_values(st)}
         if self.skew_k:  # Glauert's yawed momentum: the axial k and Newton's steps
-            vals.update(self.skew_momentum_values(st))
+            vals.update(skew_momentum_values(m, st, self.chi0))
         for i in range(n):
             row = 5 + j * pitch + i
             ref = {k: f"{_col(c)}{row}" for k, c in col.items()}
@@ -99,7 +94,7 @@ def write_iteration_sheet(self: BemSheet, run: FixedPointRun) -> None:
                 if refined:
                     wi.formula(row, col["ap"], f"{_col(col['ap_next'])}{prev}", ap_j[i],
                                fmt=style.INDUCTION)
-            formulas = self.element_formulas(ref, int(b.airfoil_index[i % self.n_el]))
+            formulas = self.formulas.element(ref, int(b.airfoil_index[i % self.n_el]))
             formulas["a_next"] = f"{ref['a']}+{relax}*({ref['a_new']}-{ref['a']})"
             if refined:
                 formulas["ap_next"] = f"{ref['ap']}+{relax}*({ref['ap_new']}-{ref['ap']})"

@@ -37,7 +37,8 @@ from ..hawt.airfoil import (
 from ..hawt.corrections import HIGH_INDUCTION, SPERA_AC
 from ..inputs.case import Case
 from . import style as st_
-from .bem import _lookup_values, column_format
+from .bem import column_format
+from .bem_values import lookup_values
 from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter
 from .charts import _col
 
@@ -211,7 +212,7 @@ class JacobianSheet:
         a_new = st.a_new
         B, rho = rot.blades, op.air_density_kg_m3
         omega, U = op.omega_rad_s, op.wind_speed_m_s
-        alook, rows = _lookup_values(m)
+        alook, rows = lookup_values(m)
         v: dict[str, np.ndarray] = {
             "SN": np.arange(1, n + 1, dtype=float), "r": r, "c": ch, "phi": phi_deg,
             "alpha": st.alpha_deg, "cl": cl, "cd": cd, "cn": cn, "ct": ct, "sigma": sigma,

@@ -1,0 +1,386 @@
+"""The formula text of a BEM sheet's Table 2 (docs/theory.md sections 1-3, 7 and 9; Swift
+2011 section 5): one element's chain phi ... a_new (and a' on the refined sheet), the loads,
+the element width, the geometry of a rotor that is not flat, rotational augmentation, the
+yawed momentum and the Pitt-Peters chain.
+
+Only text is built here; no number is computed. The writer (:mod:`bem_sheet.sheets.bem`)
+puts each formula in its cell beside the engine's value for it
+(:mod:`bem_sheet.sheets.bem_values`). The cells of a formula are named by column key
+(``ref["phi"]`` is the phi cell of the row); a key whose cell is empty in ``ref`` has its
+formula written inline (the iteration sheet, the circular a cell).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from ..hawt import skew as skew_
+from ..hawt import stall_delay as sd
+from ..hawt.airfoil import NominalAirfoil
+from ..hawt.corrections import HIGH_INDUCTION, SKEW_MOMENTUM_STEPS
+from ..inputs.case import Case
+from .airfoil import AirfoilSheet, nominal_viterna_formulas
+from .charts import _col
+
+#: The Table 2 columns the Pitt-Peters chain evaluates again at a_skew.
+PITT_PETERS_CHAIN = {"phi": "phi_s", "alpha": "alpha_s", "alook": "alook_s", "row": "row_s",
+                     "cl": "cl_s", "cd": "cd_s", "cn": "cn_s", "ct": "ct_s"}
+
+
+@dataclass(frozen=True)
+class Table2Layout:
+    """Where a BEM sheet's Table 2 cells are and which refinements it writes.
+
+    ``cols``: the column number of each key; ``first``: the row of element 0; rows repeat
+    per azimuth sector (sector-major, ``n_el`` elements each). ``prefix``: the defined-name
+    prefix ("" or "Ref_"). ``airfoils``: the problem's airfoils by index;
+    ``airfoil_sheet``: the Airfoil sheet that names their tables.
+    """
+
+    case: Case
+    prefix: str
+    refined: bool
+    geometry: bool
+    stall: bool
+    skew_k: bool
+    pitt: bool
+    n_el: int
+    cols: dict[str, int]
+    first: int
+    airfoils: tuple[Any, ...]
+    airfoil_sheet: AirfoilSheet
+
+    def nm(self, name: str) -> str:
+        """The defined name ``name`` of this sheet (with its prefix)."""
+        return self.prefix + name
+
+    def cell(self, key: str, i: int) -> str:
+        """The cell of column ``key`` in row i (element i % n_el of sector i // n_el)."""
+        return f"{_col(self.cols[key])}{self.first + i}"
+
+
+class Table2Formulas:
+    """The formulas of a BEM sheet's Table 2 cells, given its :class:`Table2Layout`."""
+
+    def __init__(self, layout: Table2Layout) -> None:
+        self.layout = layout
+        self.nm: Callable[[str], str] = layout.nm
+        self.cell: Callable[[str, int], str] = layout.cell
+        self.refined = layout.refined
+        self.n_el = layout.n_el
+
+    # ------------------------------------------------------------------ the element chain
+    def element(self, ref: dict[str, str], airfoil_index: int) -> dict[str, str]:
+        """The formulas of one element, given the cells of its inputs and intermediates:
+        phi (5.3), F (7.2), alpha (5.5), the polar (section 6), C_N, C_in-plane (5.6,
+        5.7), k, k' and a_new, a'_new (5.8, 7.1, section 3)."""
+        nm, lay = self.nm, self.layout
+        f: dict[str, str] = {}
+        r, a = ref["r"], ref["a"]
+        rad_phi = f"RADIANS({ref['phi']})"
+        if self.refined:
+            if lay.geometry:  # tan phi = V_x (1-a) / (V_y (1+a')), section 7
+                f["phi"] = f"DEGREES(ATAN2({ref['vy']}*(1+{ref['ap']}),{ref['vx']}*(1-{a})))"
+            else:
+                f["phi"] = (f"DEGREES(ATAN2({nm('Omega')}*{r}*(1+{ref['ap']}),"
+                            f"{nm('U_inf')}*(1-{a})))")
+            f["F_tip"] = (f"IF({nm('Tip_loss')}=1,2/PI()*ACOS(EXP(-{nm('N_blades')}/2*({nm('R_tip')}"
+                          f"-{r})/({r}*ABS(SIN({rad_phi}))))),1)")
+            f["F_hub"] = (f"IF({nm('Hub_loss')}=1,2/PI()*ACOS(EXP(-{nm('N_blades')}/2*({r}-"
+                          f"{nm('R_hub')})/({nm('R_hub')}*ABS(SIN({rad_phi}))))),1)")
+            f["F"] = f"{ref['F_tip']}*{ref['F_hub']}"
+        else:
+            f["phi"] = f"DEGREES(ATAN({nm('U_inf')}*(1-{a})/({nm('Omega')}*{r})))"
+        f["alpha"] = f"{ref['phi']}-({nm('Pitch_deg')}+{ref['twist']})"
+        airfoil = lay.airfoils[airfoil_index]
+        f.update(self.polar(ref, airfoil))
+        if lay.stall:
+            self._stall(f, ref, airfoil)
+        f["cn"] = f"{ref['cl']}*COS({rad_phi})+{ref['cd']}*SIN({rad_phi})"
+        f["ct"] = f"{ref['cl']}*SIN({rad_phi})-{ref['cd']}*COS({rad_phi})"
+        if self.refined:
+            s, F = ref["sigma"], ref["F"]
+            f["k"] = f"{s}*{ref['cn']}/(4*{F}*SIN({rad_phi})^2)"
+            if lay.skew_k:
+                self._skew_momentum(f, ref)
+            f["kp"] = (f"IF({nm('Tangential')}=1,{s}*{ref['ct']}/(4*{F}*SIN({rad_phi})*COS({rad_phi})),0)")
+            k = ref["k"]
+            hi = nm("High_induction")
+            # momentum theory, or past its branch point the correction named in the switch cell
+            a_new = f"{k}/(1+{k})"
+            for model in reversed(HIGH_INDUCTION.values()):
+                if model.sheet is None:
+                    continue
+                forms = model.sheet(k, F, {key: ref.get(key, "") for key, _ in model.helpers})
+                for key, _ in model.helpers:
+                    f[key] = forms[key]
+                a_new = (f'IF(AND({hi}="{model.name}",{k}>{model.branch_formula}),{forms["a"]},'
+                         f"{a_new})")
+            f["a_new"] = f'IF({ref["phi"]}<0,IF({k}>1,{k}/({k}-1),0),{a_new})'
+            f["ap_new"] = f"IF({nm('Tangential')}=1,{ref['kp']}/(1-{ref['kp']}),0)"
+        else:
+            # Swift's eq. 5.8; for phi < 0 (propeller brake) Ning's branch, as the solver
+            k = f"{ref['sigma']}*{ref['cn']}/(4*SIN({rad_phi})^2)"
+            f["a_new"] = (f"IF({ref['phi']}<0,IF({k}>1,{k}/({k}-1),0),"
+                          f"1/(1+4*SIN({rad_phi})^2/({ref['sigma']}*{ref['cn']})))")
+        return f
+
+    def polar(self, ref: dict[str, str], airfoil: Any) -> dict[str, str]:
+        """C_L and C_D at the element's alpha (Swift section 6): the nominal airfoil's
+        formulas (with Viterna past stall on the refined sheet), or a table's linear
+        interpolation (INDEX/MATCH on the Airfoil sheet's named ranges)."""
+        nm = self.nm
+        f: dict[str, str] = {}
+        x = ref["alpha"]
+        if isinstance(airfoil, NominalAirfoil):
+            lin_cl = f"Lift_slope*RADIANS({x})"
+            lin_cd = f"CD0_nominal+CD2_nominal*RADIANS({x})^2"
+            if self.refined:
+                v_cl, v_cd = nominal_viterna_formulas(x)
+                f["cl"] = f'IF({nm("Post_stall")}="viterna",{v_cl},{lin_cl})'
+                f["cd"] = f'IF({nm("Post_stall")}="viterna",{v_cd},{lin_cd})'
+            else:
+                f["cl"], f["cd"] = lin_cl, lin_cd
+            return f
+        t = self.layout.airfoil_sheet.table(airfoil)
+        if airfoil.full_circle:
+            f["alook"] = f"MOD({x}+180,360)-180"
+        else:
+            # plain floats: numpy 2's repr (np.float64(-12.0)) is no formula
+            lo, hi = float(airfoil.alpha_deg[0]), float(airfoil.alpha_deg[-1])
+            f["alook"] = f"MAX({lo!r},MIN({hi!r},{x}))"
+        xl, i = ref["alook"], ref["row"]
+        f["row"] = f"MIN(MATCH({xl},{t.key}_alpha,1),{t.count - 1})"
+        for q in ("cl", "cd"):
+            tab = f"{t.key}_{q}"
+            al = f"{t.key}_alpha"
+            f[q] = (f"INDEX({tab},{i})+({xl}-INDEX({al},{i}))*(INDEX({tab},{i}+1)-INDEX({tab},{i}))"
+                    f"/(INDEX({al},{i}+1)-INDEX({al},{i}))")
+        return f
+
+    def _stall(self, f: dict[str, str], ref: dict[str, str], airfoil: Any) -> None:
+        """Rotational augmentation of the 2-D lookup in ``f`` (docs/theory.md eqs 9.1-9.8):
+        f["cl"], f["cd"] become the 2-D values plus the increments; the intermediate
+        quantities are cells where ``ref`` has them (Table 2) and inline otherwise (the
+        iteration sheet, which takes c/r, f_L and g_D from Table 2)."""
+        nm = self.nm
+
+        def use(key: str, text: str) -> str:
+            f[key] = text
+            return ref[key] if ref.get(key) else f"({text})"
+
+        key = self.layout.airfoil_sheet.stall_constants(airfoil)
+        m, a0, cd0, amax = (f"{key}_SD_{q}" for q in ("m", "alpha0", "cd0", "alpha_max"))
+        model = nm("Stall_delay")
+        cr = use("c_r", f"{ref['c']}/{ref['r']}" if ref.get("c") else "")
+        # Du & Selig's speed ratio Lambda = Omega R / sqrt(V^2 + (Omega R)^2) and exponent
+        # d R / (Lambda r) (eqs 9.6, 9.7)
+        omega_r = f"{nm('Omega')}*{nm('R_tip')}"
+        lam = f"{omega_r}/SQRT({nm('U_inf')}^2+({omega_r})^2)"
+        expo = f"{sd.DU_SELIG_D!r}/(({lam})*{ref['r']}/{nm('R_tip')})"
+
+        def du_selig(e: str) -> str:
+            p = f"{cr}^({e})"
+            return (f"MAX(({sd.DU_SELIG_K!r}*{cr}*({sd.DU_SELIG_A!r}-{p})/({sd.DU_SELIG_B!r}+{p})"
+                    f"-1)/(2*PI()),0)")
+
+        ch = (f"{sd.CH_A!r}*{cr}^{sd.CH_H!r}*COS(RADIANS({ref['twist']}+{nm('Pitch_deg')}))"
+              f"^{sd.CH_N!r}")
+        fl = use("sd_fl", f'IF({model}="snel",{sd.SNEL_A!r}*{cr}^2,IF({model}="du-selig",'
+                          f'{du_selig(expo)},IF({model}="chaviaropoulos-hansen",{ch},0)))')
+        gd = use("sd_gd", f'IF({model}="du-selig",-{du_selig(f"0.5*{expo}")},'
+                          f'IF({model}="chaviaropoulos-hansen",{fl},0))')
+        x = f"(MOD({ref['alpha']}+180,360)-180)"  # alpha wrapped to [-180, 180)
+        w = use("sd_w", f"IF(AND({x}>={a0},{x}<=90),IF({x}<={amax},1,((90-{x})/(90-{amax}))^2),0)")
+        slope = f'IF({model}="du-selig",IF({m}<>0,2*PI(),0),{m})'
+        cl_lin = use("cl_lin", f"{slope}*RADIANS({x}-{a0})")
+        cl2d = use("cl2d", f["cl"])
+        cd2d = use("cd2d", f["cd"])
+        d_cl = use("d_cl", f"{fl}*{w}*({cl_lin}-{cl2d})")
+        d_cd = use("d_cd", f"{gd}*{w}*({cd2d}-{cd0})")
+        f["cl"] = f"{cl2d}+{d_cl}"
+        f["cd"] = f"{cd2d}+{d_cd}"
+
+    def _skew_momentum(self, f: dict[str, str], ref: dict[str, str]) -> None:
+        """Glauert's momentum of a yawed rotor (docs/theory.md eqs 9.13-9.14, as
+        corrections.effective_k): f["k"] (the axial k) moves to k_ax; Newton's steps on
+        b = 1 - a from b = 1/(1 + k_ax); k = k_eff = 1/b - 1 where the switch is 1."""
+        nm = self.nm
+        k = ref["k_ax"]
+        f["k_ax"] = f["k"]
+        t2 = f"TAN(RADIANS({nm('Chi0_deg')}))^2"
+        b = f"IF({k}>-0.5,1/(1+{k}),1)"
+        for j in range(1, SKEW_MOMENTUM_STEPS + 1):
+            sq = f"SQRT({b}^2+{t2})"
+            f[f"skb_{j}"] = (f"{b}-((1-{b})*{sq}-{k}*{b}^2)/(-{sq}+(1-{b})*{b}/{sq}"
+                             f"-2*{k}*{b})")
+            b = ref[f"skb_{j}"]
+        f["k"] = (f"IFERROR(IF(AND({nm('Skew_momentum')}=1,{k}>-0.5,{b}>0,{b}<=10),1/{b}-1,{k}),"
+                  f"{k})")
+
+    def inline_a_new(self, i: int) -> str:
+        """a_new of element i as one formula of its a cell and inputs (no intermediate cells)."""
+        order = ["phi", "alpha", "alook", "row", "cl", "cd", "cn", "a_new"]
+        ref = {k: "" for k in order}
+        ref.update({key: self.cell(key, i) for key in ("a", "r", "twist", "sigma")})
+        index = int(self.layout.case.blade.airfoil_index[i % self.n_el])
+        for key in order:
+            f = self.element(ref, index)
+            if key in f:
+                ref[key] = f"({f[key]})"
+        return ref["a_new"]
+
+    # ------------------------------------------------------------------ the row's other cells
+    def row(self, i: int, ref: dict[str, str], airfoil_index: int) -> dict[str, str]:
+        """Row i's element chain (:meth:`element`) with its error (5.9), V_rel (5.4) and the
+        loads dT, dQ (5.10, 5.11): at a_skew with the Pitt-Peters correction (section
+        9.6), projected to the shaft with the torque arm z_az on a rotor that is not flat
+        (section 7)."""
+        nm, lay = self.nm, self.layout
+        formulas = self.element(ref, airfoil_index)
+        formulas["error"] = f"{ref['a']}-{ref['a_new']}"
+        v_axial = ref["vx"] if lay.geometry else nm("U_inf")
+        formulas["vrel"] = f"{v_axial}*(1-{ref['a']})/SIN(RADIANS({ref['phi']}))"
+        vrel, cn, c_inplane = ((ref["vrel_s"], ref["cn_s"], ref["ct_s"]) if lay.pitt
+                               else (ref["vrel"], ref["cn"], ref["ct"]))
+        formulas["dT"] = (f"{nm('N_blades')}*0.5*{nm('Rho_air')}*{vrel}^2*{ref['c']}*"
+                          f"{ref['dr']}*{cn}")
+        formulas["dQ"] = (f"{nm('N_blades')}*0.5*{nm('Rho_air')}*{vrel}^2*{ref['c']}*"
+                          f"{ref['dr']}*{c_inplane}*{ref['r']}")
+        if lay.geometry:  # projected to the shaft, torque arm z_az (section 7)
+            formulas["dT"] += f"*COS(RADIANS({ref['cone_T']}))"
+            formulas["dQ"] = formulas["dQ"][: -len(ref["r"])] + ref["z_az"]
+        if self.refined:
+            formulas["error_p"] = f"{ref['ap']}-{ref['ap_new']}"
+        return formulas
+
+    def sigma(self, ref: dict[str, str]) -> str:
+        """The local solidity sigma' = B c / (2 pi r)."""
+        return f"{self.nm('N_blades')}*{ref['c']}/(2*PI()*{ref['r']})"
+
+    def uniform_radius(self, ref: dict[str, str]) -> str:
+        """A uniform blade's station radius (Swift eq. 5.2): the section's midpoint."""
+        nm = self.nm
+        return (f"{nm('R_hub')}+({ref['SN']}-0.5)*({nm('R_tip')}-{nm('R_hub')})/"
+                f"{nm('N_sections')}")
+
+    def width(self, i: int) -> str:
+        """Row i's element width dr (Table 3's integration weight): midpoint or trapezoid
+        rule on the radii, along the curved blade's path (eq. G9) where it has prebend or
+        presweep, divided among the azimuth sectors."""
+        nm, lay = self.nm, self.layout
+        c = lay.case
+        e, first = i % self.n_el, i - i % self.n_el
+        n = self.n_el
+        r = [self.cell("r", first + j) for j in range(n)]
+        hub, tip = nm("R_hub"), nm("R_tip")
+        per_sector = f"/{nm('Sectors')}" if lay.geometry and c.sectors > 1 else ""
+        if lay.geometry and (c.blade.prebend_m is not None or c.blade.presweep_m is not None):
+            # path length along the curved blade (eq. G9): the hub end at prebend 0
+            pb = [self.cell("prebend", first + j) for j in range(n)]
+            ps = [self.cell("presweep", first + j) for j in range(n)]
+
+            def seg(j: int) -> str:  # length from station j to j + 1; -1 the hub, n the tip
+                r0, p0, q0 = (hub, "0", "0") if j < 0 else (r[j], pb[j], ps[j])
+                r1, p1, q1 = ((tip, nm("Prebend_tip"), nm("Presweep_tip")) if j + 1 >= n
+                              else (r[j + 1], pb[j + 1], ps[j + 1]))
+                return f"SQRT(({r1}-{r0})^2+({p1}-{p0})^2+({q1}-{q0})^2)"
+
+            if c.model.integration == "trapezoid":
+                return f"({seg(e - 1)}+{seg(e)})/2{per_sector}"
+            left = seg(-1) if e == 0 else f"{seg(e - 1)}/2"
+            right = seg(n - 1) if e == n - 1 else f"{seg(e)}/2"
+            return f"({left}+{right}){per_sector}"
+        if c.model.integration == "trapezoid":
+            left = hub if e == 0 else r[e - 1]
+            right = tip if e == n - 1 else r[e + 1]
+            return f"({right}-{left})/2{per_sector}"
+        if c.blade.layout == "uniform":
+            return f"({tip}-{hub})/{nm('N_sections')}{per_sector}"
+        left = hub if e == 0 else f"({r[e - 1]}+{r[e]})/2"
+        right = tip if e == n - 1 else f"({r[e]}+{r[e + 1]})/2"
+        return f"({right}-{left}){per_sector}" if per_sector else f"{right}-{left}"
+
+    # ------------------------------------------------------------------ geometry (section 7)
+    def geometry(self, i: int, ref: dict[str, str]) -> dict[str, str]:
+        """Row i's x_az, z_az, local cone, thrust cone, V_x and V_y (eqs G1-G8)."""
+        nm, c = self.nm, self.layout.case
+        f: dict[str, str] = {}
+        beta = f"RADIANS({nm('Precone_deg')})"
+        r, pb = ref["r"], ref["prebend"]
+        f["x_az"] = f"-{r}*SIN({beta})+{pb}*COS({beta})"
+        f["z_az"] = f"{r}*COS({beta})+{pb}*SIN({beta})"
+        e, first = i % self.n_el, i - i % self.n_el  # element, first row of its sector block
+
+        def seg(j: int) -> str:  # angle of the chord from station j to j + 1 (rad), eq. G4
+            x0, x1 = self.cell("x_az", first + j), self.cell("x_az", first + j + 1)
+            z0, z1 = self.cell("z_az", first + j), self.cell("z_az", first + j + 1)
+            return f"ATAN2({z1}-{z0},-({x1}-{x0}))"  # Excel's ATAN2(x, y) = atan(y / x)
+
+        if self.n_el == 1:
+            cone = "0"
+        elif e == 0:
+            cone = f"DEGREES({seg(0)})"
+        elif e == self.n_el - 1:
+            cone = f"DEGREES({seg(e - 1)})"
+        else:
+            cone = f"DEGREES(({seg(e - 1)}+{seg(e)})/2)"
+        f["cone"] = cone
+        # the cone projecting the thrust: the same with the hub and tip points (CCBlade)
+        hub_x, hub_z = f"(-{nm('R_hub')}*SIN({beta}))", f"({nm('R_hub')}*COS({beta}))"
+        tip_x = f"(-{nm('R_tip')}*SIN({beta})+{nm('Prebend_tip')}*COS({beta}))"
+        tip_z = f"({nm('R_tip')}*COS({beta})+{nm('Prebend_tip')}*SIN({beta}))"
+        x_e, z_e = ref["x_az"], ref["z_az"]
+        left = (f"ATAN2({z_e}-{hub_z},-({x_e}-{hub_x}))" if e == 0 else seg(e - 1))
+        right = (f"ATAN2({tip_z}-{z_e},-({tip_x}-{x_e}))" if e == self.n_el - 1 else seg(e))
+        f["cone_T"] = f"DEGREES(({left}+{right})/2)"
+        sc, cc = f"SIN(RADIANS({ref['cone']}))", f"COS(RADIANS({ref['cone']}))"
+        V = nm("U_inf")
+        if c.operating.shear_exponent != 0:
+            az = f"RADIANS({ref['azimuth']})"
+            tilt = f"RADIANS({nm('Tilt_deg')})"
+            height = (f"(({ref['presweep']}*SIN({az})+{ref['z_az']}*COS({az}))*COS({tilt})"
+                      f"-{ref['x_az']}*SIN({tilt}))")
+            V = f"{V}*(1+{height}/{nm('Hub_height')})^{nm('Shear_exp')}"
+        omega = nm("Omega")
+        if c.azimuth_dependent:
+            az = f"RADIANS({ref['azimuth']})"
+            st, ct = f"SIN(RADIANS({nm('Tilt_deg')}))", f"COS(RADIANS({nm('Tilt_deg')}))"
+            sy, cy = f"SIN(RADIANS({nm('Yaw_deg')}))", f"COS(RADIANS({nm('Yaw_deg')}))"
+            f["vx"] = (f"({V})*(({cy}*{st}*COS({az})+{sy}*SIN({az}))*{sc}+{cy}*{ct}*{cc})"
+                       f"-{omega}*{ref['presweep']}*{sc}")
+            f["vy"] = f"({V})*({cy}*{st}*SIN({az})-{sy}*COS({az}))+{omega}*{ref['z_az']}"
+        else:
+            f["vx"] = f"({V})*{cc}-{omega}*{ref['presweep']}*{sc}"
+            f["vy"] = f"{omega}*{ref['z_az']}"
+        return f
+
+    # ------------------------------------------------------------------ Pitt-Peters (9.6)
+    def pitt_peters(self, ref: dict[str, str], airfoil_index: int) -> dict[str, str]:
+        """A row's a_skew (eqs 9.10-9.12) and Table 2's chain at (a_skew, a'): its own
+        phi ... CIN-PL cells, the stall delay's intermediate values (if any) inline."""
+        nm = self.nm
+        g, t = f"RADIANS({nm('Yaw_deg')})", f"RADIANS({nm('Tilt_deg')})"
+        az = f"RADIANS({ref['azimuth']})"
+        chi0 = f"RADIANS({nm('Chi0_deg')})"
+        f = {
+            "cos_psi_d": (f"IF({nm('Chi0_deg')}=0,0,(COS({g})*SIN({t})*COS({az})+SIN({g})*"
+                          f"SIN({az}))/SIN({chi0}))"),
+            "chi": f"DEGREES(({skew_.WAKE_SKEW_SLOPE!r}*{ref['a']}+1)*{chi0})",
+            "a_skew": (f'IF({nm("Skew_correction")}="pitt-peters",{ref["a"]}*(1+'
+                       f"{skew_.PITT_PETERS_FACTOR!r}*{ref['r']}/{nm('R_tip')}*"
+                       f"TAN(RADIANS({ref['chi']})/2)*{ref['cos_psi_d']}),{ref['a']})"),
+        }
+        inline = ("sd_w", "cl_lin", "cl2d", "cd2d", "d_cl", "d_cd")
+        ref_s = {k: v for k, v in ref.items() if k not in inline}
+        ref_s["a"] = ref["a_skew"]
+        for key, skewed_key in PITT_PETERS_CHAIN.items():
+            ref_s[key] = ref[skewed_key]
+        chain = self.element(ref_s, airfoil_index)
+        for key, skewed_key in PITT_PETERS_CHAIN.items():
+            if key in chain:
+                f[skewed_key] = chain[key]
+        f["vrel_s"] = f"{ref['vx']}*(1-{ref['a_skew']})/SIN(RADIANS({ref['phi_s']}))"
+        return f
