@@ -12,10 +12,13 @@ Betz limit, and a chart of chord and twist against r/R.
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 from openpyxl import Workbook
 from openpyxl.worksheet.datavalidation import DataValidation
 
+from ..hawt.corrections import tip_loss
 from ..hawt.design import design_rotor, glauert_optimum_a, ideal_cp
+from ..hawt.kernel import force_coefficients
 from ..inputs.case import DESIGN_METHODS, Case
 from . import style
 from .cells import (
@@ -72,40 +75,58 @@ def write_design_sheet(wb: Workbook, case: Case, *, blank: bool = False
     """Add the Design sheet of a designed case (one with a ``[design]`` table). With
     ``blank`` (a student's copy) the station columns from phi on are left empty and the
     graded cells are returned: [(cell, quantity, station)]."""
-    spec = case.design
-    rot, blade = case.rotor, case.blade
-    n = blade.sections
-    d = design_rotor(blades=rot.blades, tip_radius_m=rot.tip_radius_m,
-                     design_tsr=spec.design_tsr, airfoil=blade.airfoil_names[0], sections=n,
-                     hub_radius_m=rot.hub_radius_m, method=spec.method,
-                     cl_design=spec.cl_design, alpha_design_deg=spec.alpha_design_deg,
-                     max_chord_m=spec.max_chord_m, pitch_deg=spec.pitch_deg,
-                     base_dir=case.path.parent if case.path else None)
-    t = d.table
-    B, R, cl, cd = rot.blades, rot.tip_radius_m, spec.cl_design, spec.cd_design
-    r, x, phi = t.r_m.to_numpy(), t.local_tsr.to_numpy(), np.radians(t.phi_deg.to_numpy())
-    F = 2 / np.pi * np.arccos(np.exp(-B / 2 * (R - r) / (r * np.abs(np.sin(phi)))))
-    cn = cl * np.cos(phi) + cd * np.sin(phi)
-    aG = glauert_optimum_a(x)
-    if spec.method == "betz":
-        c_ideal = 8 * np.pi * r * np.sin(phi) / (3 * B * cl * x)
-    elif spec.method == "schmitz":
-        c_ideal = 8 * np.pi * r * (1 - np.cos(phi)) / (B * cl)
-    else:
-        c_ideal = 2 * np.pi * r / B * 4 * F * np.sin(phi) ** 2 * aG / ((1 - aG) * cn)
-
+    n = case.blade.sections
     w = SheetWriter(wb, SHEET)
     blanked: list[tuple[str, str, int | None]] = []
     w.text(1, 1, f"Rotor design: {case.title}", TITLE_FONT)
     w.text(2, 1, "Yellow cells are inputs; every station column is a formula (docs/theory.md "
                  "section 5; Manwell, McGowan & Rogers 2009 sec. 3.7; Hansen 2008 ch. 6). The "
                  "station table of BEM.Refined holds the blade as designed.", NOTE_FONT)
+    _write_inputs(w, case)
+    cols = {k: j + 1 for j, (k, _) in enumerate(COLUMNS)}
+    head = FIRST_ROW - 1
+    for k, label in COLUMNS:
+        c = w.text(head, cols[k], label, HEADER_FONT)
+        c.alignment = WRAP
+    w.title_rows = f"{head}:{head}"
+    values = station_values(case)
+    for i in range(n):
+        row = FIRST_ROW + i
+        g = {k: f"{_col(cols[k])}{row}" for k in cols}
+        w.number(row, cols["SN"], i + 1)
+        for k, text in station_formulas(g).items():
+            v = values[k][i]
+            if blank and k in STUDENT_COLUMNS:
+                w.ws[g[k]].fill = BLANK_FILL
+                w.ws[g[k]].number_format = FORMAT[k]
+                if k in GRADED_COLUMNS:
+                    blanked.append((g[k], dict(COLUMNS)[k], i + 1))
+                continue
+            w.formula(row, cols[k], text, bool(v) if k == "clipped" else float(v),
+                      fmt=FORMAT[k])
+    last = FIRST_ROW + n - 1
+    _scatter(w.ws, "Designed chord and twist against r/R", "r/R (-)", "chord (m), twist (deg)",
+             cols["rR"], FIRST_ROW, last, [(cols["chord"], "chord (m)"),
+                                           (cols["twist"], "twist (deg)")], "D3",
+             x_fmt="0.0", y_fmt="0")
+    _write_ideal_cp(w, head)
+    w.widths({1: 34})
+    w.title_cols = "A:B"  # station and r on every printed page
+    return w, blanked
+
+
+def _write_inputs(w: SheetWriter, case: Case) -> None:
+    """The design's inputs (yellow, defined names Des_*) and the method's drop-down."""
+    spec, rot = case.design, case.rotor
     items = [
-        ("Blades B", "Des_Blades", B), ("Tip radius R (m)", "Des_R_tip", R),
-        ("Hub radius (m)", "Des_R_hub", rot.hub_radius_m), ("Sections", "Des_Sections", n),
+        ("Blades B", "Des_Blades", rot.blades), ("Tip radius R (m)", "Des_R_tip", rot.tip_radius_m),
+        ("Hub radius (m)", "Des_R_hub", rot.hub_radius_m),
+        ("Sections", "Des_Sections", case.blade.sections),
         ("Design tip speed ratio lambda", "Des_TSR", spec.design_tsr),
-        ("Design C_L", "Des_CL", cl), ("Design alpha (deg)", "Des_alpha", spec.alpha_design_deg),
-        ("C_D at the design alpha", "Des_CD", cd), ("Pitch (deg)", "Des_pitch", spec.pitch_deg),
+        ("Design C_L", "Des_CL", spec.cl_design),
+        ("Design alpha (deg)", "Des_alpha", spec.alpha_design_deg),
+        ("C_D at the design alpha", "Des_CD", spec.cd_design),
+        ("Pitch (deg)", "Des_pitch", spec.pitch_deg),
         ("Method: " + " | ".join(DESIGN_METHODS), "Des_Method", spec.method),
         ("Maximum chord (m; 'none': no limit)", "Des_Max_chord",
          spec.max_chord_m if spec.max_chord_m is not None else "none"),
@@ -123,63 +144,69 @@ def write_design_sheet(wb: Workbook, case: Case, *, blank: bool = False
                         allow_blank=False)
     dv.add("B13")
     w.ws.add_data_validation(dv)
-    cols = {k: j + 1 for j, (k, _) in enumerate(COLUMNS)}
-    head = FIRST_ROW - 1
-    for k, label in COLUMNS:
-        c = w.text(head, cols[k], label, HEADER_FONT)
-        c.alignment = WRAP
-    w.title_rows = f"{head}:{head}"
 
-    def ref(k: str, row: int) -> str:
-        return f"{_col(cols[k])}{row}"
 
-    values = {"r": r, "rR": t.r_over_R.to_numpy(), "x": x, "phi": t.phi_deg.to_numpy(),
-              "F": F, "cn": cn, "aG": aG, "c_ideal": c_ideal, "chord": t.chord_m.to_numpy(),
-              "a": t.a.to_numpy(), "ap": t.a_prime.to_numpy(), "twist": t.twist_deg.to_numpy(),
-              "clipped": t.clipped.to_numpy()}
-    for i in range(n):
-        row = FIRST_ROW + i
-        g = {k: ref(k, row) for k in cols}
-        rad = f"RADIANS({g['phi']})"
-        y = f"{g['x']}*TAN(2/3*ATAN(1/{g['x']}))"  # lambda_r tan phi at Glauert's optimum
-        f = {
-            "r": f"Des_R_hub+({g['SN']}-0.5)*(Des_R_tip-Des_R_hub)/Des_Sections",
-            "rR": f"{g['r']}/Des_R_tip",
-            "x": f"Des_TSR*{g['rR']}",
-            "phi": f'IF(Des_Method="betz",DEGREES(ATAN2(3*{g["x"]},2)),'
-                   f"DEGREES(2/3*ATAN(1/{g['x']})))",
-            "F": f"2/PI()*ACOS(EXP(-Des_Blades/2*(Des_R_tip-{g['r']})/({g['r']}*ABS(SIN({rad})))))",
-            "cn": f"Des_CL*COS({rad})+Des_CD*SIN({rad})",
-            "aG": f"((5-{y})-SQRT((5-{y})^2-16))/8",
-            "c_ideal": (f'IF(Des_Method="betz",8*PI()*{g["r"]}*SIN({rad})/(3*Des_Blades*Des_CL*'
-                        f'{g["x"]}),IF(Des_Method="schmitz",8*PI()*{g["r"]}*(1-COS({rad}))/'
-                        f"(Des_Blades*Des_CL),2*PI()*{g['r']}/Des_Blades*4*{g['F']}*SIN({rad})^2*"
-                        f"{g['aG']}/((1-{g['aG']})*{g['cn']})))"),
-            "chord": f"IF(ISNUMBER(Des_Max_chord),MIN({g['c_ideal']},Des_Max_chord),"
-                     f"{g['c_ideal']})",
-            "a": (f'IF(Des_Method="betz",1/3,IF(Des_Method="schmitz",1/(1+4*SIN({rad})^2/'
-                  f"(Des_Blades*{g['c_ideal']}/(2*PI()*{g['r']})*Des_CL*COS({rad}))),{g['aG']}))"),
-            "ap": f'IF(Des_Method="betz",0,(1-3*{g["a"]})/(4*{g["a"]}-1))',
-            "twist": f"{g['phi']}-Des_alpha-Des_pitch",
-            "clipped": f"{g['chord']}<{g['c_ideal']}",
-        }
-        w.number(row, cols["SN"], i + 1)
-        for k, text in f.items():
-            v = values[k][i]
-            if blank and k in STUDENT_COLUMNS:
-                w.ws[g[k]].fill = BLANK_FILL
-                w.ws[g[k]].number_format = FORMAT[k]
-                if k in GRADED_COLUMNS:
-                    blanked.append((g[k], dict(COLUMNS)[k], i + 1))
-                continue
-            w.formula(row, cols[k], text, bool(v) if k == "clipped" else float(v),
-                      fmt=FORMAT[k])
-    last = FIRST_ROW + n - 1
-    _scatter(w.ws, "Designed chord and twist against r/R", "r/R (-)", "chord (m), twist (deg)",
-             cols["rR"], FIRST_ROW, last, [(cols["chord"], "chord (m)"),
-                                           (cols["twist"], "twist (deg)")], "D3",
-             x_fmt="0.0", y_fmt="0")
-    # Glauert's ideal CP with wake rotation, from the engine's integral, beside the Betz limit
+def _design(case: Case, max_chord_m: float | None) -> pd.DataFrame:
+    """The engine's design table of the designed case (hawt.design.design_rotor), with the
+    chord clipped at ``max_chord_m``."""
+    spec, rot, blade = case.design, case.rotor, case.blade
+    return design_rotor(blades=rot.blades, tip_radius_m=rot.tip_radius_m,
+                        design_tsr=spec.design_tsr, airfoil=blade.airfoil_names[0],
+                        sections=blade.sections, hub_radius_m=rot.hub_radius_m,
+                        method=spec.method, cl_design=spec.cl_design,
+                        alpha_design_deg=spec.alpha_design_deg, max_chord_m=max_chord_m,
+                        pitch_deg=spec.pitch_deg,
+                        base_dir=case.path.parent if case.path else None).table
+
+
+def station_values(case: Case) -> dict[str, np.ndarray]:
+    """Every station column's cached value, by key: the engine's design (design_rotor; the
+    ideal chord from the same design without the maximum chord), Prandtl's tip loss and
+    C_N at its phi (corrections.tip_loss, kernel.force_coefficients) and the
+    Glauert-optimum a (design.glauert_optimum_a)."""
+    spec, rot = case.design, case.rotor
+    t = _design(case, spec.max_chord_m)
+    ideal = t if spec.max_chord_m is None else _design(case, None)
+    r, x, phi = t.r_m.to_numpy(), t.local_tsr.to_numpy(), np.radians(t.phi_deg.to_numpy())
+    F = tip_loss(rot.blades, r, rot.tip_radius_m, phi)
+    cn, _ = force_coefficients(spec.cl_design, spec.cd_design, phi)
+    return {"r": r, "rR": t.r_over_R.to_numpy(), "x": x, "phi": t.phi_deg.to_numpy(),
+            "F": F, "cn": cn, "aG": glauert_optimum_a(x), "c_ideal": ideal.chord_m.to_numpy(),
+            "chord": t.chord_m.to_numpy(), "a": t.a.to_numpy(), "ap": t.a_prime.to_numpy(),
+            "twist": t.twist_deg.to_numpy(), "clipped": t.clipped.to_numpy()}
+
+
+def station_formulas(g: dict[str, str]) -> dict[str, str]:
+    """The formulas of one station row, ``g`` the cells of its columns by key (the
+    equations of :mod:`bem_sheet.hawt.design`; docs/theory.md section 5)."""
+    rad = f"RADIANS({g['phi']})"
+    y = f"{g['x']}*TAN(2/3*ATAN(1/{g['x']}))"  # lambda_r tan phi at Glauert's optimum
+    return {
+        "r": f"Des_R_hub+({g['SN']}-0.5)*(Des_R_tip-Des_R_hub)/Des_Sections",
+        "rR": f"{g['r']}/Des_R_tip",
+        "x": f"Des_TSR*{g['rR']}",
+        "phi": f'IF(Des_Method="betz",DEGREES(ATAN2(3*{g["x"]},2)),'
+               f"DEGREES(2/3*ATAN(1/{g['x']})))",
+        "F": f"2/PI()*ACOS(EXP(-Des_Blades/2*(Des_R_tip-{g['r']})/({g['r']}*ABS(SIN({rad})))))",
+        "cn": f"Des_CL*COS({rad})+Des_CD*SIN({rad})",
+        "aG": f"((5-{y})-SQRT((5-{y})^2-16))/8",
+        "c_ideal": (f'IF(Des_Method="betz",8*PI()*{g["r"]}*SIN({rad})/(3*Des_Blades*Des_CL*'
+                    f'{g["x"]}),IF(Des_Method="schmitz",8*PI()*{g["r"]}*(1-COS({rad}))/'
+                    f"(Des_Blades*Des_CL),2*PI()*{g['r']}/Des_Blades*4*{g['F']}*SIN({rad})^2*"
+                    f"{g['aG']}/((1-{g['aG']})*{g['cn']})))"),
+        "chord": f"IF(ISNUMBER(Des_Max_chord),MIN({g['c_ideal']},Des_Max_chord),"
+                 f"{g['c_ideal']})",
+        "a": (f'IF(Des_Method="betz",1/3,IF(Des_Method="schmitz",1/(1+4*SIN({rad})^2/'
+              f"(Des_Blades*{g['c_ideal']}/(2*PI()*{g['r']})*Des_CL*COS({rad}))),{g['aG']}))"),
+        "ap": f'IF(Des_Method="betz",0,(1-3*{g["a"]})/(4*{g["a"]}-1))',
+        "twist": f"{g['phi']}-Des_alpha-Des_pitch",
+        "clipped": f"{g['chord']}<{g['c_ideal']}",
+    }
+
+
+def _write_ideal_cp(w: SheetWriter, head: int) -> None:
+    """Glauert's ideal CP with wake rotation against TSR, from the engine's integral
+    (design.ideal_cp), beside the Betz limit, and its chart."""
     c0 = len(COLUMNS) + 2
     w.text(head, c0, "TSR lambda", HEADER_FONT).alignment = WRAP
     w.text(head, c0 + 1, "Ideal CP with wake rotation (Glauert; Manwell eq. 3.91, by the engine)",
@@ -196,6 +223,3 @@ def write_design_sheet(wb: Workbook, case: Case, *, blank: bool = False
              c0, FIRST_ROW, FIRST_ROW + lams.size - 1,
              [(c0 + 1, "ideal CP (Glauert)"), (c0 + 2, "Betz 16/27")], "K3", x_fmt="0",
              y_fmt="0.00")
-    w.widths({1: 34})
-    w.title_cols = "A:B"  # station and r on every printed page
-    return w, blanked
