@@ -16,10 +16,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from ..hawt import element as el
 from ..hawt import skew as skew_
 from ..hawt import stall_delay as sd
 from ..hawt.airfoil import NominalAirfoil
-from ..hawt.corrections import HIGH_INDUCTION, SKEW_MOMENTUM_STEPS
+from ..hawt.corrections import SKEW_MOMENTUM_STEPS
 from ..inputs.case import Case
 from .airfoil import AirfoilSheet, nominal_viterna_formulas
 from .charts import _col
@@ -80,51 +81,43 @@ class Table2Formulas:
         f: dict[str, str] = {}
         r, a = ref["r"], ref["a"]
         rad_phi = f"RADIANS({ref['phi']})"
+        sin_phi, cos_phi = f"SIN({rad_phi})", f"COS({rad_phi})"
         if self.refined:
-            if lay.geometry:  # tan phi = V_x (1-a) / (V_y (1+a')), section 7
-                f["phi"] = f"DEGREES(ATAN2({ref['vy']}*(1+{ref['ap']}),{ref['vx']}*(1-{a})))"
-            else:
-                f["phi"] = (f"DEGREES(ATAN2({nm('Omega')}*{r}*(1+{ref['ap']}),"
-                            f"{nm('U_inf')}*(1-{a})))")
-            f["F_tip"] = (f"IF({nm('Tip_loss')}=1,2/PI()*ACOS(EXP(-{nm('N_blades')}/2*({nm('R_tip')}"
-                          f"-{r})/({r}*ABS(SIN({rad_phi}))))),1)")
-            f["F_hub"] = (f"IF({nm('Hub_loss')}=1,2/PI()*ACOS(EXP(-{nm('N_blades')}/2*({r}-"
-                          f"{nm('R_hub')})/({nm('R_hub')}*ABS(SIN({rad_phi}))))),1)")
+            # tan phi = V_x (1-a) / (V_y (1+a')): V_x, V_y of section 7, or U and Omega r
+            vx, vy = ((ref["vx"], ref["vy"]) if lay.geometry
+                      else (nm("U_inf"), f"{nm('Omega')}*{r}"))
+            f["phi"] = el.inflow_angle.formula(vx, vy, a, ref["ap"])
+            B = nm("N_blades")
+            f_tip = el.tip_loss_exponent.formula(B, r, nm("R_tip"), sin_phi)
+            f_hub = el.hub_loss_exponent.formula(B, r, nm("R_hub"), sin_phi)
+            f["F_tip"] = f"IF({nm('Tip_loss')}=1,{el.prandtl_factor.formula(f_tip)},1)"
+            f["F_hub"] = f"IF({nm('Hub_loss')}=1,{el.prandtl_factor.formula(f_hub)},1)"
             f["F"] = f"{ref['F_tip']}*{ref['F_hub']}"
         else:
-            f["phi"] = f"DEGREES(ATAN({nm('U_inf')}*(1-{a})/({nm('Omega')}*{r})))"
-        f["alpha"] = f"{ref['phi']}-({nm('Pitch_deg')}+{ref['twist']})"
+            f["phi"] = el.basic_inflow_angle.formula(nm("U_inf"), a, nm("Omega"), r)
+        f["alpha"] = el.angle_of_attack.formula(ref["phi"], nm("Pitch_deg"), ref["twist"])
         airfoil = lay.airfoils[airfoil_index]
         f.update(self.polar(ref, airfoil))
         if lay.stall:
             self._stall(f, ref, airfoil)
-        f["cn"] = f"{ref['cl']}*COS({rad_phi})+{ref['cd']}*SIN({rad_phi})"
-        f["ct"] = f"{ref['cl']}*SIN({rad_phi})-{ref['cd']}*COS({rad_phi})"
+        f["cn"] = el.normal_force_coefficient.formula(ref["cl"], ref["cd"], sin_phi, cos_phi)
+        f["ct"] = el.inplane_force_coefficient.formula(ref["cl"], ref["cd"], sin_phi, cos_phi)
         if self.refined:
             s, F = ref["sigma"], ref["F"]
-            f["k"] = f"{s}*{ref['cn']}/(4*{F}*SIN({rad_phi})^2)"
+            f["k"] = el.load_parameter.formula(s, ref["cn"], F, sin_phi)
             if lay.skew_k:
                 self._skew_momentum(f, ref)
-            f["kp"] = (f"IF({nm('Tangential')}=1,{s}*{ref['ct']}/(4*{F}*SIN({rad_phi})*COS({rad_phi})),0)")
-            k = ref["k"]
-            hi = nm("High_induction")
-            # momentum theory, or past its branch point the correction named in the switch cell
-            a_new = f"{k}/(1+{k})"
-            for model in reversed(HIGH_INDUCTION.values()):
-                if model.sheet is None:
-                    continue
-                forms = model.sheet(k, F, {key: ref.get(key, "") for key, _ in model.helpers})
-                for key, _ in model.helpers:
-                    f[key] = forms[key]
-                a_new = (f'IF(AND({hi}="{model.name}",{k}>{model.branch_formula}),{forms["a"]},'
-                         f"{a_new})")
-            f["a_new"] = f'IF({ref["phi"]}<0,IF({k}>1,{k}/({k}-1),0),{a_new})'
-            f["ap_new"] = f"IF({nm('Tangential')}=1,{ref['kp']}/(1-{ref['kp']}),0)"
+            kp = el.inplane_load_parameter.formula(s, ref["ct"], F, sin_phi, cos_phi)
+            f["kp"] = f"IF({nm('Tangential')}=1,{kp},0)"
+            # momentum theory, or past its branch point the correction named in the switch
+            # cell (with its helper cells), or the propeller brake's branch
+            f.update(el.axial_induction_formula(ref["phi"], ref["k"], F, nm("High_induction"),
+                                                ref))
+            f["ap_new"] = f"IF({nm('Tangential')}=1,{el.tangential_induction.formula(ref['kp'])},0)"
         else:
             # Swift's eq. 5.8; for phi < 0 (propeller brake) Ning's branch, as the solver
-            k = f"{ref['sigma']}*{ref['cn']}/(4*SIN({rad_phi})^2)"
-            f["a_new"] = (f"IF({ref['phi']}<0,IF({k}>1,{k}/({k}-1),0),"
-                          f"1/(1+4*SIN({rad_phi})^2/({ref['sigma']}*{ref['cn']})))")
+            f["a_new"] = el.basic_axial_induction_formula(ref["phi"], ref["sigma"], ref["cn"],
+                                                          sin_phi)
         return f
 
     def polar(self, ref: dict[str, str], airfoil: Any) -> dict[str, str]:
@@ -242,23 +235,25 @@ class Table2Formulas:
         formulas = self.element(ref, airfoil_index)
         formulas["error"] = f"{ref['a']}-{ref['a_new']}"
         v_axial = ref["vx"] if lay.geometry else nm("U_inf")
-        formulas["vrel"] = f"{v_axial}*(1-{ref['a']})/SIN(RADIANS({ref['phi']}))"
+        formulas["vrel"] = el.relative_velocity.formula(v_axial, ref["a"],
+                                                        f"SIN(RADIANS({ref['phi']}))")
         vrel, cn, c_inplane = ((ref["vrel_s"], ref["cn_s"], ref["ct_s"]) if lay.pitt
                                else (ref["vrel"], ref["cn"], ref["ct"]))
-        formulas["dT"] = (f"{nm('N_blades')}*0.5*{nm('Rho_air')}*{vrel}^2*{ref['c']}*"
-                          f"{ref['dr']}*{cn}")
-        formulas["dQ"] = (f"{nm('N_blades')}*0.5*{nm('Rho_air')}*{vrel}^2*{ref['c']}*"
-                          f"{ref['dr']}*{c_inplane}*{ref['r']}")
-        if lay.geometry:  # projected to the shaft, torque arm z_az (section 7)
+        B, rho = nm("N_blades"), nm("Rho_air")
+        # projected to the shaft, torque arm z_az on a rotor that is not flat (section 7)
+        arm = ref["z_az"] if lay.geometry else ref["r"]
+        formulas["dT"] = el.thrust_per_span.formula(B, rho, vrel, ref["c"], ref["dr"], cn)
+        formulas["dQ"] = el.torque_per_span.formula(B, rho, vrel, ref["c"], ref["dr"],
+                                                    c_inplane, arm)
+        if lay.geometry:
             formulas["dT"] += f"*COS(RADIANS({ref['cone_T']}))"
-            formulas["dQ"] = formulas["dQ"][: -len(ref["r"])] + ref["z_az"]
         if self.refined:
             formulas["error_p"] = f"{ref['ap']}-{ref['ap_new']}"
         return formulas
 
     def sigma(self, ref: dict[str, str]) -> str:
         """The local solidity sigma' = B c / (2 pi r)."""
-        return f"{self.nm('N_blades')}*{ref['c']}/(2*PI()*{ref['r']})"
+        return el.local_solidity.formula(self.nm("N_blades"), ref["c"], ref["r"])
 
     def uniform_radius(self, ref: dict[str, str]) -> str:
         """A uniform blade's station radius (Swift eq. 5.2): the section's midpoint."""
@@ -382,5 +377,6 @@ class Table2Formulas:
         for key, skewed_key in PITT_PETERS_CHAIN.items():
             if key in chain:
                 f[skewed_key] = chain[key]
-        f["vrel_s"] = f"{ref['vx']}*(1-{ref['a_skew']})/SIN(RADIANS({ref['phi_s']}))"
+        f["vrel_s"] = el.relative_velocity.formula(ref["vx"], ref["a_skew"],
+                                                   f"SIN(RADIANS({ref['phi_s']}))")
         return f

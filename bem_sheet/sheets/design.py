@@ -16,9 +16,8 @@ import pandas as pd
 from openpyxl import Workbook
 from openpyxl.worksheet.datavalidation import DataValidation
 
-from ..hawt.corrections import tip_loss
+from ..hawt import element as el
 from ..hawt.design import design_rotor, glauert_optimum_a, ideal_cp
-from ..hawt.kernel import force_coefficients
 from ..inputs.case import DESIGN_METHODS, Case
 from . import style
 from .cells import (
@@ -162,14 +161,14 @@ def _design(case: Case, max_chord_m: float | None) -> pd.DataFrame:
 def station_values(case: Case) -> dict[str, np.ndarray]:
     """Every station column's cached value, by key: the engine's design (design_rotor; the
     ideal chord from the same design without the maximum chord), Prandtl's tip loss and
-    C_N at its phi (corrections.tip_loss, kernel.force_coefficients) and the
+    C_N at its phi (element.tip_loss, element.normal_force_coefficient) and the
     Glauert-optimum a (design.glauert_optimum_a)."""
     spec, rot = case.design, case.rotor
     t = _design(case, spec.max_chord_m)
     ideal = t if spec.max_chord_m is None else _design(case, None)
     r, x, phi = t.r_m.to_numpy(), t.local_tsr.to_numpy(), np.radians(t.phi_deg.to_numpy())
-    F = tip_loss(rot.blades, r, rot.tip_radius_m, phi)
-    cn, _ = force_coefficients(spec.cl_design, spec.cd_design, phi)
+    F = el.tip_loss(rot.blades, r, rot.tip_radius_m, phi)
+    cn = el.normal_force_coefficient(spec.cl_design, spec.cd_design, np.sin(phi), np.cos(phi))
     return {"r": r, "rR": t.r_over_R.to_numpy(), "x": x, "phi": t.phi_deg.to_numpy(),
             "F": F, "cn": cn, "aG": glauert_optimum_a(x), "c_ideal": ideal.chord_m.to_numpy(),
             "chord": t.chord_m.to_numpy(), "a": t.a.to_numpy(), "ap": t.a_prime.to_numpy(),
@@ -180,15 +179,20 @@ def station_formulas(g: dict[str, str]) -> dict[str, str]:
     """The formulas of one station row, ``g`` the cells of its columns by key (the
     equations of :mod:`bem_sheet.hawt.design`; docs/theory.md section 5)."""
     rad = f"RADIANS({g['phi']})"
+    sin_phi, cos_phi = f"SIN({rad})", f"COS({rad})"
     y = f"{g['x']}*TAN(2/3*ATAN(1/{g['x']}))"  # lambda_r tan phi at Glauert's optimum
+    tip_exponent = el.tip_loss_exponent.formula("Des_Blades", g["r"], "Des_R_tip", sin_phi)
+    # Schmitz's a: Swift's eq. 5.8 at the ideal chord's solidity, C_N = C_L cos phi
+    sigma = el.local_solidity.formula("Des_Blades", g["c_ideal"], g["r"])
+    schmitz_a = el.swift_induction.formula(sigma, f"Des_CL*{cos_phi}", sin_phi)
     return {
         "r": f"Des_R_hub+({g['SN']}-0.5)*(Des_R_tip-Des_R_hub)/Des_Sections",
         "rR": f"{g['r']}/Des_R_tip",
         "x": f"Des_TSR*{g['rR']}",
         "phi": f'IF(Des_Method="betz",DEGREES(ATAN2(3*{g["x"]},2)),'
                f"DEGREES(2/3*ATAN(1/{g['x']})))",
-        "F": f"2/PI()*ACOS(EXP(-Des_Blades/2*(Des_R_tip-{g['r']})/({g['r']}*ABS(SIN({rad})))))",
-        "cn": f"Des_CL*COS({rad})+Des_CD*SIN({rad})",
+        "F": el.prandtl_factor.formula(tip_exponent),
+        "cn": el.normal_force_coefficient.formula("Des_CL", "Des_CD", sin_phi, cos_phi),
         "aG": f"((5-{y})-SQRT((5-{y})^2-16))/8",
         "c_ideal": (f'IF(Des_Method="betz",8*PI()*{g["r"]}*SIN({rad})/(3*Des_Blades*Des_CL*'
                     f'{g["x"]}),IF(Des_Method="schmitz",8*PI()*{g["r"]}*(1-COS({rad}))/'
@@ -196,8 +200,7 @@ def station_formulas(g: dict[str, str]) -> dict[str, str]:
                     f"{g['aG']}/((1-{g['aG']})*{g['cn']})))"),
         "chord": f"IF(ISNUMBER(Des_Max_chord),MIN({g['c_ideal']},Des_Max_chord),"
                  f"{g['c_ideal']})",
-        "a": (f'IF(Des_Method="betz",1/3,IF(Des_Method="schmitz",1/(1+4*SIN({rad})^2/'
-              f"(Des_Blades*{g['c_ideal']}/(2*PI()*{g['r']})*Des_CL*COS({rad}))),{g['aG']}))"),
+        "a": f'IF(Des_Method="betz",1/3,IF(Des_Method="schmitz",{schmitz_a},{g["aG"]}))',
         "ap": f'IF(Des_Method="betz",0,(1-3*{g["a"]})/(4*{g["a"]}-1))',
         "twist": f"{g['phi']}-Des_alpha-Des_pitch",
         "clipped": f"{g['chord']}<{g['c_ideal']}",
