@@ -11,10 +11,17 @@ dCP/dc_j (per m) and dCP/dtwist_j (per deg) with Table 3's integration weights (
 column). Where the Viterna extension of the nominal airfoil takes the blade's own aspect
 ratio, the aspect ratio's dependence on every chord is added (eq. 10.12 in closed form).
 
+The element equations' formulas (Prandtl's exponents and slope, C_N and C_in-plane, k, k' and
+their slopes, the branch of a(k) and its slopes, Ning's residual) come from
+:mod:`bem_sheet.hawt.element`, the entries the solver evaluates.
+
 The sheet is written where every refinement the refined sheet uses has closed-form cells
-(:func:`not_covered` says why not otherwise). Its cached values are computed here by the same
-equations in numpy at the sheet's state; the tests check the recomputed cells against the
-engine's dual-number gradients (bem_sheet.hawt.gradients.point_gradients).
+(:func:`not_covered` says why not otherwise). Its cached values: the result columns dCP/dc_j
+and dCP/dtwist_j (and their sums) are the engine's gradient pass
+(bem_sheet.hawt.gradients.point_gradients); the intermediate columns are evaluated at the
+sheet's state by hawt/element.py's functions where it has them (the same entries as the
+formulas) and by the cells' own equations otherwise (the partials of R and Q' in c and
+theta, which the gradient pass does not return per element).
 """
 
 from __future__ import annotations
@@ -25,6 +32,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from openpyxl import Workbook
 
+from ..hawt import element as el
 from ..hawt.airfoil import (
     NOMINAL_CD2,
     NOMINAL_LIFT_SLOPE_PER_RAD,
@@ -34,7 +42,7 @@ from ..hawt.airfoil import (
     Polar,
     viterna_cd_max,
 )
-from ..hawt.corrections import HIGH_INDUCTION, SPERA_AC
+from ..hawt.corrections import HIGH_INDUCTION
 from ..inputs.case import Case
 from . import style as st_
 from .bem import column_format
@@ -195,7 +203,8 @@ class JacobianSheet:
     # ------------------------------------------------------------------ values
     def values(self) -> dict[str, np.ndarray]:
         """Every column's cached value at the sheet's state, by the equations the cells
-        write (eqs 10.14-10.23), in numpy."""
+        write (eqs 10.14-10.23): hawt/element.py's functions, and the engine's gradient
+        pass for dCP/dc_j and dCP/dtwist_j."""
         m, c = self.ref.m, self.case
         st, p = m.state, m.problem
         op, rot = c.operating, c.rotor
@@ -236,31 +245,28 @@ class JacobianSheet:
             else:
                 cl_a[i], cd_a[i], cl_A[i], cd_A[i] = _nominal_slopes(af, x)
         v["cl_a"], v["cd_a"] = cl_a, cd_a
-        v["cn_a"] = cl_a * co + cd_a * s
-        v["ct_a"] = cl_a * s - cd_a * co
+        v["cn_a"] = el.normal_force_coefficient(cl_a, cd_a, s, co)
+        v["ct_a"] = el.inplane_force_coefficient(cl_a, cd_a, s, co)
+        # dF/dphi = dF/df (-f cos phi / sin phi) times the other factor (eq. 10.15)
         F_phi = np.zeros(n)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             if mm.tip_loss:
-                f = B / 2 * (rot.tip_radius_m - r) / (r * np.abs(s))
-                F_phi += np.where(f >= 50, 0.0, 2 / math.pi * np.exp(-f)
-                                  / np.sqrt(1 - np.exp(-2 * f)) * (-f) * co / s) * Fh
+                f = el.tip_loss_exponent(B, r, rot.tip_radius_m, s)
+                F_phi += el.prandtl_slope(f) * (-f) * co / s * Fh
             if mm.hub_loss:
-                h = rot.hub_radius_m
-                f = B / 2 * (r - h) / (h * np.abs(s))
-                F_phi += np.where(f >= 50, 0.0, 2 / math.pi * np.exp(-f)
-                                  / np.sqrt(1 - np.exp(-2 * f)) * (-f) * co / s) * Ft
+                f = el.hub_loss_exponent(B, r, rot.hub_radius_m, s)
+                F_phi += el.prandtl_slope(f) * (-f) * co / s * Ft
         v["F_phi"] = F_phi
         tang = 1.0 if mm.tangential_induction else 0.0
         v["k_phi"] = sigma / (4 * F * s ** 2) * (v["cn_a"] * deg - ct) - k * (F_phi / F + 2 * co / s)
         v["kp_phi"] = tang * (sigma / (4 * F * s * co) * (v["ct_a"] * deg + cn)
                               - kp * (F_phi / F + co / s - s / co))
-        v["k_t"] = -sigma * v["cn_a"] / (4 * F * s ** 2)
-        v["kp_t"] = tang * (-sigma * v["ct_a"] / (4 * F * s * co))
+        v["k_t"] = -el.load_parameter(sigma, v["cn_a"], F, s)
+        v["kp_t"] = tang * -el.inplane_load_parameter(sigma, v["ct_a"], F, s, co)
         branch = _branches(phi_deg, k, mm.high_induction)
         v["branch"] = branch
-        a_k, a_F = np.zeros(n), np.zeros(n)
-        for i, b_ in enumerate(branch):
-            a_k[i], a_F[i] = _branch_slopes(b_, float(k[i]), float(F[i]), float(a_new[i]))
+        a_k, a_F = el.induction_slope(k, F, a_new, np.where(branch == "brake", -1.0, 1.0),
+                                      mm.high_induction)
         v["a_k"], v["a_F"] = a_k, a_F
         mom = branch == "momentum"
         brake = branch == "brake"
@@ -269,7 +275,7 @@ class JacobianSheet:
             v["inv_k"] = np.where(brake, -1.0, np.where(mom, 1.0, a_k / (1 - a_new) ** 2))
             v["inv_F"] = np.where(brake | mom, 0.0, a_F / (1 - a_new) ** 2)
         lam, inv, inv_k, inv_F = v["lam"], v["inv"], v["inv_k"], v["inv_F"]
-        v["R"] = s * inv - co * (1 - kp) / lam
+        v["R"] = el.ning_residual(s, co, inv, kp, lam)
         v["R_phi"] = (co * inv + s * (inv_k * v["k_phi"] + inv_F * F_phi)
                       + (s * (1 - kp) + co * v["kp_phi"]) / lam)
         v["R_c"] = s * inv_k * k / ch + co * (kp / ch) / lam
@@ -301,7 +307,9 @@ class JacobianSheet:
             v["cp_c0"] = cp_c
             v["cp_cA"] = np.sum(v["cp_A"]) * v["AR_c"]
             cp_c = cp_c + v["cp_cA"]
-        v["cp_c"] = cp_c
+        # the result: the engine's gradient pass (point_gradients), as the cells compute it
+        grad = _engine_gradients(self.ref)
+        v["cp_c"], v["cp_t"] = grad["chord_m"], grad["twist_deg"]
         return v
 
     # ------------------------------------------------------------------ formulas
@@ -320,61 +328,38 @@ class JacobianSheet:
         deg = "180/PI()"
         f["lam"] = f"{nm('Omega')}*{X['r']}/{nm('U_inf')}"
         f["cl_a"], f["cd_a"] = self._slope_formulas(i, X)
-        f["cn_a"] = f"{X['cl_a']}*{C}+{X['cd_a']}*{S}"
-        f["ct_a"] = f"{X['cl_a']}*{S}-{X['cd_a']}*{C}"
+        f["cn_a"] = el.normal_force_coefficient.formula(X["cl_a"], X["cd_a"], S, C)
+        f["ct_a"] = el.inplane_force_coefficient.formula(X["cl_a"], X["cd_a"], S, C)
         B = nm("N_blades")
 
         def dF(f_exp: str, other: str) -> str:  # d(Prandtl factor)/dphi times the other one
-            return (f"IF({f_exp}>=50,0,2/PI()*EXP(-{f_exp})/SQRT(1-EXP(-2*{f_exp}))*(-{f_exp})"
-                    f"*{C}/{S})*{other}")
+            # dF/dphi = dF/df df/dphi, df/dphi = -f cos phi / sin phi (eq. 10.15)
+            return el.prandtl_slope.formula(f_exp, f"*(-{f_exp})*{C}/{S}") + f"*{other}"
 
-        f_tip = f"({B}/2*({nm('R_tip')}-{X['r']})/({X['r']}*ABS({S})))"
-        f_hub = f"({B}/2*({X['r']}-{nm('R_hub')})/({nm('R_hub')}*ABS({S})))"
+        f_tip = f"({el.tip_loss_exponent.formula(B, X['r'], nm('R_tip'), S)})"
+        f_hub = f"({el.hub_loss_exponent.formula(B, X['r'], nm('R_hub'), S)})"
         ft, fh = f"{src}{ref.cell('F_tip', i)}", f"{src}{ref.cell('F_hub', i)}"
         f["F_phi"] = (f"IF({nm('Tip_loss')}=1,{dF(f_tip, fh)},0)"
                       f"+IF({nm('Hub_loss')}=1,{dF(f_hub, ft)},0)")
         sg, F, k, kp = X["sigma"], X["F"], X["k"], X["kp"]
         tang = f"{nm('Tangential')}=1"
-        f["k_phi"] = (f"{sg}/(4*{F}*{S}^2)*({X['cn_a']}*{deg}-{X['ct']})"
-                      f"-{k}*({X['F_phi']}/{F}+2*{C}/{S})")
-        f["kp_phi"] = (f"IF({tang},{sg}/(4*{F}*{S}*{C})*({X['ct_a']}*{deg}+{X['cn']})"
-                       f"-{kp}*({X['F_phi']}/{F}+{C}/{S}-{S}/{C}),0)")
-        f["k_t"] = f"-{sg}*{X['cn_a']}/(4*{F}*{S}^2)"
-        f["kp_t"] = f"IF({tang},-{sg}*{X['ct_a']}/(4*{F}*{S}*{C}),0)"
-        hi = nm("High_induction")
-        br = '"momentum"'
-        for model in reversed(HIGH_INDUCTION.values()):
-            if model.sheet is None:
-                continue
-            br = f'IF(AND({hi}="{model.name}",{k}>{model.branch_formula}),"{model.name}",{br})'
-        f["branch"] = f'IF({X["phi"]}<=0,"brake",{br})'
+        # dC_N/dphi = dC_N/dalpha (per rad) - C_in-plane, dC_T/dphi = dC_T/dalpha + C_N (10.14)
+        f["k_phi"] = el.load_parameter_phi_slope_formula(
+            sg, f"{X['cn_a']}*{deg}-{X['ct']}", F, S, C, k, X["F_phi"])
+        kp_phi = el.inplane_load_parameter_phi_slope_formula(
+            sg, f"{X['ct_a']}*{deg}+{X['cn']}", F, S, C, kp, X["F_phi"])
+        f["kp_phi"] = f"IF({tang},{kp_phi},0)"
+        # dk/dtheta = -sigma' dC_N/dalpha / (4 F sin^2 phi), likewise k' (eq. 10.16)
+        f["k_t"] = f"-{el.load_parameter.formula(sg, X['cn_a'], F, S)}"
+        f["kp_t"] = f"IF({tang},-{el.inplane_load_parameter.formula(sg, X['ct_a'], F, S, C)},0)"
+        f["branch"] = el.branch_formula(X["phi"], k, nm("High_induction"))
         b, a = X["branch"], X["a_new"]
-        g1 = f"(2*{F}*{k}-(10/9-{F}))"
-        g2 = f"MAX(2*{F}*{k}-{F}*(4/3-{F}),0)"
-        g3 = f"(2*{F}*{k}-(25/9-2*{F}))"
-        # where g1 > 0 the cancellation-free form a = (2Fk - 4/9)/D, D = g1 + sqrt(g2)
-        # (g1 - sqrt(g2) loses digits as g3 -> 0, and its slopes divide them by g3 again)
-        D = f"({g1}+SQRT({g2}))"
-        h = f"(1/(2*SQRT({g2})))"
-        a_s = f"((2*{F}*{k}-4/9)/{D})"
-        buhl_k = (f"IF({g1}>0,2*{F}*(1-{a_s}*(1+{h}))/{D},"
-                  f"IF(ABS({g3})<1E-6,{F}*(1-2*{a})/{g1},"
-                  f"2*{F}*(1-1/(2*SQRT({g2}))-{a})/{g3}))")
-        buhl_F = (f"IF({g1}>0,(2*{k}-{a_s}*((2*{k}+1)+{h}*(2*{k}-4/3+2*{F})))/{D},"
-                  f"IF(ABS({g3})<1E-6,({k}-{a}*(2*{k}+1))/{g1},"
-                  f"((2*{k}+1)-(2*{k}-4/3+2*{F})/(2*SQRT({g2}))-{a}*(2*{k}+2))/{g3}))")
-        glauert_k = f"4*(1-{a})^2/((9*(1-{a})+8*({k}-1))*(1-{a})+3)"
-        ac = repr(SPERA_AC)
-        spera_k = f"(1-(1-{ac})^2/SQRT(4*{k}*(1-{ac})^2+(1-2*{ac})^2)-{a})/{k}"
-        f["a_k"] = (f'IF({b}="buhl",{buhl_k},IF({b}="glauert",{glauert_k},'
-                    f'IF({b}="spera",{spera_k},IF({b}="brake",IF({k}>1,-1/({k}-1)^2,0),'
-                    f"1/(1+{k})^2))))")
-        f["a_F"] = f'IF({b}="buhl",{buhl_F},0)'
-        f["inv"] = f'IF({b}="brake",1-{k},IF({b}="momentum",1+{k},1/(1-{a})))'
+        f["a_k"], f["a_F"] = el.induction_slope_formulas(b, k, F, a)
+        f["inv"] = el.residual_inverse_formula(b, k, a)
         f["inv_k"] = f'IF({b}="brake",-1,IF({b}="momentum",1,{X["a_k"]}/(1-{a})^2))'
         f["inv_F"] = f'IF(OR({b}="brake",{b}="momentum"),0,{X["a_F"]}/(1-{a})^2)'
         lam, inv, inv_k = X["lam"], X["inv"], X["inv_k"]
-        f["R"] = f"{S}*{inv}-{C}*(1-{kp})/{lam}"
+        f["R"] = el.ning_residual.formula(S, C, inv, kp, lam)
         f["R_phi"] = (f"{C}*{inv}+{S}*({inv_k}*{X['k_phi']}+{X['inv_F']}*{X['F_phi']})"
                       f"+({S}*(1-{kp})+{C}*{X['kp_phi']})/{lam}")
         cc = X["c"]
@@ -554,6 +539,17 @@ class JacobianSheet:
         return w
 
 
+def _engine_gradients(ref: BemSheet) -> dict[str, np.ndarray]:
+    """dCP/dc_j (1/m) and dCP/dtwist_j (1/deg) of the refined sheet's case at its operating
+    point, by the engine's gradient pass (hawt.gradients.point_gradients; docs/theory.md
+    section 10), by station."""
+    from ..hawt.gradients import point_gradients
+
+    op = ref.m.case.operating
+    g = point_gradients(ref.m.case, op.wind_speed_m_s, op.omega_rad_s, op.pitch_deg)
+    return {key: g.gradients["cp"][key][0] for key in ("chord_m", "twist_deg")}
+
+
 def _cp(ref: BemSheet) -> float:
     """Table 3's CP of the refined sheet (its cached value)."""
     from ..hawt.api import rotor_totals
@@ -574,34 +570,6 @@ def _branches(phi_deg: np.ndarray, k: np.ndarray, high_induction: str) -> np.nda
         out[k > model.branch_k] = model.name
     out[phi_deg <= 0] = "brake"
     return out
-
-
-def _branch_slopes(branch: str, k: float, F: float, a: float) -> tuple[float, float]:
-    """(da/dk, da/dF) on a branch of section 3 at (k, F), a the branch's a (eq. 10.17)."""
-    if branch == "buhl":
-        g1 = 2 * F * k - (10 / 9 - F)
-        g2 = max(2 * F * k - F * (4 / 3 - F), 0.0)
-        g3 = 2 * F * k - (25 / 9 - 2 * F)
-        if g1 > 0:  # the cancellation-free form (as the sheet's formula)
-            D = g1 + math.sqrt(g2)
-            h = 0.5 / math.sqrt(g2)
-            a_s = (2 * F * k - 4 / 9) / D
-            return (2 * F * (1 - a_s * (1 + h)) / D,
-                    (2 * k - a_s * ((2 * k + 1) + h * (2 * k - 4 / 3 + 2 * F))) / D)
-        if abs(g3) < 1e-6:
-            return F * (1 - 2 * a) / g1, (k - a * (2 * k + 1)) / g1
-        sq = math.sqrt(g2)
-        return (2 * F * (1 - 1 / (2 * sq) - a) / g3,
-                ((2 * k + 1) - (2 * k - 4 / 3 + 2 * F) / (2 * sq) - a * (2 * k + 2)) / g3)
-    if branch == "glauert":
-        b = 1 - a
-        return 4 * b * b / ((9 * b + 8 * (k - 1)) * b + 3), 0.0
-    if branch == "spera":
-        ac = SPERA_AC
-        return (1 - (1 - ac) ** 2 / math.sqrt(4 * k * (1 - ac) ** 2 + (1 - 2 * ac) ** 2) - a) / k, 0.0
-    if branch == "brake":
-        return (-1 / (k - 1) ** 2 if k > 1 else 0.0), 0.0
-    return 1 / (1 + k) ** 2, 0.0
 
 
 def _nominal_slopes(af: NominalAirfoil, alpha_deg: float) -> tuple[float, float, float, float]:
