@@ -26,7 +26,7 @@ from .corrections import axial_induction, tangential_induction
 from .kernel import (
     ElementLoads,
     ElementProblem,
-    _aero,
+    element_quantities,
     element_state,
     residual,
     residual_from,
@@ -34,7 +34,7 @@ from .kernel import (
 )
 from .workspace import thread_scratch
 
-#: What :func:`solve_bracket` keeps of the element quantities (kernel._aero) at each root.
+#: What :func:`solve_bracket` keeps of the element quantities (kernel.element_quantities) at each root.
 _KEPT = ("k", "F", "kp", "cn", "ct")
 
 #: Small angle that keeps the bracket ends off sin(phi) = 0 and cos(phi) = 0 (rad).
@@ -156,7 +156,7 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
         phi[missing], res[missing] = _least_residual_scan(p.take(missing))
     redo = np.flatnonzero(missing | ~have)  # roots at a bracket end, and the scanned ones
     if redo.size:
-        q = _aero(phi[redo], p.take(redo, residual_only=True))
+        q = element_quantities(phi[redo], p.take(redo, residual_only=True))
         for name in _KEPT:
             kept[name][redo] = q[name]
     a = axial_induction(kept["k"], kept["F"], phi, p.switches.high_induction)
@@ -260,7 +260,7 @@ def _chandrupatla_roots(p: ElementProblem, idx: np.ndarray, lo: np.ndarray, hi: 
         if last.get("sel") is not sel:
             last["sel"], last["sub"] = sel, p.take(idx[sel], residual_only=True,
                                                    scratch=work if big else None)
-        q = last["q"] = _aero(x, last["sub"], reuse=True)
+        q = last["q"] = element_quantities(x, last["sub"], reuse=True)
         return residual_from(q, x, last["sub"], out=work("residual", x.size) if big else None)
 
     def keep(finished: np.ndarray, stop: np.ndarray) -> None:
@@ -463,7 +463,7 @@ def _tabulated_brackets(p: ElementProblem, per_point: int,
     table = base.take(np.repeat(np.arange(rows), m), residual_only=True)
     flat = grid.ravel()
     with np.errstate(divide="ignore", invalid="ignore"):
-        g, h = residual_parts(_aero(flat, table, reuse=True), flat, table)
+        g, h = residual_parts(element_quantities(flat, table, reuse=True), flat, table)
     g, h = g.reshape(grid.shape), h.reshape(grid.shape)
     # R = G - H/lambda > 0 exactly where psi = atan2(H, G) lies in (beta - pi, beta),
     # beta = atan(lambda_r) in (0, pi/2) (R is |(G, H)| sin(beta - psi) / sin(beta)): where
