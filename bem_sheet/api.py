@@ -18,10 +18,14 @@ from .hawt import design as _design
 from .hawt import gradients as _gradients
 from .hawt import operation as _operation
 from .hawt import optimize as _optimize
-from .inputs.case import Case, load_case
+from .inputs.case import load_case
+from .inputs.vawt_case import load_dmst_case
+from .model.case import Case
+from .vawt.dmst import DmstResult, DmstRotor
+from .vawt.dmst import dmst as _vawt_dmst
 
 __all__ = [
-    "as_case", "cp_surface", "design_rotor", "fixed_point", "optimal_tsr", "optimize_blade",
+    "as_case", "cp_surface", "design_rotor", "dmst", "fixed_point", "optimal_tsr", "optimize_blade",
     "point_gradients", "power_curve", "rated_wind_speed", "solve", "sweep",
 ]
 
@@ -53,3 +57,12 @@ cp_surface = accepting_paths(_operation.cp_surface)
 optimize_blade = accepting_paths(_optimize.optimize_blade)
 point_gradients = accepting_paths(_gradients.point_gradients)
 design_rotor = _design.design_rotor
+
+
+def dmst(rotor: DmstRotor | str | Path, tsr: Any = None) -> DmstResult:
+    """:func:`bem_sheet.vawt.dmst.dmst` of ``rotor``, a :class:`~bem_sheet.vawt.dmst.DmstRotor`,
+    a VAWT case file or a bundled case's name (read by
+    :func:`~bem_sheet.inputs.vawt_case.load_dmst_case`)."""
+    if not isinstance(rotor, DmstRotor):
+        rotor = load_dmst_case(rotor)
+    return _vawt_dmst(rotor, tsr)

@@ -30,7 +30,7 @@ import numpy as np
 from . import progress
 from ._version import __version__
 from .errors import BemSheetError, InputError, InternalError
-from .fileio import atomic_write_text, check_writable, frame_to_csv, write_error
+from .inputs.fileio import atomic_write_text, check_writable, frame_to_csv, write_error
 
 PROG = "bem-sheet"
 
@@ -306,7 +306,7 @@ def _add_model_flags(s: argparse.ArgumentParser) -> None:
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
-    from .hawt.api import solve
+    from .api import solve
 
     overrides: dict[str, Any] = {}
     if args.wind_speed is not None:
@@ -346,7 +346,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
 
 def _tsr_range(text: str, flag: str = "--tsr") -> np.ndarray:
-    from .inputs.case import MAX_TIP_SPEED_RATIO
+    from .model.case import MAX_TIP_SPEED_RATIO
 
     return parse_range(text, flag, low=0.0, high=MAX_TIP_SPEED_RATIO, low_open=True,
                        what="tip speed ratios")
@@ -358,7 +358,8 @@ def _pitch_range(text: str) -> np.ndarray:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     from .hawt.api import sweep
-    from .inputs.case import MAX_WIND_SPEED_M_S, load_case
+    from .inputs.case import load_case
+    from .model.case import MAX_WIND_SPEED_M_S
 
     kwargs: dict[str, Any] = {}
     if (args.tsr is None) == (args.wind_speed is None):
@@ -397,7 +398,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def cmd_power_curve(args: argparse.Namespace) -> int:
     from .hawt.operation import aep, power_curve
-    from .inputs.case import MAX_WIND_SPEED_M_S, load_case
+    from .inputs.case import load_case
+    from .model.case import MAX_WIND_SPEED_M_S
 
     V = parse_range(args.wind, "--wind", low=0.0, high=MAX_WIND_SPEED_M_S,
                     what="wind speeds", unit="m/s") if args.wind else None
@@ -577,7 +579,7 @@ def cmd_vawt(args: argparse.Namespace) -> int:
     if args.detail:
         raise InputError("the per-streamtube table is the streamtube model's: add --model dmst",
                          key="--detail", show_value=False)
-    from .vawt import load_vawt_case
+    from .inputs.vawt_case import load_vawt_case
 
     x = parse_range(args.x, "--x", low=0.0, what="tip speed ratios") if args.x else None
     _check_rows(args, x.size if x is not None else 0, "--x points")
@@ -618,7 +620,8 @@ def cmd_vawt(args: argparse.Namespace) -> int:
 
 def _vawt_dmst(args: argparse.Namespace) -> int:
     """``vawt --model dmst``: the double-multiple streamtube model's curve (and tubes)."""
-    from .vawt.dmst import dmst, load_dmst_case
+    from .inputs.vawt_case import load_dmst_case
+    from .vawt.dmst import dmst
 
     if args.azimuth is not None:
         raise InputError("--azimuth is Beans' closed form; the streamtube model gives the "

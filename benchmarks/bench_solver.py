@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 import bem_sheet
-from bem_sheet.hawt.airfoil import Polar
+from bem_sheet.model.airfoil import Polar
 
 
 def export(case, V, rpm, pitch=None) -> dict:

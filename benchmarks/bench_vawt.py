@@ -13,7 +13,8 @@ import time
 
 import numpy as np
 
-from bem_sheet.vawt.dmst import dmst, load_dmst_case
+from bem_sheet.inputs.vawt_case import load_dmst_case
+from bem_sheet.vawt.dmst import dmst
 
 
 def main() -> None:

@@ -25,8 +25,8 @@ from bem_sheet.cli import (
     build_parser,
     main,
 )
-from bem_sheet.hawt.airfoil import PolarWarning
 from bem_sheet.inputs.polars import load_airfoil
+from bem_sheet.model.airfoil import PolarWarning
 
 ROOT = Path(__file__).resolve().parent.parent
 HEAVY = ("pandas", "scipy", "openpyxl", "matplotlib")
@@ -71,7 +71,8 @@ def test_public_names_resolve_lazily_and_are_listed():
     for name in bem_sheet.__all__:
         assert getattr(bem_sheet, name) is not None, name
         assert name in dir(bem_sheet)
-    from bem_sheet.hawt import api, operation
+    from bem_sheet import api
+    from bem_sheet import api as operation  # the facade: power_curve taking a path too
     from bem_sheet.sheets import workbook
 
     assert bem_sheet.solve is api.solve and bem_sheet.power_curve is operation.power_curve
@@ -194,7 +195,7 @@ def test_every_printed_warning_is_in_the_json(capsys, warning_case, command):
 def test_numpy_warnings_are_named_not_raw(capsys, monkeypatch):
     """A floating-point warning names the place and says what it means, in stderr and in
     the JSON; numpy's own words ("encountered in") never reach the terminal."""
-    from bem_sheet.hawt import api
+    from bem_sheet import api
 
     real = api.solve
 

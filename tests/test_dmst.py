@@ -13,11 +13,12 @@ from scipy.optimize import brentq
 import bem_sheet
 from bem_sheet.cli import main
 from bem_sheet.errors import InputError
-from bem_sheet.hawt.airfoil import ReynoldsPolars
 from bem_sheet.inputs.polars import load_reynolds_polars
+from bem_sheet.inputs.vawt_case import load_dmst_case
+from bem_sheet.model.airfoil import ReynoldsPolars
 from bem_sheet.resources import airfoils_dir
 from bem_sheet.vawt import DarrieusRotor
-from bem_sheet.vawt.dmst import DmstRotor, dmst, load_dmst_case, momentum_thrust
+from bem_sheet.vawt.dmst import DmstRotor, dmst, momentum_thrust
 
 SL = 6.0
 

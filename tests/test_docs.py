@@ -102,7 +102,7 @@ def test_the_cycle_finder_finds_a_cycle():
 
 def test_no_bem_sheet_module_is_in_an_import_cycle():
     graph = import_graph()
-    assert "bem_sheet.vawt.dmst" in graph and "bem_sheet.vawt.keys" in graph["bem_sheet.vawt.dmst"]
+    assert "bem_sheet.inputs.vawt_case" in graph and "bem_sheet.vawt.keys" in graph["bem_sheet.inputs.vawt_case"]
     assert "bem_sheet.vawt.beans" in graph["bem_sheet.vawt.dmst"]  # the graph sees the edges
     assert import_cycles(graph) == []
 

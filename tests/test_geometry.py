@@ -17,7 +17,7 @@ import pytest
 
 import bem_sheet
 from bem_sheet.errors import InputError
-from bem_sheet.hawt.geometry import arc_length, local_cone
+from bem_sheet.model.geometry import arc_length, local_cone
 from bem_sheet.resources import templates_dir
 
 DATA = Path(__file__).parent / "data"

@@ -37,7 +37,7 @@ from bem_sheet.course.grading import (
     unsaved_formulas,
 )
 from bem_sheet.errors import InputError
-from bem_sheet.fileio import atomic_path, frame_to_csv, neutralise
+from bem_sheet.inputs.fileio import atomic_path, frame_to_csv, neutralise
 
 from .spreadsheet import need_libreoffice
 from .test_assignment import fill_from_key
@@ -392,9 +392,9 @@ def test_cp_above_betz_is_an_internal_error_naming_the_case(capsys, monkeypatch)
 
     import numpy as np
 
-    from bem_sheet.hawt import api
-    from bem_sheet.hawt.airfoil import Polar
+    from bem_sheet import api
     from bem_sheet.inputs import case as case_module
+    from bem_sheet.model.airfoil import Polar
 
     # with a high-induction correction (the check's domain: momentum theory holds throughout)
     good = bem_sheet.load_case("swift_example1").with_overrides(high_induction="buhl")
@@ -557,7 +557,7 @@ def test_sigterm_leaves_no_temporary_files(tmp_path):
         "import os, signal, sys\n"
         "from pathlib import Path\n"
         "from bem_sheet import cli\n"
-        "from bem_sheet.fileio import atomic_path\n"
+        "from bem_sheet.inputs.fileio import atomic_path\n"
         "def job(args):\n"
         f"    with atomic_path(Path({str(tmp_path)!r}) / 'out.xlsx') as tmp:\n"
         "        tmp.write_text('half')\n"

@@ -15,13 +15,13 @@ import pytest
 import bem_sheet
 from bem_sheet.cli import main
 from bem_sheet.errors import InputError
-from bem_sheet.hawt.airfoil import (
+from bem_sheet.inputs.polars import load_airfoil, load_polar
+from bem_sheet.model.airfoil import (
     NominalAirfoil,
     Polar,
     PolarWarning,
     viterna_constants,
 )
-from bem_sheet.inputs.polars import load_airfoil, load_polar
 
 from .conftest import ROOT, write
 
@@ -322,7 +322,7 @@ def test_output_to_a_device_writes_through_and_never_replaces_it(tmp_path):
     import os
     import stat
 
-    from bem_sheet.fileio import atomic_write_text
+    from bem_sheet.inputs.fileio import atomic_write_text
 
     fifo = tmp_path / "pipe"
     os.mkfifo(fifo)

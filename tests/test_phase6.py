@@ -208,7 +208,7 @@ def test_stall_delay_against_hand_computation(model):
     lam, theta = 0.95, np.array([1.0, 5.0, 12.0, 24.0])
     for alpha in (-8.0, 0.0, 6.1, 12.2, 20.0, 45.0, 89.0, 120.0):
         cl2, cd2 = af.coefficients(np.full(4, alpha))
-        const = sd.element_constants(model, bem_sheet.hawt.airfoil.AirfoilSet([af]),
+        const = sd.element_constants(model, bem_sheet.model.airfoil.AirfoilSet([af]),
                                      np.zeros(4, int), c_r * 1.0, np.ones(4), 1.0 / r_R,
                                      np.full(4, math.sqrt(1 - lam ** 2)),
                                      np.full(4, lam) * r_R, theta)
@@ -247,7 +247,7 @@ def test_stall_delay_vanishes_at_zero_chord_ratio_and_in_attached_flow(model):
     assert np.all(f_l == 0) and np.all(g_d == 0)
     # below alpha_0, and past 90 deg, every model leaves the polar as it is
     af = load_airfoil("S809_OSU_Re1M_total")
-    const = sd.element_constants(model, bem_sheet.hawt.airfoil.AirfoilSet([af]),
+    const = sd.element_constants(model, bem_sheet.model.airfoil.AirfoilSet([af]),
                                  np.zeros(3), np.full(3, 0.5), np.ones(3), 4.0,
                                  np.full(3, 7.0), np.full(3, 7.5), np.zeros(3))
     alpha = np.array([-10.0, -2.0, 95.0])

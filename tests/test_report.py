@@ -14,9 +14,9 @@ import pytest
 import bem_sheet
 from bem_sheet.cli import main
 from bem_sheet.errors import InputError
+from bem_sheet.inputs.vawt_case import load_vawt_case
 from bem_sheet.report import FIG_DPI, FIG_SIZE_IN, REPORTS, build, compare_cases, write_report, write_reports
 from bem_sheet.report.document import NOISE_BOUND
-from bem_sheet.vawt import load_vawt_case
 
 from .conftest import ROOT
 

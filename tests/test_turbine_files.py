@@ -266,7 +266,7 @@ def test_yaml_alias_bomb_and_oversized_or_special_files_are_refused(tmp_path, mo
     bomb.write_text("\n".join(lines) + "\n")
     with pytest.raises(InputError, match="alias"):
         case_from_windio(bomb)
-    import bem_sheet.fileio as fileio
+    import bem_sheet.inputs.fileio as fileio
 
     monkeypatch.setattr(fileio, "MAX_TEXT_BYTES", 1000)
     big = tmp_path / "big.yaml"

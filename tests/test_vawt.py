@@ -12,7 +12,8 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from bem_sheet.errors import InputError
-from bem_sheet.vawt import DarrieusRotor, load_vawt_case
+from bem_sheet.inputs.vawt_case import load_vawt_case
+from bem_sheet.vawt import DarrieusRotor
 
 BASE = dict(blades=2, chord_ratio=0.1, phi_m_deg=60.0, height_ratio=1.0,
             lift_slope_per_rad=6.0, drag_coefficient=0.008)

@@ -7,8 +7,8 @@ import json
 import pytest
 
 from bem_sheet.cli import main
+from bem_sheet.inputs.vawt_case import load_vawt_case
 from bem_sheet.sheets.workbook import write_workbook
-from bem_sheet.vawt import load_vawt_case
 
 from .spreadsheet import compare_recalculated, need_libreoffice
 from .test_workbook import _edit, name_cell

@@ -36,11 +36,12 @@ import openpyxl
 import pandas as pd
 
 from .._version import __version__
-from ..casefile import integer, number
 from ..errors import BemSheetError, InputError, InternalError
-from ..fileio import atomic_path, read_text, write_csv
 from ..hawt.api import solve
-from ..inputs.case import Case, case_from_dict, load_case
+from ..inputs.case import case_from_dict, load_case
+from ..inputs.fileio import atomic_path, read_text, write_csv
+from ..model.case import Case
+from ..model.values import integer, number
 from ..sheets.cells import HEADER_FONT, NOTE_FONT, SheetWriter, clean_text
 from ..sheets.workbook import build_workbook
 from .fastsave import save_frames
@@ -302,7 +303,7 @@ def _redesigned(case: Case, values: dict[str, Any], source: str) -> Case:
     from dataclasses import asdict, replace
 
     from ..hawt.design import design_rotor
-    from ..inputs.case import check_design
+    from ..inputs.case_tables import check_design
 
     spec, rot = case.design, case.rotor
     src = str(case.path) if case.path else source
@@ -372,7 +373,7 @@ def _with_tables(case: Case, values: dict[str, Any], source: str) -> Case:
     values replaced, each checked as in a case file."""
     from dataclasses import asdict, replace
 
-    from ..inputs.case import check_control, check_site
+    from ..inputs.case_tables import check_control, check_site
 
     src = str(case.path) if case.path else source
     op = {k.split(".", 1)[1]: v for k, v in values.items() if k.startswith("operating.")}

@@ -31,7 +31,7 @@ from openpyxl.utils.indexed_list import IndexedList
 from openpyxl.xml.functions import tostring
 
 from ..errors import InternalError
-from ..fileio import atomic_path
+from ..inputs.fileio import atomic_path
 from ..sheets import style
 from ..sheets.cells import SheetWriter, _sheet_paths, save_workbook
 

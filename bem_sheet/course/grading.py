@@ -24,7 +24,7 @@ from openpyxl.utils import get_column_letter
 from openpyxl.utils.cell import coordinate_to_tuple
 
 from ..errors import BemSheetError, InputError
-from ..fileio import atomic_path, check_writable, read_text, write_csv
+from ..inputs.fileio import atomic_path, check_writable, read_text, write_csv
 from ..progress import iterate
 from ..sheets.cells import HEADER_FONT, NOTE_FONT, SheetWriter, clean_text
 from .assignment import DEFAULT_RTOL, SHEETS, _write_frame, safe_file_stem

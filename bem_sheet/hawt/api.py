@@ -1,8 +1,10 @@
-"""The pandas API: ``solve`` one operating point, ``sweep`` many.
+"""The pandas API of the physics: ``solve`` one operating point of a case, ``sweep`` many.
 
-Both build one :class:`~bem_sheet.bem.ElementProblem` over all (operating point,
+Both build one :class:`~bem_sheet.hawt.kernel.ElementProblem` over all (operating point,
 element) pairs and call the solver core once; this module only arranges its results
-as Swift's three tables (Table 1 inputs, Table 2 per section, Table 3 totals).
+as Swift's three tables (Table 1 inputs, Table 2 per section, Table 3 totals). Every
+function takes a :class:`~bem_sheet.model.case.Case`; :mod:`bem_sheet.api` wraps them to
+take a case file or a bundled case's name too.
 """
 
 from __future__ import annotations
@@ -16,13 +18,8 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
-from ..inputs.case import (
-    MAX_WIND_SPEED_M_S,
-    Case,
-    check_tip_speed_ratio,
-    load_case,
-)
-from ..inputs.validate import BETZ_LIMIT as BETZ_LIMIT  # Swift eq. 3.8: 16/27, one definition
+from ..model.case import MAX_WIND_SPEED_M_S, Case, check_tip_speed_ratio
+from ..model.constants import BETZ_LIMIT as BETZ_LIMIT  # Swift eq. 3.8: 16/27, one definition
 from .corrections import axial_induction, tangential_induction
 from .geometry import sector_azimuths
 from .kernel import (
@@ -48,6 +45,15 @@ MAX_SWEEP_POINTS = 1_000_000
 #: grows as their product (1000 stations x 191,000 points did not end in 120 s; 17 x 191,000,
 #: 3.2 M pairs, takes 23 s and 211 MB).
 MAX_ELEMENT_POINTS = 4_000_000
+
+
+def require_case(case: Any, function: str) -> None:
+    """A TypeError unless ``case`` is a :class:`~bem_sheet.model.case.Case`: the physics
+    reads no files (the functions of :mod:`bem_sheet.api` take a path or a name too)."""
+    if not isinstance(case, Case):
+        raise TypeError(f"{function} takes a Case, not {type(case).__name__}; load the case "
+                        f"first (bem_sheet.load_case) or call bem_sheet.{function}, which also "
+                        "takes a case file or a bundled case's name")
 
 
 def check_element_points(case: Case, points: int, key: str) -> None:
@@ -161,13 +167,14 @@ def table1_frame(case: Case) -> pd.DataFrame:
     return pd.DataFrame([row])
 
 
-def solve(case: Case | str, derivatives: bool = False, **overrides: Any) -> BemResult:
+def solve(case: Case, derivatives: bool = False, **overrides: Any) -> BemResult:
     """Solve one operating point of a case and return Swift's three tables.
 
     Parameters
     ----------
     case:
-        A :class:`~bem_sheet.case.Case`, a case file path, or a bundled case name.
+        A :class:`~bem_sheet.model.case.Case` (:func:`bem_sheet.solve` also takes a case
+        file or a bundled case's name).
     **overrides:
         Operating-point or model values to replace, e.g. ``wind_speed_m_s=8``,
         ``rotor_speed_rpm=12``, ``pitch_deg=2``, ``tip_loss=True``, ``solver="fixed-point"``.
@@ -185,8 +192,7 @@ def solve(case: Case | str, derivatives: bool = False, **overrides: Any) -> BemR
         converged, alpha_in_table. ``table3``: thrust_N (5.12), torque_Nm (5.13),
         power_W (5.14), cp (5.15), ct (5.16), cq.
     """
-    if not isinstance(case, Case):
-        case = load_case(case)
+    require_case(case, "solve")
     if overrides:
         case = case.with_overrides(**overrides)
     op = case.operating
@@ -365,7 +371,7 @@ def residual_and_torque(case: Case, problem: ElementProblem, phi: np.ndarray
     return res, q_span * np.tile(weights, phi.size // n_el)
 
 
-def sweep(case: Case | str, *, tsr: Sequence[float] | np.ndarray | None = None,
+def sweep(case: Case, *, tsr: Sequence[float] | np.ndarray | None = None,
           wind_speed: Sequence[float] | np.ndarray | None = None,
           pitch_deg: float | Sequence[float] | np.ndarray | None = None,
           progress: Callable[[int, int], None] | None = None, chunk: int | None = None,
@@ -383,8 +389,7 @@ def sweep(case: Case | str, *, tsr: Sequence[float] | np.ndarray | None = None,
     gradients along the points ((points, stations) for station variables; docs/theory.md
     section 10) and ``df.attrs["gradient_notes"]`` their notes.
     """
-    if not isinstance(case, Case):
-        case = load_case(case)
+    require_case(case, "sweep")
     if overrides:
         case = case.with_overrides(**overrides)
     if (tsr is None) == (wind_speed is None):
@@ -502,7 +507,7 @@ class FixedPointRun:
         return state_at(self.case, self.history[step, 0], self.history[step, 1])
 
 
-def fixed_point(case: Case | str, *, steps: int | None = None, relaxation: float | None = None,
+def fixed_point(case: Case, *, steps: int | None = None, relaxation: float | None = None,
                 initial_a: float | None = None, tolerance: float | None = None,
                 every_step: bool = False) -> FixedPointRun:
     """Run Swift's iteration a <- a + w (a_new - a) (likewise a') at the case's operating
@@ -511,8 +516,7 @@ def fixed_point(case: Case | str, *, steps: int | None = None, relaxation: float
     ``every_step=True`` makes every element take all ``steps`` (as the workbook's unrolled
     sheet lays them out) instead of stopping at ``tolerance``.
     """
-    if not isinstance(case, Case):
-        case = load_case(case)
+    require_case(case, "fixed_point")
     m = case.model
     sol = solve_fixed_point(operating_problem(case), m.initial_a if initial_a is None else initial_a,
                             m.relaxation if relaxation is None else relaxation,

@@ -32,9 +32,13 @@ import pandas as pd
 from scipy.integrate import quad
 
 from ..errors import InputError
-from ..fileio import atomic_write_text, case_file_paths, write_csv
-from ..inputs.case import (
+from ..inputs.fileio import atomic_write_text, case_file_paths, write_csv
+from ..inputs.polars import load_airfoil
+from ..inputs.validate import Origin, validate_rotor
+from ..model.airfoil import NOMINAL_NAME, NominalAirfoil, Polar
+from ..model.case import (
     DESIGN_METHODS,
+    MAX_TIP_RADIUS_M,
     MAX_TIP_SPEED_RATIO,
     Blade,
     Case,
@@ -43,9 +47,6 @@ from ..inputs.case import (
     Operating,
     Rotor,
 )
-from ..inputs.polars import load_airfoil
-from ..inputs.validate import MAX_TIP_RADIUS_M, Origin, validate_rotor
-from .airfoil import NOMINAL_NAME, NominalAirfoil, Polar
 from .corrections import tip_loss
 
 METHODS = DESIGN_METHODS
@@ -74,7 +75,7 @@ def best_lift_to_drag(airfoil: Any, alpha_range: tuple[float, float] = (0.0, 20.
     on the airfoil's own interpolation; the nominal airfoil in closed form: alpha =
     sqrt(CD0 / CD2))."""
     if isinstance(airfoil, NominalAirfoil):
-        from .airfoil import NOMINAL_CD0, NOMINAL_CD2, NOMINAL_LIFT_SLOPE_PER_RAD
+        from ..model.airfoil import NOMINAL_CD0, NOMINAL_CD2, NOMINAL_LIFT_SLOPE_PER_RAD
 
         a = math.sqrt(NOMINAL_CD0 / NOMINAL_CD2)
         return math.degrees(a), NOMINAL_LIFT_SLOPE_PER_RAD * a

@@ -214,7 +214,7 @@ def keyed_polar(airfoils: Any, alpha_deg: np.ndarray, p: Any, flags: dict[str, b
     if n and -180.0 <= alpha_deg.min() and alpha_deg.max() < 180.0:
         wrapped = alpha_deg  # wrap_deg would return the same numbers
     else:
-        from .airfoil import wrap_deg
+        from ..model.airfoil import wrap_deg
         wrapped = wrap_deg(alpha_deg)
     key = np.add(wrapped, const["key_offset"], out=w["fc_key"])
     i = airfoils._locate(wrapped, key, const["bucket_base"], w)

@@ -1,18 +1,7 @@
-"""Rotor geometry: precone, shaft tilt, prebend, presweep, shear and yaw (docs/theory.md
-section 7; CCBlade's formulation, Ning 2014 and the CCBlade documentation).
-
-Coordinates, per blade, in the azimuthal frame (x downwind along the shaft, z along the
-undeflected blade, y completing the frame), for stations at blade-axis coordinate r with
-prebend p (out of plane, positive downwind) and presweep s (in plane)::
-
-    x_az = -r sin(beta) + p cos(beta)            (G1)
-    z_az =  r cos(beta) + p sin(beta)            (G2)
-    y_az =  s                                    (G3)
-
-with beta the precone. The local cone angle of each station is the slope of (x_az, z_az)
-along the blade, the mean of the two neighbouring chords' angles (one-sided at the ends)::
-
-    cone_i = atan2(-(x_az,i+1 - x_az,i), z_az,i+1 - z_az,i)           (G4)
+"""The wind a coned, tilted, yawed rotor's elements meet: shear, yaw and tilt (docs/theory.md
+section 7; CCBlade's formulation, Ning 2014 and the CCBlade documentation). The stations'
+coordinates (G1-G4), path length (G9) and swept radius (G10) are pure coordinate
+transforms of the case, in :mod:`bem_sheet.model.geometry`.
 
 The height of a station above the hub, at azimuth psi (0 = blade up) and shaft tilt
 Theta, sets the sheared wind, a power law with exponent alpha at hub height H::
@@ -30,21 +19,11 @@ the rotation adds its own velocity::
 V_x (normal to the rotor plane of the element) replaces V and V_y replaces Omega r in
 the element equations: tan phi = V_x (1 - a) / (V_y (1 + a')). The loads per unit length
 are projected to the shaft, thrust N' cos(cone) and torque T' z_az, integrated over the
-path length along the blade::
-
-    s_i = s_(i-1) + sqrt((r_i - r_(i-1))^2 + (p_i - p_(i-1))^2 + (q_i - q_(i-1))^2)   (G9)
-
-(q the presweep) by the trapezoid rule from the hub (r = R_hub, p = q = 0) to the tip, the
-loads zero at both ends, and averaged over the azimuth sectors. As in CCBlade, the cone
-that projects the thrust is eq. G4 over the stations *with* the hub and tip points, so it
-differs from the cone of the velocities (G4 over the stations alone) at the first and
-last station. Cp, Ct and Cq are normalised with the disc of radius
-
-    R_swept = R cos(beta)                                              (G10)
-
-as the current CCBlade does (WISDEM 3.x, ccblade.py: "the most common [definition] across
-commercial aeroelastic solvers"); Ning's 2014 code (docs/theory.md section 7)
-added p_tip sin(beta). bem_sheet follows the current CCBlade so that the numbers compare.
+path length along the blade (G9) by the trapezoid rule from the hub (r = R_hub,
+p = q = 0) to the tip, the loads zero at both ends, and averaged over the azimuth sectors.
+As in CCBlade, the cone that projects the thrust is eq. G4 over the stations *with* the
+hub and tip points, so it differs from the cone of the velocities (G4 over the stations
+alone) at the first and last station. Cp, Ct and Cq are normalised with the swept radius (G10).
 
 With every term zero, V_x = V, V_y = Omega r, cone = 0, z_az = r and s = r - R_hub:
 the flat rotor of sections 1 to 3, to the last digit.
@@ -55,41 +34,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
-
-def azimuthal_coordinates(r: np.ndarray, prebend: np.ndarray, presweep: np.ndarray,
-                          precone_rad: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(x_az, y_az, z_az) in m of stations at blade-axis coordinate r (m), eqs G1-G3."""
-    sb, cb = math.sin(precone_rad), math.cos(precone_rad)
-    x = -r * sb + prebend * cb
-    z = r * cb + prebend * sb
-    return x, np.asarray(presweep, dtype=float) + 0.0 * r, z
-
-
-def local_cone(x_az: np.ndarray, z_az: np.ndarray) -> np.ndarray:
-    """Local cone angle (rad) of each station, eq. G4: the mean of the angles of the chords
-    to its neighbours, one-sided at the first and last station (a single station: the
-    precone alone cannot be recovered from one point, so give two or more)."""
-    n = x_az.size
-    if n == 1:
-        return np.zeros(1)
-    seg = np.arctan2(-np.diff(x_az), np.diff(z_az))
-    cone = np.empty(n)
-    cone[0] = seg[0]
-    cone[-1] = seg[-1]
-    cone[1:-1] = 0.5 * (seg[:-1] + seg[1:])
-    return cone
-
-
-def arc_length(r: np.ndarray, prebend: np.ndarray, presweep: np.ndarray) -> np.ndarray:
-    """Path length along the blade (m) from the first point, eq. G9."""
-    step = np.sqrt(np.diff(prebend) ** 2 + np.diff(presweep) ** 2 + np.diff(r) ** 2)
-    return np.concatenate([[0.0], np.cumsum(step)])
-
-
-def swept_radius(tip_radius: float, precone_rad: float) -> float:
-    """Radius of the disc that normalises Cp, Ct, Cq (m), eq. G10: R cos(beta)."""
-    return tip_radius * math.cos(precone_rad)
 
 
 def sector_azimuths(sectors: int) -> np.ndarray:

@@ -42,10 +42,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..inputs.case import Case
-from . import fastchain as _fastchain
-from . import stall_delay as _stall_delay
-from .airfoil import (
+from ..model.airfoil import (
     NOMINAL_CD0,
     NOMINAL_CD2,
     NOMINAL_LIFT_SLOPE_PER_RAD,
@@ -55,6 +52,9 @@ from .airfoil import (
     Polar,
     wrap_deg,
 )
+from ..model.case import Case
+from . import fastchain as _fastchain
+from . import stall_delay as _stall_delay
 from .corrections import (
     HIGH_INDUCTION,
     buhl_induction,
@@ -376,7 +376,7 @@ def _aspect_ratio_terms(case: Case) -> dict[str, Any] | None:
     R, R_hub) and, per airfoil the extension changes, the extension at two aspect ratios
     (C_L and C_D are affine in CD_max = 1.11 + 0.018 AR, so their difference quotient is the
     derivative to rounding); None where nothing depends on it."""
-    from .airfoil import viterna_cd_max
+    from ..model.airfoil import viterna_cd_max
     m, b, rot = case.model, case.blade, case.rotor
     if m.post_stall != "viterna" or m.aspect_ratio is not None:
         return None

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from ..inputs.case import Case
+from ..model.case import Case
 from . import gradients as _g
 from .dual import Dual
 from .jet import Jet

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..model.airfoil import AirfoilSet
 from . import stall_delay as _stall_delay
-from .airfoil import AirfoilSet
 from .corrections import (
     HIGH_INDUCTION,
     axial_induction,

@@ -35,9 +35,10 @@ from scipy.optimize import brentq, minimize_scalar
 from scipy.special import gamma as gamma_function
 
 from ..errors import InputError
-from ..fileio import atomic_write_text, read_text
-from ..inputs.case import MAX_WIND_SPEED_M_S, Case, Control, load_case
-from ..inputs.validate import check_power_curve
+from ..inputs.case import load_case
+from ..inputs.fileio import atomic_write_text, read_text
+from ..model.case import MAX_WIND_SPEED_M_S, Case, Control
+from ..model.checks import check_power_curve
 from .api import (
     MAX_SWEEP_POINTS,
     build_problem,

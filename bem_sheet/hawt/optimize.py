@@ -49,8 +49,9 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError, InternalError
-from ..fileio import atomic_write_text, case_file_paths, write_csv
-from ..inputs.case import MAX_TIP_SPEED_RATIO, Case, load_case
+from ..inputs.case import load_case
+from ..inputs.fileio import atomic_write_text, case_file_paths, write_csv
+from ..model.case import MAX_TIP_SPEED_RATIO, Case
 from ..resources import airfoils_dir
 
 OBJECTIVES = ("aep", "cp")
@@ -748,8 +749,8 @@ def _problem(case: Case, objective: str, mean_wind: Any, weibull_k: Any, max_cho
 def _airfoil_specs(case: Case) -> list[str]:
     """Each station's airfoil as a case file names it: a bundled name where the file is the
     bundled one, else the file's absolute path; ``nominal`` as it is."""
-    from ..hawt.airfoil import NominalAirfoil
     from ..inputs.polars import resolve_airfoil_path
+    from ..model.airfoil import NominalAirfoil
 
     b = case.blade
     if b.stations_file is not None and b.layout == "stations":

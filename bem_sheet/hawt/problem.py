@@ -11,9 +11,11 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..inputs.case import Case, element_widths, trapezoid_weights
-from ..inputs.validate import check_betz
-from .geometry import arc_length, sector_azimuths, wind_components
+from ..model.case import Case
+from ..model.checks import check_betz
+from ..model.geometry import arc_length
+from ..numerics.quadrature import element_widths, trapezoid_weights
+from .geometry import sector_azimuths, wind_components
 from .kernel import ElementProblem, Switches, section_loads_per_span
 from .skew import inflow_skew
 

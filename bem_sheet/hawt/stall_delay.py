@@ -34,10 +34,11 @@ import math
 
 import numpy as np
 
+from ..model.case import STALL_DELAY
 from .dual import Dual
 
-#: The switch values of ``[model] stall_delay``.
-MODELS = ("none", "snel", "du-selig", "chaviaropoulos-hansen")
+#: The switch values of ``[model] stall_delay`` (defined with the case's other model names).
+MODELS = STALL_DELAY
 
 #: Snel et al. (1994): f_L = SNEL_A (c/r)^2 (eq. 9.5).
 SNEL_A = 3.0

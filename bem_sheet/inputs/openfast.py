@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..fileio import read_text
+from .fileio import read_text
 from .limits import MAX_STATIONS
 from .validate import Origin
 

@@ -1,7 +1,7 @@
 """Polar file readers: AeroDyn v13 ``.dat``, OpenFAST AirfoilInfo v1, CACTUS multi-Reynolds
 files (Sheldahl & Klimas tables) and plain CSV (``alpha_deg,cl,cd[,cm]``), read into the
-:class:`~bem_sheet.hawt.airfoil.Polar` and :class:`~bem_sheet.hawt.airfoil.ReynoldsPolars`
-tables of :mod:`bem_sheet.hawt.airfoil`.
+:class:`~bem_sheet.model.airfoil.Polar` and :class:`~bem_sheet.model.airfoil.ReynoldsPolars`
+tables of :mod:`bem_sheet.model.airfoil`.
 """
 
 from __future__ import annotations
@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..fileio import read_bytes
-from ..hawt.airfoil import NOMINAL_NAME, Airfoil, NominalAirfoil, Polar, PolarWarning, ReynoldsPolars
+from ..model.airfoil import NOMINAL_NAME, Airfoil, NominalAirfoil, Polar, PolarWarning, ReynoldsPolars
 from ..resources import airfoils_dir
+from .fileio import read_bytes
 from .validate import validate_polar
 
 # --------------------------------------------------------------------------- loading

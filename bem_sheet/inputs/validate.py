@@ -18,16 +18,9 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, InternalError
+from ..errors import InputError
+from ..model.case import MAX_BLADES, MAX_TIP_RADIUS_M
 from .limits import MAX_STATIONS
-
-#: Largest tip radius (m) any rotor may have (the largest built are near 140 m); past it
-#: the loads (rho V^2 R^2 ...) leave floating point long before the physics ends.
-MAX_TIP_RADIUS_M = 1000.0
-#: Most blades a rotor may have.
-MAX_BLADES = 20
-#: Betz's limit on the power coefficient of an open rotor, 16/27 (docs/theory.md section 1).
-BETZ_LIMIT = 16.0 / 27.0
 
 #: (file, key) of a value
 Where = tuple[str, str]
@@ -37,7 +30,7 @@ Where = tuple[str, str]
 class Origin:
     """Where an assembled rotor's values came from, in the source's own terms.
 
-    ``rotor`` maps a :class:`~bem_sheet.inputs.case.Rotor` field (``blades``,
+    ``rotor`` maps a :class:`~bem_sheet.model.case.Rotor` field (``blades``,
     ``tip_radius_m``, ``hub_radius_m``) to (file, key); ``station(field, i)`` gives the
     (file, key) of station ``i``'s ``r_m``, ``chord_m``, ``twist_deg``, ``prebend_m`` or
     ``presweep_m``; ``count`` the (file, key) of the number of stations.
@@ -154,29 +147,3 @@ def validate_polar(alpha_deg: np.ndarray, cl: np.ndarray, cd: np.ndarray,
     if reynolds is not None and not _range(float(reynolds), 0.0, math.inf, low_open=True):
         raise _fail(reynolds_where or where("re", 0), "the Reynolds number must be > 0",
                     reynolds)
-
-
-def check_betz(cp: Any, case_name: str) -> None:
-    """An internal error when any power coefficient exceeds Betz's limit 16/27: the BEM's
-    momentum balance cannot give one, so such a number is a bug, never an answer."""
-    arr = np.asarray(cp, dtype=float)
-    bad = np.isfinite(arr) & (arr > BETZ_LIMIT * (1.0 + 1e-9))
-    if bad.any():
-        raise InternalError(f"{case_name}: a power coefficient of {float(arr[bad][0]):.6g} "
-                            f"exceeds Betz's limit 16/27 = {BETZ_LIMIT:.6f}; this is a bug")
-
-
-def check_power_curve(power_W: Any, parked: Any, src: str, keys: str) -> None:
-    """Refuse a controller whose power curve is negative or zero at every wind speed it
-    operates at: the rotor never delivers power (fine pitch near feather, a rated power or
-    rotor speeds the blade cannot reach). ``power_W`` the electrical power per bin,
-    ``parked`` True where the turbine is parked; ``keys`` names the controller keys. A
-    single running bin is not judged (one wind speed near cut-in may lose power)."""
-    p = np.asarray(power_W, dtype=float)
-    running = ~np.asarray(parked, dtype=bool)
-    if running.sum() > 1 and not np.any(p[running] > 0):
-        raise InputError(f"the power curve is negative or zero at every wind speed "
-                         f"(largest {float(np.nanmax(p[running])):.6g} W): the rotor never "
-                         f"delivers power with these settings; allowed: a controller whose "
-                         f"curve is positive somewhere", source=src, key=keys,
-                         show_value=False)

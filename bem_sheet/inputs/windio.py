@@ -45,8 +45,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..fileio import read_text
-from ..hawt.airfoil import Polar
+from ..model.airfoil import Polar
+from .fileio import read_text
 from .limits import MAX_STATIONS, MAX_WINDIO_BYTES, load_yaml
 from .openfast import Deck
 from .validate import Origin, validate_polar

@@ -22,9 +22,11 @@ import pandas as pd
 
 from ..errors import InputError
 from ..hawt.api import BETZ_LIMIT, fixed_point, solve, sweep
-from ..inputs.case import Case, load_case
+from ..inputs.case import load_case
+from ..inputs.vawt_case import load_dmst_case, load_vawt_case
+from ..model.case import Case
 from ..resources import templates_dir
-from ..vawt.beans import DarrieusRotor, load_vawt_case
+from ..vawt.beans import DarrieusRotor
 from .document import (
     Finding,
     Report,
@@ -570,7 +572,7 @@ def build_vawt_measured() -> Report:
 
 
 def _dmst_against_measured(rep: Report, beans: DarrieusRotor, meas: pd.DataFrame) -> None:
-    from ..vawt.dmst import dmst, load_dmst_case
+    from ..vawt.dmst import dmst
 
     base = load_dmst_case("sandia_5m")
     chord = base.chord_m
@@ -666,7 +668,7 @@ def build_hawt_vs_vawt() -> Report:
         frames.append(pd.DataFrame({"rotor": rot.title, "kind": "VAWT", "tsr": df.x,
                                     "cp": df.cp}))
         ax.plot(df.x, df.cp, ls="--", label=f"VAWT: {rot.title}")
-    from ..vawt.dmst import dmst, load_dmst_case
+    from ..vawt.dmst import dmst
 
     xv = np.round(np.arange(1.0, 9.001, 0.1), 10)
     for ds, label in (("none", "DMST static"), ("gormont-berg", "DMST Gormont-Berg")):

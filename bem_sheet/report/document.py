@@ -16,7 +16,7 @@ import pandas as pd
 
 from .._version import __version__
 from ..errors import InputError
-from ..fileio import atomic_path, write_csv
+from ..inputs.fileio import atomic_path, write_csv
 
 #: Every figure is written at this size: 8 x 4.8 in at 100 dpi = 800 x 480 px.
 FIG_SIZE_IN = (8.0, 4.8)

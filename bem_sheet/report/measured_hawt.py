@@ -126,8 +126,8 @@ def polar_variant(case, polar: str, post_stall: str = "none"):
     ``[model] post_stall``. Built in memory (no files)."""
     import dataclasses
 
-    from ..hawt.airfoil import Polar
     from ..inputs.polars import load_airfoil
+    from ..model.airfoil import Polar
 
     tab = load_airfoil(polar)
     b = case.blade

@@ -7,7 +7,7 @@ import platform
 from openpyxl import Workbook
 
 from .._version import __version__
-from ..inputs.case import Case
+from ..model.case import Case
 from .cells import HEADER_FONT, TITLE_FONT, SheetWriter
 
 

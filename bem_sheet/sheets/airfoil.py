@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from openpyxl import Workbook
 
-from ..hawt.airfoil import (
+from ..model.airfoil import (
     NOMINAL_CD0,
     NOMINAL_CD2,
     NOMINAL_LIFT_SLOPE_PER_RAD,
@@ -17,7 +17,7 @@ from ..hawt.airfoil import (
     NominalAirfoil,
     Polar,
 )
-from ..inputs.case import Case
+from ..model.case import Case
 from . import style
 from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, SheetWriter
 from .charts import _col, _scatter

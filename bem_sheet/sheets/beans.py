@@ -11,7 +11,8 @@ from __future__ import annotations
 
 from openpyxl import Workbook
 
-from ..vawt.beans import DarrieusRotor, load_vawt_case
+from ..inputs.vawt_case import load_vawt_case
+from ..vawt.beans import DarrieusRotor
 from . import style
 from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, SheetWriter
 from .charts import _scatter

@@ -16,12 +16,12 @@ from openpyxl.worksheet.datavalidation import DataValidation
 from ..errors import InputError
 from ..hawt import skew as skew_
 from ..hawt import stall_delay as sd
-from ..hawt.airfoil import NominalAirfoil, Polar
 from ..hawt.api import loads_per_span, rotor_totals
 from ..hawt.corrections import HIGH_INDUCTION, SKEW_MOMENTUM_STEPS
 from ..hawt.geometry import sector_azimuths
 from ..hawt.kernel import ElementProblem, ElementState, element_state
-from ..inputs.case import Case
+from ..model.airfoil import NominalAirfoil, Polar
+from ..model.case import Case
 from . import style as st_
 from .airfoil import AirfoilSheet, nominal_viterna_formulas
 from .cells import BLANK_FILL, HEADER_FONT, INPUT_FILL, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter

@@ -25,7 +25,7 @@ from openpyxl.utils import get_column_letter
 from openpyxl.workbook.defined_name import DefinedName
 
 from ..errors import InternalError
-from ..fileio import atomic_path
+from ..inputs.fileio import atomic_path
 from . import style
 from .style import (  # noqa: F401  (the sheets' and the course's names for the common style)
     BLANK_FILL,

@@ -16,7 +16,7 @@ from openpyxl import Workbook
 from openpyxl.worksheet.datavalidation import DataValidation
 
 from ..hawt.design import design_rotor, glauert_optimum_a, ideal_cp
-from ..inputs.case import DESIGN_METHODS, Case
+from ..model.case import DESIGN_METHODS, Case
 from . import style
 from .cells import (
     BLANK_FILL,

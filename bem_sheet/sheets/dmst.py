@@ -21,7 +21,7 @@ import math
 import numpy as np
 from openpyxl import Workbook
 
-from ..hawt.airfoil import wrap_deg
+from ..model.airfoil import wrap_deg
 from ..vawt.dmst import DmstRotor, dmst, momentum_thrust
 from . import style
 from .cells import HEADER_FONT, INPUT_FILL, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter

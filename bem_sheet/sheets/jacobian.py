@@ -25,7 +25,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from openpyxl import Workbook
 
-from ..hawt.airfoil import (
+from ..hawt.corrections import HIGH_INDUCTION, SPERA_AC
+from ..model.airfoil import (
     NOMINAL_CD2,
     NOMINAL_LIFT_SLOPE_PER_RAD,
     NOMINAL_STALL_DEG,
@@ -34,8 +35,7 @@ from ..hawt.airfoil import (
     Polar,
     viterna_cd_max,
 )
-from ..hawt.corrections import HIGH_INDUCTION, SPERA_AC
-from ..inputs.case import Case
+from ..model.case import Case
 from . import style as st_
 from .bem import _lookup_values, column_format
 from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter

@@ -17,7 +17,7 @@ import pandas as pd
 from openpyxl import Workbook
 
 from ..hawt.operation import HOURS_PER_YEAR, aep, power_curve
-from ..inputs.case import Case
+from ..model.case import Case
 from . import style
 from .cells import BLANK_FILL, HEADER_FONT, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter
 from .charts import _col, _scatter

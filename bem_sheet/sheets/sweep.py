@@ -6,7 +6,7 @@ import numpy as np
 from openpyxl import Workbook
 
 from ..hawt.api import sweep
-from ..inputs.case import Case
+from ..model.case import Case
 from . import style
 from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, SheetWriter
 from .charts import _scatter

@@ -8,7 +8,7 @@ from openpyxl import Workbook, load_workbook
 
 from .._version import __version__
 from ..errors import InputError
-from ..inputs.case import Case
+from ..model.case import Case
 from .cells import clean_text
 
 TEMPLATE_SHEET = "Cover"

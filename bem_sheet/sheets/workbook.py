@@ -27,9 +27,10 @@ from openpyxl import Workbook
 
 from .._version import __version__
 from ..errors import InputError
-from ..hawt.airfoil import NominalAirfoil
 from ..hawt.api import fixed_point, integration_weights, operating_problem, solve
-from ..inputs.case import Case, load_case
+from ..inputs.case import load_case
+from ..model.airfoil import NominalAirfoil
+from ..model.case import Case
 from .about import write_about_sheet
 from .airfoil import AirfoilSheet
 from .beans import write_vawt_sheet
@@ -151,7 +152,7 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
     if default:
         case = load_case(DEFAULT_CASE)
     elif not isinstance(case, Case):
-        from ..casefile import read_toml, resolve_case_path
+        from ..inputs.casefile import read_toml, resolve_case_path
 
         if "vawt" in read_toml(resolve_case_path(case)):
             return write_vawt_workbook(case, path, force=force)
@@ -161,7 +162,7 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
     path = Path(path)
     if path.suffix.lower() != ".xlsx":
         raise InputError("the workbook file name must end in .xlsx", key="-o", value=str(path))
-    from ..fileio import check_writable
+    from ..inputs.fileio import check_writable
 
     check_writable(path, force=force)
     wb, writers, _ = build_workbook(case, iteration=iteration, sweep_points=sweep_points,
@@ -294,10 +295,9 @@ class PowerSheet:
 def write_vawt_workbook(case: str | Path, path: str | Path, *, force: bool = False) -> Path:
     """A workbook of a VAWT case file: the Beans VAWT sheet, the VAWT DMST sheet (and its
     airfoil table) when the case gives the rotor's real dimensions, and an About sheet."""
-    from ..casefile import read_toml, resolve_case_path
-    from ..fileio import check_writable
-    from ..vawt.beans import load_vawt_case
-    from ..vawt.dmst import load_dmst_case
+    from ..inputs.casefile import read_toml, resolve_case_path
+    from ..inputs.fileio import check_writable
+    from ..inputs.vawt_case import load_dmst_case, load_vawt_case
     from .dmst import SHEET_TSR, write_dmst_sheet
 
     path = Path(path)

@@ -1,5 +1,6 @@
 """Vertical-axis (Darrieus) rotors: Beans' closed-form model (:mod:`.beans`) and the
-double-multiple streamtube model (:mod:`.dmst`)."""
+double-multiple streamtube model (:mod:`.dmst`). Their case files are read by
+:mod:`bem_sheet.inputs.vawt_case`."""
 
 from .beans import (
     Airfoil2D,
@@ -8,11 +9,8 @@ from .beans import (
     fit_airfoil,
     gamma_from_height,
     height_from_gamma,
-    load_vawt_case,
-    vawt_from_dict,
 )
-from .dmst import DmstResult, DmstRotor, dmst, dmst_from_dict, load_dmst_case
+from .dmst import DmstResult, DmstRotor, dmst
 
 __all__ = ["Airfoil2D", "DarrieusRotor", "DmstResult", "DmstRotor", "cosine_integrals", "dmst",
-           "dmst_from_dict", "fit_airfoil", "gamma_from_height", "height_from_gamma",
-           "load_dmst_case", "load_vawt_case", "vawt_from_dict"]
+           "fit_airfoil", "gamma_from_height", "height_from_gamma"]

@@ -17,15 +17,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from ..casefile import number, only_keys, read_toml, required, resolve_case_path, table, text
 from ..errors import InputError
-from .keys import DIMENSION_KEYS, DMST_KEYS, VAWT_KEYS
+from ..model.values import number
 
 MAX_BLADES = 6
 
@@ -468,86 +466,5 @@ def _positive(v: Any, src: str | None, key: str) -> None:
     number(v, src, key, low=0.0, low_open=True)
 
 
-# --------------------------------------------------------------------------- case files
-
-
-
-def _chord_ratio(v: dict[str, Any], src: str) -> Any:
-    """c/r from ``chord_ratio``, or from ``chord_m`` over ``equatorial_radius_m`` (a case
-    in real dimensions, as the streamtube model reads it); one of the two, not both."""
-    if "chord_ratio" in v and "chord_m" in v:
-        raise InputError("give chord_m or chord_ratio, not both", source=src,
-                         key="vawt.chord_m", show_value=False)
-    if "chord_ratio" in v:
-        number(v["chord_ratio"], src, "vawt.chord_ratio")  # from_planform checks the range
-        return v["chord_ratio"]
-    if "chord_m" not in v:
-        raise InputError("missing key: give chord_ratio (c/r), or chord_m with "
-                         "equatorial_radius_m", source=src, key="vawt.chord_ratio")
-    chord = number(v["chord_m"], src, "vawt.chord_m", low=0.0, low_open=True)
-    if "equatorial_radius_m" not in v:
-        raise InputError("chord_m needs equatorial_radius_m (Beans' model uses c/r)",
-                         source=src, key="vawt.equatorial_radius_m")
-    radius = number(v["equatorial_radius_m"], src, "vawt.equatorial_radius_m", low=0.0,
-                    low_open=True)
-    return chord / radius
-
-
-def load_vawt_case(path: str | Path) -> DarrieusRotor:
-    """Read a VAWT case file (TOML with a [vawt] table); see templates/README.md."""
-    p = resolve_case_path(path)
-    data = read_toml(p)
-    return vawt_from_dict(data, source=p)
-
-
-def vawt_from_dict(data: dict[str, Any], source: str | Path | None = None) -> DarrieusRotor:
-    """Validate a VAWT case given as a dictionary (the parsed TOML), with the validators the
-    HAWT case reader uses; the model's own domain checks follow in ``from_planform``."""
-    from ..inputs.polars import load_airfoil
-
-    src = str(source) if source is not None else "case"
-    only_keys(data, ("title", "vawt", "dmst"), src, "")
-    if "vawt" not in data:
-        raise InputError("missing table [vawt] (a Darrieus case)", source=src, key="vawt")
-    v = table(data, "vawt", src)
-    only_keys(v, (*VAWT_KEYS, *DIMENSION_KEYS), src, "vawt")
-    only_keys(table(data, "dmst", src, required=False), DMST_KEYS, src, "dmst")
-    if v.get("shape", "darrieus") == "straight":
-        raise InputError("Beans' closed form is for the curved Darrieus blade; a straight "
-                         "H-rotor runs with --model dmst", source=src, key="vawt.shape",
-                         value="straight")
-    for key in ("blades", "phi_m_deg"):
-        required(v, key, src, "vawt")
-    chord_ratio = _chord_ratio(v, src)
-    title = text(data.get("title", ""), src, "title")
-    airfoil = None
-    if "airfoil" in v:
-        spec = v["airfoil"]
-        if not isinstance(spec, str):
-            raise InputError("must be an airfoil name or file (text)", source=src,
-                             key="vawt.airfoil", value=spec)
-        base = Path(source).parent if isinstance(source, Path) else None
-        re_ = v.get("reynolds")
-        if re_ is not None:
-            re_ = number(re_, src, "vawt.reynolds", low=0.0, low_open=True)
-        try:
-            polar = load_airfoil(spec, base_dir=base, reynolds=re_)
-        except InputError as exc:
-            raise InputError(str(exc), source=src, key="vawt.airfoil", show_value=False) from None
-        if not hasattr(polar, "alpha_deg"):
-            raise InputError("the nominal airfoil is for HAWT cases; give a table or SL and CD",
-                             source=src, key="vawt.airfoil", value=spec)
-        fr = number(v.get("fit_range_deg", 6.0), src, "vawt.fit_range_deg", low=0.5, high=20.0)
-        airfoil = fit_airfoil(polar, fr)
-    for key in ("phi_m_deg", "height_ratio", "gamma", "lift_slope_per_rad",
-                "drag_coefficient"):
-        if key in v:
-            number(v[key], src, f"vawt.{key}")  # the type; from_planform checks the range
-    return DarrieusRotor.from_planform(
-        v["blades"], chord_ratio, v["phi_m_deg"], height_ratio=v.get("height_ratio"),
-        gamma=v.get("gamma"), lift_slope_per_rad=v.get("lift_slope_per_rad"),
-        drag_coefficient=v.get("drag_coefficient"), airfoil=airfoil, title=title, source=src)
-
-
 __all__ = ["Airfoil2D", "DarrieusRotor", "cosine_integrals", "fit_airfoil", "gamma_from_height",
-           "height_from_gamma", "load_vawt_case", "vawt_from_dict"]
+           "height_from_gamma"]

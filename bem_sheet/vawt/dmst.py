@@ -72,29 +72,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from ..casefile import (
-    boolean,
-    choice,
-    integer,
-    number,
-    only_keys,
-    read_toml,
-    resolve_case_path,
-    table,
-)
 from ..errors import InputError
-from ..hawt.airfoil import ReynoldsPolars
 from ..hawt.solvers import chandrupatla
-from ..inputs.case import MAX_WIND_SPEED_M_S
-from ..inputs.polars import load_reynolds_polars, resolve_airfoil_path
-from .beans import DarrieusRotor, gamma_from_height
-from .keys import DIMENSION_KEYS, DMST_KEYS, VAWT_KEYS
+from ..model.airfoil import ReynoldsPolars
+from ..model.case import MAX_WIND_SPEED_M_S
+from .beans import gamma_from_height
 
 SHAPES = ("darrieus", "straight")
 DYNAMIC_STALL = ("none", "gormont-berg")
@@ -189,7 +176,7 @@ class DmstRotor:
     def with_values(self, **kw: Any) -> DmstRotor:
         """A copy with fields changed (``chord_m``, ``slices``, ``dynamic_stall``, ...)."""
         out = replace(self, **kw)
-        _check(out)
+        check_rotor(out)
         return out
 
     # ------------------------------------------------------------------ model
@@ -357,17 +344,18 @@ def _loop_rate(alpha_up: np.ndarray, alpha_dn: np.ndarray, omega: float,
     return rate[..., :n], rate[..., n:][..., ::-1]
 
 
-def dmst(rotor: DmstRotor | str | Path, tsr: Any = None) -> DmstResult:
+def dmst(rotor: DmstRotor, tsr: Any = None) -> DmstResult:
     """Solve the double-multiple streamtube model at the equatorial tip speed ratios ``tsr``
-    (default 1 to 10 by 0.25). ``rotor``: a :class:`DmstRotor`, or a VAWT case file or
-    bundled name (its [vawt] table with real dimensions, and [dmst]).
+    (default 1 to 10 by 0.25). ``rotor``: a :class:`DmstRotor` (:func:`bem_sheet.dmst` also
+    takes a VAWT case file or a bundled case's name).
 
     Returns the curve (x, cp, ct, cq, converged, unconverged_tubes, reynolds_clamped) and
     the per-disc table (tsr, slice, z_m, theta_deg, side, a, alpha_deg, W_m_s, Re, cl, cd,
     cn, ct, torque_Nm, converged, reynolds_clamped).
     """
     if not isinstance(rotor, DmstRotor):
-        rotor = load_dmst_case(rotor)
+        raise TypeError(f"dmst takes a DmstRotor, not {type(rotor).__name__}; bem_sheet.dmst "
+                        "also takes a case file or a bundled case's name")
     if tsr is None:
         tsr = np.round(np.arange(1.0, 10.001, 0.25), 10)
     x = np.atleast_1d(np.asarray(tsr, dtype=float))
@@ -472,10 +460,12 @@ def _tube_table(x, g, theta_up, theta_dn, a_up, a_dn, q_up, q_dn, tq_up, tq_dn, 
     return pd.concat(frames, ignore_index=True)
 
 
-# --------------------------------------------------------------------------- case files
+# --------------------------------------------------------------------------- checks
 
 
-def _check(rot: DmstRotor, source: str | None = None) -> None:
+def check_rotor(rot: DmstRotor, source: str | None = None) -> None:
+    """An InputError for the first of the rotor's values out of its range (``source``: the
+    case file it came from)."""
     if not (2 <= rot.streamtubes <= 1440 and rot.streamtubes % 2 == 0):
         raise InputError("must be an even whole number in [2, 1440] (azimuthal intervals "
                          "around the revolution: half upwind, half downwind)", source=source,
@@ -502,80 +492,5 @@ def _check(rot: DmstRotor, source: str | None = None) -> None:
                          value=rot.rotor_speed_rpm)
 
 
-def load_dmst_case(path: str | Path) -> DmstRotor:
-    """Read a VAWT case file for the streamtube model: the [vawt] table with real
-    dimensions (see templates/README.md) and the optional [dmst] table."""
-    p = resolve_case_path(path)
-    return dmst_from_dict(read_toml(p), source=p)
-
-
-def dmst_from_dict(data: dict[str, Any], source: str | Path | None = None) -> DmstRotor:
-    src = str(source) if source is not None else "case"
-    only_keys(data, ("title", "vawt", "dmst"), src, "")
-    v = table(data, "vawt", src)
-    only_keys(v, (*VAWT_KEYS, *DIMENSION_KEYS), src, "vawt")
-    d = table(data, "dmst", src, required=False)
-    only_keys(d, DMST_KEYS, src, "dmst")
-    shape = choice(v.get("shape", "darrieus"), src, "vawt.shape", SHAPES)
-    for key in ("blades", "equatorial_radius_m", "rotor_speed_rpm", "airfoil"):
-        if key not in v:
-            raise InputError("the streamtube model needs it (real dimensions and an airfoil "
-                             "table)", source=src, key=f"vawt.{key}")
-    blades = integer(v["blades"], src, "vawt.blades", low=1, high=6)
-    R = number(v["equatorial_radius_m"], src, "vawt.equatorial_radius_m", low=0.0, low_open=True)
-    if ("chord_m" in v) == ("chord_ratio" in v) and "chord_m" in v:
-        raise InputError("give chord_m or chord_ratio, not both", source=src, key="vawt.chord_m",
-                         show_value=False)
-    if "chord_m" in v:
-        chord = number(v["chord_m"], src, "vawt.chord_m", low=0.0, low_open=True)
-    elif "chord_ratio" in v:
-        chord = number(v["chord_ratio"], src, "vawt.chord_ratio", low=0.0, low_open=True) * R
-    else:
-        raise InputError("missing key: give chord_m or chord_ratio", source=src,
-                         key="vawt.chord_m")
-    rpm = number(v["rotor_speed_rpm"], src, "vawt.rotor_speed_rpm", low=0.0, low_open=True)
-    rho = number(v.get("air_density_kg_m3", 1.225), src, "vawt.air_density_kg_m3", low=0.0,
-                 low_open=True)
-    nu = number(v.get("kinematic_viscosity_m2_s", DEFAULT_KINEMATIC_VISCOSITY), src,
-                "vawt.kinematic_viscosity_m2_s", low=0.0, low_open=True)
-    spec = v["airfoil"]
-    if not isinstance(spec, str) or not spec:
-        raise InputError("must be an airfoil table name or file (text)", source=src,
-                         key="vawt.airfoil", value=spec)
-    base = Path(source).parent if isinstance(source, Path) else None
-    try:
-        polars = load_reynolds_polars(resolve_airfoil_path(spec, base))
-    except InputError as exc:
-        raise InputError(str(exc), source=src, key="vawt.airfoil", show_value=False) from None
-    if shape == "straight":
-        h = number(v.get("height_ratio", 1.0), src, "vawt.height_ratio", low=0.0, low_open=True)
-        phi_m, gam = 0.0, 0.0
-    else:
-        beans = DarrieusRotor.from_planform(
-            blades, chord / R, number(v.get("phi_m_deg", 90.0), src, "vawt.phi_m_deg"),
-            height_ratio=v.get("height_ratio"), gamma=v.get("gamma"),
-            lift_slope_per_rad=6.0, drag_coefficient=0.0, source=src)
-        h, phi_m, gam = beans.height_ratio, math.degrees(beans.phi_m), beans.gamma
-    rot = DmstRotor(
-        blades=blades, radius_m=R, chord_m=chord, height_ratio=h, rotor_speed_rpm=rpm,
-        polars=polars, shape=shape, phi_m_deg=phi_m, gamma=gam, air_density_kg_m3=rho,
-        kinematic_viscosity_m2_s=nu,
-        slices=integer(d.get("slices", DEFAULT_SLICES), src, "dmst.slices", low=1, high=500),
-        streamtubes=integer(d.get("streamtubes", DEFAULT_STREAMTUBES), src, "dmst.streamtubes",
-                            low=2, high=1440),
-        dynamic_stall=choice(d.get("dynamic_stall", "none"), src, "dmst.dynamic_stall",
-                             DYNAMIC_STALL),
-        high_induction=choice(d.get("high_induction", "glauert"), src, "dmst.high_induction",
-                              HIGH_INDUCTION),
-        reynolds_clamp=boolean(d.get("reynolds_clamp", True), src, "dmst.reynolds_clamp"),
-        thickness_ratio=polars.thickness, title=str(data.get("title", "")))
-    if rot.dynamic_stall == "gormont-berg" and polars.thickness is None:
-        raise InputError("Gormont's model needs the airfoil's thickness ratio (a 'Thickness "
-                         "to Chord Ratio' line in the table)", source=src,
-                         key="dmst.dynamic_stall", value=rot.dynamic_stall)
-    _check(rot, src)
-    return rot
-
-
-__all__ = ["DmstResult", "DmstRotor", "dmst", "dmst_from_dict", "load_dmst_case",
-           "momentum_thrust", "gamma_from_height"]
+__all__ = ["DmstResult", "DmstRotor", "check_rotor", "dmst", "momentum_thrust",
+           "gamma_from_height"]

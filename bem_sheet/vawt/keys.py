@@ -1,7 +1,6 @@
-"""The keys of a VAWT case file, shared by Beans' model (:mod:`.beans`) and the streamtube
-model (:mod:`.dmst`), which both read the same file and accept each other's keys. This
-module imports nothing of the package, so both import it and neither imports the other's
-case reader (no import cycle; :mod:`.dmst` imports :mod:`.beans` for the planform)."""
+"""The keys of a VAWT case file, shared by the readers of Beans' model and of the
+streamtube model (:mod:`bem_sheet.inputs.vawt_case`), which both read the same file and
+accept each other's keys. This module imports nothing of the package."""
 
 #: The [vawt] keys of Beans' closed-form model (see templates/README.md).
 VAWT_KEYS = ("blades", "chord_ratio", "phi_m_deg", "height_ratio", "gamma", "lift_slope_per_rad",

@@ -30,7 +30,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
-from .workspace import WorkViews
 
 NOMINAL_NAME = "nominal"
 
@@ -341,6 +340,24 @@ class ReynoldsPolars:
 
 # --------------------------------------------------------------------------- many airfoils
 
+#: The lookup's work arrays that are not floats: name -> dtype (the solver's work arrays,
+#: :data:`bem_sheet.hawt.workspace.WORK_ARRAYS`, give them the same types).
+LOOKUP_DTYPES: dict[str, type] = {"af_bucket": np.intp, "af_row": np.intp, "af_up": bool}
+
+
+class LookupArrays(dict):
+    """Name -> a new work array of length ``m`` (dtype :data:`LOOKUP_DTYPES`, else float)
+    on every lookup: the temporaries of :meth:`AirfoilSet.keyed_coefficients` when the
+    caller keeps none (the same arrays as ``WorkViews(None, m)`` of the solver's workspace)."""
+
+    def __init__(self, m: int) -> None:
+        super().__init__()
+        self.size = m
+
+    def __missing__(self, name: str) -> np.ndarray:
+        return np.empty(self.size, LOOKUP_DTYPES.get(name, float))
+
+
 
 class AirfoilSet:
     """Several airfoils evaluated in one vectorized call.
@@ -427,12 +444,13 @@ class AirfoilSet:
         """(CL, CD) when :attr:`keyed`, with ``offsets`` = :meth:`key_offsets` and ``bases``
         = :meth:`bucket_bases` of the elements' airfoil index (the solver computes them once
         per problem). ``scratch`` (name -> work array of alpha's length, a
-        workspace.WorkViews) supplies the temporaries and the results when given; the caller
-        then holds ``np.errstate(invalid="ignore")`` (nan angles)."""
+        :class:`bem_sheet.hawt.workspace.WorkViews`) supplies the temporaries and the results
+        when given, the caller then holding ``np.errstate(invalid="ignore")`` (nan angles);
+        without it they are new arrays (:class:`LookupArrays`)."""
         if scratch is None:
             with np.errstate(invalid="ignore"):
                 return self.keyed_coefficients(alpha_deg, offsets, bases,
-                                               WorkViews(None, alpha_deg.size))
+                                               LookupArrays(alpha_deg.size))
         w = scratch
         if alpha_deg.size and -180.0 <= alpha_deg.min() and alpha_deg.max() < 180.0:
             wrapped = alpha_deg  # wrap_deg would return the same numbers
@@ -457,7 +475,7 @@ class AirfoilSet:
                 scratch: Mapping[str, np.ndarray] | None = None) -> np.ndarray:
         """The table row of each key: numpy.searchsorted(keys, key, "right") - 1 clipped to
         [0, n - 2], found through the bucket index (:meth:`_build_buckets`)."""
-        w = scratch if scratch is not None else WorkViews(None, key.size)
+        w = scratch if scratch is not None else LookupArrays(key.size)
         b = w["af_bucket"]
         x = w["af_x"]
         np.add(wrapped, 180.0, out=x)

@@ -1,21 +1,21 @@
-"""Case files (TOML) and the validators every case reader shares (HAWT and VAWT).
+"""Case files (TOML): where a case file is (a path or a bundled template's name), its one
+parse, and the checks of its tables' structure that every case reader shares (HAWT and
+VAWT). The checks of single values (a number in a range, a switch) are
+:mod:`bem_sheet.model.values`.
 
-Each validator raises :class:`~bem_sheet.errors.InputError` naming the file, the key,
+Each check raises :class:`~bem_sheet.errors.InputError` naming the file, the key,
 the value and what is allowed.
 """
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from .errors import InputError, format_range
+from ..errors import InputError
+from ..resources import templates_dir
 from .fileio import read_text
-from .inputs.limits import load_toml
-from .resources import templates_dir
+from .limits import load_toml
 
 # --------------------------------------------------------------------------- files
 
@@ -44,6 +44,7 @@ def read_toml(path: Path) -> dict[str, Any]:
 
 
 def table(data: dict[str, Any], name: str, src: str, required: bool = True) -> dict[str, Any]:
+    """The table ``[name]`` of parsed case ``data`` (``{}`` when absent and not required)."""
     if name not in data:
         if required:
             raise InputError(f"missing table [{name}]", source=src, key=name)
@@ -55,12 +56,14 @@ def table(data: dict[str, Any], name: str, src: str, required: bool = True) -> d
 
 
 def required(t: dict[str, Any], key: str, src: str, table: str) -> Any:
+    """``t[key]``, or an InputError naming ``table.key`` when it is missing."""
     if key not in t:
         raise InputError("missing key", source=src, key=f"{table}.{key}")
     return t[key]
 
 
 def only_keys(t: dict[str, Any], allowed: tuple[str, ...], src: str, table: str) -> None:
+    """An InputError for the first key of ``t`` not in ``allowed``."""
     for key in t:
         if key not in allowed:
             full = f"{table}.{key}" if table else key
@@ -68,43 +71,4 @@ def only_keys(t: dict[str, Any], allowed: tuple[str, ...], src: str, table: str)
                              key=full, show_value=False)
 
 
-def number(v: Any, src: Any, key: str, *, low: float | None = None, high: float | None = None,
-            low_open: bool = False, high_open: bool = False) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-        raise InputError(f"must be {format_range(low, high, low_open=low_open, high_open=high_open)}",
-                         source=src, key=key, value=v)
-    x = float(v)
-    ok = math.isfinite(x)
-    if ok and low is not None:
-        ok = x > low if low_open else x >= low
-    if ok and high is not None:
-        ok = x < high if high_open else x <= high
-    if not ok:
-        raise InputError(f"must be {format_range(low, high, low_open=low_open, high_open=high_open)}",
-                         source=src, key=key, value=v)
-    return x
-
-
-def integer(v: Any, src: Any, key: str, *, low: int, high: int) -> int:
-    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not (low <= v <= high):
-        raise InputError(f"must be a whole number in [{low}, {high}]", source=src, key=key, value=v)
-    return int(v)
-
-
-def boolean(v: Any, src: str, key: str) -> bool:
-    if not isinstance(v, (bool, np.bool_)):
-        raise InputError("must be true or false", source=src, key=key, value=v)
-    return bool(v)
-
-
-def choice(v: Any, src: str, key: str, allowed: tuple[str, ...]) -> str:
-    if v not in allowed:
-        raise InputError(f"must be one of: {', '.join(allowed)}", source=src, key=key, value=v)
-    return str(v)
-
-
-def text(v: Any, src: str, key: str) -> str:
-    """A text string (e.g. a title)."""
-    if not isinstance(v, str):
-        raise InputError("must be a text string", source=src, key=key, value=v)
-    return v
+__all__ = ["bundled_cases", "only_keys", "read_toml", "required", "resolve_case_path", "table"]
