@@ -1,0 +1,111 @@
+"""The architecture of docs/architecture.md, checked on the source: no module imports a
+private (``_name``) name from another module of bem_sheet, and the model's tables of names
+are the keys of the physics' tables. (The layers themselves are import-linter's contracts in
+pyproject.toml, run by .ci/run.)"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parents[1] / "bem_sheet"
+
+#: Known private imports across modules in files of other owners at the time of the layer
+#: split (session 12), as (importing module, imported module, name). The lead empties this
+#: list at merge; a new private import fails the test.
+ALLOWED: set[tuple[str, str, str]] = {
+    ("bem_sheet.cli", "bem_sheet.hawt.optimize", "_airfoil_specs"),
+    ("bem_sheet.course.fastsave", "bem_sheet.sheets.cells", "_sheet_paths"),
+    ("bem_sheet.course.grading", "bem_sheet.course.assignment", "_write_frame"),
+    ("bem_sheet.hawt.api", "bem_sheet.hawt.kernel", "_aero"),
+    ("bem_sheet.hawt.jet", "bem_sheet.hawt.dual", "_BOOL"),
+    ("bem_sheet.hawt.jet", "bem_sheet.hawt.dual", "_RULES"),
+    ("bem_sheet.hawt.solvers", "bem_sheet.hawt.kernel", "_aero"),
+    ("bem_sheet.report.catalog", "bem_sheet.report.document", "_finish"),
+    ("bem_sheet.report.measured_hawt", "bem_sheet.report.document", "_finish"),
+    ("bem_sheet.report.rotor_optimisation", "bem_sheet.report.document", "_finish"),
+    ("bem_sheet.sheets.airfoil", "bem_sheet.sheets.charts", "_col"),
+    ("bem_sheet.sheets.airfoil", "bem_sheet.sheets.charts", "_scatter"),
+    ("bem_sheet.sheets.beans", "bem_sheet.sheets.charts", "_scatter"),
+    ("bem_sheet.sheets.bem", "bem_sheet.sheets.charts", "_col"),
+    ("bem_sheet.sheets.design", "bem_sheet.sheets.charts", "_col"),
+    ("bem_sheet.sheets.design", "bem_sheet.sheets.charts", "_scatter"),
+    ("bem_sheet.sheets.dmst", "bem_sheet.sheets.charts", "_col"),
+    ("bem_sheet.sheets.iteration", "bem_sheet.sheets.bem", "_lookup_values"),
+    ("bem_sheet.sheets.iteration", "bem_sheet.sheets.charts", "_col"),
+    ("bem_sheet.sheets.jacobian", "bem_sheet.sheets.bem", "_lookup_values"),
+    ("bem_sheet.sheets.jacobian", "bem_sheet.sheets.charts", "_col"),
+    ("bem_sheet.sheets.power", "bem_sheet.sheets.charts", "_col"),
+    ("bem_sheet.sheets.power", "bem_sheet.sheets.charts", "_scatter"),
+    ("bem_sheet.sheets.sweep", "bem_sheet.sheets.charts", "_scatter"),
+    ("bem_sheet.sheets.workbook", "bem_sheet.sheets.template", "_fill_template"),
+    ("bem_sheet.sheets.workbook", "bem_sheet.sheets.template", "_open_template"),
+}
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def imported_module(node: ast.ImportFrom, importer: str, is_package: bool) -> str:
+    """The absolute name of the module ``from ... import`` reads from."""
+    if node.level == 0:
+        return node.module or ""
+    base = importer.split(".") if is_package else importer.split(".")[:-1]
+    base = base[:len(base) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
+def private_imports() -> set[tuple[str, str, str]]:
+    """(importing module, imported module, name) of every private name imported across
+    modules of bem_sheet (``from bem_sheet.x import _y`` or its relative form)."""
+    found = set()
+    for path in sorted(PACKAGE.rglob("*.py")):
+        importer = module_name(path)
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if not isinstance(node, ast.ImportFrom):
+                continue
+            source = imported_module(node, importer, path.name == "__init__.py")
+            if not source.startswith("bem_sheet") or source == importer:
+                continue
+            for alias in node.names:
+                name = alias.name
+                if name.startswith("_") and not (name.startswith("__") and name.endswith("__")):
+                    found.add((importer, source, name))
+    return found
+
+
+def test_the_scan_sees_a_private_import():
+    """The checker itself: a relative and an absolute private import are both found."""
+    tree = ast.parse("from .charts import _col\nfrom bem_sheet.hawt.kernel import _aero\n")
+    nodes = [n for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
+    assert imported_module(nodes[0], "bem_sheet.sheets.power", False) == "bem_sheet.sheets.charts"
+    assert imported_module(nodes[1], "bem_sheet.cli", False) == "bem_sheet.hawt.kernel"
+    assert imported_module(nodes[0], "bem_sheet.sheets", True) == "bem_sheet.sheets.charts"
+
+
+def test_no_module_imports_a_private_name_of_another():
+    found = private_imports()
+    assert not ALLOWED - found, f"fixed, remove from ALLOWED: {sorted(ALLOWED - found)}"
+    new = sorted(found - ALLOWED)
+    assert not new, "private names imported across modules (make them public): " + ", ".join(
+        f"{a} imports {c} from {b}" for a, b, c in new)
+
+
+def test_the_model_names_the_physics_models():
+    """The model's tables of names are the keys of the physics' tables (one definition)."""
+    from bem_sheet.hawt import corrections, stall_delay
+    from bem_sheet.model import case
+
+    assert tuple(corrections.HIGH_INDUCTION) == case.HIGH_INDUCTION
+    assert stall_delay.MODELS == case.STALL_DELAY
+
+
+def test_the_top_level_namespace_is_the_public_api():
+    import bem_sheet
+
+    shown = set(dir(bem_sheet))
+    assert not shown & {"Any", "TYPE_CHECKING", "annotations", "importlib"}
+    assert set(bem_sheet.__all__) <= shown
+    assert all(not n.startswith("_") for n in shown - {"__version__"})
