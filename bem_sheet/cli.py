@@ -327,7 +327,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         text = frame_to_csv(result.table2)
     else:
         t2 = result.table2[["section", "r_m", "a", "a_prime", "phi_deg", "alpha_deg",
-                            "v_rel_m_s", "cl", "cd", "cn", "ct", "F", "a_new", "error",
+                            "v_rel_m_s", "cl", "cd", "cn", "c_inplane", "F", "a_new", "error",
                             "thrust_N", "torque_Nm", "converged"]]
         text = "\n".join([
             result.case.title or "(untitled case)",

@@ -9,7 +9,9 @@ take a case file or a bundled case's name too.
 
 from __future__ import annotations
 
+import html
 import math
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -91,13 +93,90 @@ def run_solver(case: Case, problem: ElementProblem, *, keep_history: bool = Fals
     return sol
 
 
+#: Table 2's in-plane force coefficient C_T = C_L sin(phi) - C_D cos(phi) (Swift eq. 5.7),
+#: distinct from the rotor's thrust coefficient ``ct`` of Table 3 (eq. 5.16).
+IN_PLANE_COLUMN = "c_inplane"
+#: Its old name, kept working (with a DeprecationWarning) for one minor version.
+DEPRECATED_IN_PLANE_COLUMN = "ct"
+
+
+def _warn_in_plane_name() -> None:
+    warnings.warn(f"Table 2's column {DEPRECATED_IN_PLANE_COLUMN!r} (the in-plane coefficient, "
+                  f"eq. 5.7) is now {IN_PLANE_COLUMN!r}; {DEPRECATED_IN_PLANE_COLUMN!r} is "
+                  "Table 3's thrust coefficient (eq. 5.16). The old name goes in the next minor "
+                  "version", DeprecationWarning, stacklevel=3)  # the caller of t2["ct"]
+
+
+class Table2Row(pd.Series):
+    """A row of :class:`Table2Frame` (``iterrows``, ``iloc[i]``): ``row.ct`` and ``row["ct"]``
+    still read ``c_inplane``, with a DeprecationWarning (one minor version)."""
+
+    @property
+    def _constructor(self) -> type[pd.Series]:
+        return pd.Series
+
+    def _aliased(self) -> bool:
+        index = self.index
+        return DEPRECATED_IN_PLANE_COLUMN not in index and IN_PLANE_COLUMN in index
+
+    def __getitem__(self, key: Any) -> Any:
+        if isinstance(key, str) and key == DEPRECATED_IN_PLANE_COLUMN and self._aliased():
+            _warn_in_plane_name()
+            return super().__getitem__(IN_PLANE_COLUMN)
+        return super().__getitem__(key)
+
+    def __getattr__(self, name: str) -> Any:
+        if name == DEPRECATED_IN_PLANE_COLUMN and self._aliased():
+            _warn_in_plane_name()
+            return super().__getitem__(IN_PLANE_COLUMN)
+        return super().__getattr__(name)
+
+
+class Table2Frame(pd.DataFrame):
+    """Swift's Table 2 (one row per blade section): a DataFrame whose deprecated column name
+    ``ct`` still reads the in-plane coefficient ``c_inplane`` (eq. 5.7), with a
+    DeprecationWarning, for one minor version (``t2["ct"]``, ``t2.ct``, ``t2[[..., "ct"]]``
+    and the rows' ``row.ct``)."""
+
+    @property
+    def _constructor(self) -> type[Table2Frame]:
+        return Table2Frame
+
+    @property
+    def _constructor_sliced(self) -> type[pd.Series]:
+        return Table2Row
+
+    def _aliased(self) -> bool:
+        cols = self.columns
+        return DEPRECATED_IN_PLANE_COLUMN not in cols and IN_PLANE_COLUMN in cols
+
+    def __getitem__(self, key: Any) -> Any:
+        if isinstance(key, str) and key == DEPRECATED_IN_PLANE_COLUMN and self._aliased():
+            _warn_in_plane_name()
+            return super().__getitem__(IN_PLANE_COLUMN).rename(DEPRECATED_IN_PLANE_COLUMN)
+        if isinstance(key, list) and DEPRECATED_IN_PLANE_COLUMN in key and self._aliased():
+            _warn_in_plane_name()
+            new = [IN_PLANE_COLUMN if k == DEPRECATED_IN_PLANE_COLUMN else k for k in key]
+            return super().__getitem__(new).rename(
+                columns={IN_PLANE_COLUMN: DEPRECATED_IN_PLANE_COLUMN})
+        return super().__getitem__(key)
+
+    def __getattr__(self, name: str) -> Any:
+        if name == DEPRECATED_IN_PLANE_COLUMN and self._aliased():
+            _warn_in_plane_name()
+            return super().__getitem__(IN_PLANE_COLUMN).rename(DEPRECATED_IN_PLANE_COLUMN)
+        return super().__getattr__(name)
+
+
 @dataclass(frozen=True, eq=False)
 class BemResult:
     """The solution of one operating point as Swift's three tables.
 
     table1: Swift's independent parameters (one row). table2: one row per blade
-    section. table3: thrust_N, torque_Nm, power_W, cp, ct, cq (one row).
-    ``warnings`` lists elements that did not converge or ran off a polar's table.
+    section (:class:`Table2Frame`). table3: thrust_N, torque_Nm, power_W, cp, ct, cq (one
+    row). ``warnings`` lists elements that did not converge or ran off a polar's table. Its
+    repr is a summary (power, thrust, CP, CT, converged, the case's title); in a notebook
+    a small table (``_repr_html_``).
     """
 
     case: Case
@@ -116,13 +195,45 @@ class BemResult:
         return bool(self.table2["converged"].all())
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"table1": {...}, "table2": [{...}, ...], "table3": {...}}`` (JSON-ready)."""
+        """``{"table1": {...}, "table2": [{...}, ...], "table3": {...}}`` (JSON-ready). Table
+        2's records carry the in-plane coefficient as ``c_inplane`` and, for one minor
+        version, under its old key ``ct`` too."""
+        rows = []
+        for row in _records(self.table2):
+            out = {}
+            for k, v in row.items():
+                out[k] = v
+                if k == IN_PLANE_COLUMN:
+                    out[DEPRECATED_IN_PLANE_COLUMN] = v
+            rows.append(out)
         return {
             "table1": _records(self.table1)[0],
-            "table2": _records(self.table2),
+            "table2": rows,
             "table3": _records(self.table3)[0],
             "warnings": list(self.warnings),
         }
+
+    def summary(self) -> dict[str, Any]:
+        """Title, power (W), thrust (N), CP, CT (Swift eqs 5.14-5.16) and converged."""
+        t3 = self.table3.iloc[0]
+        return {"title": self.case.title, "power_W": float(t3["power_W"]),
+                "thrust_N": float(t3["thrust_N"]), "cp": float(t3["cp"]),
+                "ct": float(t3["ct"]), "converged": self.converged}
+
+    def __repr__(self) -> str:
+        s = self.summary()
+        return (f"BemResult({s['title']!r}: power {s['power_W']:.6g} W, thrust "
+                f"{s['thrust_N']:.6g} N, CP {s['cp']:.4f}, CT {s['ct']:.4f}, converged "
+                f"{s['converged']})")
+
+    def _repr_html_(self) -> str:
+        s = self.summary()
+        rows = [("power", f"{s['power_W']:.6g} W"), ("thrust", f"{s['thrust_N']:.6g} N"),
+                ("CP", f"{s['cp']:.4f}"), ("CT", f"{s['ct']:.4f}"),
+                ("converged", str(s["converged"]))]
+        body = "".join(f"<tr><th>{k}</th><td>{v}</td></tr>" for k, v in rows)
+        return (f"<table><caption>BemResult: {html.escape(s['title'] or '(untitled case)')}"
+                f"</caption>{body}</table>")
 
 
 def _records(df: pd.DataFrame) -> list[dict[str, Any]]:
@@ -186,7 +297,8 @@ def solve(case: Case, derivatives: bool = False, **overrides: Any) -> BemResult:
     BemResult
         ``table2`` columns (units in the names): section, r_m, dr_m, chord_m, twist_deg,
         airfoil, a, a_prime, local_solidity, local_tsr, phi_deg (eq. 5.3/7.1.a),
-        v_rel_m_s (5.4), alpha_deg (5.5), cl, cd, cn (5.6), ct (in-plane, 5.7), F, F_tip,
+        v_rel_m_s (5.4), alpha_deg (5.5), cl, cd, cn (5.6), c_inplane (in-plane, 5.7; its
+        old name ``ct`` still reads it, deprecated), F, F_tip,
         F_hub, a_new (5.8), a_prime_new (7.1), error (5.9), thrust_per_span_N_m,
         torque_per_span_Nm_m, thrust_N (5.10), torque_Nm (5.11), iterations, residual,
         converged, alpha_in_table. ``table3``: thrust_N (5.12), torque_Nm (5.13),
@@ -240,7 +352,7 @@ def result_from_solution(case: Case, problem: ElementProblem,
             columns["azimuth_deg"] = np.repeat(np.degrees(sector_azimuths(n_sec)), b.sections)
         columns.update({"cone_deg": tile(np.degrees(g["cone"])), "z_az_m": tile(g["z_az"]),
                         "vx_m_s": problem.vx, "vy_m_s": problem.vy})
-    t2 = pd.DataFrame({
+    t2 = Table2Frame({
         **columns,
         "a": s.a,
         "a_prime": s.a_prime,
@@ -252,7 +364,7 @@ def result_from_solution(case: Case, problem: ElementProblem,
         "cl": s.cl,
         "cd": s.cd,
         "cn": s.cn,
-        "ct": s.ct,
+        IN_PLANE_COLUMN: s.ct,
         "F": s.F,
         "F_tip": s.F_tip,
         "F_hub": s.F_hub,
