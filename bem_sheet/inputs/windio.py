@@ -151,7 +151,23 @@ def _series(d: Any, keys: str, path: Path, label: str | None = None, *, unit_gri
 
 
 def read_windio(path: Path, *, polar_rule: str = "thickness") -> tuple[Deck, str]:
-    """Read a windIO turbine file into the parts of a case (and its title)."""
+    """Read a windIO turbine file (v1 or v2) into the parts of a case and its title.
+
+    Parameters
+    ----------
+    path:
+        The windIO turbine YAML.
+    polar_rule:
+        How the stations get their polars (:data:`POLAR_RULES`): blended by relative
+        thickness, or the nearest / the inboard named airfoil.
+
+    Returns
+    -------
+    (Deck, str)
+        The rotor (radii in m, precone and tilt in deg), the blade's stations, the model
+        switches and the operating point (WINDIO_WIND_SPEED_M_S at the file's control TSR);
+        and the file's name.
+    """
     path = Path(path)
     if polar_rule not in POLAR_RULES:
         raise InputError(f"must be one of: {', '.join(POLAR_RULES)}", key="blade.polar_rule",
@@ -167,7 +183,6 @@ def read_windio(path: Path, *, polar_rule: str = "thickness") -> tuple[Deck, str
         raise InputError(f"missing the blade's {shape_key} (windIO v{2 if v2 else 1})",
                          source=path, key=f"components.blade.{shape_key}")
     where = f"components.blade.{shape_key}"
-    angle = (lambda x: np.asarray(x, float)) if v2 else np.degrees
 
     blades = _get(d, "assembly.number_of_blades", path)
     if isinstance(blades, bool) or not isinstance(blades, int) or not 1 <= blades <= 20:
@@ -178,13 +193,64 @@ def read_windio(path: Path, *, polar_rule: str = "thickness") -> tuple[Deck, str
         raise InputError("must be a number >= 0 (m)", source=path, key="components.hub.diameter",
                          value=diameter)
     hub = 0.5 * diameter
+    cone, tilt = _cone_and_tilt(d, path, v2)
+    st = _stations(shape, blade, path, where, v2, hub)
+    inside = st["inside"]
+    polars = _airfoil_polars(d, path, v2)
+    pos, names = _airfoil_positions(shape, path, where, v2, polars)
+    if polar_rule == "thickness":
+        station_polars = _by_thickness(st["grid"][inside], pos, names, d, polars, path)
+    else:
+        station_polars = [_assign(s, pos, names, polars, polar_rule) for s in st["grid"][inside]]
+
+    rho = _get(d, "environment.air_density", path, default=1.225, kind=float)
+    if not rho > 0:
+        raise InputError("must be a number > 0 (kg/m^3)", source=path,
+                         key="environment.air_density", value=rho)
+    tsr = _get(d, "control.torque.tsr", path, default=WINDIO_DEFAULT_TSR, kind=float)
+    if not 0 < tsr <= MAX_WINDIO_TSR:
+        raise InputError(f"must be a number in (0, {MAX_WINDIO_TSR:g}]", source=path,
+                         key="control.torque.tsr", value=tsr)
+    tip = st["tip"]
+    rotor = {"blades": blades, "tip_radius_m": tip, "hub_radius_m": hub, "precone_deg": cone,
+             "tilt_deg": tilt}
+    hub_height = _get(d, "assembly.hub_height", path, default=None, kind=float)
+    if hub_height is not None and not hub_height > 0:
+        raise InputError("must be a number > 0 (m)", source=path, key="assembly.hub_height",
+                         value=hub_height)
+    if hub_height is not None:
+        rotor["hub_height_m"] = hub_height
+    axis = st["axis"]
+    parts = {
+        "r_m": st["r"][inside], "chord_m": st["chord"][inside], "twist_deg": st["twist"][inside],
+        "prebend_m": axis["x"][inside], "presweep_m": axis["y"][inside],
+        "prebend_tip_m": float(axis["x"][-1]), "presweep_tip_m": float(axis["y"][-1]),
+        "polars": station_polars, "source": str(path),
+        "origin": _origin(path, where, np.flatnonzero(inside)),
+    }
+    model = {"tip_loss": True, "hub_loss": hub > 0, "tangential_induction": True,
+             "high_induction": "buhl", "post_stall": "none", "integration": "trapezoid"}
+    operating = {"air_density_kg_m3": rho, "wind_speed_m_s": WINDIO_WIND_SPEED_M_S,
+                 "omega_rad_s": tsr * WINDIO_WIND_SPEED_M_S / tip}
+    notes = [f"{path.name}: windIO v{2 if v2 else 1}; polars assigned along the span by the "
+             f"'{polar_rule}' rule"]
+    title = str(d.get("name", path.stem))
+    return Deck(rotor, parts, model, operating, notes), title
+
+
+def _angle_deg(v2: bool, x: Any) -> Any:
+    """A windIO angle in deg: v2 writes degrees, v1 radians."""
+    return np.asarray(x, float) if v2 else np.degrees(x)
+
+
+def _cone_and_tilt(d: Any, path: Path, v2: bool) -> tuple[float, float]:
+    """The hub's cone angle and the shaft's uptilt (deg), each within +-45 deg."""
     unit = "deg" if v2 else "rad"
     limit = 45.0 if v2 else math.radians(45.0)
     cone_raw = _get(d, "components.hub.cone_angle", path, default=0.0, kind=float)
     if not abs(cone_raw) <= limit:
         raise InputError(f"must be in [-{limit:.6g}, {limit:.6g}] {unit} (+-45 deg)",
                          source=path, key="components.hub.cone_angle", value=cone_raw)
-    cone = float(angle(cone_raw))
     tilt_key = "components.nacelle.drivetrain.uptilt"
     if v2:
         tilt_key = "components.drivetrain.outer_shape.uptilt"
@@ -198,11 +264,17 @@ def read_windio(path: Path, *, polar_rule: str = "thickness") -> tuple[Deck, str
             or not abs(tilt_raw) <= limit:
         raise InputError(f"must be a number in [-{limit:.6g}, {limit:.6g}] {unit} (+-45 deg)",
                          source=path, key=tilt_key, value=tilt_raw)
-    tilt = float(angle(float(tilt_raw)))
+    return float(_angle_deg(v2, cone_raw)), float(_angle_deg(v2, float(tilt_raw)))
 
+
+def _stations(shape: dict[str, Any], blade: dict[str, Any], path: Path, where: str, v2: bool,
+              hub: float) -> dict[str, Any]:
+    """The chord grid's stations: grid (fraction of the blade), chord (m), twist (deg), the
+    reference axis x, y, z (m) on the grid, r = hub + z (m), the tip radius (m) and the mask
+    of the stations strictly between root and tip."""
     grid, chord = _series(shape, "chord", path, f"{where}.chord", unit_grid=True)
     tg, tv = _series(shape, "twist", path, f"{where}.twist", unit_grid=True)
-    turn = 180.0 if v2 else math.pi
+    turn, unit = (180.0, "deg") if v2 else (math.pi, "rad")
     if np.any(np.abs(tv) > turn):
         j = int(np.flatnonzero(np.abs(tv) > turn)[0])
         raise InputError(f"the twist must be in [-{turn:.6g}, {turn:.6g}] {unit}", source=path,
@@ -214,7 +286,7 @@ def read_windio(path: Path, *, polar_rule: str = "thickness") -> tuple[Deck, str
     for c in ("x", "y", "z"):
         g, v = _series(ref, c, path, f"{where}.reference_axis.{c}", unit_grid=True)
         axis[c] = np.interp(grid, g, v)
-    twist = np.interp(grid, tg, angle(tv))
+    twist = np.interp(grid, tg, _angle_deg(v2, tv))
     r = hub + axis["z"]
     tip = float(hub + axis["z"][-1])
     if not tip > hub:
@@ -227,8 +299,14 @@ def read_windio(path: Path, *, polar_rule: str = "thickness") -> tuple[Deck, str
     if np.any(chord[inside] <= 0):
         raise InputError("chords must be > 0", source=path, key=f"{where}.chord",
                          value=float(chord[inside][chord[inside] <= 0][0]))
+    return {"grid": grid, "chord": chord, "twist": twist, "axis": axis, "r": r, "tip": tip,
+            "inside": inside}
 
-    polars = _airfoil_polars(d, path, v2)
+
+def _airfoil_positions(shape: dict[str, Any], path: Path, where: str, v2: bool,
+                       polars: dict[str, Any]) -> tuple[np.ndarray, list[str]]:
+    """The spanwise positions (fractions of the blade, not decreasing) of the named airfoils
+    and their names, each one of the file's ``polars``."""
     if v2:
         entries = _get(shape, "airfoils", path)
         if not isinstance(entries, list) or len(entries) < 1:
@@ -257,50 +335,10 @@ def read_windio(path: Path, *, polar_rule: str = "thickness") -> tuple[Deck, str
             raise InputError(f"names an airfoil not in the file's airfoils ({', '.join(polars)})",
                              source=path, key=f"{where}.airfoils", value=name)
     pos = np.array([float(s) for s, _ in positions])
-    names = [n for _, n in positions]
     if np.any(np.diff(pos) < 0):
         raise InputError("airfoil positions must not decrease", source=path,
                          key=f"{where}.airfoil_position", show_value=False)
-    if polar_rule == "thickness":
-        station_polars = _by_thickness(grid[inside], pos, names, d, polars, path)
-    else:
-        station_polars = [_assign(s, pos, names, polars, polar_rule) for s in grid[inside]]
-
-    rho = _get(d, "environment.air_density", path, default=1.225, kind=float)
-    if not rho > 0:
-        raise InputError("must be a number > 0 (kg/m^3)", source=path,
-                         key="environment.air_density", value=rho)
-    tsr = _get(d, "control.torque.tsr", path, default=WINDIO_DEFAULT_TSR, kind=float)
-    if not 0 < tsr <= MAX_WINDIO_TSR:
-        raise InputError(f"must be a number in (0, {MAX_WINDIO_TSR:g}]", source=path,
-                         key="control.torque.tsr", value=tsr)
-    rotor = {"blades": blades, "tip_radius_m": tip, "hub_radius_m": hub, "precone_deg": cone,
-             "tilt_deg": tilt}
-    hub_height = _get(d, "assembly.hub_height", path, default=None, kind=float)
-    if hub_height is not None and not hub_height > 0:
-        raise InputError("must be a number > 0 (m)", source=path, key="assembly.hub_height",
-                         value=hub_height)
-    if hub_height is not None:
-        rotor["hub_height_m"] = hub_height
-
-    def at_tip(y: np.ndarray) -> float:
-        return float(y[-1])
-
-    parts = {
-        "r_m": r[inside], "chord_m": chord[inside], "twist_deg": twist[inside],
-        "prebend_m": axis["x"][inside], "presweep_m": axis["y"][inside],
-        "prebend_tip_m": at_tip(axis["x"]), "presweep_tip_m": at_tip(axis["y"]),
-        "polars": station_polars, "source": str(path),
-        "origin": _origin(path, where, np.flatnonzero(inside)),
-    }
-    model = {"tip_loss": True, "hub_loss": hub > 0, "tangential_induction": True,
-             "high_induction": "buhl", "post_stall": "none", "integration": "trapezoid"}
-    operating = {"air_density_kg_m3": rho, "wind_speed_m_s": WINDIO_WIND_SPEED_M_S,
-                 "omega_rad_s": tsr * WINDIO_WIND_SPEED_M_S / tip}
-    notes = [f"{path.name}: windIO v{2 if v2 else 1}; polars assigned along the span by the "
-             f"'{polar_rule}' rule"]
-    title = str(d.get("name", path.stem))
-    return Deck(rotor, parts, model, operating, notes), title
+    return pos, [n for _, n in positions]
 
 
 def _origin(path: Path, where: str, chord_index: np.ndarray) -> Origin:
