@@ -10,12 +10,12 @@ import pandas as pd
 import pytest
 
 import bem_sheet
+from bem_sheet.api import cp_surface
 from bem_sheet.cli import main
 from bem_sheet.hawt.operation import (
     HOURS_PER_YEAR,
     REGION_3,
     aep,
-    cp_surface,
     optimal_tsr,
     power_curve,
     read_rosco,

@@ -44,8 +44,7 @@ from .solvers import ElementSolution, solve_bracket, solve_fixed_point
 #: Most operating points one sweep may ask for (tsr or wind speeds x pitch angles).
 MAX_SWEEP_POINTS = 1_000_000
 #: Most (operating point, element) pairs of one sweep, Cp surface or power curve: the work
-#: grows as their product (1000 stations x 191,000 points did not end in 120 s; 17 x 191,000,
-#: 3.2 M pairs, takes 23 s and 211 MB).
+#: and the memory grow as their product.
 MAX_ELEMENT_POINTS = 4_000_000
 
 
@@ -423,8 +422,8 @@ def point_loads(case: Case, wind_speed: np.ndarray, omega: np.ndarray, pitch_deg
     ``phi_out`` (same length), when given, receives the roots (rad).
 
     One vectorized solve over the (point, element) pairs, in chunks of about
-    :data:`CHUNK_ELEMENTS` elements (arrays that stay in the processor's cache: 12 % faster
-    on the 2500-point Cp surface than one chunk) or of 512 points when reporting progress.
+    :data:`CHUNK_ELEMENTS` elements (arrays that stay in the processor's cache) or of 512
+    points when reporting progress.
     The core of :func:`sweep` and of the power curve.
     """
     n_op = wind_speed.size

@@ -53,9 +53,7 @@ DU_SELIG_K = 1.6 / 0.1267
 DU_SELIG_SLOPE = 2.0 * math.pi
 #: Chaviaropoulos & Hansen (2000): a (c/r)^h cos^n(theta) (eq. 9.8), a = 2.2, h = 1.3, n = 4, the
 #: paper's constants as quoted with its citation in kegiljarhus/pyBEMT pull request #3 (the
-#: paper itself not read here: docs/theory.md section 9.4). Until this review h was 1 here: that
-#: made f_L 1.17 times the model's at c/r = 0.59 (the first S809 station of the Phase VI) and
-#: 1.8 times at c/r = 0.15.
+#: paper itself not read here: docs/theory.md section 9.4).
 CH_A = 2.2
 CH_H = 1.3
 CH_N = 4.0

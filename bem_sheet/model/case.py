@@ -29,7 +29,7 @@ from .values import boolean, choice, integer, number
 #: the table :data:`bem_sheet.hawt.corrections.HIGH_INDUCTION`, keyed by these names).
 HIGH_INDUCTION = ("none", "glauert", "buhl", "spera")
 POST_STALL = ("none", "viterna")
-ROOT_CHOICES = ("tightest", "ning")  # solvers.solve_bracket: which root where several
+ROOT_CHOICES = ("tightest", "ning")  # hawt.solvers.solve_bracket: which root where several
 #: Names of the stall-delay models (``[model] stall_delay``, docs/theory.md section 9; their
 #: equations are :mod:`bem_sheet.hawt.stall_delay`).
 STALL_DELAY = ("none", "snel", "du-selig", "chaviaropoulos-hansen")
@@ -145,7 +145,7 @@ class Model:
     max_iterations: int = 500
     tolerance: float = 1e-10
     sectors: int | None = None
-    stall_delay: str = "none"  # stall_delay.MODELS (docs/theory.md section 9)
+    stall_delay: str = "none"  # STALL_DELAY (docs/theory.md section 9)
     skew_correction: str = "none"  # none | pitt-peters (docs/theory.md section 9)
     skew_momentum: bool = False  # Glauert's momentum balance of a yawed rotor
     root_choice: str = "tightest"  # tightest | ning (solvers.solve_bracket, theory.md 9.8)
@@ -209,7 +209,9 @@ class Site:
 
 @dataclass(frozen=True, eq=False)
 class Case:
-    """A validated case: title, rotor, blade, operating point and model."""
+    """A validated case: title, rotor, blade, operating point and model (and the optional
+    controller, design and site). The readers of :mod:`bem_sheet.inputs` make one from a
+    file (``bem_sheet.load_case``); :meth:`with_overrides` makes a validated copy."""
 
     title: str
     rotor: Rotor
