@@ -18,7 +18,6 @@ import pandas as pd
 import pytest
 from scipy.optimize import brentq
 
-from bem_sheet import load_case
 from bem_sheet.errors import InputError
 from bem_sheet.hawt.api import point_loads, rotor_totals
 from bem_sheet.hawt.operation import (
@@ -30,6 +29,7 @@ from bem_sheet.hawt.operation import (
     power_curve,
     rated_wind_speed,
 )
+from bem_sheet.inputs.case import load_case
 
 MEAN_WINDS = (7.5, 10.0)
 

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import progress
-from ..fileio import frame_to_csv
+from ..inputs.fileio import frame_to_csv
 from .flags import pitch_range, tsr_range
 from .output import PROG, emit, print_warnings, warnings_of
 from .ranges import check_grid

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ..fileio import check_writable, frame_to_csv
+from ..inputs.fileio import check_writable, frame_to_csv
 from .output import PROG, emit, print_warnings, to_json, warnings_of
 
 

@@ -54,7 +54,7 @@ def add_model_flags(s: argparse.ArgumentParser) -> None:
 
 def tsr_range(text: str, flag: str = "--tsr") -> np.ndarray:
     """Tip speed ratios (-) of ``flag``: in (0, MAX_TIP_SPEED_RATIO]."""
-    from ..inputs.case import MAX_TIP_SPEED_RATIO
+    from ..model.case import MAX_TIP_SPEED_RATIO
 
     return parse_range(text, flag, low=0.0, high=MAX_TIP_SPEED_RATIO, low_open=True,
                        what="tip speed ratios")

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
-from ..fileio import check_writable
+from ..inputs.fileio import check_writable
 from .output import PROG, emit, print_warnings, warnings_of
 
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import progress
 from ..errors import InputError
-from ..fileio import atomic_write_text, check_writable, write_error
+from ..inputs.fileio import atomic_write_text, check_writable, write_error
 from .ranges import PROGRESS_MIN_POINTS
 
 PROG = "bem-sheet"

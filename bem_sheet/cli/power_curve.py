@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..fileio import frame_to_csv
+from ..inputs.fileio import frame_to_csv
 from .flags import add_model_flags, geometry_overrides
 from .output import finish_output, progress_bar, show_value, to_json, warnings_of
 from .ranges import check_rows, parse_range
@@ -18,7 +18,8 @@ def cmd_power_curve(args: argparse.Namespace) -> int:
     """Print the power curve under the case's [control] and, with a mean wind, the AEP.
     Returns the exit status (0)."""
     from ..hawt.operation import aep, power_curve
-    from ..inputs.case import MAX_WIND_SPEED_M_S, load_case
+    from ..inputs.case import load_case
+    from ..model.case import MAX_WIND_SPEED_M_S
 
     V = parse_range(args.wind, "--wind", low=0.0, high=MAX_WIND_SPEED_M_S,
                     what="wind speeds", unit="m/s") if args.wind else None

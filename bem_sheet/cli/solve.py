@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..fileio import frame_to_csv
+from ..inputs.fileio import frame_to_csv
 from .flags import SOLVER_HELP, add_geometry_flags, geometry_overrides
 from .output import finish_output, show_value, to_json, warnings_of
 
@@ -13,8 +13,7 @@ from .output import finish_output, show_value, to_json, warnings_of
 def cmd_solve(args: argparse.Namespace) -> int:
     """Solve one operating point and print Swift's three tables (table, CSV or JSON).
     Returns the exit status (0)."""
-    from ..hawt.api import solve
-    from ..inputs.case import load_case
+    from ..api import solve
 
     overrides: dict[str, Any] = {}
     if args.wind_speed is not None:
@@ -28,14 +27,14 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if args.solver is not None:
         overrides["solver"] = args.solver
     overrides.update(geometry_overrides(args))
-    result = solve(load_case(args.case), **overrides)
+    result = solve(args.case, **overrides)
     if args.format == "json":
         text = to_json({**result.to_dict(), "warnings": warnings_of(args, result.warnings)})
     elif args.format == "csv":
         text = frame_to_csv(result.table2)
     else:
         t2 = result.table2[["section", "r_m", "a", "a_prime", "phi_deg", "alpha_deg",
-                            "v_rel_m_s", "cl", "cd", "cn", "ct", "F", "a_new", "error",
+                            "v_rel_m_s", "cl", "cd", "cn", "c_inplane", "F", "a_new", "error",
                             "thrust_N", "torque_Nm", "converged"]]
         text = "\n".join([
             result.case.title or "(untitled case)",

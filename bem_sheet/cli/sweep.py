@@ -6,7 +6,7 @@ import argparse
 from typing import Any
 
 from ..errors import InputError
-from ..fileio import frame_to_csv
+from ..inputs.fileio import frame_to_csv
 from .flags import SOLVER_HELP, add_geometry_flags, geometry_overrides, pitch_range, tsr_range
 from .output import finish_output, progress_bar, to_json, warnings_of
 from .ranges import check_grid, check_rows, parse_range
@@ -16,7 +16,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     """Print Cp, Ct against tip speed ratio or wind speed (and pitch).
     Returns the exit status (0)."""
     from ..hawt.api import sweep
-    from ..inputs.case import MAX_WIND_SPEED_M_S, load_case
+    from ..inputs.case import load_case
+    from ..model.case import MAX_WIND_SPEED_M_S
 
     kwargs: dict[str, Any] = {}
     if (args.tsr is None) == (args.wind_speed is None):

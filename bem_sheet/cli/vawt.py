@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import progress
 from ..errors import InputError
-from ..fileio import frame_to_csv
+from ..inputs.fileio import frame_to_csv
 from .output import finish_output, to_json, warnings_of
 from .ranges import check_rows, parse_range
 
@@ -22,7 +22,7 @@ def cmd_vawt(args: argparse.Namespace) -> int:
     if args.detail:
         raise InputError("the per-streamtube table is the streamtube model's: add --model dmst",
                          key="--detail", show_value=False)
-    from ..vawt import load_vawt_case
+    from ..inputs.vawt_case import load_vawt_case
 
     x = parse_range(args.x, "--x", low=0.0, what="tip speed ratios") if args.x else None
     check_rows(args, x.size if x is not None else 0, "--x points")
@@ -63,7 +63,8 @@ def cmd_vawt(args: argparse.Namespace) -> int:
 
 def _vawt_dmst(args: argparse.Namespace) -> int:
     """``vawt --model dmst``: the double-multiple streamtube model's curve (and tubes)."""
-    from ..vawt.dmst import dmst, load_dmst_case
+    from ..inputs.vawt_case import load_dmst_case
+    from ..vawt.dmst import dmst
 
     if args.azimuth is not None:
         raise InputError("--azimuth is Beans' closed form; the streamtube model gives the "

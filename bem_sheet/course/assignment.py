@@ -34,11 +34,11 @@ import openpyxl
 import pandas as pd
 
 from .._version import __version__
-from ..casefile import integer, number
 from ..errors import BemSheetError, InputError, InternalError
-from ..fileio import atomic_path, write_csv
 from ..hawt.api import solve
 from ..inputs.case import Case, case_from_dict, load_case
+from ..inputs.fileio import atomic_path, write_csv
+from ..model.values import integer, number
 from ..sheets.cells import HEADER_FONT, NOTE_FONT, SheetWriter
 from ..sheets.workbook import build_workbook
 from .fastsave import save_frames

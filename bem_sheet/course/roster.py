@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..fileio import read_text
+from ..inputs.fileio import read_text
 from ..sheets.cells import clean_text
 
 #: Case keys a roster column or --vary may set (TOML key paths): their type.

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..inputs.case import Case
+from ..model.case import Case
 from . import element_chain, fastchain
 from .gradient_geometry import cached_geometry
 from .gradient_polar import NODE_TOL_DEG

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..model.airfoil import AirfoilSet
 from . import stall_delay as _stall_delay
-from .airfoil import AirfoilSet
 from .corrections import effective_k
 from .element import (
     HIGH_INDUCTION,
@@ -267,10 +267,6 @@ def element_quantities(phi: np.ndarray, p: ElementProblem, reuse: bool = False
             return _quantities_into(phi, p, WorkViews(None, phi.size))
     return _quantities_into(phi, p, thread_scratch().at(phi.size))
 
-
-#: The former private name of :func:`element_quantities`, until hawt/solvers.py and
-#: hawt/api.py import the public one (a seam the lead closes at merge).
-_aero = element_quantities
 
 
 def _loss_factors(s: np.ndarray, p: ElementProblem, w: WorkViews

@@ -9,7 +9,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..vawt.beans import DarrieusRotor, load_vawt_case
+from ..inputs.vawt_case import load_vawt_case
+from ..vawt.beans import DarrieusRotor
 from .document import Finding, Report, ReportFigure, bounded, finish_figure, new_figure
 
 

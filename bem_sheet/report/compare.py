@@ -15,7 +15,7 @@ import pandas as pd
 from ..api import sweep
 from ..errors import InputError
 from ..inputs.case import Case, load_case
-from ..inputs.validate import BETZ_LIMIT
+from ..model.constants import BETZ_LIMIT
 from .document import finish_figure, new_figure
 
 

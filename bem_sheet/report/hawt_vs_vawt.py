@@ -8,9 +8,9 @@ import pandas as pd
 
 from ..api import sweep
 from ..inputs.case import load_case
-from ..inputs.validate import BETZ_LIMIT
-from ..vawt.beans import load_vawt_case
-from ..vawt.dmst import dmst, load_dmst_case
+from ..inputs.vawt_case import load_dmst_case, load_vawt_case
+from ..model.constants import BETZ_LIMIT
+from ..vawt.dmst import dmst
 from .document import Finding, Report, ReportFigure, ReportTable, finish_figure, new_figure
 
 

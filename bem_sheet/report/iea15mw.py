@@ -10,7 +10,7 @@ import pandas as pd
 
 from ..api import power_curve, sweep
 from ..inputs.case import case_from_windio, load_case
-from ..inputs.validate import BETZ_LIMIT
+from ..model.constants import BETZ_LIMIT
 from ..resources import templates_dir
 from .document import Finding, Report, ReportFigure, ReportTable, bounded, finish_figure, new_figure
 

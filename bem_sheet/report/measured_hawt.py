@@ -20,9 +20,9 @@ import numpy as np
 import pandas as pd
 
 from ..api import power_curve, solve
-from ..hawt.airfoil import Polar
 from ..inputs.case import Case, load_case
 from ..inputs.polars import load_airfoil
+from ..model.airfoil import Polar
 from ..resources import templates_dir
 from .document import Finding, Report, ReportFigure, ReportTable, bounded, finish_figure, new_figure
 

@@ -7,7 +7,7 @@ import pandas as pd
 
 from ..api import solve, sweep
 from ..inputs.case import load_case
-from ..inputs.validate import BETZ_LIMIT
+from ..model.constants import BETZ_LIMIT
 from ..resources import templates_dir
 from .document import Finding, Report, ReportFigure, ReportTable, finish_figure, new_figure
 

@@ -9,7 +9,7 @@ import pandas as pd
 from ..api import design_rotor, sweep
 from ..hawt.design import METHODS, ideal_cp
 from ..inputs.case import load_case
-from ..inputs.validate import BETZ_LIMIT
+from ..model.constants import BETZ_LIMIT
 from .document import Finding, Report, ReportFigure, ReportTable, finish_figure, new_figure
 
 

@@ -10,7 +10,7 @@ import pandas as pd
 
 from ..api import fixed_point, solve
 from ..inputs.case import load_case
-from ..inputs.validate import BETZ_LIMIT
+from ..model.constants import BETZ_LIMIT
 from .compare import compare_spanwise
 from .document import Finding, Report, ReportFigure, ReportTable, bounded, finish_figure, new_figure
 

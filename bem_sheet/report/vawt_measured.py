@@ -8,9 +8,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ..inputs.vawt_case import load_dmst_case, load_vawt_case
 from ..resources import templates_dir
-from ..vawt.beans import DarrieusRotor, load_vawt_case
-from ..vawt.dmst import dmst, load_dmst_case
+from ..vawt.beans import DarrieusRotor
+from ..vawt.dmst import dmst
 from .document import Finding, Report, ReportFigure, ReportTable, finish_figure, new_figure
 
 

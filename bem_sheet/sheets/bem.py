@@ -31,7 +31,7 @@ from .bem_values import (
     stall_values,
 )
 from .cells import BLANK_FILL, HEADER_FONT, INPUT_FILL, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter
-from .charts import _col
+from .charts import column_letter
 from .design import COLUMN as DESIGN_COLUMN
 from .design import SHEET as DESIGN_SHEET
 
@@ -362,7 +362,7 @@ class BemSheet:
             cells += [j + 1 for j, it in enumerate(items) if j >= n_switches and it[3] is None]
             for col, allowed in zip(cells, choices + extra_choices, strict=True):
                 dv = DataValidation(type="list", formula1=allowed, allow_blank=False)
-                dv.add(f"{_col(col)}{row + 1}")
+                dv.add(f"{column_letter(col)}{row + 1}")
                 w.ws.add_data_validation(dv)
 
     # ------------------------------------------------------------------ formulas
@@ -556,9 +556,10 @@ class BemSheet:
         w, m, nm = self.w, self.m, self.nm
         r0 = self.last + 3
         w.text(r0 - 1, 1, "Table 3: Performance Parameters", HEADER_FONT)
-        dT = f"{_col(self.cols['dT'])}{self.first}:{_col(self.cols['dT'])}{self.last}"
-        dQ = f"{_col(self.cols['dQ'])}{self.first}:{_col(self.cols['dQ'])}{self.last}"
-        err = f"{_col(self.cols['error'])}{self.first}:{_col(self.cols['error'])}{self.last}"
+        dT = f"{column_letter(self.cols['dT'])}{self.first}:{column_letter(self.cols['dT'])}{self.last}"
+        dQ = f"{column_letter(self.cols['dQ'])}{self.first}:{column_letter(self.cols['dQ'])}{self.last}"
+        err = (f"{column_letter(self.cols['error'])}{self.first}:"
+               f"{column_letter(self.cols['error'])}{self.last}")
         st, op = m.state, m.case.operating
         t_span, q_span = self.loads_per_span()
         T = float(np.sum(t_span * m.weights))
@@ -568,7 +569,8 @@ class BemSheet:
         P, cp, ct = tot["power_W"], tot["cp"], tot["ct"]
         sse = float(np.sum(st.error ** 2) + (np.sum(st.error_prime ** 2) if m.refined else 0))
         if m.refined:
-            e2 = f"{_col(self.cols['error_p'])}{self.first}:{_col(self.cols['error_p'])}{self.last}"
+            e2 = (f"{column_letter(self.cols['error_p'])}{self.first}:"
+                  f"{column_letter(self.cols['error_p'])}{self.last}")
             sse_f = f"SUMSQ({err})+SUMSQ({e2})"
         else:
             sse_f = f"SUMSQ({err})"
@@ -591,7 +593,7 @@ class BemSheet:
             hc.alignment = WRAP
             if self.blank:
                 if name != "SSE":
-                    self._leave_blank(name, None, cell=f"{_col(j + 1)}{r0 + 1}")
+                    self._leave_blank(name, None, cell=f"{column_letter(j + 1)}{r0 + 1}")
                     self.blanked[-1] = (self.blanked[-1][0], label, None)
             else:
                 fmt = (st_.load(value) if j < 3 else st_.SCIENTIFIC if name == "SSE"

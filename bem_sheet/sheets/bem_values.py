@@ -17,12 +17,12 @@ import numpy as np
 
 from ..hawt import skew as skew_
 from ..hawt import stall_delay as sd
-from ..hawt.airfoil import Polar
 from ..hawt.api import solve
 from ..hawt.corrections import HIGH_INDUCTION, SKEW_MOMENTUM_STEPS
 from ..hawt.geometry import sector_azimuths
 from ..hawt.kernel import ElementProblem, ElementState
 from ..inputs.case import Case
+from ..model.airfoil import Polar
 
 
 @dataclass

@@ -46,9 +46,3 @@ def add_scatter_chart(ws: Any, title: str, x_title: str, y_title: str, x_col: in
         s.smooth = False
         chart.series.append(s)
     ws.add_chart(chart, anchor)
-
-
-# The old private names, for sheets/bem.py, design.py, jacobian.py and iteration.py (E2's
-# files) until the lead renames their calls at merge; then these two lines go.
-_col = column_letter
-_scatter = add_scatter_chart

@@ -18,7 +18,7 @@ from openpyxl.worksheet.datavalidation import DataValidation
 
 from ..hawt import element as el
 from ..hawt.design import design_rotor, glauert_optimum_a, ideal_cp
-from ..inputs.case import DESIGN_METHODS, Case
+from ..model.case import DESIGN_METHODS, Case
 from . import style
 from .cells import (
     BLANK_FILL,
@@ -29,7 +29,7 @@ from .cells import (
     WRAP,
     SheetWriter,
 )
-from .charts import _col, _scatter
+from .charts import add_scatter_chart, column_letter
 
 SHEET = "Design"
 FIRST_ROW = 20
@@ -60,7 +60,7 @@ FORMAT = {"SN": style.INTEGER, "r": style.LENGTH, "rR": style.RATIO, "x": style.
           "ap": style.INDUCTION, "twist": style.ANGLE, "clipped": style.BOOLEAN}
 
 #: Column letter of each station column (the BEM sheets refer to chord and twist).
-COLUMN = {k: _col(j + 1) for j, (k, _) in enumerate(COLUMNS)}
+COLUMN = {k: column_letter(j + 1) for j, (k, _) in enumerate(COLUMNS)}
 
 
 #: Station columns a student fills in a design assignment (``blank``); the first three of
@@ -91,7 +91,7 @@ def write_design_sheet(wb: Workbook, case: Case, *, blank: bool = False
     values = station_values(case)
     for i in range(n):
         row = FIRST_ROW + i
-        g = {k: f"{_col(cols[k])}{row}" for k in cols}
+        g = {k: f"{column_letter(cols[k])}{row}" for k in cols}
         w.number(row, cols["SN"], i + 1)
         for k, text in station_formulas(g).items():
             v = values[k][i]
@@ -104,7 +104,7 @@ def write_design_sheet(wb: Workbook, case: Case, *, blank: bool = False
             w.formula(row, cols[k], text, bool(v) if k == "clipped" else float(v),
                       fmt=FORMAT[k])
     last = FIRST_ROW + n - 1
-    _scatter(w.ws, "Designed chord and twist against r/R", "r/R (-)", "chord (m), twist (deg)",
+    add_scatter_chart(w.ws, "Designed chord and twist against r/R", "r/R (-)", "chord (m), twist (deg)",
              cols["rR"], FIRST_ROW, last, [(cols["chord"], "chord (m)"),
                                            (cols["twist"], "twist (deg)")], "D3",
              x_fmt="0.0", y_fmt="0")
@@ -222,7 +222,7 @@ def _write_ideal_cp(w: SheetWriter, head: int) -> None:
         w.number(row, c0, float(lam), fmt="0.0")
         w.number(row, c0 + 1, float(cp), fmt=style.COEFFICIENT)
         w.formula(row, c0 + 2, "16/27", 16 / 27, fmt=style.COEFFICIENT)
-    _scatter(w.ws, "Ideal CP with wake rotation against TSR", "tip speed ratio (-)", "CP (-)",
+    add_scatter_chart(w.ws, "Ideal CP with wake rotation against TSR", "tip speed ratio (-)", "CP (-)",
              c0, FIRST_ROW, FIRST_ROW + lams.size - 1,
              [(c0 + 1, "ideal CP (Glauert)"), (c0 + 2, "Betz 16/27")], "K3", x_fmt="0",
              y_fmt="0.00")
