@@ -27,9 +27,9 @@ _LAZY: dict[str, str] = {
     "sweep": ".api",
     "Case": ".inputs.case", "Control": ".inputs.case", "load_case": ".inputs.case",
     "RotorDesign": ".hawt.design", "design_rotor": ".api", "ideal_cp": ".hawt.design",
-    "aep": ".hawt.operation", "cp_surface": ".api",
-    "power_curve": ".api", "read_rosco": ".hawt.operation",
-    "write_rosco": ".hawt.operation",
+    "aep": ".hawt.energy", "cp_surface": ".api",
+    "power_curve": ".api", "read_rosco": ".inputs.rosco",
+    "write_rosco": ".inputs.rosco",
     "optimize_blade": ".api", "point_gradients": ".api",
     "write_workbook": ".sheets.workbook",
     "DarrieusRotor": ".vawt", "DmstRotor": ".vawt", "dmst": ".vawt", "load_dmst_case": ".vawt",
@@ -67,13 +67,15 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # for type checkers and IDEs: the names as eager imports
+    from .api import cp_surface, power_curve
     from .hawt.airfoil import NominalAirfoil, Polar
     from .hawt.api import BETZ_LIMIT, BemResult, solve, sweep
     from .hawt.design import RotorDesign, design_rotor, ideal_cp
+    from .hawt.energy import aep
     from .hawt.gradients import point_gradients
-    from .hawt.operation import aep, cp_surface, power_curve, read_rosco, write_rosco
     from .hawt.optimize import optimize_blade
     from .inputs.case import Case, Control, load_case
     from .inputs.polars import load_airfoil, load_polar
+    from .inputs.rosco import read_rosco, write_rosco
     from .sheets.workbook import write_workbook
     from .vawt import DarrieusRotor, DmstRotor, dmst, load_dmst_case, load_vawt_case

@@ -14,10 +14,11 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from .hawt import api as _rotor
+from .hawt import control as _control
 from .hawt import design as _design
 from .hawt import gradients as _gradients
-from .hawt import operation as _operation
 from .hawt import optimize as _optimize
+from .hawt import surfaces as _surfaces
 from .inputs.case import Case, load_case
 
 __all__ = [
@@ -46,10 +47,10 @@ def accepting_paths(func: F) -> F:
 solve = accepting_paths(_rotor.solve)
 sweep = accepting_paths(_rotor.sweep)
 fixed_point = accepting_paths(_rotor.fixed_point)
-power_curve = accepting_paths(_operation.power_curve)
-optimal_tsr = accepting_paths(_operation.optimal_tsr)
-rated_wind_speed = accepting_paths(_operation.rated_wind_speed)
-cp_surface = accepting_paths(_operation.cp_surface)
+power_curve = accepting_paths(_control.power_curve)
+optimal_tsr = accepting_paths(_control.optimal_tsr)
+rated_wind_speed = accepting_paths(_control.rated_wind_speed)
+cp_surface = accepting_paths(_surfaces.cp_surface)
 optimize_blade = accepting_paths(_optimize.optimize_blade)
 point_gradients = accepting_paths(_gradients.point_gradients)
 design_rotor = _design.design_rotor

@@ -396,7 +396,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_power_curve(args: argparse.Namespace) -> int:
-    from .hawt.operation import aep, power_curve
+    from .hawt.control import power_curve
+    from .hawt.energy import aep
     from .inputs.case import MAX_WIND_SPEED_M_S, load_case
 
     V = parse_range(args.wind, "--wind", low=0.0, high=MAX_WIND_SPEED_M_S,
@@ -450,8 +451,9 @@ def cmd_power_curve(args: argparse.Namespace) -> int:
 
 
 def cmd_cp_surface(args: argparse.Namespace) -> int:
-    from .hawt.operation import cp_surface, write_rosco
+    from .hawt.surfaces import cp_surface
     from .inputs.case import load_case
+    from .inputs.rosco import write_rosco
 
     tsr = _tsr_range(args.tsr)
     pitch = _pitch_range(args.pitch)

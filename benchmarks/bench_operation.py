@@ -25,7 +25,8 @@ import numpy as np
 from bench_solver import export  # noqa: E402  (same folder)
 
 import bem_sheet
-from bem_sheet.hawt.operation import cp_surface, power_curve
+from bem_sheet.hawt.control import power_curve
+from bem_sheet.hawt.surfaces import cp_surface
 
 
 def best_of(fn, repeats: int):

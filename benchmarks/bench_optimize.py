@@ -25,7 +25,8 @@ import time
 
 import numpy as np
 
-from bem_sheet.hawt.operation import aep, power_curve
+from bem_sheet.hawt.control import power_curve
+from bem_sheet.hawt.energy import aep
 from bem_sheet.hawt.optimize import _problem, optimize_blade
 from bem_sheet.inputs.case import load_case
 

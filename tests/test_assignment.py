@@ -296,9 +296,10 @@ def test_forty_students_get_forty_different_graded_answer_sets(tmp_path, sheet, 
     """A 40-student roster with --vary on each of the four sheets: 40 distinct sets of drawn
     values on the grid the sheet shows, 40 distinct sets of graded answers, answers.csv the
     graded cells exactly, each answer the key's cached value, recomputed here from the API."""
+    from bem_sheet.api import power_curve
     from bem_sheet.course.assignment import STEPS
     from bem_sheet.hawt.design import design_rotor
-    from bem_sheet.hawt.operation import aep, power_curve
+    from bem_sheet.hawt.energy import aep
 
     r = roster(tmp_path, CLASS_OF_40)
     case = {"power": _swift_with_control, "design": lambda: _designed(tmp_path)}.get(

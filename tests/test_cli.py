@@ -71,7 +71,8 @@ def test_public_names_resolve_lazily_and_are_listed():
     for name in bem_sheet.__all__:
         assert getattr(bem_sheet, name) is not None, name
         assert name in dir(bem_sheet)
-    from bem_sheet.hawt import api, operation
+    from bem_sheet import api
+    from bem_sheet import api as operation  # the public functions: the facade
     from bem_sheet.sheets import workbook
 
     assert bem_sheet.solve is api.solve and bem_sheet.power_curve is operation.power_curve

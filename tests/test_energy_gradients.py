@@ -19,17 +19,13 @@ import pytest
 from scipy.optimize import brentq
 
 from bem_sheet import load_case
+from bem_sheet.api import power_curve, rated_wind_speed
 from bem_sheet.errors import InputError
 from bem_sheet.hawt.api import point_loads, rotor_totals
-from bem_sheet.hawt.operation import (
-    GRADIENT_COLUMNS,
-    REGION_3,
-    aep,
-    electrical_power,
-    electrical_power_slope,
-    power_curve,
-    rated_wind_speed,
-)
+from bem_sheet.hawt.control import REGION_3
+from bem_sheet.hawt.curve_gradients import GRADIENT_COLUMNS
+from bem_sheet.hawt.drivetrain import electrical_power, electrical_power_slope
+from bem_sheet.hawt.energy import aep
 
 MEAN_WINDS = (7.5, 10.0)
 
@@ -450,7 +446,7 @@ def test_peak_shaving_cap_from_a_curve_point():
 
 def test_derivatives_of_too_many_wind_speeds_refused_before_the_work():
     """The derivative arrays are bounded (MAX_GRADIENT_VALUES): one line naming the key."""
-    from bem_sheet.hawt.operation import MAX_GRADIENT_VALUES
+    from bem_sheet.hawt.curve_gradients import MAX_GRADIENT_VALUES
 
     case = load_case("nrel5mw_flat")
     n = MAX_GRADIENT_VALUES // (2 * case.blade.sections + 2) + 1

@@ -10,17 +10,11 @@ import pandas as pd
 import pytest
 
 import bem_sheet
+from bem_sheet.api import cp_surface, optimal_tsr, power_curve
 from bem_sheet.cli import main
-from bem_sheet.hawt.operation import (
-    HOURS_PER_YEAR,
-    REGION_3,
-    aep,
-    cp_surface,
-    optimal_tsr,
-    power_curve,
-    read_rosco,
-    write_rosco,
-)
+from bem_sheet.hawt.control import REGION_3
+from bem_sheet.hawt.energy import HOURS_PER_YEAR, aep
+from bem_sheet.inputs.rosco import read_rosco, write_rosco
 
 from .conftest import ROOT
 
@@ -63,7 +57,7 @@ def test_regions_and_the_physics_of_the_curve(curve):
 def test_rated_wind_speed_of_the_joint_root_find_equals_a_scalar_brentq(curve):
     """power_curve finds the rated wind speed together with the region-3 pitches (one
     vectorized root find); rated_wind_speed() finds it alone with scipy's brentq."""
-    from bem_sheet.hawt.operation import rated_wind_speed
+    from bem_sheet.api import rated_wind_speed
 
     case = bem_sheet.load_case("nrel5mw")
     alone = rated_wind_speed(case, case.control.optimal_tsr)
@@ -83,7 +77,7 @@ def test_controllers_far_from_the_design(rated_W, fine_deg):
     10 deg: region 3 holds rated, pitch rises, the rated wind speed equals brentq's."""
     from dataclasses import replace
 
-    from bem_sheet.hawt.operation import rated_wind_speed
+    from bem_sheet.api import rated_wind_speed
 
     base = bem_sheet.load_case("nrel5mw_flat")
     case = replace(base, control=replace(base.control, rated_power_W=rated_W,
@@ -111,7 +105,7 @@ def test_rated_power_that_cannot_be_held_is_flagged_at_90_deg(monkeypatch):
     P = rated (1.2 + 0.3 pitch/90), least above rated at fine pitch): every running point
     is flagged, shown fully feathered with the power it has there (not the power of the
     pitch that came closest), never silently clipped to rated."""
-    from bem_sheet.hawt import operation
+    from bem_sheet.hawt import control, pitch
 
     case = bem_sheet.load_case("nrel5mw_flat")
     rated = case.control.rated_power_W / case.control.drivetrain_efficiency
@@ -124,7 +118,8 @@ def test_rated_power_that_cannot_be_held_is_flagged_at_90_deg(monkeypatch):
         return {"power_W": P, "thrust_N": z + 1.0, "torque_Nm": P / omega, "cp": z, "ct": z,
                 "cq": z, "converged": np.ones(np.size(V), dtype=bool)}
 
-    monkeypatch.setattr(operation, "_points", fake)
+    monkeypatch.setattr(control, "point_totals", fake)
+    monkeypatch.setattr(pitch, "point_totals", fake)
     df = power_curve(case)
     run = df[~df.parked]
     assert (run.region == REGION_3).all() and not run.converged.any()
@@ -165,11 +160,11 @@ def test_pitch_steps_solved_apart_give_the_same_curve(monkeypatch):
     in a solve of their own for any wind speed above rated outside that set: with the
     set emptied (the limit set to 0) every step takes the second path, and the curve is
     the same to the last bit."""
-    from bem_sheet.hawt import operation
+    from bem_sheet.hawt import control
 
     case = bem_sheet.load_case("nrel5mw_flat")
     merged = power_curve(case)
-    monkeypatch.setattr(operation, "BETZ_CP", 0.0)
+    monkeypatch.setattr(control, "BETZ_LIMIT", 0.0)
     apart = power_curve(case)
     pd.testing.assert_frame_equal(merged, apart, check_exact=True)
     assert merged.attrs == apart.attrs and (merged.region == REGION_3).sum() >= 20
@@ -179,7 +174,7 @@ def test_power_curve_without_warm_starts_is_the_same_curve(monkeypatch):
     """Past WARM_START_MAX_VALUES kept roots (some 73,000 wind speeds) the pitch iteration
     keeps none and solves every step cold: the same curve, region 2 to the last bit and
     region 3 within the root find's tolerance (rated power to 1e-9)."""
-    from bem_sheet.hawt import api, operation
+    from bem_sheet.hawt import api, control, operating_points
 
     case = bem_sheet.load_case("nrel5mw_flat")
     warm = power_curve(case)
@@ -190,8 +185,8 @@ def test_power_curve_without_warm_starts_is_the_same_curve(monkeypatch):
         kept.append((kw.get("phi_brackets"), kw.get("phi_out")))
         return real(*args, **kw)
 
-    monkeypatch.setattr(operation, "point_loads", spy)
-    monkeypatch.setattr(operation, "WARM_START_MAX_VALUES", 0)
+    monkeypatch.setattr(operating_points, "point_loads", spy)
+    monkeypatch.setattr(control, "WARM_START_MAX_VALUES", 0)
     cold = power_curve(case)
     assert kept and all(b is None and o is None for b, o in kept)
     r2, r3 = warm.region == 2.0, warm.region == REGION_3
@@ -420,12 +415,14 @@ def test_residual_and_torque_at_the_roots(name):
     assert np.abs(res_off).max() > 1e-3
 
 
-def _count_solves(monkeypatch, operation):
+def _count_solves(monkeypatch):
     """The BEM solves of the power curve outside the minimum-pitch search (regions 1.5
     and 2.5, max_power_pitch, which has its own)."""
+    from bem_sheet.hawt import control, operating_points, pitch
+
     calls = []
-    real = operation._points
-    real_max = operation.max_power_pitch
+    real = operating_points.point_totals
+    real_max = pitch.max_power_pitch
     inside = []
 
     def spy(*args, **kw):
@@ -440,32 +437,33 @@ def _count_solves(monkeypatch, operation):
         finally:
             inside.pop()
 
-    monkeypatch.setattr(operation, "_points", spy)
-    monkeypatch.setattr(operation, "max_power_pitch", max_spy)
+    monkeypatch.setattr(control, "point_totals", spy)
+    monkeypatch.setattr(pitch, "point_totals", spy)
+    monkeypatch.setattr(control, "max_power_pitch", max_spy)
     return calls
 
 
 @pytest.mark.parametrize("name", ["nrel5mw_flat", "nrel5mw", "iea15mw"])
 def test_joint_newton_gives_the_first_solve_its_roots(monkeypatch, name):
-    """operation._joint_newton (Newton on pitch, or the rated wind speed, and the element
+    """pitch._joint_newton (Newton on pitch, or the rated wind speed, and the element
     angles together) starts the pitch iteration so close that its first BEM solve meets
     RATED_RTOL everywhere: one solve after the merged fine-pitch and pitch-step solve,
     rated power held to 1e-12 where the tolerance is 1e-9. Its angles are the bracketed
     solver's roots at its pitch, checked by a plain solve there."""
-    from bem_sheet.hawt import operation
+    from bem_sheet.hawt import pitch
     from bem_sheet.hawt.api import point_loads
 
     case = bem_sheet.load_case(name)
     seen = {}
-    real = operation._joint_newton
+    real = pitch._joint_newton
 
     def keep(*args, **kw):
         out = real(*args, **kw)
         seen["sel"], seen["out"] = args[3], out
         return out
 
-    monkeypatch.setattr(operation, "_joint_newton", keep)
-    calls = _count_solves(monkeypatch, operation)
+    monkeypatch.setattr(pitch, "_joint_newton", keep)
+    calls = _count_solves(monkeypatch)
     df = power_curve(case)
     r3 = df[df.region == REGION_3]
     assert len(calls) == 2 and len(r3) >= 25 and df.converged.all()
@@ -490,22 +488,22 @@ def test_without_joint_newton_the_pitch_iteration_is_the_same_curve(monkeypatch)
     evaluations nan), the pitch iteration starts from the cubic's points as before:
     the same curve both ways, bit for bit, within RATED_RTOL of the curve with it, and
     four pitch solves where it takes one."""
-    from bem_sheet.hawt import operation
+    from bem_sheet.hawt import pitch
 
     case = bem_sheet.load_case("nrel5mw_flat")
     with_newton = power_curve(case)
-    calls = _count_solves(monkeypatch, operation)
-    monkeypatch.setattr(operation, "NEWTON_STEPS", 0)
+    calls = _count_solves(monkeypatch)
+    monkeypatch.setattr(pitch, "NEWTON_STEPS", 0)
     off = power_curve(case)
     solves_off = len(calls)
-    monkeypatch.setattr(operation, "NEWTON_STEPS", 8)
+    monkeypatch.setattr(pitch, "NEWTON_STEPS", 8)
 
     def broken(case, problem, phi):
         res, torque = real(case, problem, phi)
         return res * np.nan, torque
 
-    real = operation.residual_and_torque
-    monkeypatch.setattr(operation, "residual_and_torque", broken)
+    real = pitch.residual_and_torque
+    monkeypatch.setattr(pitch, "residual_and_torque", broken)
     failing = power_curve(case)
     pd.testing.assert_frame_equal(off, failing, check_exact=True)
     assert off.attrs == failing.attrs and solves_off >= 5
@@ -528,7 +526,7 @@ def test_joint_newton_and_the_plain_start_agree_on_random_controllers(monkeypatc
     passed locally: largest differences 1.5e-8 deg and 5.2e-9 m/s)."""
     import dataclasses
 
-    from bem_sheet.hawt import operation
+    from bem_sheet.hawt import pitch
 
     rng = np.random.default_rng(seed)
     case = bem_sheet.load_case(["nrel5mw_flat", "nrel5mw", "iea15mw_flat"][seed % 3])
@@ -541,7 +539,7 @@ def test_joint_newton_and_the_plain_start_agree_on_random_controllers(monkeypatc
     V = np.round(np.arange(c.cut_in_wind_m_s, c.cut_out_wind_m_s + 1e-9,
                            rng.choice([0.25, 0.5, 1.0])), 10)
     newton = power_curve(case, V)
-    monkeypatch.setattr(operation, "NEWTON_STEPS", 0)
+    monkeypatch.setattr(pitch, "NEWTON_STEPS", 0)
     plain = power_curve(case, V)
     r3 = newton.region == REGION_3
     assert r3.sum() >= 5 and newton.converged.all() and plain.converged.all()
@@ -635,7 +633,7 @@ def test_motoring_is_noted_and_its_electrical_power_is_aero_over_eta():
     losses), eta P where the rotor generates."""
     from dataclasses import replace
 
-    from bem_sheet.hawt.operation import electrical_power
+    from bem_sheet.hawt.drivetrain import electrical_power
 
     base = bem_sheet.load_case("nrel5mw_flat")
     case = replace(base, control=replace(base.control, fine_pitch_deg=10.0))
@@ -683,7 +681,7 @@ def test_drivetrain_losses_are_wisdems_formula_by_hand():
                                                    rel=1e-14)
     assert df.attrs["drivetrain_losses"] == (c, l, q)
     # the rated wind speed is where the fine-pitch electrical power reaches rated
-    from bem_sheet.hawt.operation import rated_wind_speed
+    from bem_sheet.api import rated_wind_speed
 
     assert df.attrs["rated_wind_speed_m_s"] == pytest.approx(
         rated_wind_speed(case, case.control.optimal_tsr), abs=1e-8)

@@ -11,9 +11,10 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 import bem_sheet
+from bem_sheet.api import power_curve
 from bem_sheet.cli import main
 from bem_sheet.errors import InputError, InternalError
-from bem_sheet.hawt.operation import aep, power_curve
+from bem_sheet.hawt.energy import aep
 from bem_sheet.hawt.optimize import (
     _problem,
     blade_case,

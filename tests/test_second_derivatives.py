@@ -136,7 +136,7 @@ def test_power_curve_pitch_of_most_power_uses_them():
     """The IEA 15-MW (flat) in region 1.5 sits at the pitch of most power: there the power is
     concave in pitch, dP/dpitch is 0 to the curve's pitch tolerance, and the curve's
     d pitch/dx is eq. O12 with these second derivatives, to rounding."""
-    from bem_sheet.hawt.operation import power_curve
+    from bem_sheet.api import power_curve
     case = load_case("iea15mw_flat")
     curve = power_curve(case, np.arange(3.0, 7.01, 0.5), derivatives=True)
     rows = np.flatnonzero((curve.region.to_numpy() == 1.5)

@@ -441,10 +441,10 @@ def test_root_finder_against_brentq_and_its_third_point_first_step():
 
 
 def test_cubic_first_point_is_the_root_of_the_cubic_through_four_points():
-    """operation.cubic_first_point: exact (to the sampling's linear interpolation of a
+    """pitch.cubic_first_point: exact (to the sampling's linear interpolation of a
     cubic, here 1e-6) for points on a cubic, the four around the sign change chosen; nan
     where a needed point is missing (not finite)."""
-    from bem_sheet.hawt.operation import cubic_first_point
+    from bem_sheet.hawt.pitch import cubic_first_point
 
     root = np.array([3.3, 7.1, 15.2, 24.0])
     x = np.tile(np.array([0.0, 2.0, 6.0, 12.0, 20.0, 35.0]), (root.size, 1))

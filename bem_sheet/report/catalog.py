@@ -249,7 +249,8 @@ def _published_power_curve() -> pd.DataFrame:
 
 
 def build_nrel5mw_power() -> Report:
-    from ..hawt.operation import aep, power_curve
+    from ..hawt.control import power_curve
+    from ..hawt.energy import aep
 
     rep = Report("nrel5mw-power", "NREL 5-MW: power curve under its controller, and AEP",
                  "The NREL 5-MW rotor under the controller of its definition report (Jonkman et "
@@ -778,7 +779,7 @@ def build_rotor_design() -> Report:
 def build_iea15mw() -> Report:
     import json
 
-    from ..hawt.operation import power_curve
+    from ..hawt.control import power_curve
     from ..inputs.case import case_from_windio
 
     rep = Report("iea15mw", "IEA 15-MW: the published deck and windIO file, rotor geometry, "

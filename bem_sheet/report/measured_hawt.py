@@ -193,7 +193,7 @@ def published_comparison(case_name: str) -> tuple[pd.DataFrame, pd.DataFrame, di
     speeds (bem_sheet's found by the solver; the published one where its power first
     reaches 99.9 % of rated), rms and largest relative differences below rated (power, Cp,
     Ct) and above it (Ct), and the smallest power of the curve between cut-in and cut-out."""
-    from ..hawt.operation import power_curve
+    from ..hawt.control import power_curve
     from ..inputs.case import load_case
 
     case = load_case(case_name)

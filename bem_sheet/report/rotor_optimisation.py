@@ -70,7 +70,8 @@ def schmitz_ideal(case: Any) -> pd.DataFrame:
 
 
 def build_rotor_optimisation() -> Report:
-    from ..hawt.operation import aep, power_curve
+    from ..hawt.control import power_curve
+    from ..hawt.energy import aep
     from ..hawt.optimize import optimize_blade
     from ..inputs.case import load_case
 

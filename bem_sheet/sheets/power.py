@@ -16,7 +16,8 @@ import numpy as np
 import pandas as pd
 from openpyxl import Workbook
 
-from ..hawt.operation import HOURS_PER_YEAR, aep, power_curve
+from ..hawt.control import power_curve
+from ..hawt.energy import HOURS_PER_YEAR, aep
 from ..inputs.case import Case
 from . import style
 from .cells import BLANK_FILL, HEADER_FONT, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter

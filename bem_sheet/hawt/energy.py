@@ -1,0 +1,130 @@
+"""Energy: the Weibull wind distribution and the annual energy of a power curve by the bin
+method of IEC 61400-12-1 (docs/theory.md section 6, eqs. O5 and O16).
+
+References
+----------
+.. [1] IEC 61400-12-1:2017, "Wind energy generation systems - Part 12-1: Power performance
+   measurements of electricity producing wind turbines", sec. 9.3 (annual energy production).
+.. [2] J. F. Manwell, J. G. McGowan and A. L. Rogers, "Wind Energy Explained", 2nd ed.,
+   Wiley (2009), sec. 2.4 (Weibull and Rayleigh statistics).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from scipy.special import gamma as gamma_function
+
+from ..errors import InputError
+
+#: Hours in a year (IEC 61400-12-1: N_h = 8760 h).
+HOURS_PER_YEAR = 8760.0
+
+
+def weibull_cdf(v: np.ndarray, *, mean_wind_m_s: float | None = None, k: float = 2.0,
+                a_m_s: float | None = None) -> np.ndarray:
+    """Weibull F(V) = 1 - exp(-(V/A)^k), A = V_ave / Gamma(1 + 1/k); k = 2 is Rayleigh,
+    F = 1 - exp(-(pi/4)(V/V_ave)^2) (IEC 61400-12-1). F = 0 for V <= 0."""
+    A = a_m_s if a_m_s is not None else mean_wind_m_s / gamma_function(1.0 + 1.0 / k)
+    v = np.asarray(v, dtype=float)
+    return np.where(v > 0, 1.0 - np.exp(-(np.clip(v, 0.0, None) / A) ** k), 0.0)
+
+
+@dataclass(frozen=True)
+class AepResult:
+    """Annual energy production (IEC 61400-12-1 bin method, availability 100 %)."""
+
+    aep_MWh: float
+    capacity_factor: float
+    mean_wind_m_s: float
+    weibull_k: float
+    weibull_a_m_s: float
+    bins: pd.DataFrame
+    #: {"aep_MWh": {variable: d AEP / d variable}} (MWh per unit of the variable; an array
+    #: per station for chord_m and twist_deg, a float for optimal_tsr and fine_pitch_deg)
+    #: when the curve carries its gradients (power_curve(derivatives=True); eq. O16); None
+    #: when it does not.
+    gradients: dict[str, dict[str, Any]] | None = None
+
+
+def aep(curve: pd.DataFrame, *, mean_wind_m_s: float | None = None, weibull_k: float = 2.0,
+        weibull_a_m_s: float | None = None, rated_power_W: float | None = None,
+        power_column: str = "electrical_power_W") -> AepResult:
+    """Annual energy of a power curve (IEC 61400-12-1, the bin formula):
+
+        AEP = N_h sum_{i=1..N} [F(V_i) - F(V_{i-1})] (P_{i-1} + P_i) / 2,  N_h = 8760 h,
+
+    over the curve's wind speeds V_1 < ... < V_N with, as the standard has it,
+    V_0 = V_1 - 0.5 m/s and P_0 = 0; F is the Weibull distribution of :func:`weibull_cdf`
+    (give the mean wind, or the scale ``weibull_a_m_s``; k = 2 is Rayleigh). Availability
+    100 %. Capacity factor = AEP / (N_h x rated power) (rated power from the curve's
+    attrs, or given). Returns AEP in MWh; ``gradients``: the exact derivatives of that sum
+    through the curve's (docs/theory.md eq. O16) when the curve carries them.
+    """
+    if (mean_wind_m_s is None) == (weibull_a_m_s is None):
+        raise InputError("give exactly one of mean_wind_m_s and weibull_a_m_s", key="aep")
+    for name, value in (("mean_wind_m_s", mean_wind_m_s), ("weibull_a_m_s", weibull_a_m_s)):
+        if value is not None and not (isinstance(value, (int, float)) and math.isfinite(value)
+                                      and 0 < value <= 100):
+            raise InputError("must be a number in (0, 100] m/s", key=name, value=value)
+    if not (isinstance(weibull_k, (int, float)) and math.isfinite(weibull_k)
+            and 0.5 <= weibull_k <= 10):
+        raise InputError("must be a number in [0.5, 10]", key="weibull_k", value=weibull_k)
+    if "wind_speed_m_s" not in curve or power_column not in curve:
+        raise InputError(f"the curve needs columns wind_speed_m_s and {power_column}",
+                         key="aep", show_value=False)
+    order = np.argsort(curve["wind_speed_m_s"].to_numpy(), kind="stable")
+    V = curve["wind_speed_m_s"].to_numpy(dtype=float)[order]
+    P = curve[power_column].to_numpy(dtype=float)[order]
+    if V.size == 0 or np.any(np.diff(V) <= 0) or not np.all(np.isfinite(P)):
+        raise InputError("the curve's wind speeds must be distinct and its powers finite",
+                         key="aep", show_value=False)
+    A = weibull_a_m_s if weibull_a_m_s is not None else \
+        mean_wind_m_s / gamma_function(1.0 + 1.0 / weibull_k)
+    v_all = np.concatenate([[V[0] - 0.5], V])
+    p_all = np.concatenate([[0.0], P])
+    F = weibull_cdf(v_all, k=weibull_k, a_m_s=A)
+    energy_Wh = HOURS_PER_YEAR * (np.diff(F) * 0.5 * (p_all[:-1] + p_all[1:]))
+    rated = rated_power_W if rated_power_W is not None else curve.attrs.get("rated_power_W")
+    if rated is None or not rated > 0:
+        raise InputError("the rated power is not known: give rated_power_W", key="aep")
+    total = float(energy_Wh.sum())
+    bins = pd.DataFrame({"wind_speed_m_s": V, "probability": np.diff(F),
+                         "mean_power_W": 0.5 * (p_all[:-1] + p_all[1:]),
+                         "energy_MWh": energy_Wh / 1e6})
+    mean = mean_wind_m_s if mean_wind_m_s is not None else A * gamma_function(1 + 1 / weibull_k)
+    grads = _aep_gradients(curve, power_column, V, np.diff(F))
+    return AepResult(total / 1e6, total / (HOURS_PER_YEAR * rated), float(mean),
+                     float(weibull_k), float(A), bins, grads)
+
+
+def _aep_gradients(curve: pd.DataFrame, power_column: str, V: np.ndarray,
+                   probability: np.ndarray) -> dict[str, dict[str, Any]] | None:
+    """d AEP / dx (MWh per unit of x) of the bin sum O5 through the curve's gradients
+    (eq. O16): N_h/2 sum_i dF_i (dP_(i-1) + dP_i) / 1e6, i.e. each point's dP weighted by
+    N_h (dF_i + dF_(i+1)) / 2 (dF_(N+1) = 0; P_0 = 0 does not move). ``V`` the curve's wind
+    speeds sorted, ``probability`` dF_i of those bins. None when the curve has no
+    gradients of ``power_column``."""
+    grads = curve.attrs.get("gradients")
+    if not isinstance(grads, dict) or power_column not in grads:
+        return None
+    at = np.asarray(curve.attrs.get("gradient_wind_speeds_m_s", ()), dtype=float)
+    order = np.argsort(at, kind="stable")
+    pos = np.searchsorted(at[order], V)
+    found = pos < at.size
+    found[found] = at[order][pos[found]] == V[found]
+    if not found.all():
+        raise InputError("the curve's gradients (attrs) are of other wind speeds than its "
+                         "rows: make the curve again with power_curve(..., derivatives=True)",
+                         key="aep", show_value=False)
+    rows = order[pos]
+    weight = HOURS_PER_YEAR * 0.5 * (probability + np.append(probability[1:], 0.0)) / 1e6
+    out: dict[str, Any] = {}
+    for var, g in grads[power_column].items():
+        d = np.tensordot(weight, np.asarray(g, dtype=float)[rows], axes=1)
+        out[var] = float(d) if np.ndim(d) == 0 else d
+    return {"aep_MWh": out}

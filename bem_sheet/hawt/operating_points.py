@@ -1,0 +1,136 @@
+"""Operating points under the controller (docs/theory.md section 6): the controller's table
+of a case, its rotor-speed schedule, the rotor totals at a batch of operating points, and
+the element roots a root find over pitch or wind speed keeps for its warm starts.
+
+Every number comes from the one solver core (:func:`bem_sheet.hawt.api.point_loads`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from ..errors import InputError
+from ..inputs.case import Case, Control
+from .api import point_loads, rotor_totals
+from .renamed import renamed_keywords
+from .solvers import warm_brackets
+
+#: The rotor totals a power-curve point carries (:func:`point_totals`).
+TOTAL_KEYS = ("power_W", "thrust_N", "torque_Nm", "cp", "ct", "cq", "converged")
+
+
+def require_control(case: Case) -> Control:
+    """The case's controller (its ``[control]`` table); an InputError when it has none."""
+    if case.control is None:
+        raise InputError("the case has no [control] table (rated_power_W, cut_in_wind_m_s, "
+                         "cut_out_wind_m_s, min_rotor_speed_rpm, max_rotor_speed_rpm); see "
+                         "templates/README.md", source=case.path or "case", key="control")
+    return case.control
+
+
+@renamed_keywords(optimal="optimal_tsr")
+def speed_schedule_rpm(ctrl: Control, optimal_tsr: float, tip_radius_m: float,
+                       wind_speed_m_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The controller's rotor speed at each wind speed (docs/theory.md section 6, region 2).
+
+    Parameters
+    ----------
+    ctrl : Control
+        The controller (its rotor-speed limits, rpm).
+    optimal_tsr : float
+        The tip speed ratio of region 2, lambda (-).
+    tip_radius_m : float
+        The tip radius R (m).
+    wind_speed_m_s : array_like
+        The wind speeds V (m/s).
+
+    Returns
+    -------
+    wanted, scheduled : ndarray
+        lambda V / R in rpm, and that clipped to [min, max] rpm (in rpm, so that the limits
+        come out exactly as given).
+    """
+    wanted = optimal_tsr * np.asarray(wind_speed_m_s, dtype=float) / tip_radius_m * 30.0 / \
+        math.pi
+    return wanted, np.clip(wanted, ctrl.min_rotor_speed_rpm, ctrl.max_rotor_speed_rpm)
+
+
+def point_totals(case: Case, V: np.ndarray, omega: np.ndarray, pitch: np.ndarray,
+                 progress: Callable[[int, int], None] | None = None, *,
+                 phi_brackets: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
+                 phi_out: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """The rotor totals (:data:`TOTAL_KEYS`) at the operating points (``V`` m/s, ``omega``
+    rad/s, ``pitch`` deg): one BEM solve of them all (:func:`~bem_sheet.hawt.api.point_loads`,
+    its ``phi_brackets`` and ``phi_out`` passed on)."""
+    thrust, torque, bad = point_loads(case, V, omega, pitch, progress=progress,
+                                      phi_brackets=phi_brackets, phi_out=phi_out)
+    tot = rotor_totals(case, V, omega, thrust, torque, converged=bad == 0)
+    tot["converged"] = bad == 0
+    return tot
+
+
+class RootHistory:
+    """The element roots (phi, rad) each problem of a root find over an operating
+    parameter (pitch or wind speed) has been solved at, by parameter value: for the next
+    solve of a problem, the roots at the nearest values either side of it give each
+    element's brackets (solvers.warm_brackets). With n_el = 0 it keeps nothing and gives
+    no brackets."""
+
+    #: Values recorded per problem before the arrays grow (the steps and the iterations).
+    COLUMNS = 16
+
+    def __init__(self, n: int, n_el: int, columns: int = COLUMNS) -> None:
+        self.x = np.full((n, columns), np.nan)
+        self.phi = np.full((n, columns, n_el), np.nan)
+        self.used = np.zeros(n, dtype=int)
+
+    def add(self, sel: np.ndarray, x: np.ndarray, phi: np.ndarray) -> None:
+        """Record ``phi`` (len(sel), n_el) at ``x`` for the problems ``sel`` (distinct)."""
+        if sel.size == 0 or self.phi.shape[2] == 0:
+            return
+        col = self.used[sel]
+        if col.max() >= self.x.shape[1]:
+            grow = self.x.shape[1]
+            self.x = np.concatenate([self.x, np.full((self.x.shape[0], grow), np.nan)], axis=1)
+            self.phi = np.concatenate([self.phi, np.full(
+                (self.x.shape[0], grow, self.phi.shape[2]), np.nan)], axis=1)
+        self.x[sel, col] = x
+        self.phi[sel, col] = phi
+        self.used[sel] += 1
+
+    def brackets(self, sel: np.ndarray, x: np.ndarray
+                 ) -> list[tuple[np.ndarray, np.ndarray]] | None:
+        """Per-element brackets at ``x`` for the problems ``sel`` (solvers.warm_brackets;
+        flattened problem-major, nan where there is no recorded value on one side); None
+        when nothing is kept."""
+        if self.phi.shape[2] == 0:
+            return None
+        X = self.x[sel]
+        rows = np.arange(sel.size)
+        xx = x[:, None]
+        below = np.where(X <= xx, X, -np.inf)  # nan compares False: left out
+        above = np.where(X >= xx, X, np.inf)
+        jb, ja = below.argmax(axis=1), above.argmin(axis=1)
+        ok = np.isfinite(below[rows, jb]) & np.isfinite(above[rows, ja])
+        far = np.abs(X - xx)  # the third point: the nearest other recorded value
+        far[rows, jb] = np.inf
+        far[rows, ja] = np.inf
+        far[~np.isfinite(far)] = np.inf
+        jc = far.argmin(axis=1)
+        third = np.isfinite(far[rows, jc])
+        if not third.any():
+            jc = None
+        out = warm_brackets(xx, X[rows, jb][:, None], self.phi[sel, jb], X[rows, ja][:, None],
+                            self.phi[sel, ja],
+                            None if jc is None else X[rows, jc][:, None],
+                            None if jc is None else self.phi[sel, jc])
+        flat = []
+        for k, (lo, hi) in enumerate(out):
+            bad = ~ok if k == len(out) - 1 else ~(ok & third)
+            lo[bad] = np.nan
+            hi[bad] = np.nan
+            flat.append((lo.ravel(), hi.ravel()))
+        return flat
