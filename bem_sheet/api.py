@@ -3,7 +3,9 @@ or a bundled case's name.
 
 The physics (:mod:`bem_sheet.hawt`, :mod:`bem_sheet.vawt`) works on validated cases only and
 never reads a file; this module sits above the input layer (:mod:`bem_sheet.inputs`) and
-turns a path or a name into a case before it calls the physics (docs/architecture.md).
+turns a path or a name into a case (and an airfoil's name or file into an airfoil) before
+it calls the physics (docs/architecture.md). Each function here is the physics function of
+the same name (its docstring says what it computes) with that one difference.
 """
 
 from __future__ import annotations
@@ -19,7 +21,10 @@ from .hawt import design as _design
 from .hawt import gradients as _gradients
 from .hawt import optimize as _optimize
 from .hawt import surfaces as _surfaces
+from .hawt.airfoil import NOMINAL_NAME
 from .inputs.case import Case, load_case
+from .inputs.design_args import check_design_args, check_designed_rotor
+from .inputs.polars import load_airfoil
 
 __all__ = [
     "as_case", "cp_surface", "design_rotor", "fixed_point", "optimal_tsr", "optimize_blade",
@@ -53,4 +58,38 @@ rated_wind_speed = accepting_paths(_control.rated_wind_speed)
 cp_surface = accepting_paths(_surfaces.cp_surface)
 optimize_blade = accepting_paths(_optimize.optimize_blade)
 point_gradients = accepting_paths(_gradients.point_gradients)
-design_rotor = _design.design_rotor
+
+
+def design_rotor(*, blades: int, tip_radius_m: float, design_tsr: float,
+                 airfoil: str = NOMINAL_NAME, sections: int = 20, hub_radius_m: float = 0.0,
+                 method: str = "schmitz", cl_design: float | None = None,
+                 alpha_design_deg: float | None = None, max_chord_m: float | None = None,
+                 pitch_deg: float = 0.0, base_dir: Path | None = None) -> _design.RotorDesign:
+    """Design the ideal blade (chord, twist) by ``method``: :func:`bem_sheet.hawt.design.design_rotor`
+    (docs/theory.md section 5) with the inputs checked first (each error keyed by its
+    command-line option) and the designed rotor after.
+
+    Parameters
+    ----------
+    airfoil : str
+        A bundled airfoil's name, ``nominal``, or an airfoil file (relative to ``base_dir``,
+        default the working folder).
+    blades, tip_radius_m, design_tsr, sections, hub_radius_m, method, cl_design,
+    alpha_design_deg, max_chord_m, pitch_deg
+        As :func:`bem_sheet.hawt.design.design_rotor` (m, deg).
+
+    Returns
+    -------
+    RotorDesign
+        The station table and a case the solver runs.
+    """
+    check_design_args(blades, tip_radius_m, design_tsr, sections, hub_radius_m, method,
+                      cl_design, alpha_design_deg, max_chord_m, pitch_deg)
+    af = load_airfoil(airfoil, base_dir=base_dir if base_dir is not None else Path.cwd())
+    design = _design.design_rotor(
+        blades=blades, tip_radius_m=tip_radius_m, design_tsr=design_tsr, airfoil=af,
+        airfoil_name=airfoil, sections=sections, hub_radius_m=hub_radius_m, method=method,
+        cl_design=cl_design, alpha_design_deg=alpha_design_deg, max_chord_m=max_chord_m,
+        pitch_deg=pitch_deg)
+    check_designed_rotor(design)
+    return design

@@ -475,7 +475,8 @@ def cmd_cp_surface(args: argparse.Namespace) -> int:
 
 
 def cmd_design(args: argparse.Namespace) -> int:
-    from .hawt.design import design_rotor, write_design_case
+    from .api import design_rotor
+    from .inputs.case_writer import write_design_case
 
     if args.output is None and args.format is None:
         args.format = "table"  # as solve does: without -o, the table on stdout
@@ -505,8 +506,10 @@ def cmd_design(args: argparse.Namespace) -> int:
 
 
 def cmd_optimize(args: argparse.Namespace) -> int:
-    from .hawt.optimize import _airfoil_specs, optimize_blade, write_case
+    from .hawt.optimize import optimize_blade
     from .inputs.case import load_case
+    from .inputs.case_writer import airfoil_specs as _airfoil_specs  # seam: S2 renames the call
+    from .inputs.case_writer import write_case
 
     out = Path(args.output)
     if out.suffix.lower() != ".toml":

@@ -27,7 +27,8 @@ import numpy as np
 
 from bem_sheet.hawt.control import power_curve
 from bem_sheet.hawt.energy import aep
-from bem_sheet.hawt.optimize import _problem, optimize_blade
+from bem_sheet.hawt.optimize import optimize_blade
+from bem_sheet.hawt.optimize_problem import build_blade_problem as _problem
 from bem_sheet.inputs.case import load_case
 
 #: Central-difference step in the scaled design variables (chord / 4.652 m, twist / 10 deg).

@@ -296,9 +296,8 @@ def test_forty_students_get_forty_different_graded_answer_sets(tmp_path, sheet, 
     """A 40-student roster with --vary on each of the four sheets: 40 distinct sets of drawn
     values on the grid the sheet shows, 40 distinct sets of graded answers, answers.csv the
     graded cells exactly, each answer the key's cached value, recomputed here from the API."""
-    from bem_sheet.api import power_curve
+    from bem_sheet.api import design_rotor, power_curve
     from bem_sheet.course.assignment import STEPS
-    from bem_sheet.hawt.design import design_rotor
     from bem_sheet.hawt.energy import aep
 
     r = roster(tmp_path, CLASS_OF_40)
@@ -462,7 +461,7 @@ def test_a_layout_change_is_saved_through_openpyxl_and_old_manifests_grade_from_
 
 
 def test_design_rotor_keys_design_the_blade_again(tmp_path):
-    from bem_sheet.hawt.design import design_rotor
+    from bem_sheet.api import design_rotor
 
     case = _designed(tmp_path)
     r = roster(tmp_path, "student_id,name,rotor.tip_radius_m,rotor.blades\nd1,D,35,2\n")

@@ -11,8 +11,9 @@ import pandas as pd
 import pytest
 
 import bem_sheet
+from bem_sheet.api import design_rotor
 from bem_sheet.cli import main
-from bem_sheet.hawt.design import design_rotor, ideal_cp
+from bem_sheet.hawt.design import ideal_cp
 
 SLOPE = 0.9 * 2 * math.pi
 

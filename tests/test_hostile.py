@@ -115,8 +115,8 @@ def _set_field(lines: list[str], i: int, col: int, value: str) -> None:
 
 
 def test_every_source_goes_through_the_one_validator(monkeypatch):
-    from bem_sheet.hawt import design
     from bem_sheet.inputs import case as case_module
+    from bem_sheet.inputs import design_args as design
     from bem_sheet.inputs import validate
 
     seen = []

@@ -11,18 +11,13 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 import bem_sheet
-from bem_sheet.api import power_curve
+from bem_sheet.api import optimize_blade, power_curve
 from bem_sheet.cli import main
 from bem_sheet.errors import InputError, InternalError
 from bem_sheet.hawt.energy import aep
-from bem_sheet.hawt.optimize import (
-    _problem,
-    blade_case,
-    control_radii,
-    interpolation_matrix,
-    optimize_blade,
-    write_case,
-)
+from bem_sheet.hawt.optimize_problem import build_blade_problem as _problem
+from bem_sheet.hawt.parametrisation import blade_case, control_radii, interpolation_matrix
+from bem_sheet.inputs.case_writer import write_case
 
 #: A coarse power curve (1 m/s) keeps the AEP runs short; the report uses the full one.
 WIND = np.arange(3.0, 25.001, 1.0)
@@ -290,7 +285,7 @@ def test_a_trial_blade_past_the_constraints_is_held_at_the_floor():
     """SLSQP's line search may step past the linear constraints: the spline's stations are
     then held at CHORD_FLOOR x the smallest chord (twist at +-180 deg) with derivative 0
     there; a point that meets them is evaluated as it is."""
-    from bem_sheet.hawt.optimize import CHORD_FLOOR
+    from bem_sheet.hawt.optimize_problem import CHORD_FLOOR
 
     case = bem_sheet.load_case("swift_example1_refined")
     prob, _ = _problem(case, "cp", None, None, None, None, None, 1.0, None, 3, False, None,

@@ -38,8 +38,9 @@ pytestmark = pytest.mark.xdist_group("print")
 @pytest.fixture(scope="module")
 def books(tmp_path_factory) -> dict[str, Path]:
     """label -> .xlsx: the four workbooks and the four students' assignment workbooks."""
+    from bem_sheet.api import design_rotor
     from bem_sheet.course.assignment import generate
-    from bem_sheet.hawt.design import design_rotor, write_design_case
+    from bem_sheet.inputs.case_writer import write_design_case
     from bem_sheet.sheets.workbook import write_workbook
 
     d = tmp_path_factory.mktemp("print")

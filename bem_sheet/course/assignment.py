@@ -301,7 +301,7 @@ def _redesigned(case: Case, values: dict[str, Any], source: str) -> Case:
     sections, alpha, pitch and maximum chord): the Design sheet and the blade agree."""
     from dataclasses import asdict, replace
 
-    from ..hawt.design import design_rotor
+    from ..api import design_rotor
     from ..inputs.case import check_design
 
     spec, rot = case.design, case.rotor

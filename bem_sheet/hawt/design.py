@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -32,10 +31,8 @@ import pandas as pd
 from scipy.integrate import quad
 
 from ..errors import InputError
-from ..fileio import atomic_write_text, case_file_paths, write_csv
 from ..inputs.case import (
     DESIGN_METHODS,
-    MAX_TIP_SPEED_RATIO,
     Blade,
     Case,
     DesignSpec,
@@ -43,8 +40,6 @@ from ..inputs.case import (
     Operating,
     Rotor,
 )
-from ..inputs.polars import load_airfoil
-from ..inputs.validate import MAX_TIP_RADIUS_M, Origin, validate_rotor
 from .airfoil import NOMINAL_NAME, NominalAirfoil, Polar
 from .corrections import tip_loss
 
@@ -126,25 +121,60 @@ def ideal_cp(tsr: float | np.ndarray) -> np.ndarray:
 
 
 def design_rotor(*, blades: int, tip_radius_m: float, design_tsr: float,
-                 airfoil: str = NOMINAL_NAME, sections: int = 20, hub_radius_m: float = 0.0,
-                 method: str = "schmitz", cl_design: float | None = None,
-                 alpha_design_deg: float | None = None, max_chord_m: float | None = None,
-                 pitch_deg: float = 0.0, base_dir: Path | None = None) -> RotorDesign:
-    """Design the ideal blade (chord, twist) by ``method`` (see the module docstring).
+                 airfoil: Polar | NominalAirfoil, airfoil_name: str = NOMINAL_NAME,
+                 sections: int = 20, hub_radius_m: float = 0.0, method: str = "schmitz",
+                 cl_design: float | None = None, alpha_design_deg: float | None = None,
+                 max_chord_m: float | None = None, pitch_deg: float = 0.0) -> RotorDesign:
+    """Design the ideal blade (chord, twist) by ``method`` (docs/theory.md section 5; the
+    module docstring gives each method's equations).
 
-    Stations are the centres of ``sections`` equal elements from the hub to the tip (Swift
-    eq. 5.2). ``cl_design`` and ``alpha_design_deg`` together, or neither (then: the
-    airfoil's maximum C_L/C_D). Units: m, deg.
+    Parameters
+    ----------
+    blades : int
+        The number of blades B.
+    tip_radius_m, hub_radius_m : float
+        The tip and hub radii (m).
+    design_tsr : float
+        The design tip speed ratio lambda (-).
+    airfoil : Polar or NominalAirfoil
+        The airfoil of every station; ``airfoil_name`` its name as the case names it.
+    sections : int
+        The stations: the centres of ``sections`` equal elements from the hub to the tip
+        (Swift eq. 5.2).
+    method : str
+        ``betz``, ``schmitz`` or ``glauert-tiploss-drag``.
+    cl_design, alpha_design_deg : float, optional
+        The design lift coefficient and angle of attack (deg), together, or neither (then:
+        the airfoil's maximum C_L/C_D, :func:`best_lift_to_drag`).
+    max_chord_m : float, optional
+        The largest chord (m): the stations above it are clipped (marked).
+    pitch_deg : float
+        The blade pitch (deg): twist = phi - alpha_design - pitch.
+
+    Returns
+    -------
+    RotorDesign
+        The station table and a case the solver runs.
+
+    Notes
+    -----
+    The inputs are not checked here: :func:`bem_sheet.api.design_rotor` (which also takes
+    an airfoil's name or file) checks them first, and the designed rotor after.
+
+    References
+    ----------
+    .. [1] J. F. Manwell, J. G. McGowan and A. L. Rogers, "Wind Energy Explained", 2nd ed.,
+       Wiley (2009), secs. 3.7-3.8.
+    .. [2] M. O. L. Hansen, "Aerodynamics of Wind Turbines", 2nd ed., Earthscan (2008),
+       ch. 6.
     """
-    _check(blades, tip_radius_m, design_tsr, sections, hub_radius_m, method, cl_design,
-           alpha_design_deg, max_chord_m, pitch_deg)
-    af = load_airfoil(airfoil, base_dir=base_dir if base_dir is not None else Path.cwd())
+    af = airfoil
     if cl_design is None:
         alpha_design_deg, cl_design = best_lift_to_drag(af)
     cd_design = float(af.coefficients(np.array([alpha_design_deg]))[1][0])
     if not (math.isfinite(cd_design) and cd_design >= 0):
         raise InputError(f"C_D at the design angle {alpha_design_deg:g} deg is {cd_design:g}; "
-                         "allowed: >= 0", key="--airfoil", value=airfoil)
+                         "allowed: >= 0", key="--airfoil", value=airfoil_name)
     B, R, lam = int(blades), float(tip_radius_m), float(design_tsr)
     i = np.arange(1, sections + 1)
     r = hub_radius_m + (i - 0.5) * (R - hub_radius_m) / sections
@@ -172,7 +202,7 @@ def design_rotor(*, blades: int, tip_radius_m: float, design_tsr: float,
     if not np.all(np.isfinite(chord) & (chord > 0)):
         raise InputError(f"gives chords that are not finite and positive at design C_L "
                          f"{cl:g}, C_D {cd_design:g} (method {method}); allowed: an airfoil "
-                         "and design point with C_L > 0", key="--airfoil", value=airfoil)
+                         "and design point with C_L > 0", key="--airfoil", value=airfoil_name)
     clipped = np.zeros(r.size, dtype=bool)
     if max_chord_m is not None:
         clipped = chord > max_chord_m
@@ -185,40 +215,9 @@ def design_rotor(*, blades: int, tip_radius_m: float, design_tsr: float,
                           "clipped": clipped})
     spec = DesignSpec(method, lam, cl, float(alpha_design_deg), cd_design, float(pitch_deg),
                       max_chord_m)
-    case = _design_case(table, B, R, hub_radius_m, lam, pitch_deg, af, airfoil, method, spec)
-    return RotorDesign(table, case, method, lam, cl, float(alpha_design_deg), airfoil)
-
-
-def _check(blades, R, lam, sections, hub, method, cl, alpha, max_chord, pitch) -> None:
-    def num(v: Any) -> bool:
-        return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-
-    if isinstance(blades, bool) or not isinstance(blades, int) or not 1 <= blades <= 20:
-        raise InputError("must be a whole number in [1, 20]", key="--blades", value=blades)
-    if not (num(R) and 0 < R <= MAX_TIP_RADIUS_M):
-        raise InputError(f"must be a number in (0, {MAX_TIP_RADIUS_M:g}] (m)", key="--radius",
-                         value=R)
-    if not (num(lam) and 0 < lam <= MAX_TIP_SPEED_RATIO):
-        raise InputError(f"must be a number in (0, {MAX_TIP_SPEED_RATIO:g}]", key="--tsr",
-                         value=lam)
-    if isinstance(sections, bool) or not isinstance(sections, int) or not 1 <= sections <= 1000:
-        raise InputError("must be a whole number in [1, 1000]", key="--sections", value=sections)
-    if not (num(hub) and 0 <= hub < R):
-        raise InputError(f"must be a number in [0, {R:g}) m (below the tip radius)",
-                         key="--hub-radius", value=hub)
-    if method not in METHODS:
-        raise InputError(f"must be one of: {', '.join(METHODS)}", key="--method", value=method)
-    if (cl is None) != (alpha is None):
-        raise InputError("give both --cl and --alpha, or neither (then the airfoil's maximum "
-                         "CL/CD is used)", key="--cl", show_value=False)
-    if cl is not None and not (num(cl) and 0 < cl <= 3):
-        raise InputError("must be a number in (0, 3]", key="--cl", value=cl)
-    if alpha is not None and not (num(alpha) and -30 <= alpha <= 30):
-        raise InputError("must be a number in [-30, 30] deg", key="--alpha", value=alpha)
-    if max_chord is not None and not (num(max_chord) and max_chord > 0):
-        raise InputError("must be a number > 0 (m)", key="--max-chord", value=max_chord)
-    if not (num(pitch) and -90 <= pitch <= 90):
-        raise InputError("must be a number in [-90, 90] deg", key="--pitch", value=pitch)
+    case = _design_case(table, B, R, hub_radius_m, lam, pitch_deg, af, airfoil_name, method,
+                        spec)
+    return RotorDesign(table, case, method, lam, cl, float(alpha_design_deg), airfoil_name)
 
 
 def _design_case(table: pd.DataFrame, B: int, R: float, hub: float, lam: float, pitch: float,
@@ -232,48 +231,4 @@ def _design_case(table: pd.DataFrame, B: int, R: float, hub: float, lam: float, 
                   tip_loss=method == "glauert-tiploss-drag",
                   high_induction="buhl" if method == "glauert-tiploss-drag" else "none")
     title = f"{method} design: B = {B}, R = {R:g} m, design TSR {lam:g}"
-    keys = {"r_m": "--sections", "chord_m": "chord (from --cl, --airfoil, --tsr)",
-            "twist_deg": "twist (from --alpha, --pitch, --tsr)", "prebend_m": "",
-            "presweep_m": ""}
-    validate_rotor(B, R, hub, blade.r_m, blade.chord_m, blade.twist_deg, None, None,
-                   Origin({"blades": ("design", "--blades"), "tip_radius_m": ("design", "--radius"),
-                           "hub_radius_m": ("design", "--hub-radius")},
-                          lambda f, i: ("design", f"station {i + 1}: {keys[f]}"),
-                          ("design", "--sections")))
     return Case(title, Rotor(B, R, hub), blade, op, model, design=spec)
-
-
-def write_design_case(design: RotorDesign, path: str | Path, *, force: bool = False) -> Path:
-    """Write the design as a case file (TOML) and its station table (``<stem>_blade.csv``)
-    beside it; ``bem-sheet solve`` and ``bem-sheet workbook`` then read it. Never clobbers
-    without ``force``; both files are written atomically."""
-    path, csv_path = case_file_paths(path, force=force)
-    af_spec = design.airfoil
-    if isinstance(design.case.blade.airfoils[0], Polar) and Path(af_spec).is_file():
-        af_spec = str(Path(af_spec).resolve())
-    c = design.case
-    stations = design.table[["r_m", "chord_m", "twist_deg"]].assign(airfoil=af_spec)
-    m = c.model
-
-    def q(s: str) -> str:
-        return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
-
-    toml = "\n".join([
-        f"# Designed by bem_sheet ({design.method}); stations in {csv_path.name}",
-        f"# design C_L {design.cl_design:.6g} at alpha {design.alpha_design_deg:.6g} deg",
-        f"title = {q(c.title)}", "", "[rotor]", f"blades = {c.rotor.blades}",
-        f"tip_radius_m = {c.rotor.tip_radius_m!r}", f"hub_radius_m = {c.rotor.hub_radius_m!r}",
-        "", "[blade]", f"stations = {q(csv_path.name)}", "", "[operating]",
-        f"wind_speed_m_s = {c.operating.wind_speed_m_s!r}",
-        f"omega_rad_s = {c.operating.omega_rad_s!r}",
-        f"pitch_deg = {c.operating.pitch_deg!r}",
-        f"air_density_kg_m3 = {c.operating.air_density_kg_m3!r}", "", "[model]",
-        f"tangential_induction = {str(m.tangential_induction).lower()}",
-        f"tip_loss = {str(m.tip_loss).lower()}", f"high_induction = {q(m.high_induction)}", "",
-        "[design]", f"method = {q(design.method)}", f"design_tsr = {design.design_tsr!r}",
-        f"cl_design = {design.cl_design!r}", f"alpha_design_deg = {design.alpha_design_deg!r}",
-        f"cd_design = {c.design.cd_design!r}", f"pitch_deg = {c.design.pitch_deg!r}",
-        *([f"max_chord_m = {c.design.max_chord_m!r}"] if c.design.max_chord_m else []), ""])
-    write_csv(stations, csv_path, force=force, float_format="%.12g")
-    atomic_write_text(path, toml, force=force)
-    return path

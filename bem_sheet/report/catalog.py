@@ -693,7 +693,8 @@ def build_hawt_vs_vawt() -> Report:
 
 
 def build_rotor_design() -> Report:
-    from ..hawt.design import METHODS, design_rotor, ideal_cp
+    from ..api import design_rotor
+    from ..hawt.design import METHODS, ideal_cp
 
     rep = Report("rotor-design", "Rotor design: Betz, Schmitz and Glauert with tip loss and drag",
                  "Three blades designed for 3 blades, R = 38.5 m, hub 1.9 m, design TSR 7, the "

@@ -44,7 +44,7 @@ def betz_start(case: Any, max_chord_m: float) -> Any:
     twist interpolated onto ``case``'s stations (which keep their airfoils), the chord
     clipped at ``max_chord_m``. The design airfoil: the outboard NREL 5-MW section,
     NACA64_A17, at its maximum C_L / C_D."""
-    from ..hawt.design import design_rotor
+    from ..api import design_rotor
 
     rot = case.rotor
     d = design_rotor(blades=rot.blades, tip_radius_m=rot.tip_radius_m,
@@ -60,7 +60,7 @@ def betz_start(case: Any, max_chord_m: float) -> Any:
 def schmitz_ideal(case: Any) -> pd.DataFrame:
     """The Schmitz blade for the same rotor, TSR and design airfoil (r_m, chord_m,
     twist_deg)."""
-    from ..hawt.design import design_rotor
+    from ..api import design_rotor
 
     rot = case.rotor
     d = design_rotor(blades=rot.blades, tip_radius_m=rot.tip_radius_m,
@@ -280,7 +280,7 @@ def build_rotor_optimisation() -> Report:
     import tempfile
     from pathlib import Path
 
-    from ..hawt.optimize import write_case
+    from ..inputs.case_writer import write_case
 
     with tempfile.TemporaryDirectory() as tmp:
         path = write_case(a.case, Path(tmp) / "optimised.toml")

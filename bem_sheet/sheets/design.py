@@ -15,7 +15,8 @@ import numpy as np
 from openpyxl import Workbook
 from openpyxl.worksheet.datavalidation import DataValidation
 
-from ..hawt.design import design_rotor, glauert_optimum_a, ideal_cp
+from ..api import design_rotor
+from ..hawt.design import glauert_optimum_a, ideal_cp
 from ..inputs.case import DESIGN_METHODS, Case
 from . import style
 from .cells import (
