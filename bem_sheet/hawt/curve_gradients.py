@@ -185,24 +185,24 @@ def _shaved_points(bs: Block, d_cap: np.ndarray, drpm_cut: np.ndarray, peak_shav
     return _chain(bs, drpm_s, dpitch_s)
 
 
-def curve_gradients(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray,
-                    omega: np.ndarray, wanted_rpm: np.ndarray, running: np.ndarray,
-                    pitch: np.ndarray, kind: np.ndarray, power_W: np.ndarray,
+def curve_gradients(case: Case, ctrl: Control, optimal_tsr: float, wind_speed_m_s: np.ndarray,
+                    omega_rad_s: np.ndarray, wanted_rpm: np.ndarray, running: np.ndarray,
+                    pitch_deg: np.ndarray, kind: np.ndarray, power_W: np.ndarray,
                     pre_shave: tuple[np.ndarray, np.ndarray, np.ndarray],
-                    shaved: dict[str, Any] | None, rated_V: float | None
+                    shaved: dict[str, Any] | None, rated_wind_speed_m_s: float | None
                     ) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, Any] | None,
                                list[str], tuple[float | None, dict[str, Any] | None]]:
     """The exact derivatives of the power curve (docs/theory.md section 6.1), region by
     region, from the exact point derivatives of :func:`bem_sheet.hawt.gradients.point_gradients`
     at each point's operating point (V m/s, omega rad/s, pitch deg).
 
-    ``ctrl`` the controller with its drivetrain losses (for eq. O13), ``lam_opt`` the
+    ``ctrl`` the controller with its drivetrain losses (for eq. O13), ``optimal_tsr`` the
     region-2 tip speed ratio, ``wanted_rpm`` the speed schedule before its limits (rpm),
     ``kind`` (:data:`KIND_FINE`, ...) how each point's pitch is set, ``power_W`` the
     aerodynamic power (W), ``pre_shave`` (pitch, kind, thrust) before peak shaving,
-    ``shaved`` what :func:`~bem_sheet.hawt.pitch.peak_shave` returned, ``rated_V`` the
-    rated wind speed (m/s). Every point's operating point moves with the variables x
-    (chord, twist of each station; optimal TSR; fine pitch):
+    ``shaved`` what :func:`~bem_sheet.hawt.pitch.peak_shave` returned,
+    ``rated_wind_speed_m_s`` the rated wind speed (m/s). Every point's operating point
+    moves with the variables x (chord, twist of each station; optimal TSR; fine pitch):
 
         dy/dx = dy/dx|_op + (dy/drpm) drpm/dx + (dy/dpitch) dpitch/dx        (O8)
 
@@ -214,6 +214,8 @@ def curve_gradients(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray,
     without a rated wind speed), notes: which one-sided derivatives were given, (the thrust
     at the rated wind speed at fine pitch on the schedule, N, and its derivatives, eq. O14;
     None, None without a rated wind speed above cut-in))."""
+    lam_opt, V, omega, pitch = optimal_tsr, wind_speed_m_s, omega_rad_s, pitch_deg
+    rated_V = rated_wind_speed_m_s
     R = case.rotor.tip_radius_m
     S = case.blade.sections
     n = V.size

@@ -42,6 +42,7 @@ from ..inputs.case import (
 )
 from .airfoil import NOMINAL_NAME, NominalAirfoil, Polar
 from .corrections import tip_loss
+from .renamed import renamed_keywords
 
 METHODS = DESIGN_METHODS
 #: Wind speed (m/s) of the case a design hands to the solver (Cp does not depend on it).
@@ -63,22 +64,24 @@ class RotorDesign:
     airfoil: str
 
 
-def best_lift_to_drag(airfoil: Any, alpha_range: tuple[float, float] = (0.0, 20.0),
+@renamed_keywords(alpha_range="alpha_range_deg")
+def best_lift_to_drag(airfoil: Any, alpha_range_deg: tuple[float, float] = (0.0, 20.0),
                       step_deg: float = 0.01) -> tuple[float, float]:
-    """(alpha_deg, C_L) at the airfoil's maximum C_L / C_D over ``alpha_range`` (a fine grid
-    on the airfoil's own interpolation; the nominal airfoil in closed form: alpha =
-    sqrt(CD0 / CD2))."""
+    """(alpha_deg, C_L) at the airfoil's maximum C_L / C_D over ``alpha_range_deg`` (deg): a
+    grid of ``step_deg`` on the airfoil's own interpolation; the nominal airfoil in closed
+    form, alpha = sqrt(CD0 / CD2)."""
     if isinstance(airfoil, NominalAirfoil):
         from .airfoil import NOMINAL_CD0, NOMINAL_CD2, NOMINAL_LIFT_SLOPE_PER_RAD
 
         a = math.sqrt(NOMINAL_CD0 / NOMINAL_CD2)
         return math.degrees(a), NOMINAL_LIFT_SLOPE_PER_RAD * a
-    alpha = np.arange(alpha_range[0], alpha_range[1] + step_deg / 2, step_deg)
+    alpha = np.arange(alpha_range_deg[0], alpha_range_deg[1] + step_deg / 2, step_deg)
     cl, cd = airfoil.coefficients(alpha)
     ratio = np.where(cd > 0, cl / np.where(cd > 0, cd, 1.0), -np.inf)
     i = int(np.argmax(ratio))
     if not (ratio[i] > 0 and math.isfinite(ratio[i])):
-        raise InputError(f"the airfoil has no angle in [{alpha_range[0]:g}, {alpha_range[1]:g}] "
+        lo, hi = alpha_range_deg
+        raise InputError(f"the airfoil has no angle in [{lo:g}, {hi:g}] "
                          "deg with C_L > 0 and C_D > 0 (a positive, finite lift-to-drag "
                          "ratio), so no blade can be designed for it; give --cl and --alpha, "
                          "or another airfoil", source=getattr(airfoil, "source", None) or None,
@@ -86,14 +89,19 @@ def best_lift_to_drag(airfoil: Any, alpha_range: tuple[float, float] = (0.0, 20.
     return float(alpha[i]), float(cl[i])
 
 
-def glauert_optimum_a(x: np.ndarray) -> np.ndarray:
-    """a of Glauert's optimum rotor at local speed ratio x, the root in [1/4, 1/3) of
-    16a^3 - 24a^2 + a(9 - 3x^2) - 1 + x^2 = 0 (Hansen 2008 eq. 6.33; x^2 = (1-a)(4a-1)^2 /
-    (1-3a)), in closed form: with the optimum's inflow angle phi = (2/3) atan(1/x) and
-    a' = (1-3a)/(4a-1), tan phi = (1-a)/((1+a') x) becomes 4a^2 + (y - 5)a + 1 = 0,
-    y = x tan phi, so a = ((5 - y) - sqrt((5 - y)^2 - 16)) / 8. No cancellation: y < 2/3
-    keeps the square root above 1.6. (The workbook's Design sheet uses the same formula.)"""
-    x = np.asarray(x, dtype=float)
+@renamed_keywords(x="local_tsr")
+def glauert_optimum_a(local_tsr: np.ndarray) -> np.ndarray:
+    """a of Glauert's optimum rotor at local speed ratio x (``local_tsr``, lambda_r; docs/theory.md
+    section 5).
+
+    The root in [1/4, 1/3) of 16a^3 - 24a^2 + a(9 - 3x^2) - 1 + x^2 = 0 (Hansen 2008
+    eq. 6.33; x^2 = (1-a)(4a-1)^2 / (1-3a)), in closed form: with the optimum's inflow angle
+    phi = (2/3) atan(1/x) and a' = (1-3a)/(4a-1), tan phi = (1-a)/((1+a') x) becomes
+    4a^2 + (y - 5)a + 1 = 0, y = x tan phi, so a = ((5 - y) - sqrt((5 - y)^2 - 16)) / 8.
+    No cancellation: y < 2/3 keeps the square root above 1.6. (The workbook's Design sheet
+    uses the same formula.)
+    """
+    x = np.asarray(local_tsr, dtype=float)
     with np.errstate(divide="ignore"):
         phi = (2.0 / 3.0) * np.arctan(1.0 / x)
     y = x * np.tan(phi)

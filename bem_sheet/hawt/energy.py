@@ -20,17 +20,38 @@ import pandas as pd
 from scipy.special import gamma as gamma_function
 
 from ..errors import InputError
+from .renamed import renamed_keywords
 
 #: Hours in a year (IEC 61400-12-1: N_h = 8760 h).
 HOURS_PER_YEAR = 8760.0
 
 
-def weibull_cdf(v: np.ndarray, *, mean_wind_m_s: float | None = None, k: float = 2.0,
-                a_m_s: float | None = None) -> np.ndarray:
-    """Weibull F(V) = 1 - exp(-(V/A)^k), A = V_ave / Gamma(1 + 1/k); k = 2 is Rayleigh,
-    F = 1 - exp(-(pi/4)(V/V_ave)^2) (IEC 61400-12-1). F = 0 for V <= 0."""
-    A = a_m_s if a_m_s is not None else mean_wind_m_s / gamma_function(1.0 + 1.0 / k)
-    v = np.asarray(v, dtype=float)
+@renamed_keywords(v="wind_speed_m_s", k="weibull_k", a_m_s="weibull_a_m_s")
+def weibull_cdf(wind_speed_m_s: np.ndarray, *, mean_wind_m_s: float | None = None,
+                weibull_k: float = 2.0, weibull_a_m_s: float | None = None) -> np.ndarray:
+    """The Weibull distribution of the wind speed (IEC 61400-12-1; docs/theory.md eqs. O5-O6).
+
+    Parameters
+    ----------
+    wind_speed_m_s : array_like
+        The wind speeds V (m/s).
+    mean_wind_m_s : float, optional
+        The annual mean wind speed V_ave (m/s); or give the scale ``weibull_a_m_s``.
+    weibull_k : float
+        The shape k (-); 2 is Rayleigh.
+    weibull_a_m_s : float, optional
+        The scale A (m/s); default V_ave / Gamma(1 + 1/k).
+
+    Returns
+    -------
+    ndarray
+        F(V) = 1 - exp(-(V/A)^k); k = 2 is Rayleigh, F = 1 - exp(-(pi/4)(V/V_ave)^2).
+        F = 0 for V <= 0.
+    """
+    k = weibull_k
+    A = weibull_a_m_s if weibull_a_m_s is not None else \
+        mean_wind_m_s / gamma_function(1.0 + 1.0 / k)
+    v = np.asarray(wind_speed_m_s, dtype=float)
     return np.where(v > 0, 1.0 - np.exp(-(np.clip(v, 0.0, None) / A) ** k), 0.0)
 
 
@@ -54,16 +75,42 @@ class AepResult:
 def aep(curve: pd.DataFrame, *, mean_wind_m_s: float | None = None, weibull_k: float = 2.0,
         weibull_a_m_s: float | None = None, rated_power_W: float | None = None,
         power_column: str = "electrical_power_W") -> AepResult:
-    """Annual energy of a power curve (IEC 61400-12-1, the bin formula):
+    """Annual energy of a power curve by the bin formula of IEC 61400-12-1 (docs/theory.md
+    eq. O5; its derivatives eq. O16).
 
-        AEP = N_h sum_{i=1..N} [F(V_i) - F(V_{i-1})] (P_{i-1} + P_i) / 2,  N_h = 8760 h,
+    Parameters
+    ----------
+    curve : pandas.DataFrame
+        A power curve (:func:`~bem_sheet.hawt.control.power_curve`): columns wind_speed_m_s
+        and ``power_column`` (W).
+    mean_wind_m_s : float, optional
+        The annual mean wind speed (m/s, in (0, 100]); or give ``weibull_a_m_s``.
+    weibull_k : float
+        The Weibull shape k (-, in [0.5, 10]); 2 is Rayleigh (eq. O6).
+    weibull_a_m_s : float, optional
+        The Weibull scale A (m/s).
+    rated_power_W : float, optional
+        The rated power (W) of the capacity factor; default the curve's
+        ``attrs["rated_power_W"]``.
+    power_column : str
+        The column of power (W) integrated.
 
-    over the curve's wind speeds V_1 < ... < V_N with, as the standard has it,
-    V_0 = V_1 - 0.5 m/s and P_0 = 0; F is the Weibull distribution of :func:`weibull_cdf`
-    (give the mean wind, or the scale ``weibull_a_m_s``; k = 2 is Rayleigh). Availability
-    100 %. Capacity factor = AEP / (N_h x rated power) (rated power from the curve's
-    attrs, or given). Returns AEP in MWh; ``gradients``: the exact derivatives of that sum
-    through the curve's (docs/theory.md eq. O16) when the curve carries them.
+    Returns
+    -------
+    AepResult
+        AEP (MWh), capacity factor = AEP / (N_h x rated power), the Weibull parameters,
+        the bins, and ``gradients``: the exact derivatives of the sum through the curve's
+        (eq. O16) when the curve carries them.
+
+    Notes
+    -----
+    AEP = N_h sum_{i=1..N} [F(V_i) - F(V_{i-1})] (P_{i-1} + P_i) / 2, N_h = 8760 h, over the
+    curve's wind speeds V_1 < ... < V_N with, as the standard has it, V_0 = V_1 - 0.5 m/s
+    and P_0 = 0; F is :func:`weibull_cdf`. Availability 100 %.
+
+    References
+    ----------
+    .. [1] IEC 61400-12-1:2017, sec. 9.3.
     """
     if (mean_wind_m_s is None) == (weibull_a_m_s is None):
         raise InputError("give exactly one of mean_wind_m_s and weibull_a_m_s", key="aep")
@@ -87,7 +134,7 @@ def aep(curve: pd.DataFrame, *, mean_wind_m_s: float | None = None, weibull_k: f
         mean_wind_m_s / gamma_function(1.0 + 1.0 / weibull_k)
     v_all = np.concatenate([[V[0] - 0.5], V])
     p_all = np.concatenate([[0.0], P])
-    F = weibull_cdf(v_all, k=weibull_k, a_m_s=A)
+    F = weibull_cdf(v_all, weibull_k=weibull_k, weibull_a_m_s=A)
     energy_Wh = HOURS_PER_YEAR * (np.diff(F) * 0.5 * (p_all[:-1] + p_all[1:]))
     rated = rated_power_W if rated_power_W is not None else curve.attrs.get("rated_power_W")
     if rated is None or not rated > 0:

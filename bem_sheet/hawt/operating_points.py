@@ -58,13 +58,15 @@ def speed_schedule_rpm(ctrl: Control, optimal_tsr: float, tip_radius_m: float,
     return wanted, np.clip(wanted, ctrl.min_rotor_speed_rpm, ctrl.max_rotor_speed_rpm)
 
 
-def point_totals(case: Case, V: np.ndarray, omega: np.ndarray, pitch: np.ndarray,
-                 progress: Callable[[int, int], None] | None = None, *,
+def point_totals(case: Case, wind_speed_m_s: np.ndarray, omega_rad_s: np.ndarray,
+                 pitch_deg: np.ndarray, progress: Callable[[int, int], None] | None = None, *,
                  phi_brackets: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
                  phi_out: np.ndarray | None = None) -> dict[str, np.ndarray]:
-    """The rotor totals (:data:`TOTAL_KEYS`) at the operating points (``V`` m/s, ``omega``
-    rad/s, ``pitch`` deg): one BEM solve of them all (:func:`~bem_sheet.hawt.api.point_loads`,
-    its ``phi_brackets`` and ``phi_out`` passed on)."""
+    """The rotor totals (:data:`TOTAL_KEYS`) at the operating points (wind speed m/s, rotor
+    speed rad/s, pitch deg): one BEM solve of them all
+    (:func:`~bem_sheet.hawt.api.point_loads`, its ``phi_brackets`` (rad) and ``phi_out``
+    passed on)."""
+    V, omega, pitch = wind_speed_m_s, omega_rad_s, pitch_deg
     thrust, torque, bad = point_loads(case, V, omega, pitch, progress=progress,
                                       phi_brackets=phi_brackets, phi_out=phi_out)
     tot = rotor_totals(case, V, omega, thrust, torque, converged=bad == 0)

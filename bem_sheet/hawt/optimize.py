@@ -121,32 +121,54 @@ def optimize_blade(case: Case, objective: str = "aep", *,
                    start: Case | None = None, max_iterations: int = DEFAULT_MAX_ITERATIONS,
                    ftol: float = DEFAULT_FTOL, restarts: int = DEFAULT_RESTARTS,
                    restart_rtol: float = RESTART_RTOL) -> OptimizationResult:
-    """Optimise the chord and twist of ``case``'s blade (module docstring, eqs 11.1-11.3).
+    """Optimise the chord and twist of ``case``'s blade (docs/theory.md section 11, eqs.
+    11.1-11.3; the problem in :mod:`bem_sheet.hawt.optimize_problem`).
 
     Parameters
     ----------
-    case: the baseline (a Case; :func:`bem_sheet.api.optimize_blade` also takes a case file
-        or a bundled name); a station blade, solved by the bracket solver. Its thrust is the
+    case : Case
+        The baseline (:func:`bem_sheet.api.optimize_blade` also takes a case file or a
+        bundled name): a station blade, solved by the bracket solver. Its thrust is the
         reference of ``thrust_ratio``.
-    objective: ``"aep"`` (annual energy under the case's ``[control]``: needs the table and
-        a mean wind, ``mean_wind_m_s`` or the case's ``[site]``) or ``"cp"`` (the power
-        coefficient at the case's operating point).
-    mean_wind_m_s, weibull_k: the site (m/s; Weibull shape, default the case's [site] or 2).
-    max_chord_m, min_chord_m: bounds on every station's chord (m; defaults: the starting
-        blade's largest chord, and MIN_CHORD_FRACTION x the tip radius).
-    max_thrust_N, thrust_ratio: the thrust limit (N), or that fraction of the baseline's
-        (objective aep: its largest thrust on the power curve, at rated). Default: ratio 1.
-    max_tip_speed_m_s: the tip speed limit (m/s).
-    control_points: N control points of chord and of twist, 2 <= N <= stations.
-    optimize_tsr: the optimal TSR of the controller (aep) or the operating TSR (cp) too.
-    max_chord_radius_m: where the chord peaks (m; default the starting blade's largest chord).
-    wind_speed_m_s: the power curve's wind speeds (default cut-in to cut-out by 0.5 m/s).
-    start: a Case whose blade (chord, twist at the same stations) is the starting point,
+    objective : {"aep", "cp"}
+        The annual energy under the case's ``[control]`` (needs the table and a mean wind,
+        ``mean_wind_m_s`` or the case's ``[site]``; eq. O5), or the power coefficient at
+        the case's operating point (eq. 3.8).
+    mean_wind_m_s : float, optional
+        The site's annual mean wind speed (m/s).
+    weibull_k : float, optional
+        The Weibull shape (-); default the case's ``[site]``, or 2.
+    max_chord_m, min_chord_m : float, optional
+        Bounds on every station's chord (m); defaults the starting blade's largest chord,
+        and :data:`~bem_sheet.hawt.optimize_problem.MIN_CHORD_FRACTION` x the tip radius.
+    max_thrust_N : float, optional
+        The thrust limit (N).
+    thrust_ratio : float, optional
+        Or the limit as that fraction of the baseline's thrust (objective aep: its largest
+        on the power curve, at rated). Default: ratio 1.
+    max_tip_speed_m_s : float, optional
+        The tip speed limit (m/s).
+    control_points : int
+        N control points of chord and of twist, 2 <= N <= stations (eq. 11.1).
+    optimize_tsr : bool
+        The optimal TSR of the controller (aep) or the operating TSR (cp) too.
+    max_chord_radius_m : float, optional
+        Where the chord peaks (m); default the starting blade's largest chord.
+    wind_speed_m_s : array_like, optional
+        The power curve's wind speeds (m/s); default cut-in to cut-out by 0.5 m/s.
+    start : Case, optional
+        A case whose blade (chord, twist at the same stations) is the starting point,
         instead of ``case``'s own.
-    max_iterations, ftol: SLSQP's settings (per run).
-    restarts: SLSQP restarted from its own result (a fresh quasi-Newton Hessian) at most
-        this many times, while a run gains more than ``restart_rtol`` of the starting
-        objective (a run can stop where the root twist, through the spline, still gains).
+    max_iterations : int
+        SLSQP's iterations per run.
+    ftol : float
+        SLSQP's stopping tolerance on the scaled objective.
+    restarts : int
+        SLSQP restarted from its own result (a fresh quasi-Newton Hessian) at most this many
+        times, while a run gains more than ``restart_rtol`` of the starting objective (a
+        run can stop where the root twist, through the spline, still gains).
+    restart_rtol : float
+        That relative gain, in (0, 1).
 
     Returns
     -------

@@ -67,14 +67,14 @@ class Evaluation:
 
 
 
-def aep_evaluation(case: Case, mean_wind: float, weibull_k: float,
-                   wind_speeds: np.ndarray | None) -> Evaluation:
+def aep_evaluation(case: Case, mean_wind_m_s: float, weibull_k: float,
+                   wind_speed_m_s: np.ndarray | None) -> Evaluation:
     """AEP (MWh) and the thrust at each running wind speed, with their exact gradients
     (:func:`~bem_sheet.hawt.control.power_curve` with ``derivatives=True`` and
-    :func:`~bem_sheet.hawt.energy.aep`'s gradients, eq. O16); ``mean_wind`` m/s, wind
+    :func:`~bem_sheet.hawt.energy.aep`'s gradients, eq. O16); ``mean_wind_m_s`` m/s, wind
     speeds m/s."""
-    curve = power_curve(case, wind_speeds, derivatives=True)
-    res = aep(curve, mean_wind_m_s=mean_wind, weibull_k=weibull_k)
+    curve = power_curve(case, wind_speed_m_s, derivatives=True)
+    res = aep(curve, mean_wind_m_s=mean_wind_m_s, weibull_k=weibull_k)
     if res.gradients is None or "gradients" not in curve.attrs:
         raise InternalError("the power curve carries no gradients")
     g = res.gradients["aep_MWh"]
@@ -266,15 +266,18 @@ class BladeProblem:
 
 
 
-def build_blade_problem(case: Case, objective: str, mean_wind: Any, weibull_k: Any,
-                        max_chord: Any, min_chord: Any, max_thrust: Any, thrust_ratio: Any,
-                        max_tip: Any, control_points: Any, optimize_tsr: bool,
-                        peak_radius: Any, wind_speeds: Any, start: Case | None,
-                        max_iterations: Any, ftol: Any) -> tuple[BladeProblem, Evaluation]:
+def build_blade_problem(case: Case, objective: str, mean_wind_m_s: Any, weibull_k: Any,
+                        max_chord_m: Any, min_chord_m: Any, max_thrust_N: Any,
+                        thrust_ratio: Any, max_tip_speed_m_s: Any, control_points: Any,
+                        optimize_tsr: bool, max_chord_radius_m: Any, wind_speed_m_s: Any,
+                        start: Case | None, max_iterations: Any, ftol: Any
+                        ) -> tuple[BladeProblem, Evaluation]:
     """Check every input (one InputError each) and set the problem up: the problem and the
     baseline's own evaluation (the case as given, with the problem's controller). The
-    arguments are :func:`~bem_sheet.hawt.optimize.optimize_blade`'s (mean wind m/s, chords
-    m, thrust N, tip speed m/s, the chord's peak radius m, wind speeds m/s)."""
+    arguments are :func:`~bem_sheet.hawt.optimize.optimize_blade`'s."""
+    mean_wind, max_chord, min_chord = mean_wind_m_s, max_chord_m, min_chord_m
+    max_thrust, max_tip, peak_radius = max_thrust_N, max_tip_speed_m_s, max_chord_radius_m
+    wind_speeds = wind_speed_m_s
     src = str(case.path or case.title or "case")
     max_thrust, thrust_ratio, max_tip = _check_settings(
         case, src, objective, control_points, max_iterations, ftol, max_thrust, thrust_ratio,

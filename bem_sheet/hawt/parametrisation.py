@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import InternalError
 from ..inputs.case import Case
+from .renamed import renamed_keywords
 
 
 def control_radii(r_m: np.ndarray, n: int) -> np.ndarray:
@@ -31,14 +32,15 @@ def control_radii(r_m: np.ndarray, n: int) -> np.ndarray:
     return np.linspace(r_m[0], r_m[-1], n)
 
 
-def interpolation_matrix(r_ctrl: np.ndarray, r_m: np.ndarray) -> np.ndarray:
+@renamed_keywords(r_ctrl="control_r_m")
+def interpolation_matrix(control_r_m: np.ndarray, r_m: np.ndarray) -> np.ndarray:
     """M (stations x N): station values = M @ control values, for the not-a-knot cubic
     spline through the control radii (a line for N = 2, a parabola for N = 3), eq. 11.1.
     Built from the spline of each unit vector: exact because the spline is linear in its
     values."""
     from scipy.interpolate import CubicSpline
 
-    r_ctrl = np.asarray(r_ctrl, dtype=float)
+    r_ctrl = np.asarray(control_r_m, dtype=float)
     n = r_ctrl.size
     if n == np.size(r_m) and np.array_equal(r_ctrl, r_m):
         return np.eye(n)

@@ -39,11 +39,13 @@ RATED_RTOL = 1e-9
 PITCH_BRACKET_STEPS_DEG = (2.0, 6.0, 12.0, 20.0, 35.0)
 
 
-def rated_roots(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray, omega: np.ndarray,
-                 f_fine: np.ndarray, phi_fine: np.ndarray, steps: np.ndarray,
-                 grid: dict[str, np.ndarray],
-                 bracket: list[tuple[float, float, np.ndarray]] | None) -> dict[str, Any]:
-    """Region 3 and the rated wind speed in one vectorized root find.
+def rated_roots(case: Case, ctrl: Control, optimal_tsr: float, wind_speed_m_s: np.ndarray,
+                omega_rad_s: np.ndarray, f_fine: np.ndarray, phi_fine: np.ndarray,
+                steps_deg: np.ndarray, grid: dict[str, np.ndarray],
+                bracket: list[tuple[float, float, np.ndarray]] | None) -> dict[str, Any]:
+    """Region 3 and the rated wind speed in one vectorized root find (``optimal_tsr`` the
+    region-2 tip speed ratio; wind speeds m/s, rotor speeds rad/s, pitch steps deg; element
+    roots phi rad).
 
     Pitch problems (one per wind speed in ``V``, ``f_fine`` > 0: the relative excess
     (eff P - rated)/rated at fine pitch): the smallest pitch in [fine pitch, 90] deg at
@@ -66,6 +68,7 @@ def rated_roots(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray, omega:
     first also from brackets about the Newton roots. Each problem returns the evaluated
     point of least |excess|, with its rotor totals (no solve is repeated).
     """
+    lam_opt, V, omega, steps = optimal_tsr, wind_speed_m_s, omega_rad_s, steps_deg
     eff, rated, fine = ctrl.drivetrain_efficiency, ctrl.rated_power_W, ctrl.fine_pitch_deg
     R = case.rotor.tip_radius_m
     n_pitch = V.size
@@ -388,8 +391,8 @@ def min_pitch_scan(fine_pitch_deg: float) -> np.ndarray:
     return x[x < 90.0]
 
 
-def max_power_pitch(case: Case, ctrl: Control, V: np.ndarray, omega: np.ndarray,
-                    fine: dict[str, np.ndarray], phi_fine: np.ndarray,
+def max_power_pitch(case: Case, ctrl: Control, wind_speed_m_s: np.ndarray,
+                    omega_rad_s: np.ndarray, fine: dict[str, np.ndarray], phi_fine: np.ndarray,
                     scan: dict[str, np.ndarray] | None = None) -> dict[str, Any]:
     """The minimum-pitch schedule where the rotor speed sits at a limit (regions 1.5 and
     2.5): at each wind speed ``V`` (m/s, rotor speed ``omega`` rad/s) the pitch in
@@ -418,6 +421,7 @@ def max_power_pitch(case: Case, ctrl: Control, V: np.ndarray, omega: np.ndarray,
     (deg) and the rotor totals there (the point of most power evaluated: at least the
     scan's), and ``found`` (False where :data:`MIN_PITCH_MAXITER` steps did not do).
     """
+    V, omega = wind_speed_m_s, omega_rad_s
     m = V.size
     fine_deg = ctrl.fine_pitch_deg
     n_el = phi_fine.shape[1]
@@ -476,9 +480,21 @@ def max_power_pitch(case: Case, ctrl: Control, V: np.ndarray, omega: np.ndarray,
     jc = np.minimum(jo + 1, X.size - 1)
     a, b = X[jo - 1], X[jo]
     c = np.where(last, 90.0, X[jc])
-    h = MIN_PITCH_STEP_DEG
     u = _vertex(a, b, c, P[open_, jo - 1], P[open_, jo], P[open_, jc])
     u = np.where(last | ~np.isfinite(u) | (u <= a) | (u >= c), b, u)
+    active = _newton_on_power(solve, keep_best, open_, a, c, u)
+    found[open_[active]] = False
+    return {"pitch": best_x, "totals": best, "found": found}
+
+
+def _newton_on_power(solve: Callable[[np.ndarray, np.ndarray], dict[str, np.ndarray]],
+                     keep_best: Callable[[np.ndarray, np.ndarray, dict[str, np.ndarray]], None],
+                     open_: np.ndarray, a: np.ndarray, c: np.ndarray, u: np.ndarray
+                     ) -> np.ndarray:
+    """:func:`max_power_pitch`'s Newton iteration on dP/dpitch = 0 for the problems
+    ``open_`` from the pitches ``u`` in the brackets (``a``, ``c``), deg, updated in place;
+    each step one ``solve`` at u - h, u, u + h, every point offered to ``keep_best``.
+    Returns the problems still active after :data:`MIN_PITCH_MAXITER` steps (not found)."""
     active = np.ones(open_.size, dtype=bool)
     for _ in range(MIN_PITCH_MAXITER):
         k = np.flatnonzero(active)
@@ -486,9 +502,10 @@ def max_power_pitch(case: Case, ctrl: Control, V: np.ndarray, omega: np.ndarray,
             break
         uk = u[k]
         # the difference step: h, or a quarter of the bracket when that is narrower
-        hk = np.minimum(h, 0.25 * (c[k] - a[k]))
+        hk = np.minimum(MIN_PITCH_STEP_DEG, 0.25 * (c[k] - a[k]))
         x3 = uk[:, None] + hk[:, None] * np.array([-1.0, 0.0, 1.0])
-        tot = {key: v.reshape(k.size, 3) for key, v in solve(x3.ravel(), np.repeat(open_[k], 3)).items()}
+        tot = {key: v.reshape(k.size, 3)
+               for key, v in solve(x3.ravel(), np.repeat(open_[k], 3)).items()}
         keep_best(x3, open_[k], tot)
         Pm, P0, Pp = tot["power_W"].T
         # the bracket shrinks to the side of more power (to u +- hk where u has most)
@@ -506,18 +523,17 @@ def max_power_pitch(case: Case, ctrl: Control, V: np.ndarray, omega: np.ndarray,
             (ck - ak <= MIN_PITCH_XTOL_DEG)
         a[k], c[k], u[k] = ak, ck, nxt
         active[k[done]] = False
-    found[open_[active]] = False
-    return {"pitch": best_x, "totals": best, "found": found}
+    return active
 
 
 #: Relative tolerance on the thrust held at the peak-shaving cap.
 THRUST_RTOL = 1e-9
 
 
-def peak_shave(case: Case, ctrl: Control, V: np.ndarray, omega: np.ndarray,
-                running: np.ndarray, pitch: np.ndarray, out: dict[str, np.ndarray],
-                converged: np.ndarray, note: np.ndarray, rated_V: float | None,
-                lam_opt: float) -> dict[str, Any] | None:
+def peak_shave(case: Case, ctrl: Control, wind_speed_m_s: np.ndarray, omega_rad_s: np.ndarray,
+               running: np.ndarray, pitch_deg: np.ndarray, out: dict[str, np.ndarray],
+               converged: np.ndarray, note: np.ndarray, rated_wind_speed_m_s: float | None,
+               optimal_tsr: float) -> dict[str, Any] | None:
     """Peak shaving (ROSCO's PS_Mode with PS_Percent = ``ctrl.peak_shaving`` = F): the
     thrust capped at F x the unconstrained peak thrust (the largest thrust of the curve
     as operated, and at the rated wind speed, fine pitch, where it peaks), by pitching
@@ -529,6 +545,8 @@ def peak_shave(case: Case, ctrl: Control, V: np.ndarray, omega: np.ndarray,
     point was pitched to the cap (for :func:`curve_gradients`), {"shaved": their indices,
     "peak_index": the point of the peak thrust (None: the rated wind speed's), "cap": N},
     else None."""
+    V, omega, pitch = wind_speed_m_s, omega_rad_s, pitch_deg
+    rated_V, lam_opt = rated_wind_speed_m_s, optimal_tsr
     idx = np.flatnonzero(running)
     if idx.size == 0:
         return None

@@ -17,9 +17,27 @@ from .api import sweep
 def cp_surface(case: Case, *, tsr: Sequence[float] | np.ndarray,
                pitch_deg: Sequence[float] | np.ndarray,
                progress: Callable[[int, int], None] | None = None) -> pd.DataFrame:
-    """Cp, Ct and Cq against tip speed ratio and pitch (a tidy table: one row per pair,
-    pitch-major, TSRs as given): columns tsr, pitch_deg, cp, ct, cq, converged. The same
-    numbers as :func:`~bem_sheet.hawt.api.sweep` at those points."""
+    """Cp, Ct and Cq against tip speed ratio and pitch (docs/theory.md eqs. 3.8 and 5.16 at
+    each point).
+
+    Parameters
+    ----------
+    case : Case
+        The rotor (its operating wind speed is the surface's).
+    tsr : array_like
+        The tip speed ratios (-).
+    pitch_deg : array_like
+        The blade pitches (deg).
+    progress : callable, optional
+        ``progress(done, total)``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        A tidy table, one row per pair, pitch-major, TSRs as given: columns tsr, pitch_deg,
+        cp, ct, cq, converged; ``attrs["wind_speed_m_s"]``. The same numbers as
+        :func:`~bem_sheet.hawt.api.sweep` at those points.
+    """
     df = sweep(case, tsr=tsr, pitch_deg=pitch_deg, progress=progress)
     out = df[["tsr", "pitch_deg", "cp", "ct", "cq", "converged"]].reset_index(drop=True)
     out.attrs["wind_speed_m_s"] = float(df.wind_speed_m_s.iloc[0])

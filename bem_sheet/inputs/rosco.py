@@ -36,9 +36,27 @@ def coefficient_matrices(surface: pd.DataFrame
 
 def write_rosco(surface: pd.DataFrame, path: str | Path, *, wind_speed_m_s: float | None = None,
                 title: str = "bem_sheet", force: bool = False) -> Path:
-    """Write a Cp surface as a ROSCO-style performance file (``Cp_Ct_Cq.txt``): the pitch
-    vector (matrix columns, deg), the TSR vector (matrix rows), the wind speed, then the
-    power, thrust and torque coefficient matrices."""
+    """Write a Cp surface as a ROSCO-style performance file (``Cp_Ct_Cq.txt``).
+
+    Parameters
+    ----------
+    surface : pandas.DataFrame
+        A Cp surface (:func:`bem_sheet.hawt.surfaces.cp_surface`).
+    path : str or Path
+        The file written (atomically; never replaced without ``force``).
+    wind_speed_m_s : float, optional
+        The wind speed written (m/s); default the surface's ``attrs["wind_speed_m_s"]``.
+    title : str
+        The turbine's name in the heading.
+    force : bool
+        Replace an existing file.
+
+    Returns
+    -------
+    Path
+        ``path``: the pitch vector (matrix columns, deg), the TSR vector (matrix rows), the
+        wind speed (m/s), then the power, thrust and torque coefficient matrices.
+    """
     tsr, pitch, mats = coefficient_matrices(surface)
     V = wind_speed_m_s if wind_speed_m_s is not None else surface.attrs.get("wind_speed_m_s", 0.0)
 
@@ -62,8 +80,19 @@ def write_rosco(surface: pd.DataFrame, path: str | Path, *, wind_speed_m_s: floa
 
 
 def read_rosco(path: str | Path) -> dict[str, Any]:
-    """Read a ROSCO-style ``Cp_Ct_Cq.txt``: {"pitch_deg", "tsr", "wind_speed_m_s", "cp", "ct",
-    "cq"} (matrices of shape (TSRs, pitches))."""
+    """Read a ROSCO-style ``Cp_Ct_Cq.txt``.
+
+    Returns
+    -------
+    dict
+        {"pitch_deg" (deg), "tsr" (-), "wind_speed_m_s" (m/s), "cp", "ct", "cq"}: vectors,
+        and matrices of shape (TSRs, pitches).
+
+    Raises
+    ------
+    InputError
+        A file that is not such a table (the line or block named).
+    """
     path = Path(path)
     text = read_text(path, "the performance file")
     blocks: list[tuple[str, list[list[float]]]] = []
