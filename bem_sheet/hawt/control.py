@@ -103,8 +103,8 @@ def optimal_tsr(case: Case, pitch_deg: float | None = None) -> tuple[float, floa
     Returns
     -------
     tsr, cp : float
-        The tip speed ratio lambda (-) of the largest Cp (eq. 3.8's C_P of the BEM solve)
-        and that Cp: a 0.05 grid over TSR 1-20, refined by a bounded scalar minimisation
+        The tip speed ratio lambda (-) of the largest Cp (eq. 5.15 of the BEM solve; the
+        lambda_opt of eq. O2) and that Cp: a 0.05 grid over TSR 1-20, refined by a bounded scalar minimisation
         (scipy's ``minimize_scalar``) to 1e-7.
     """
     if pitch_deg is None:
@@ -371,7 +371,7 @@ def power_curve(case: Case, wind_speed_m_s: Sequence[float] | np.ndarray | None 
                 *, progress: Callable[[int, int], None] | None = None,
                 derivatives: bool = False) -> pd.DataFrame:
     """The power curve under the case's controller, one row per wind speed (docs/theory.md
-    section 6; its derivatives section 6.1).
+    section 6, eqs. O1-O4; its derivatives section 6.1, eqs. O7-O15).
 
     Parameters
     ----------

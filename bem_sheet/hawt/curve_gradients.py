@@ -25,6 +25,7 @@ from .drivetrain import electrical_power_slope
 from .gradients import point_gradients
 from .hessian import pitch_second_derivatives
 from .operating_points import speed_schedule_rpm
+from .renamed import renamed_keywords
 
 #: Most derivative values per column of a curve with derivatives (wind speeds x (2 x stations
 #: + 2) variables): 2 million, 16 MB per column (some 55,000 wind speeds of a 17-station blade).
@@ -185,6 +186,8 @@ def _shaved_points(bs: Block, d_cap: np.ndarray, drpm_cut: np.ndarray, peak_shav
     return _chain(bs, drpm_s, dpitch_s)
 
 
+@renamed_keywords(lam_opt="optimal_tsr", V="wind_speed_m_s", omega="omega_rad_s",
+                  pitch="pitch_deg", rated_V="rated_wind_speed_m_s")
 def curve_gradients(case: Case, ctrl: Control, optimal_tsr: float, wind_speed_m_s: np.ndarray,
                     omega_rad_s: np.ndarray, wanted_rpm: np.ndarray, running: np.ndarray,
                     pitch_deg: np.ndarray, kind: np.ndarray, power_W: np.ndarray,

@@ -29,6 +29,7 @@ from .operating_points import (
     point_totals,
     speed_schedule_rpm,
 )
+from .renamed import renamed_keywords
 from .solvers import chandrupatla
 
 #: Relative tolerance on the electrical power held in region 3.
@@ -391,6 +392,7 @@ def min_pitch_scan(fine_pitch_deg: float) -> np.ndarray:
     return x[x < 90.0]
 
 
+@renamed_keywords(V="wind_speed_m_s", omega="omega_rad_s")
 def max_power_pitch(case: Case, ctrl: Control, wind_speed_m_s: np.ndarray,
                     omega_rad_s: np.ndarray, fine: dict[str, np.ndarray], phi_fine: np.ndarray,
                     scan: dict[str, np.ndarray] | None = None) -> dict[str, Any]:

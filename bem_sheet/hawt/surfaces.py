@@ -17,7 +17,7 @@ from .api import sweep
 def cp_surface(case: Case, *, tsr: Sequence[float] | np.ndarray,
                pitch_deg: Sequence[float] | np.ndarray,
                progress: Callable[[int, int], None] | None = None) -> pd.DataFrame:
-    """Cp, Ct and Cq against tip speed ratio and pitch (docs/theory.md eqs. 3.8 and 5.16 at
+    """Cp, Ct and Cq against tip speed ratio and pitch (docs/theory.md eqs. 5.15 and 5.16 at
     each point).
 
     Parameters
