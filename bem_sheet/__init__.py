@@ -27,9 +27,9 @@ _LAZY: dict[str, str] = {
     "sweep": ".api",
     "Case": ".model.case", "Control": ".model.case", "load_case": ".inputs.case",
     "RotorDesign": ".hawt.design", "design_rotor": ".api", "ideal_cp": ".hawt.design",
-    "aep": ".hawt.operation", "cp_surface": ".api",
-    "power_curve": ".api", "read_rosco": ".hawt.operation",
-    "write_rosco": ".hawt.operation",
+    "aep": ".hawt.energy", "cp_surface": ".api",
+    "power_curve": ".api", "read_rosco": ".inputs.rosco",
+    "write_rosco": ".inputs.rosco",
     "optimize_blade": ".api", "point_gradients": ".api",
     "write_workbook": ".sheets.workbook",
     "DarrieusRotor": ".vawt", "DmstRotor": ".vawt", "dmst": ".api",
@@ -80,9 +80,10 @@ if _typing.TYPE_CHECKING:  # for type checkers and IDEs: the names as eager impo
     )
     from .hawt.api import BemResult
     from .hawt.design import RotorDesign, ideal_cp
-    from .hawt.operation import aep, read_rosco, write_rosco
+    from .hawt.energy import aep
     from .inputs.case import load_case
     from .inputs.polars import load_airfoil, load_polar
+    from .inputs.rosco import read_rosco, write_rosco
     from .inputs.vawt_case import load_dmst_case, load_vawt_case
     from .model.airfoil import NominalAirfoil, Polar
     from .model.case import Case, Control

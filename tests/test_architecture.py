@@ -13,9 +13,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "bem_sheet"
 #: Known private imports across modules in files of other owners at the time of the layer
 #: split (session 12), as (importing module, imported module, name). The lead empties this
 #: list at merge; a new private import fails the test.
-ALLOWED: set[tuple[str, str, str]] = {
-    ("bem_sheet.cli.optimize", "bem_sheet.hawt.optimize", "_airfoil_specs"),
-}
+ALLOWED: set[tuple[str, str, str]] = set()
 
 
 def module_name(path: Path) -> str:

@@ -17,8 +17,9 @@ from .ranges import check_grid
 def cmd_cp_surface(args: argparse.Namespace) -> int:
     """Write Cp, Ct and Cq against TSR and pitch: a ROSCO performance file (.txt) or CSV.
     Returns the exit status (0)."""
-    from ..hawt.operation import cp_surface, write_rosco
+    from ..hawt.surfaces import cp_surface
     from ..inputs.case import load_case
+    from ..inputs.rosco import write_rosco
 
     tsr = tsr_range(args.tsr)
     pitch = pitch_range(args.pitch)

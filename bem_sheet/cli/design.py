@@ -14,7 +14,8 @@ from .output import PROG, emit, print_warnings, to_json, warnings_of
 def cmd_design(args: argparse.Namespace) -> int:
     """Design the ideal blade; write it as a case file (-o) and/or print its table.
     Returns the exit status (0)."""
-    from ..hawt.design import design_rotor, write_design_case
+    from ..api import design_rotor
+    from ..inputs.case_writer import write_design_case
 
     if args.output is None and args.format is None:
         args.format = "table"  # as solve does: without -o, the table on stdout

@@ -15,8 +15,9 @@ from .output import PROG, emit, print_warnings, warnings_of
 def cmd_optimize(args: argparse.Namespace) -> int:
     """Optimise a blade's chord and twist (SLSQP) and write the optimum as a case file.
     Returns the exit status (0)."""
-    from ..hawt.optimize import _airfoil_specs, optimize_blade, write_case
+    from ..hawt.optimize import optimize_blade
     from ..inputs.case import load_case
+    from ..inputs.case_writer import airfoil_specs, write_case
 
     out = Path(args.output)
     if out.suffix.lower() != ".toml":
@@ -27,7 +28,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
         raise InputError("--weibull-k goes with --objective aep", key="--weibull-k",
                          value=args.weibull_k)
     case = load_case(args.case)
-    _airfoil_specs(case)  # a case whose airfoils cannot be written is refused now
+    airfoil_specs(case)  # a case whose airfoils cannot be written is refused now
     res = optimize_blade(case, args.objective, mean_wind_m_s=args.mean_wind,
                          weibull_k=args.weibull_k, max_chord_m=args.max_chord,
                          max_thrust_N=args.max_thrust, thrust_ratio=args.thrust_ratio,

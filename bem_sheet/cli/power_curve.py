@@ -17,7 +17,8 @@ from .ranges import check_rows, parse_range
 def cmd_power_curve(args: argparse.Namespace) -> int:
     """Print the power curve under the case's [control] and, with a mean wind, the AEP.
     Returns the exit status (0)."""
-    from ..hawt.operation import aep, power_curve
+    from ..hawt.control import power_curve
+    from ..hawt.energy import aep
     from ..inputs.case import load_case
     from ..model.case import MAX_WIND_SPEED_M_S
 

@@ -102,7 +102,7 @@ def check_control(t: dict[str, Any], src: str) -> Control:
 
 
 def check_site(t: dict[str, Any], src: str) -> Site:
-    """Validate a ``[site]`` table (the ranges of :func:`bem_sheet.hawt.operation.aep`)."""
+    """Validate a ``[site]`` table (the ranges of :func:`bem_sheet.hawt.energy.aep`)."""
     only_keys(t, tuple(Site.__dataclass_fields__), src, "site")
     mean = t.get("mean_wind_m_s")
     return Site(

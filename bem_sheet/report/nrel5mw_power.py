@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 from ..api import power_curve
-from ..hawt.operation import aep
+from ..hawt.energy import aep
 from ..inputs.case import load_case
 from ..resources import templates_dir
 from .document import Finding, Report, ReportFigure, ReportTable, bounded, finish_figure, new_figure

@@ -22,9 +22,9 @@ import numpy as np
 import pandas as pd
 
 from ..api import design_rotor, optimize_blade, power_curve
-from ..hawt.operation import aep
-from ..hawt.optimize import write_case
+from ..hawt.energy import aep
 from ..inputs.case import Case, load_case
+from ..inputs.case_writer import write_case
 from .document import Finding, Report, ReportFigure, ReportTable, bounded, finish_figure, new_figure
 
 #: The site and the limits of the report's optimisation.

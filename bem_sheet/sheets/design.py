@@ -16,8 +16,9 @@ import pandas as pd
 from openpyxl import Workbook
 from openpyxl.worksheet.datavalidation import DataValidation
 
+from ..api import design_rotor
 from ..hawt import element as el
-from ..hawt.design import design_rotor, glauert_optimum_a, ideal_cp
+from ..hawt.design import glauert_optimum_a, ideal_cp
 from ..model.case import DESIGN_METHODS, Case
 from . import style
 from .cells import (

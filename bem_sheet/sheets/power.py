@@ -1,7 +1,7 @@
 """The Power curve sheet: the controller's schedule and live annual-energy formulas.
 
 The schedule (one row per wind speed: region, rotor speed, pitch, power, Cp, Ct, thrust)
-comes from :func:`bem_sheet.hawt.operation.power_curve` as numbers; the energy is live:
+comes from :func:`bem_sheet.hawt.control.power_curve` as numbers; the energy is live:
 the mean wind speed and the Weibull shape are input cells (defined names ``PC_Mean_wind``,
 ``PC_Weibull_k``), and the Weibull CDF column, the IEC 61400-12-1 bin sum, the AEP and the
 capacity factor are formulas, so changing the mean wind recomputes them in any
@@ -16,7 +16,8 @@ import numpy as np
 import pandas as pd
 from openpyxl import Workbook
 
-from ..hawt.operation import HOURS_PER_YEAR, aep, power_curve
+from ..hawt.control import power_curve
+from ..hawt.energy import HOURS_PER_YEAR, aep
 from ..model.case import Case
 from . import style
 from .cells import BLANK_FILL, HEADER_FONT, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter

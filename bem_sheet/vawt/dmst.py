@@ -78,9 +78,9 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
-from ..hawt.solvers import chandrupatla
 from ..model.airfoil import ReynoldsPolars
 from ..model.case import MAX_WIND_SPEED_M_S
+from ..numerics.roots import chandrupatla
 from .beans import gamma_from_height
 
 SHAPES = ("darrieus", "straight")
