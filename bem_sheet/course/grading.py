@@ -24,10 +24,11 @@ from openpyxl.utils import get_column_letter
 from openpyxl.utils.cell import coordinate_to_tuple
 
 from ..errors import BemSheetError, InputError
-from ..fileio import atomic_path, check_writable, read_text, write_csv
+from ..inputs.fileio import atomic_path, check_writable, read_text, write_csv
 from ..progress import iterate
 from ..sheets.cells import HEADER_FONT, NOTE_FONT, SheetWriter, clean_text
-from .assignment import DEFAULT_RTOL, SHEETS, _write_frame, safe_file_stem
+from .assignment import DEFAULT_RTOL, SHEETS, write_frame
+from .roster import safe_file_stem
 
 #: Limits on one returned workbook, checked on the file and its zip directory before
 #: anything is decompressed or parsed (a "zip bomb" is refused, never expanded). An
@@ -49,6 +50,9 @@ _CELL = re.compile(r"^[A-Z]{1,3}[1-9]\d{0,6}$")
 
 @dataclass
 class StudentGrade:
+    """One student's grade: status (graded, missing, unreadable, unrelated), score (%),
+    cells correct of graded, a note, the per-cell feedback and the file graded."""
+
     student_id: str
     name: str
     status: str
@@ -489,6 +493,11 @@ def grade(key_dir: str | Path, submissions_dir: str | Path, report: str | Path =
     """Grade every submission against its key; write REPORT (.xlsx: Summary plus one feedback
     sheet per student) and REPORT with .csv (the class summary).
 
+    ``key_dir`` is the folder :func:`bem_sheet.course.assignment.generate` wrote,
+    ``submissions_dir`` the returned workbooks; a value is correct within the relative
+    tolerance ``rtol`` (-); ``force`` replaces an existing report. Returns one
+    :class:`StudentGrade` per student of the manifest.
+
     Matching (stated in the README): a file belongs to the student whose id is stored in it
     (the About sheet's Student_id), else to the student its file name names (copy marks
     such as " (1)" ignored). A file named for one student that holds another's id is
@@ -586,7 +595,7 @@ def _write_grade_report(report: Path, csv_path: Path, results: list[StudentGrade
     w = SheetWriter(wb, "Summary")
     w.text(1, 1, f"Class summary (relative tolerance {rtol:g}; error columns: absolute)",
            HEADER_FONT)
-    _write_frame(w, summary, 3)
+    write_frame(w, summary, 3)
     used: set[str] = {"Summary"}
     for r in results:
         title = _sheet_title(r.student_id, used)
@@ -599,7 +608,7 @@ def _write_grade_report(report: Path, csv_path: Path, results: list[StudentGrade
             off = r.feedback[r.feedback.status != "correct"]
             fw.text(3, 1, "Cells that are off:" if len(off) else "Every graded cell is correct.",
                     NOTE_FONT)
-            _write_frame(fw, off, 4)
+            write_frame(fw, off, 4)
     with atomic_path(report, force=force) as tmp:
         wb.save(tmp)
     write_csv(summary, csv_path, force=force)

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from ..inputs.case import Case
+from ..model.case import Case
 from ..numerics.dual import Dual, where
 from ..numerics.jet import Jet
 from . import fastchain

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..inputs.case import Case
+from ..model.case import Case
 from ..numerics.dual import Dual, concatenate, cumsum
 from .geometry import sector_azimuths
 

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..inputs.case import Case
+from ..model.case import Case
 from ..numerics.dual import Dual
 from . import fastchain
 from .element import local_solidity

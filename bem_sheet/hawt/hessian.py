@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from ..inputs.case import Case
+from ..model.case import Case
 from ..numerics.dual import Dual
 from ..numerics.jet import Jet
 from ..numerics.jet import seed as jet_seed

@@ -9,15 +9,10 @@ import numpy as np
 from ..hawt.api import FixedPointRun
 from ..hawt.corrections import HIGH_INDUCTION
 from . import style
-from .bem import (
-    SKEW_MOMENTUM_COLUMNS,
-    BemSheet,
-    _lookup_values,
-    column_format,
-    correction_helper_values,
-)
+from .bem import SKEW_MOMENTUM_COLUMNS, BemSheet, column_format
+from .bem_values import correction_helper_values, lookup_values, skew_momentum_values
 from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, SheetWriter
-from .charts import _col
+from .charts import column_letter
 
 
 def write_iteration_sheet(self: BemSheet, run: FixedPointRun) -> None:
@@ -63,7 +58,7 @@ def write_iteration_sheet(self: BemSheet, run: FixedPointRun) -> None:
         history = run.history
         a_j, ap_j = history[j, 0], history[j, 1]
         st = run.state(j)
-        alook, rows = _lookup_values(m, st)
+        alook, rows = lookup_values(m, st)
         vals = {"phi": np.degrees(st.phi), "F_tip": st.F_tip, "F_hub": st.F_hub,
                 "F": st.F, "alpha": st.alpha_deg, "alook": alook, "row": rows,
                 "cl": st.cl, "cd": st.cd, "cn": st.cn, "ct": st.ct, "k": st.k,
@@ -71,21 +66,21 @@ def write_iteration_sheet(self: BemSheet, run: FixedPointRun) -> None:
                 "a_next": history[j + 1, 0], "ap_next": history[j + 1, 1],
                 **correction_helper_values(st)}
         if self.skew_k:  # Glauert's yawed momentum: the axial k and Newton's steps
-            vals.update(self.skew_momentum_values(st))
+            vals.update(skew_momentum_values(m, st, self.chi0))
         for i in range(n):
             row = 5 + j * pitch + i
-            ref = {k: f"{_col(c)}{row}" for k, c in col.items()}
+            ref = {k: f"{column_letter(c)}{row}" for k, c in col.items()}
             main_row = self.first + i
             # inputs from the main sheet
-            ref["r"] = f"'{main}'!{_col(self.cols['r'])}{main_row}"
-            ref["twist"] = f"'{main}'!{_col(self.cols['twist'])}{main_row}"
-            ref["sigma"] = f"'{main}'!{_col(self.cols['sigma'])}{main_row}"
+            ref["r"] = f"'{main}'!{column_letter(self.cols['r'])}{main_row}"
+            ref["twist"] = f"'{main}'!{column_letter(self.cols['twist'])}{main_row}"
+            ref["sigma"] = f"'{main}'!{column_letter(self.cols['sigma'])}{main_row}"
             for key in ("c_r", "sd_fl", "sd_gd"):  # stall delay: per-element constants
                 if key in self.cols:
-                    ref[key] = f"'{main}'!{_col(self.cols[key])}{main_row}"
+                    ref[key] = f"'{main}'!{column_letter(self.cols[key])}{main_row}"
             if self.geometry:
-                ref["vx"] = f"'{main}'!{_col(self.cols['vx'])}{main_row}"
-                ref["vy"] = f"'{main}'!{_col(self.cols['vy'])}{main_row}"
+                ref["vx"] = f"'{main}'!{column_letter(self.cols['vx'])}{main_row}"
+                ref["vy"] = f"'{main}'!{column_letter(self.cols['vy'])}{main_row}"
             wi.number(row, col["step"], j + 1)
             wi.number(row, col["SN"], i % self.n_el + 1)
             if j == 0:
@@ -94,12 +89,12 @@ def write_iteration_sheet(self: BemSheet, run: FixedPointRun) -> None:
                     wi.number(row, col["ap"], 0.0, fmt=style.INDUCTION)
             else:
                 prev = 5 + (j - 1) * pitch + i
-                wi.formula(row, col["a"], f"{_col(col['a_next'])}{prev}", a_j[i],
+                wi.formula(row, col["a"], f"{column_letter(col['a_next'])}{prev}", a_j[i],
                            fmt=style.INDUCTION)
                 if refined:
-                    wi.formula(row, col["ap"], f"{_col(col['ap_next'])}{prev}", ap_j[i],
+                    wi.formula(row, col["ap"], f"{column_letter(col['ap_next'])}{prev}", ap_j[i],
                                fmt=style.INDUCTION)
-            formulas = self.element_formulas(ref, int(b.airfoil_index[i % self.n_el]))
+            formulas = self.formulas.element(ref, int(b.airfoil_index[i % self.n_el]))
             formulas["a_next"] = f"{ref['a']}+{relax}*({ref['a_new']}-{ref['a']})"
             if refined:
                 formulas["ap_next"] = f"{ref['ap']}+{relax}*({ref['ap_new']}-{ref['ap']})"
