@@ -135,12 +135,34 @@ def prandtl_factor(f: Any, out: np.ndarray | None = None) -> Any:
     """
     if not isinstance(f, np.ndarray) or f.ndim == 0:  # a scalar or a forward-mode number
         return (2.0 / np.pi) * np.arccos(np.exp(-np.fmin(f, PRANDTL_EXPONENT_CAP)))
-    capped = np.fmin(f, PRANDTL_EXPONENT_CAP, out=out)  # fmin: nan -> cap (and no warning)
-    np.negative(capped, out=capped)
-    np.exp(capped, out=capped)
-    np.arccos(capped, out=capped)
-    capped *= 2.0 / np.pi
-    return capped
+    return _factor_of_exp(_capped_exp(f, out), out=None)
+
+
+def _capped_exp(f: np.ndarray, out: np.ndarray | None) -> np.ndarray:
+    """exp(-min(f, cap)) into ``out`` (fmin: nan -> cap, and no warning)."""
+    e = np.fmin(f, PRANDTL_EXPONENT_CAP, out=out)
+    np.negative(e, out=e)
+    np.exp(e, out=e)
+    return e
+
+
+def _factor_of_exp(e: np.ndarray, out: np.ndarray | None) -> np.ndarray:
+    """F = (2/pi) arccos(e) into ``out`` (e itself where None)."""
+    F = np.arccos(e, out=e if out is None else out)
+    F *= 2.0 / np.pi
+    return F
+
+
+def _slope_of_exp(e: np.ndarray, f: np.ndarray, work: np.ndarray | None) -> np.ndarray:
+    """dF/df = (2/pi) e / sqrt(1 - e^2) into e itself (0 where f is capped)."""
+    root = np.multiply(e, e, out=work)
+    np.subtract(1.0, root, out=root)
+    np.sqrt(root, out=root)
+    e *= 2.0 / np.pi
+    with np.errstate(divide="ignore", invalid="ignore"):
+        e /= root
+    np.copyto(e, 0.0, where=~(f < PRANDTL_EXPONENT_CAP))
+    return e
 
 
 def _prandtl_slope_formula(f: str, times: str = "") -> str:
@@ -148,16 +170,30 @@ def _prandtl_slope_formula(f: str, times: str = "") -> str:
 
 
 @_equation(_prandtl_slope_formula, "eq. 10.15")
-def prandtl_slope(f: Any) -> Any:
+def prandtl_slope(f: Any, out: np.ndarray | None = None, work: np.ndarray | None = None) -> Any:
     """dF/df = (2/pi) e^-f / sqrt(1 - e^-2f) of :func:`prandtl_factor` (-), eq. 10.15;
     0 where f is capped (f >= 50: F is 1 to the last bit there).
 
+    ``out`` (an array of f's shape, not f itself) receives dF/df and ``work`` the
+    temporary, where given (the same operations either way).
     ``prandtl_slope.formula(f, times)`` puts the factor ``times`` (Excel text starting with
     ``*``) inside the IF: the Jacobian sheet's dF/dphi = dF/df (-f cos phi / sin phi).
     """
-    e = np.exp(-np.fmin(f, PRANDTL_EXPONENT_CAP))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(f < PRANDTL_EXPONENT_CAP, (2.0 / np.pi) * e / np.sqrt(1.0 - e * e), 0.0)
+    if not isinstance(f, np.ndarray) or f.ndim == 0:  # a scalar
+        e = np.exp(-np.fmin(f, PRANDTL_EXPONENT_CAP))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(f < PRANDTL_EXPONENT_CAP, (2.0 / np.pi) * e / np.sqrt(1.0 - e * e),
+                            0.0)
+    return _slope_of_exp(_capped_exp(f, out), f, work)
+
+
+def prandtl_factor_and_slope(f: np.ndarray, out: np.ndarray, out_slope: np.ndarray,
+                             work: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(:func:`prandtl_factor`, :func:`prandtl_slope`) of the exponents ``f`` (an array)
+    from one exponential, into ``out`` and ``out_slope`` (neither f itself): the same
+    numbers as the two functions give."""
+    e = _capped_exp(f, out_slope)
+    return _factor_of_exp(e, out=out), _slope_of_exp(e, f, work)
 
 
 def tip_loss(blades: int, r: np.ndarray, tip_radius: float, phi: np.ndarray,
@@ -302,16 +338,22 @@ def inplane_load_parameter_phi_slope_formula(sigma: str, ct_phi: str, F: str, si
 
 
 @_equation(lambda k: f"{k}/(1+{k})", "eq. 5.8, section 3")
-def momentum_induction(k: Any) -> Any:
-    """Axial induction of momentum theory a = k / (1 + k) (-): Swift's eq. 5.8 with F."""
+def momentum_induction(k: Any, out: np.ndarray | None = None) -> Any:
+    """Axial induction of momentum theory a = k / (1 + k) (-): Swift's eq. 5.8 with F
+    (into ``out`` where given)."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        return k / (1.0 + k)
+        return np.divide(k, 1.0 + k, out=out)
 
 
 @_equation(lambda k: f"1/(1+{k})^2", "eq. 10.17")
-def momentum_induction_slope(k: Any) -> Any:
-    """da/dk = 1 / (1 + k)^2 of :func:`momentum_induction` (-), eq. 10.17."""
-    return 1.0 / ((1.0 + k) * (1.0 + k))
+def momentum_induction_slope(k: Any, out: np.ndarray | None = None,
+                             work: np.ndarray | None = None) -> Any:
+    """da/dk = 1 / (1 + k)^2 of :func:`momentum_induction` (-), eq. 10.17 (into ``out``,
+    the temporary into ``work``, where given)."""
+    d = np.add(1.0, k, out=work)
+    d *= d
+    with np.errstate(divide="ignore"):
+        return np.divide(1.0, d, out=out)
 
 
 @_equation(lambda sigma, cn, sin_phi: f"1/(1+4*{sin_phi}^2/({sigma}*{cn}))", "eq. 5.8")
@@ -413,11 +455,15 @@ def buhl_slope(k: Any, F: Any, a: Any) -> tuple[Any, Any]:
         g2_F = 2.0 * k - 4.0 / 3.0 + 2.0 * F
         stable_k = 2.0 * F * (1.0 - a_s * (1.0 + half)) / D
         stable_F = (2.0 * k - a_s * ((2.0 * k + 1.0) + half * g2_F)) / D
+    pos = g1 > 0
+    if np.all(pos):  # nearly always on the branch
+        return stable_k, stable_F
+    with np.errstate(divide="ignore", invalid="ignore"):
         lin_k = F * (1.0 - 2.0 * a) / g1
         lin_F = (k - a * (2.0 * k + 1.0)) / g1
         quad_k = 2.0 * F * (1.0 - 1.0 / (2.0 * sq) - a) / g3
         quad_F = ((2.0 * k + 1.0) - g2_F / (2.0 * sq) - a * (2.0 * k + 2.0)) / g3
-    pos, small = g1 > 0, np.abs(g3) < BUHL_LINEAR_G3
+    small = np.abs(g3) < BUHL_LINEAR_G3
     return (np.where(pos, stable_k, np.where(small, lin_k, quad_k)),
             np.where(pos, stable_F, np.where(small, lin_F, quad_F)))
 

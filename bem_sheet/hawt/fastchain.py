@@ -52,8 +52,7 @@ from .element import (
     momentum_induction,
     momentum_induction_slope,
     normal_force_coefficient,
-    prandtl_factor,
-    prandtl_slope,
+    prandtl_factor_and_slope,
 )
 from .kernel import sin_cos
 from .workspace import Scratch, WorkViews
@@ -136,8 +135,11 @@ def loss_factor(phi: np.ndarray, p: Any
         F = w["fc_F"]
         F.fill(1.0)
         return s, c, F, zero, (zero, zero, zero)
-    Fs = [prandtl_factor(f, out=w[f"fc_F_{name}"]) for name, f in parts]
-    slopes = [prandtl_slope(f) for _, f in parts]
+    Fs, slopes = [], []
+    for name, f in parts:
+        Fi, gi = prandtl_factor_and_slope(f, w[f"fc_F_{name}"], w[f"fc_g_{name}"], w["fc_t"])
+        Fs.append(Fi)
+        slopes.append(gi)
     if len(Fs) == 2:
         F = np.multiply(Fs[0], Fs[1], out=w["fc_F"])
         slopes[0] *= Fs[1]  # times the other factor
@@ -284,8 +286,8 @@ def _induction(w: WorkViews, v: dict[str, Any], phi: np.ndarray, F: np.ndarray,
     edge only the forward-mode evaluation covers (:func:`_branch`)."""
     k, s = v["k"], v["s"]
     inv = v["inv"] = np.add(k, 1.0, out=w["fc_inv"])  # 1 / (1 - a)
-    a = v["a"] = momentum_induction(k)
-    a_k = v["a_k"] = momentum_induction_slope(k)
+    a = v["a"] = momentum_induction(k, out=w["fc_a"])
+    a_k = v["a_k"] = momentum_induction_slope(k, out=w["fc_a_k"], work=w["fc_t1"])
     inv_k = w["fc_inv_k"]
     inv_k.fill(1.0)
     inv_F = a_F = None

@@ -82,6 +82,7 @@ class GradientRun:
 
     @property
     def geometry_index(self) -> dict[str, int]:
+        """Each geometry seed's number by name."""
         return {nm: i for i, nm in enumerate(self.geometry_names)}
 
     @property
@@ -124,14 +125,24 @@ class _Block:
     tn: np.ndarray
     qn: np.ndarray
     vel_cache: dict[int, tuple[Any, Any]] = field(default_factory=dict)
+    WT: Dual = field(init=False)
+    WQ: Dual = field(init=False)
+
+    def __post_init__(self) -> None:
+        geo = self.run.geo  # the thrust and torque weights w cos(cone_T) and w z
+        self.WT, self.WQ = geo["w"] * geo["cos_tc"], geo["w"] * geo["z"]
 
     @property
     def npts(self) -> int:
         return self.sl.stop - self.sl.start
 
     def d_prim(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """d(T_n, Q_n)/d(element input ``name``) per (point, element); zeros where it is
+        not seeded."""
+        if name in self.DTd:
+            return self.DTd[name], self.DQd[name]
         zero = np.zeros((self.npts, self.run.n_st * self.run.n_sec))
-        return self.DTd.get(name, zero), self.DQd.get(name, zero)
+        return zero, zero
 
     def per_el(self, a: np.ndarray) -> np.ndarray:
         """A station or (sector, station) array -> one entry per element of a point."""
@@ -184,8 +195,7 @@ class _Block:
     def weights(self) -> tuple[Dual, Dual]:
         """The thrust and torque weights w cos(cone_T) and w z (duals over the geometry
         seeds, one per station or (sector, station))."""
-        geo = self.run.geo
-        return geo["w"] * geo["cos_tc"], geo["w"] * geo["z"]
+        return self.WT, self.WQ
 
 
 def _element_inputs(run: GradientRun, problem: ElementProblem, npts: int, DT: np.ndarray,
