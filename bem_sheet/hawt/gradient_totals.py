@@ -127,10 +127,16 @@ class _Block:
     vel_cache: dict[int, tuple[Any, Any]] = field(default_factory=dict)
     WT: Dual = field(init=False)
     WQ: Dual = field(init=False)
+    dense: dict[str, np.ndarray] = field(init=False)
+    """The geometry's derivatives along its seeds, (seeds, elements of a point) for A, B, C,
+    Z (eqs G7-G8), (seeds, stations) for the weights WT, WQ, cos_tc and z."""
 
     def __post_init__(self) -> None:
         geo = self.run.geo  # the thrust and torque weights w cos(cone_T) and w z
         self.WT, self.WQ = geo["w"] * geo["cos_tc"], geo["w"] * geo["z"]
+        n_g = len(self.run.geometry_names)
+        self.dense = {q: geo[q].d.reshape(n_g, -1) for q in ("A", "B", "C", "Z")}
+        self.dense.update(WT=self.WT.d, WQ=self.WQ.d, cos_tc=geo["cos_tc"].d, z=geo["z"].d)
 
     @property
     def npts(self) -> int:
@@ -170,8 +176,7 @@ class _Block:
         """d V_x, d V_y per element along geometry seed k (None where zero):
         d V_x = V dA - omega dB, d V_y = V dC + omega dZ (eqs G7-G8)."""
         if k not in self.vel_cache:
-            geo, n_g = self.run.geo, len(self.run.geometry_names)
-            Ad, Bd, Cd, Zd = (geo[q].d.reshape(n_g, -1) for q in ("A", "B", "C", "Z"))
+            Ad, Bd, Cd, Zd = (self.dense[q] for q in ("A", "B", "C", "Z"))
             Vc, Oc = self.speeds()
             dvx = Vc * Ad[k] - Oc * Bd[k] if Ad[k].any() or Bd[k].any() else None
             dvy = Vc * Cd[k] + Oc * Zd[k] if Cd[k].any() or Zd[k].any() else None
@@ -256,15 +261,14 @@ def _scalar_geometry(b: _Block, wt: np.ndarray, wq: np.ndarray) -> None:
     directly (R, R_hub through F; tilt and yaw through the skew models, eqs 9.9-9.12)."""
     run, sl, geo = b.run, b.sl, b.run.geo
     gi, lay = run.geometry_index, run.lay
-    WT, WQ = b.weights()
-    n_g = len(run.geometry_names)
-    Ad, Bd, Cd, Zd = (geo[k].d.reshape(n_g, -1) for k in ("A", "B", "C", "Z"))
+    Ad, Bd, Cd, Zd = (b.dense[k] for k in ("A", "B", "C", "Z"))
     tvx, qvx = b.d_prim("vx")
     tvy, qvy = b.d_prim("vy")
     Vc, Oc = b.speeds()
     ks = [gi[g] for g in GEOMETRY_SCALARS]
-    GT_s = b.tn @ np.broadcast_to(WT.d[ks][:, None, :], (len(ks),) + lay).reshape(len(ks), -1).T
-    GQ_s = b.qn @ np.broadcast_to(WQ.d[ks][:, None, :], (len(ks),) + lay).reshape(len(ks), -1).T
+    WTd, WQd = b.dense["WT"], b.dense["WQ"]
+    GT_s = b.tn @ np.broadcast_to(WTd[ks][:, None, :], (len(ks),) + lay).reshape(len(ks), -1).T
+    GQ_s = b.qn @ np.broadcast_to(WQd[ks][:, None, :], (len(ks),) + lay).reshape(len(ks), -1).T
     for M_t, M_q, dA, speed in ((wt * tvx, wq * qvx, Ad, Vc), (wt * tvx, wq * qvx, -Bd, Oc),
                                 (wt * tvy, wq * qvy, Cd, Vc), (wt * tvy, wq * qvy, Zd, Oc)):
         dk = dA[ks]
@@ -316,7 +320,7 @@ def _radius(b: _Block, wt: np.ndarray, wq: np.ndarray) -> None:
     run, sl, geo = b.run, b.sl, b.run.geo
     npts, n_st, n_sec, nc = b.npts, run.n_st, run.n_sec, run.colours
     gi = run.geometry_index
-    WT, WQ = b.weights()
+    WTd, WQd, cosd, zd = (b.dense[q] for q in ("WT", "WQ", "cos_tc", "z"))
     tr, qr = b.d_prim("r")
     cos_e, z_e = b.per_el(geo["cos_tc"].v), b.per_el(geo["z"].v)
     st_idx = np.arange(n_st)
@@ -328,12 +332,12 @@ def _radius(b: _Block, wt: np.ndarray, wq: np.ndarray) -> None:
         k = gi[f"r{mcol}"]
         mask = b.per_el((st_idx % 3 == mcol).astype(float))
         # through V_x, V_y and the weights, projection and arm
-        ct_, cq_ = b.through_v(k, b.tn * b.per_el(WT.d[k]), b.qn * b.per_el(WQ.d[k]), wt, wq)
+        ct_, cq_ = b.through_v(k, b.tn * b.per_el(WTd[k]), b.qn * b.per_el(WQd[k]), wt, wq)
         GT[mcol, :, 1:-1] = b.by_station(ct_ + wt * tr * mask)
         GQ[mcol, :, 1:-1] = b.by_station(cq_ + wq * qr * mask)
         # span loads: the own station's derivative (its colour)
-        ft, fq = b.through_v(k, tr * mask * cos_e + b.tn * b.per_el(geo["cos_tc"].d[k]),
-                             qr * mask * z_e + b.qn * b.per_el(geo["z"].d[k]), cos_e, z_e)
+        ft, fq = b.through_v(k, tr * mask * cos_e + b.tn * b.per_el(cosd[k]),
+                             qr * mask * z_e + b.qn * b.per_el(zd[k]), cos_e, z_e)
         ST[mcol] = b.by_station(ft) / n_sec
         SQ[mcol] = b.by_station(fq) / n_sec
     cm = st_idx % 3
