@@ -22,7 +22,7 @@ import pandas as pd
 from ..errors import InputError
 from ..model.case import MAX_WIND_SPEED_M_S, Case, check_tip_speed_ratio
 from ..model.constants import BETZ_LIMIT as BETZ_LIMIT  # Swift eq. 3.8: 16/27, one definition
-from .corrections import axial_induction, tangential_induction
+from .element import axial_induction, tangential_induction
 from .geometry import sector_azimuths
 from .kernel import (
     ElementLoads,

@@ -33,7 +33,7 @@ from scipy.integrate import quad
 from ..errors import InputError
 from ..model.airfoil import NOMINAL_NAME, NominalAirfoil, Polar
 from ..model.case import DESIGN_METHODS, Blade, Case, DesignSpec, Model, Operating, Rotor
-from .corrections import tip_loss
+from .element import tip_loss
 from .renamed import renamed_keywords
 
 METHODS = DESIGN_METHODS

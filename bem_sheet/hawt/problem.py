@@ -15,8 +15,9 @@ from ..model.case import Case
 from ..model.checks import check_betz
 from ..model.geometry import arc_length
 from ..numerics.quadrature import element_widths, trapezoid_weights
+from .element import section_loads_per_span
 from .geometry import sector_azimuths, wind_components
-from .kernel import ElementProblem, Switches, section_loads_per_span
+from .kernel import ElementProblem, Switches
 from .skew import inflow_skew
 
 #: Elements solved per chunk (point_loads): about 20,000 keeps each array near 160 kB.

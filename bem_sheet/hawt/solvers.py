@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..numerics.roots import SELECT_BITS_MIN, brent, chandrupatla
-from .corrections import axial_induction, tangential_induction
+from .element import axial_induction, tangential_induction
 from .kernel import (
     ElementLoads,
     ElementProblem,
@@ -380,11 +380,11 @@ def _block_groups(p: ElementProblem, per_point: int, min_points: float = 2.0
     if per_point <= 0 or n % per_point or n == per_point:
         return None
     blocks = n // per_point
-    theta = p._const["theta_deg"].reshape(blocks, per_point)
+    theta = p.constants["theta_deg"].reshape(blocks, per_point)
     _, first, group = np.unique(theta[:, 0], return_index=True, return_inverse=True)
     if blocks < min_points * first.size:
         return None
-    for name, v in p._const.items():
+    for name, v in p.constants.items():
         if name in ("local_tsr", "theta_deg"):
             continue
         w = v.reshape(v.shape[:-1] + (blocks, per_point))
@@ -410,7 +410,7 @@ def _table_grid(base: ElementProblem, points: int, kinks: bool) -> np.ndarray:
         return np.broadcast_to(spaced, (base.airfoil_index.size, points)).copy()
     even = np.linspace(PHI_EPS, np.pi / 2, points)
     bp = base.airfoils.breakpoints_deg()[np.asarray(base.airfoil_index, dtype=np.intp)]
-    theta = base._const["theta_deg"][:, None]
+    theta = base.constants["theta_deg"][:, None]
     kinks = np.radians(np.concatenate([bp - 360.0, bp, bp + 360.0], axis=1) + theta)
     kinks[~((kinks > PHI_EPS) & (kinks < np.pi / 2))] = np.nan  # also the nan padding
     width = int(np.isfinite(kinks).sum(axis=1).max())

@@ -35,7 +35,7 @@ import math
 import numpy as np
 
 from ..model.case import STALL_DELAY
-from .dual import Dual
+from ..numerics.dual import Dual
 
 #: The switch values of ``[model] stall_delay`` (defined with the case's other model names).
 MODELS = STALL_DELAY
