@@ -47,7 +47,8 @@ def _local_cone(x: Dual, z: Dual) -> Dual:
 
 def integration_weights_dual(kind: str, x: Dual, hub: Any, tip: Any) -> Dual:
     """The integration weights on forward-mode numbers: ``kind`` "trapezoid"
-    (case.trapezoid_weights) or the element widths (case.element_widths), of the stations
+    (numerics.quadrature.trapezoid_weights) or the element widths
+    (numerics.quadrature.element_widths), of the stations
     ``x`` between ``hub`` and ``tip`` (m)."""
     k = x.seeds
     hub = hub if isinstance(hub, Dual) else Dual.const(np.atleast_1d(hub), k)

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ..deprecation import moved_names
 from ..errors import InputError
 from ..model.case import Case
 from .optimize_problem import (
@@ -347,3 +348,8 @@ def _constraint_table(prob: BladeProblem, x: np.ndarray, p: Evaluation, case: Ca
     return pd.DataFrame(rows)
 
 
+# The case writer moved to the input layer (0.1 -> 0.2): the old paths still resolve.
+__getattr__ = moved_names(__name__, {
+    "write_case": "bem_sheet.inputs.case_writer:write_case",
+    "case_toml": "bem_sheet.inputs.case_writer:case_toml",
+})

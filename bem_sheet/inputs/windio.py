@@ -30,7 +30,7 @@ thickness along the span with PCHIP, then blends the two airfoils whose thicknes
 bracket the station's linearly in thickness; ``"span-linear"`` blends the two labelled
 airfoils around a station linearly in span position; ``"nearest"`` takes the nearest
 labelled airfoil. Blends are coefficient by coefficient on the union of the angle grids.
-tests/test_windio.py measures what the rule changes against the AeroDyn deck of the same
+tests/test_turbine_files.py measures what the rule changes against the AeroDyn deck of the same
 turbine. windIO holds no BEM switches: the case gets AeroDyn's (tip and hub
 loss, tangential induction, Buhl, no post-stall, trapezoid integration). Shear from
 ``environment.shear_exp`` is not applied (the deck's AeroDyn has none either).

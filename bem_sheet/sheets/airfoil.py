@@ -195,7 +195,7 @@ class AirfoilSheet:
 def nominal_viterna_formulas(x: str) -> tuple[str, str]:
     """CL, CD of the nominal airfoil with Viterna post-stall, for an angle in cell ``x`` (deg).
 
-    The module convention (hawt/airfoil.py): wrap to [-180, 180), b = |x| or 180 - |x| past 90,
+    The module convention (model/airfoil.py): wrap to [-180, 180), b = |x| or 180 - |x| past 90,
     Viterna past the stall angle, CL odd, CL scaled by -0.7 past 90 deg.
     """
     w = f"(MOD({x}+180,360)-180)"

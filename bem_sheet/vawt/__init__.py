@@ -14,3 +14,13 @@ from .dmst import DmstResult, DmstRotor, dmst
 
 __all__ = ["Airfoil2D", "DarrieusRotor", "DmstResult", "DmstRotor", "cosine_integrals", "dmst",
            "fit_airfoil", "gamma_from_height", "height_from_gamma"]
+
+# The case readers moved to the input layer (0.1 -> 0.2): the old paths still resolve.
+from ..deprecation import moved_names  # noqa: E402
+
+__getattr__ = moved_names(__name__, {
+    "load_vawt_case": "bem_sheet.inputs.vawt_case:load_vawt_case",
+    "load_dmst_case": "bem_sheet.inputs.vawt_case:load_dmst_case",
+    "vawt_from_dict": "bem_sheet.inputs.vawt_case:vawt_from_dict",
+    "dmst_from_dict": "bem_sheet.inputs.vawt_case:dmst_from_dict",
+})
