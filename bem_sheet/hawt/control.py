@@ -42,7 +42,7 @@ from scipy.optimize import brentq, minimize_scalar
 from ..errors import InputError
 from ..model.case import MAX_WIND_SPEED_M_S, Case, Control
 from ..model.checks import check_power_curve
-from ..model.constants import BETZ_LIMIT
+from ..model.constants import BETZ_LIMIT, RPM_TO_RAD_S
 from .api import MAX_SWEEP_POINTS, check_element_points, sweep
 from .curve_gradients import (
     KIND_FINE,
@@ -187,7 +187,7 @@ def _schedule(case: Case, ctrl: Control, lam_opt: float, V: np.ndarray) -> _Curv
     n = V.size
     running = (V >= ctrl.cut_in_wind_m_s) & (V <= ctrl.cut_out_wind_m_s)
     wanted, rpm_run = speed_schedule_rpm(ctrl, lam_opt, R, V)
-    omega = rpm_run * math.pi / 30.0
+    omega = rpm_run * RPM_TO_RAD_S
     region = np.where(wanted < ctrl.min_rotor_speed_rpm, REGION_MIN_SPEED,
                       np.where(wanted > ctrl.max_rotor_speed_rpm, REGION_MAX_SPEED, REGION_2))
     region = np.where(V < ctrl.cut_in_wind_m_s, REGION_PARKED_LOW,
@@ -227,7 +227,7 @@ def _first_solve(c: _Curve, progress: Callable[[int, int], None] | None
     scan_idx = np.flatnonzero(running & (region == REGION_MIN_SPEED)) \
         if not ctrl.fix_pitch_region_1_5 else np.zeros(0, dtype=int)
     # (those up to PROBE_SPAN x the wind speed where region 2.5 begins: rated lies there)
-    start_25 = ctrl.max_rotor_speed_rpm * math.pi / 30.0 * case.rotor.tip_radius_m / c.lam_opt
+    start_25 = ctrl.max_rotor_speed_rpm * RPM_TO_RAD_S * case.rotor.tip_radius_m / c.lam_opt
     probe_idx = np.flatnonzero(running & (region == REGION_MAX_SPEED)
                                & (V <= PROBE_SPAN * start_25))
     scan_deg = min_pitch_scan(ctrl.fine_pitch_deg)
@@ -548,7 +548,7 @@ def rated_wind_speed(case: Case, optimal_tsr: float | None = None,
     R = case.rotor.tip_radius_m
 
     def excess(v: float) -> float:
-        w = speed_schedule_rpm(ctrl, lam, R, np.array([v]))[1] * (math.pi / 30.0)
+        w = speed_schedule_rpm(ctrl, lam, R, np.array([v]))[1] * RPM_TO_RAD_S
         tot = point_totals(case, np.array([v]), w, np.array([ctrl.fine_pitch_deg]))
         return float(ctrl.drivetrain_efficiency * tot["power_W"][0] - ctrl.rated_power_W)
 

@@ -14,13 +14,13 @@ References
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ..model.case import Case, Control
+from ..model.constants import RAD_S_TO_RPM
 from .drivetrain import electrical_power_slope
 from .gradients import point_gradients
 from .hessian import pitch_second_derivatives
@@ -43,8 +43,6 @@ CURVE_CONTROL_VARIABLES = ("optimal_tsr", "fine_pitch_deg")
 #: peak-shaving thrust cap.
 KIND_PARKED, KIND_FINE, KIND_MAX_POWER, KIND_RATED, KIND_FIXED, KIND_SHAVED = range(6)
 _POINT_OUTPUTS = ("power_W", "thrust_N", "torque_Nm", "cp", "ct", "cq")
-#: rpm per rad/s.
-_RPM_PER_RAD_S = 30.0 / math.pi
 
 Block = dict[str, dict[str, np.ndarray]]
 
@@ -152,8 +150,8 @@ def _rated_point(br: Block | None, rated_V: float, R: float, lam_opt: float, on_
     if br is None:
         return dV, None
     drpm_r = np.zeros((1, nv))
-    drpm_r[0, LAM] = rated_V / R * _RPM_PER_RAD_S if on_r else 0.0
-    rpm_per_V = lam_opt / R * _RPM_PER_RAD_S if on_r else 0.0
+    drpm_r[0, LAM] = rated_V / R * RAD_S_TO_RPM if on_r else 0.0
+    rpm_per_V = lam_opt / R * RAD_S_TO_RPM if on_r else 0.0
     dpitch_r = np.zeros((1, nv))
     dpitch_r[0, FINE] = 1.0
     P = br["power_W"]
@@ -225,7 +223,7 @@ def curve_gradients(case: Case, ctrl: Control, optimal_tsr: float, wind_speed_m_
     nv = 2 * S + 2
     lo_rpm, hi_rpm = ctrl.min_rotor_speed_rpm, ctrl.max_rotor_speed_rpm
     on_schedule = running & (wanted_rpm > lo_rpm) & (wanted_rpm < hi_rpm)
-    drpm_dlam = np.where(on_schedule, V / R * _RPM_PER_RAD_S, 0.0)
+    drpm_dlam = np.where(on_schedule, V / R * RAD_S_TO_RPM, 0.0)
     pitch_pre, kind_pre, _ = pre_shave
     run = np.flatnonzero(running)
     maxp = np.flatnonzero(kind_pre == KIND_MAX_POWER)
@@ -239,7 +237,7 @@ def curve_gradients(case: Case, ctrl: Control, optimal_tsr: float, wind_speed_m_
     if has_rated:
         wanted_r, rpm_r = speed_schedule_rpm(ctrl, lam_opt, R, np.array([rated_V]))
         on_r = bool(lo_rpm < wanted_r[0] < hi_rpm)
-        parts.append((np.array([rated_V]), rpm_r / _RPM_PER_RAD_S,
+        parts.append((np.array([rated_V]), rpm_r / RAD_S_TO_RPM,
                       np.array([ctrl.fine_pitch_deg])))
     notes: list[str] = []
     points = _differentiate_points(case, parts, notes)
@@ -277,7 +275,7 @@ def curve_gradients(case: Case, ctrl: Control, optimal_tsr: float, wind_speed_m_
     for y in ("power_W", "cp"):
         full[y][held] = 0.0
     full["electrical_power_W"] = electrical
-    full["tsr"] = full["rotor_speed_rpm"] * (R / np.where(V > 0, V, 1.0) / _RPM_PER_RAD_S)[:, None]
+    full["tsr"] = full["rotor_speed_rpm"] * (R / np.where(V > 0, V, 1.0) / RAD_S_TO_RPM)[:, None]
     grads = {col: {"chord_m": full[col][:, :S], "twist_deg": full[col][:, S:2 * S],
                    "optimal_tsr": full[col][:, 2 * S], "fine_pitch_deg": full[col][:, 2 * S + 1]}
              for col in GRADIENT_COLUMNS}

@@ -18,14 +18,13 @@ from typing import Any
 import numpy as np
 
 from ..model.case import Case
+from ..model.constants import RPM_TO_RAD_S
 from ..numerics.dual import Dual
 from . import fastchain
 from .element import local_solidity
 from .element_chain import ElementSeeds
 from .kernel import ElementProblem
 
-#: d omega / d rpm (rad/s per rpm).
-RPM_TO_RAD_S = math.pi / 30.0
 #: The geometry seeds that are scalar variables (geometry_duals' names after the r colours).
 GEOMETRY_SCALARS = ("precone_deg", "tilt_deg", "yaw_deg", "shear_exponent", "tip_radius_m",
                     "hub_radius_m")

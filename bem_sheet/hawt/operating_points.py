@@ -7,13 +7,13 @@ Every number comes from the one solver core (:func:`bem_sheet.hawt.api.point_loa
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from ..errors import InputError
 from ..model.case import Case, Control
+from ..model.constants import RAD_S_TO_RPM
 from ..numerics.roots import warm_brackets
 from .api import point_loads, rotor_totals
 from .renamed import renamed_keywords
@@ -53,8 +53,7 @@ def speed_schedule_rpm(ctrl: Control, optimal_tsr: float, tip_radius_m: float,
         lambda V / R in rpm, and that clipped to [min, max] rpm (in rpm, so that the limits
         come out exactly as given).
     """
-    wanted = optimal_tsr * np.asarray(wind_speed_m_s, dtype=float) / tip_radius_m * 30.0 / \
-        math.pi
+    wanted = optimal_tsr * np.asarray(wind_speed_m_s, dtype=float) / tip_radius_m * RAD_S_TO_RPM
     return wanted, np.clip(wanted, ctrl.min_rotor_speed_rpm, ctrl.max_rotor_speed_rpm)
 
 

@@ -30,6 +30,7 @@ import numpy as np
 
 from ..errors import InputError, InternalError
 from ..model.case import MAX_TIP_SPEED_RATIO, Case
+from ..model.constants import RAD_S_TO_RPM, RPM_TO_RAD_S
 from .control import optimal_tsr, power_curve
 from .energy import aep
 from .gradients import point_gradients
@@ -82,7 +83,7 @@ def aep_evaluation(case: Case, mean_wind_m_s: float, weibull_k: float,
     tg = curve.attrs["gradients"]["thrust_N"]
     n = case.blade.sections
     thrust = curve["thrust_N"].to_numpy(dtype=float)[run]
-    omega_tip = curve["rotor_speed_rpm"].to_numpy(dtype=float).max() * math.pi / 30.0
+    omega_tip = curve["rotor_speed_rpm"].to_numpy(dtype=float).max() * RPM_TO_RAD_S
     return Evaluation(
         float(res.aep_MWh), np.asarray(g["chord_m"], dtype=float).reshape(n),
         np.asarray(g["twist_deg"], dtype=float).reshape(n), float(g.get("optimal_tsr", 0.0)),
@@ -102,7 +103,7 @@ def cp_evaluation(case: Case) -> Evaluation:
     pg = point_gradients(case, np.array([op.wind_speed_m_s]), np.array([op.omega_rad_s]),
                          np.array([op.pitch_deg]))
     # d/d lambda = d/d rpm x d rpm / d lambda, rpm = lambda V / R x 30 / pi
-    rpm_per_tsr = op.wind_speed_m_s / case.rotor.tip_radius_m * 30.0 / math.pi
+    rpm_per_tsr = op.wind_speed_m_s / case.rotor.tip_radius_m * RAD_S_TO_RPM
     gc, gt = pg.gradients["cp"], pg.gradients["thrust_N"]
     thrust = np.asarray(pg.values["thrust_N"], dtype=float).reshape(1)
     return Evaluation(
@@ -403,7 +404,7 @@ def _aep_setup(case: Case, src: str, base: Case, start: Case | None, first: Case
         raise InputError("must be a number in [0.5, 10]", key="weibull_k", value=weibull_k)
     ctrl = case.control
     if max_tip is not None:
-        cap = max_tip / R * 30.0 / math.pi
+        cap = max_tip / R * RAD_S_TO_RPM
         if cap < ctrl.min_rotor_speed_rpm:
             raise InputError(f"the constraints cannot be met: the tip speed limit gives at "
                              f"most {cap:.4g} rpm, below the controller's "

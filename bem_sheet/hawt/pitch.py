@@ -15,13 +15,13 @@ References
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
 from ..model.case import Case, Control
+from ..model.constants import RPM_TO_RAD_S
 from ..numerics.roots import chandrupatla
 from .api import build_problem, residual_and_torque
 from .operating_points import (
@@ -81,7 +81,7 @@ def rated_roots(case: Case, ctrl: Control, optimal_tsr: float, wind_speed_m_s: n
 
     def operating_point(x: np.ndarray, sel: np.ndarray) -> tuple[np.ndarray, ...]:
         w = is_wind[sel]
-        scheduled = speed_schedule_rpm(ctrl, lam_opt, R, x)[1] * (math.pi / 30.0)
+        scheduled = speed_schedule_rpm(ctrl, lam_opt, R, x)[1] * RPM_TO_RAD_S
         return np.where(w, x, Vp[sel]), np.where(w, scheduled, wp[sel]), np.where(w, fine, x)
 
     keys = TOTAL_KEYS
@@ -556,7 +556,7 @@ def peak_shave(case: Case, ctrl: Control, wind_speed_m_s: np.ndarray, omega_rad_
     peak = float(out["thrust_N"][peak_index])
     if rated_V is not None:
         w = speed_schedule_rpm(ctrl, lam_opt, case.rotor.tip_radius_m,
-                               np.array([rated_V]))[1] * (math.pi / 30.0)
+                               np.array([rated_V]))[1] * RPM_TO_RAD_S
         at = point_totals(case, np.array([rated_V]), w, np.array([ctrl.fine_pitch_deg]))
         if float(at["thrust_N"][0]) > peak:
             peak, peak_index = float(at["thrust_N"][0]), None

@@ -12,4 +12,8 @@ BETZ_LIMIT = 16.0 / 27.0
 #: (one turn is 2 pi rad, one minute 60 s).
 RPM_TO_RAD_S = math.pi / 30.0
 
-__all__ = ["BETZ_LIMIT", "RPM_TO_RAD_S"]
+#: The inverse conversion: rpm = omega (rad/s) x RAD_S_TO_RPM, with RAD_S_TO_RPM = 30 / pi
+#: (equal to 1 / RPM_TO_RAD_S to the last bit).
+RAD_S_TO_RPM = 30.0 / math.pi
+
+__all__ = ["BETZ_LIMIT", "RAD_S_TO_RPM", "RPM_TO_RAD_S"]

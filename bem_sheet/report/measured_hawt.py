@@ -23,6 +23,7 @@ from ..api import power_curve, solve
 from ..inputs.case import Case, load_case
 from ..inputs.polars import load_airfoil
 from ..model.airfoil import Polar
+from ..model.constants import RPM_TO_RAD_S
 from ..resources import templates_dir
 from .document import Finding, Report, ReportFigure, ReportTable, bounded, finish_figure, new_figure
 
@@ -263,7 +264,7 @@ def _phase6_figures(rep: Report, df: pd.DataFrame, meas: pd.DataFrame,
                     cc_power: np.ndarray) -> None:
     """Power and torque against wind speed (measured, each stall-delay model, CCBlade) and the
     relative power error of each model."""
-    omega = meas["rpm"].to_numpy() * np.pi / 30.0
+    omega = meas["rpm"].to_numpy() * RPM_TO_RAD_S
     labels = {"none": "BEM, 2-D polars (none)", "snel": "Snel et al. 1994",
               "du-selig": "Du & Selig 1998", "chaviaropoulos-hansen": "Chaviaropoulos & Hansen 2000"}
     source = {"measured_power_W": "rotor_power_W", "measured_torque_Nm": "lss_torque_Nm"}

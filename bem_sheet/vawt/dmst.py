@@ -82,6 +82,7 @@ from ..hawt.element import buhl_thrust
 from ..hawt.element import momentum_thrust as element_momentum_thrust
 from ..model.airfoil import ReynoldsPolars
 from ..model.case import MAX_WIND_SPEED_M_S
+from ..model.constants import RPM_TO_RAD_S
 from ..numerics.roots import chandrupatla
 from .beans import gamma_from_height
 
@@ -136,7 +137,7 @@ class DmstRotor:
     # ------------------------------------------------------------------ geometry
     @property
     def omega_rad_s(self) -> float:
-        return self.rotor_speed_rpm * math.pi / 30.0
+        return self.rotor_speed_rpm * RPM_TO_RAD_S
 
     @property
     def semi_height_m(self) -> float:
