@@ -186,8 +186,8 @@ def _exponent_partials(parts: list[tuple[str, np.ndarray]], slopes: list[np.ndar
 def keyed_polar(airfoils: Any, alpha_deg: np.ndarray, p: Any, flags: dict[str, bool],
                 node_tol: float) -> tuple[np.ndarray, ...] | None:
     """(C_L, C_D, dC_L/dalpha, dC_D/dalpha per deg) where every airfoil is a full-circle
-    table (AirfoilSet.keyed): the row the solver's lookup takes (AirfoilSet._locate, exactly
-    numpy.searchsorted's), the values as AirfoilSet.keyed_coefficients computes them and the
+    table (AirfoilSet.keyed), from AirfoilSet.keyed_coefficients_and_slopes: the row the
+    solver's lookup takes, the values as AirfoilSet.keyed_coefficients computes them and the
     slope of that segment (eq. 10.7), as gradient_polar.polar_duals gives them; sets flags["node"]
     where alpha is within ``node_tol`` deg of a table node. None where the set is not keyed
     (the caller then uses gradient_polar.polar_duals). The arrays are this thread's work
@@ -195,35 +195,11 @@ def keyed_polar(airfoils: Any, alpha_deg: np.ndarray, p: Any, flags: dict[str, b
     const = p.constants
     if not airfoils.keyed or "key_offset" not in const:
         return None
-    n = alpha_deg.size
-    _, w = work_arrays(n)
-    if n and -180.0 <= alpha_deg.min() and alpha_deg.max() < 180.0:
-        wrapped = alpha_deg  # wrap_deg would return the same numbers
-    else:
-        from ..model.airfoil import wrap_deg
-        wrapped = wrap_deg(alpha_deg)
-    key = np.add(wrapped, const["key_offset"], out=w["fc_key"])
-    i = airfoils._locate(wrapped, key, const["bucket_base"], w)
-    t = w["fc_pt"]
-    lo = airfoils._keys.take(i, out=w["fc_klo"], mode="wrap")
-    frac = np.subtract(key, lo, out=w["fc_frac"])
-    dk = airfoils._dk.take(i, out=w["fc_dk_"], mode="wrap")
-    frac /= dk
-    dcl = airfoils._dcl.take(i, out=w["fc_dcl"], mode="wrap")
-    cl = np.multiply(dcl, frac, out=w["fc_cl"])
-    cl += airfoils._cl.take(i, out=t, mode="wrap")
-    dcd = airfoils._dcd.take(i, out=w["fc_dcd"], mode="wrap")
-    cd = np.multiply(dcd, frac, out=w["fc_cd"])
-    cd += airfoils._cd.take(i, out=t, mode="wrap")
-    dcl /= dk  # the segment's slopes
-    dcd /= dk
-    np.subtract(key, lo, out=t)  # alpha near a node (gradients.NODE_TOL_DEG)
-    near = np.abs(t, out=t) <= node_tol
-    if not near.any():
-        np.subtract(np.add(lo, dk, out=t), key, out=t)
-        near = np.abs(t, out=t) <= node_tol
-    flags["node"] |= bool(near.any())
-    return cl, cd, dcl, dcd
+    _, w = work_arrays(alpha_deg.size)
+    got = airfoils.keyed_coefficients_and_slopes(alpha_deg, const["key_offset"],
+                                                 const["bucket_base"], node_tol, w)
+    flags["node"] |= got.near_node
+    return got.cl, got.cd, got.cl_slope_per_deg, got.cd_slope_per_deg
 
 
 def _sum(out: np.ndarray, tmp: np.ndarray, *terms: Any) -> np.ndarray:

@@ -71,7 +71,7 @@ def polar_duals(airfoils: AirfoilSet, alpha: Dual, index: np.ndarray,
     dd = alpha._full_dd()
     cl = Dual(cl_v, s_cl * dd, alpha.idx, alpha.seeds)
     cd = Dual(cd_v, s_cd * dd, alpha.idx, alpha.seeds)
-    for k, af in airfoils._nominal:
+    for k, af in airfoils.nominal_airfoils:
         m = index == k
         if m.any():
             ncl, ncd = nominal_duals(af, alpha[m])
@@ -95,25 +95,10 @@ def segment_slopes(airfoils: AirfoilSet, a: np.ndarray, index: np.ndarray,
     """d C_L / d alpha and d C_D / d alpha (per deg) of the tables' linear segments at alpha
     (eq. 10.7; 0 outside a clamped table and on analytic airfoils' rows), the segment chosen
     as the lookup chooses it (at a node the one above)."""
-    s_cl = np.zeros(a.shape)
-    s_cd = np.zeros(a.shape)
-    tab = airfoils._tab[index]
-    if tab.any():
-        aa, idx = a[tab], index[tab]
-        full = airfoils._full[idx]
-        lo, hi = airfoils._lo[idx], airfoils._hi[idx]
-        look = np.where(full, wrap_deg(aa), np.clip(aa, lo, hi))
-        key = look + idx * AirfoilSet._OFFSET
-        keys = airfoils._keys
-        i = np.clip(np.searchsorted(keys, key, side="right") - 1, 0, keys.size - 2)
-        dk = keys[i + 1] - keys[i]
-        out = ~full & ((aa < lo) | (aa > hi))
-        s_cl[tab] = np.where(out, 0.0, (airfoils._cl[i + 1] - airfoils._cl[i]) / dk)
-        s_cd[tab] = np.where(out, 0.0, (airfoils._cd[i + 1] - airfoils._cd[i]) / dk)
-        near = (np.abs(key - keys[i]) <= NODE_TOL_DEG) | (np.abs(keys[i + 1] - key) <= NODE_TOL_DEG)
-        flags["node"] |= bool(np.any(near & ~out))
-        flags["clamped"] |= bool(np.any(out))
-    return s_cl, s_cd
+    slopes = airfoils.segment_slopes(a, index, NODE_TOL_DEG)
+    flags["node"] |= slopes.near_node
+    flags["clamped"] |= slopes.clamped
+    return slopes.cl_per_deg, slopes.cd_per_deg
 
 
 def _airfoil_slope(af: Any, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -158,7 +143,7 @@ def _polar_jet(airfoils: AirfoilSet, alpha: Jet, index: np.ndarray, flags: dict[
                 cl_b = cl_b + Dual.seed(np.zeros(a.shape), seed, alpha.a.seeds, dcl * alpha.b.v)
                 cd_b = cd_b + Dual.seed(np.zeros(a.shape), seed, alpha.a.seeds, dcd * alpha.b.v)
     cl, cd = Jet(cl_a, cl_b), Jet(cd_a, cd_b)
-    for k, af in airfoils._nominal:
+    for k, af in airfoils.nominal_airfoils:
         m = index == k
         if m.any():
             ncl, ncd = nominal_duals(af, alpha[m])

@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -359,6 +360,33 @@ class LookupArrays(dict):
 
 
 
+class KeyedPolar(NamedTuple):
+    """C_L and C_D of a keyed lookup with the slopes of the table segments they lie on
+    (:meth:`AirfoilSet.keyed_coefficients_and_slopes`; docs/theory.md eq. 10.7)."""
+
+    #: Lift and drag coefficients (-), as :meth:`AirfoilSet.keyed_coefficients` gives them.
+    cl: np.ndarray
+    cd: np.ndarray
+    #: dC_L/dalpha and dC_D/dalpha (per deg) of the linear segment each angle lies on.
+    cl_slope_per_deg: np.ndarray
+    cd_slope_per_deg: np.ndarray
+    #: True when some angle lies within the node tolerance of a table angle.
+    near_node: bool
+
+
+class SegmentSlopes(NamedTuple):
+    """The slopes of the table segments at a set of angles (:meth:`AirfoilSet.segment_slopes`;
+    docs/theory.md eq. 10.7)."""
+
+    #: dC_L/dalpha and dC_D/dalpha (per deg); 0 outside a clamped table and on analytic airfoils.
+    cl_per_deg: np.ndarray
+    cd_per_deg: np.ndarray
+    #: True when some angle inside a table lies within the node tolerance of a table angle.
+    near_node: bool
+    #: True when some angle lies outside a table that is not a full circle (clamped there).
+    clamped: bool
+
+
 class AirfoilSet:
     """Several airfoils evaluated in one vectorized call.
 
@@ -393,8 +421,8 @@ class AirfoilSet:
         self._lo = np.array(lo)
         self._hi = np.array(hi)
         self._full = np.array(full)
-        self._nominal = [(k, af) for k, af in enumerate(self.airfoils)
-                         if isinstance(af, NominalAirfoil)]
+        self._nominal = tuple((k, af) for k, af in enumerate(self.airfoils)
+                              if isinstance(af, NominalAirfoil))
         self._all_full_tables = bool(self._tab.all() and self._full.all())
         if self._keys.size >= 2:
             self._dk = np.diff(self._keys)
@@ -425,6 +453,12 @@ class AirfoilSet:
         self._keys_padded = np.concatenate([self._keys, [np.inf]])
 
     @property
+    def nominal_airfoils(self) -> tuple[tuple[int, NominalAirfoil], ...]:
+        """The set's analytic (nominal) airfoils as (index, airfoil) pairs, in index order:
+        the rows :meth:`coefficients` evaluates in closed form, not from the stacked table."""
+        return self._nominal
+
+    @property
     def keyed(self) -> bool:
         """True when every airfoil is a full-circle table: then :meth:`keyed_coefficients`
         looks every element up at once."""
@@ -452,12 +486,7 @@ class AirfoilSet:
                 return self.keyed_coefficients(alpha_deg, offsets, bases,
                                                LookupArrays(alpha_deg.size))
         w = scratch
-        if alpha_deg.size and -180.0 <= alpha_deg.min() and alpha_deg.max() < 180.0:
-            wrapped = alpha_deg  # wrap_deg would return the same numbers
-        else:
-            wrapped = wrap_deg(alpha_deg)
-        key = np.add(wrapped, offsets, out=w["af_key"])
-        i = self._locate(wrapped, key, bases, w)
+        key, i = self._keyed_rows(alpha_deg, offsets, bases, w)
         # linear interpolation of CL and CD between rows i and i + 1
         x = w["af_x"]
         frac = self._keys.take(i, out=w["af_frac"], mode="wrap")
@@ -470,6 +499,87 @@ class AirfoilSet:
         cd *= frac
         cd += self._cd.take(i, out=x, mode="wrap")
         return cl, cd
+
+    def keyed_coefficients_and_slopes(self, alpha_deg: np.ndarray, offsets: np.ndarray,
+                                      bases: np.ndarray, node_tol_deg: float,
+                                      scratch: Mapping[str, np.ndarray] | None = None
+                                      ) -> KeyedPolar:
+        """(C_L, C_D) as :meth:`keyed_coefficients` computes them (the same row, the same
+        numbers), with the slopes of that row's segment, dC/dalpha = (C_{i+1} - C_i) /
+        (alpha_{i+1} - alpha_i) per deg (docs/theory.md eq. 10.7: at a node the segment above,
+        the row the lookup takes), and whether an angle lies within ``node_tol_deg`` (deg) of
+        a table node, where the derivative from the other side differs.
+
+        Only when :attr:`keyed`; ``offsets``, ``bases`` and ``scratch`` as for
+        :meth:`keyed_coefficients` (the arrays returned are scratch's ``af_cl``, ``af_cd``,
+        ``af_cl_slope`` and ``af_cd_slope``).
+        """
+        if scratch is None:
+            with np.errstate(invalid="ignore"):
+                return self.keyed_coefficients_and_slopes(alpha_deg, offsets, bases, node_tol_deg,
+                                                          LookupArrays(alpha_deg.size))
+        w = scratch
+        key, i = self._keyed_rows(alpha_deg, offsets, bases, w)
+        t = w["af_x"]
+        start = self._keys.take(i, out=w["af_start"], mode="wrap")
+        frac = np.subtract(key, start, out=w["af_frac"])
+        width = self._dk.take(i, out=w["af_width"], mode="wrap")
+        frac /= width
+        cl_slope = self._dcl.take(i, out=w["af_cl_slope"], mode="wrap")
+        cl = np.multiply(cl_slope, frac, out=w["af_cl"])
+        cl += self._cl.take(i, out=t, mode="wrap")
+        cd_slope = self._dcd.take(i, out=w["af_cd_slope"], mode="wrap")
+        cd = np.multiply(cd_slope, frac, out=w["af_cd"])
+        cd += self._cd.take(i, out=t, mode="wrap")
+        cl_slope /= width  # the segment's rise over its width
+        cd_slope /= width
+        np.subtract(key, start, out=t)  # near the segment's lower node, else its upper one
+        near = np.abs(t, out=t) <= node_tol_deg
+        if not near.any():
+            np.subtract(np.add(start, width, out=t), key, out=t)
+            near = np.abs(t, out=t) <= node_tol_deg
+        return KeyedPolar(cl, cd, cl_slope, cd_slope, bool(near.any()))
+
+    def segment_slopes(self, alpha_deg: np.ndarray, index: np.ndarray,
+                       node_tol_deg: float) -> SegmentSlopes:
+        """dC_L/dalpha and dC_D/dalpha (per deg) of the tables' linear segments at
+        ``alpha_deg`` (deg) for the elements' airfoil ``index`` (same shape), the segment
+        chosen as :meth:`coefficients` chooses it (at a node the one above; docs/theory.md
+        eq. 10.7); 0 outside a clamped table and on the nominal airfoils' rows. Also whether
+        an angle inside a table lies within ``node_tol_deg`` (deg) of a node, and whether one
+        lies outside a clamped table."""
+        a = np.asarray(alpha_deg)
+        s_cl = np.zeros(a.shape)
+        s_cd = np.zeros(a.shape)
+        near_node = clamped = False
+        tab = self._tab[index]
+        if tab.any():
+            aa, idx = a[tab], index[tab]
+            full = self._full[idx]
+            lo, hi = self._lo[idx], self._hi[idx]
+            look = np.where(full, wrap_deg(aa), np.clip(aa, lo, hi))
+            key = look + idx * self._OFFSET
+            keys = self._keys
+            i = np.clip(np.searchsorted(keys, key, side="right") - 1, 0, keys.size - 2)
+            dk = keys[i + 1] - keys[i]
+            out = ~full & ((aa < lo) | (aa > hi))
+            s_cl[tab] = np.where(out, 0.0, (self._cl[i + 1] - self._cl[i]) / dk)
+            s_cd[tab] = np.where(out, 0.0, (self._cd[i + 1] - self._cd[i]) / dk)
+            near = (np.abs(key - keys[i]) <= node_tol_deg) | (np.abs(keys[i + 1] - key) <= node_tol_deg)
+            near_node = bool(np.any(near & ~out))
+            clamped = bool(np.any(out))
+        return SegmentSlopes(s_cl, s_cd, near_node, clamped)
+
+    def _keyed_rows(self, alpha_deg: np.ndarray, offsets: np.ndarray, bases: np.ndarray,
+                    w: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        """The stacked-table key of each angle (scratch ``af_key``) and its row
+        (:meth:`_locate`), the angles wrapped to [-180, 180) deg where needed."""
+        if alpha_deg.size and -180.0 <= alpha_deg.min() and alpha_deg.max() < 180.0:
+            wrapped = alpha_deg  # wrap_deg would return the same numbers
+        else:
+            wrapped = wrap_deg(alpha_deg)
+        key = np.add(wrapped, offsets, out=w["af_key"])
+        return key, self._locate(wrapped, key, bases, w)
 
     def _locate(self, wrapped: np.ndarray, key: np.ndarray, bases: np.ndarray,
                 scratch: Mapping[str, np.ndarray] | None = None) -> np.ndarray:
