@@ -148,7 +148,7 @@ def _glauert(k: Dual) -> Dual:
             return Jet(a_in)
         return Jet(a_in, glauert_slope(k.a, None, a_in)[0] * k.b)
     a = glauert_induction(k.v)
-    return Dual(a, glauert_slope(k.v, None, a)[0] * k._full_dd(), k.idx, k.seeds)
+    return Dual(a, glauert_slope(k.v, None, a)[0] * k.dense_derivatives(), k.idx, k.seeds)
 
 
 def _effective_k(k: Dual, t2: Dual) -> Dual:
@@ -343,7 +343,7 @@ def fast_partials(p: ElementProblem, phi: np.ndarray, rho: float, flags: dict[st
     polar = fastchain.keyed_polar(p.airfoils, alpha, p, flags, NODE_TOL_DEG)
     if polar is None:  # a nominal airfoil or a clamped table: polar_duals on one seed, alpha
         cl_d, cd_d = polar_duals(p.airfoils, Dual.seed(alpha, 0, 1), p.airfoil_index, flags)
-        polar = (cl_d.v, cd_d.v, cl_d._full_dd()[0], cd_d._full_dd()[0])
+        polar = (cl_d.v, cd_d.v, cl_d.dense_derivatives()[0], cd_d.dense_derivatives()[0])
     got = fastchain.chain(phi, s, c, p.solidity, p.local_tsr, p.vx, p.chord, F, F_phi,
                            *polar, p.blades, rho, p.switches.high_induction,
                            p.switches.tangential_induction, flags)

@@ -101,12 +101,18 @@ class Dual:
     def __len__(self) -> int:
         return len(self.v)
 
-    def _full_dd(self) -> np.ndarray:
+    def dense_derivatives(self) -> np.ndarray:
+        """The derivatives along every seed this number carries, one row per seed of
+        ``idx``, broadcast to the value's shape (a read-only view)."""
         return np.broadcast_to(self.dd, (len(self.idx),) + self.v.shape)
+
+    #: The former private name of :meth:`dense_derivatives`, kept while
+    #: hawt/gradient_polar.py still reads it.
+    _full_dd = dense_derivatives
 
     def __getitem__(self, key: Any) -> Dual:
         key_t = key if isinstance(key, tuple) else (key,)
-        return Dual(self.v[key], self._full_dd()[(slice(None),) + key_t], self.idx, self.seeds)
+        return Dual(self.v[key], self.dense_derivatives()[(slice(None),) + key_t], self.idx, self.seeds)
 
     def __setitem__(self, key: Any, val: Any) -> None:
         key_t = key if isinstance(key, tuple) else (key,)
@@ -123,10 +129,10 @@ class Dual:
     def reshape(self, *shape: Any) -> Dual:
         shape = shape[0] if len(shape) == 1 and isinstance(shape[0], tuple) else shape
         v = self.v.reshape(shape)
-        return Dual(v, self._full_dd().reshape((len(self.idx),) + v.shape), self.idx, self.seeds)
+        return Dual(v, self.dense_derivatives().reshape((len(self.idx),) + v.shape), self.idx, self.seeds)
 
     def sum(self, axis: int | None = None) -> Dual:
-        dd = self._full_dd()
+        dd = self.dense_derivatives()
         if axis is None:
             return Dual(self.v.sum(), dd.reshape(len(self.idx), -1).sum(axis=1), self.idx,
                         self.seeds)
@@ -247,8 +253,8 @@ def _rows(idx: tuple[int, ...], sub: tuple[int, ...]) -> Any:
 def where(cond: Any, x: Any, y: Any) -> Dual | np.ndarray:
     """np.where for duals: the value and the derivative of the branch chosen."""
     for z in (x, y):  # a jet (jet.py, second order) chooses for itself
-        if getattr(z, "_jet", False):
-            return z._where(cond, x, y)
+        if getattr(z, "second_order", False):
+            return z.select(cond, x, y)
     cond = np.asarray(cond, dtype=bool)
     v = np.where(cond, value(x), value(y))
     if not isinstance(x, Dual) and not isinstance(y, Dual):
@@ -277,7 +283,7 @@ def concatenate(parts: Any, axis: int = 0) -> Dual:
 
 def cumsum(x: Dual) -> Dual:
     """np.cumsum of a 1-D dual."""
-    return Dual(np.cumsum(x.v), np.cumsum(x._full_dd(), axis=-1), x.idx, x.seeds)
+    return Dual(np.cumsum(x.v), np.cumsum(x.dense_derivatives(), axis=-1), x.idx, x.seeds)
 
 
 #: The ufuncs whose result is not differentiated (comparisons, tests, sign): they act on

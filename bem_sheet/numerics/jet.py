@@ -32,7 +32,8 @@ class Jet(Dual):
     ``b`` the outer derivative (a dual over the same seeds, or None for zero)."""
 
     __slots__ = ("a", "b")
-    _jet = True
+    #: Read by numerics.dual.where, which hands a jet to :meth:`select`.
+    second_order = True
 
     def __init__(self, a: Dual, b: Dual | None = None) -> None:  # noqa: D107 (no Dual init)
         self.a = a
@@ -126,7 +127,8 @@ class Jet(Dual):
         return Jet(out, b)
 
     @staticmethod
-    def _where(cond: Any, x: Any, y: Any) -> Jet:
+    def select(cond: Any, x: Any, y: Any) -> Jet:
+        """np.where on jets (:func:`where`), as numerics.dual.where calls it."""
         return where(cond, x, y)
 
     def __array_function__(self, func: Any, types: Any, args: Any, kwargs: Any) -> Any:
