@@ -168,3 +168,40 @@ def test_design_sheet_formulas_are_the_sheets():
     sigma = el.local_solidity.formula("Des_Blades", c, r)
     assert (el.swift_induction.formula(sigma, f"Des_CL*COS({rad})", f"SIN({rad})")
             == f"1/(1+4*SIN({rad})^2/(Des_Blades*{c}/(2*PI()*{r})*Des_CL*COS({rad})))")
+
+
+@pytest.mark.parametrize("name", list(el.HIGH_INDUCTION))
+def test_residual_inverse_on_every_branch_arrays_and_duals(name):
+    """I of Ning's residual: 1 - k on the brake, 1/(1 - a) past the branch point, 1 + k on
+    momentum theory's; the same numbers on arrays (with and without ``out``) and on duals,
+    the dual's slope that of the branch's I, and the formula the Jacobian sheet's."""
+    rng = np.random.default_rng(7)
+    branch_k = el.HIGH_INDUCTION[name].branch_k if name != "none" else 1.0
+    k = np.concatenate([rng.uniform(-0.4, 3.0, 40), [branch_k]])
+    F = rng.uniform(0.3, 1.0, k.size)
+    phi = rng.uniform(-0.3, 1.2, k.size)
+    inv, on, a_b = el.residual_inverse(k, F, phi, name)
+    a = el.axial_induction(k, F, phi, name)
+    expect = np.where(phi <= 0, 1.0 - k, 1.0 + k)
+    if on is not None:
+        assert not on[-1]  # the branch starts past its point
+        past = on & (phi > 0)
+        expect[past] = 1.0 / (1.0 - a[past])
+        np.testing.assert_array_equal(a_b, el.empirical_induction(k[on], F[on], name))
+    np.testing.assert_allclose(inv, expect, rtol=1e-14)
+    buf = np.empty_like(k)
+    got = el.residual_inverse(k, F, phi, name, out=buf)[0]
+    assert got is buf
+    np.testing.assert_array_equal(buf, inv)
+    if name != "glauert":  # Glauert's a runs on arrays; its dual is the implicit slope
+        kd = Dual.seed(k, 0, 1)
+        inv_d = el.residual_inverse(kd, Dual.const(F, 1), Dual.const(phi, 1), name)[0]
+        np.testing.assert_array_equal(inv_d.v, inv)
+        h = 1e-7
+        fd = (el.residual_inverse(k + h, F, phi, name)[0]
+              - el.residual_inverse(k - h, F, phi, name)[0]) / (2 * h)
+        near = np.abs(k - branch_k) < 1e-5
+        np.testing.assert_allclose(inv_d.d[0][~near], fd[~near], rtol=1e-5, atol=1e-6)
+    assert el.residual_inverse.formula("X1", "K1", "A1") == el.residual_inverse_formula(
+        "X1", "K1", "A1")
+    assert el.residual_inverse.branch_formula is el.branch_formula

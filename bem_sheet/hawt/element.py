@@ -38,6 +38,8 @@ from typing import Any
 
 import numpy as np
 
+from ..numerics.dual import where
+
 #: Every element equation by name (each a function with ``formula`` and ``equation``).
 EQUATIONS: dict[str, Callable[..., Any]] = {}
 
@@ -796,8 +798,66 @@ def ning_residual(sin_phi: Any, cos_phi: Any, inv: Any, kp: Any, lam: Any) -> An
 
 
 def residual_inverse_formula(branch: str, k: str, a: str) -> str:
-    """I of Ning's residual on the branch the cell ``branch`` names (eq. 10.18)."""
+    """I of Ning's residual on the branch the cell ``branch`` names (eq. 10.18); the
+    ``formula`` of :func:`residual_inverse`."""
     return f'IF({branch}="brake",1-{k},IF({branch}="momentum",1+{k},1/(1-{a})))'
+
+
+@_equation(residual_inverse_formula, "section 3, eqs 10.17-10.18")
+def residual_inverse(k: Any, F: Any, phi: Any, high_induction: str,
+                     out: np.ndarray | None = None,
+                     empirical: Callable[[Any, Any, str], Any] = empirical_induction
+                     ) -> tuple[Any, np.ndarray | None, Any]:
+    """I of Ning's residual (-) on the branch of a(k) each element is on (Ning 2014;
+    section 3, eqs 10.17-10.18).
+
+    The branch (as :func:`branch_formula` writes it): the propeller brake where phi <= 0,
+    else the high-induction model ``high_induction`` where k is past its branch point,
+    else momentum theory. I is 1 - k on the brake, 1/(1 - a) on a high-induction branch
+    and 1 + k on momentum theory's (= 1/(1 - a) with a = k/(1 + k), without the pole at
+    k = -1).
+
+    Parameters
+    ----------
+    k, F, phi : array_like or forward-mode numbers
+        Load parameter k (eq. 7.1), Prandtl factor F (eq. 7.2) and inflow angle (rad) of
+        each element; numpy arrays or :class:`~bem_sheet.numerics.dual.Dual` /
+        :class:`~bem_sheet.numerics.jet.Jet` numbers.
+    high_induction : str
+        The high-induction model's name (a key of :data:`HIGH_INDUCTION`).
+    out : ndarray, optional
+        Where to write I (numpy arrays only; the solver's work array).
+    empirical : callable, optional
+        ``empirical(k, F, high_induction)``, a on the high-induction branch; the derivative
+        passes give Glauert's through its converged cubic.
+
+    Returns
+    -------
+    inv : array_like or forward-mode number
+        I of each element.
+    on_branch : ndarray of bool or None
+        The elements on the high-induction branch (None without a model).
+    a_branch : array_like or forward-mode number or None
+        a on that branch, at ``k[on_branch]`` (None where no element is on it).
+    """
+    inv = k + 1.0 if out is None else np.add(k, 1.0, out=out)
+    on_branch, a_branch = None, None
+    if high_induction != "none":
+        on_branch = k > HIGH_INDUCTION[high_induction].branch_k
+        if on_branch.any():
+            a_branch = empirical(k[on_branch], F[on_branch], high_induction)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                inv[on_branch] = 1.0 / (1.0 - a_branch)
+    brake = phi <= 0
+    if brake.any():
+        if isinstance(inv, np.ndarray):
+            np.copyto(inv, 1.0 - k, where=brake)
+        else:
+            inv = where(brake, 1.0 - k, inv)
+    return inv, on_branch, a_branch
+
+
+residual_inverse.branch_formula = branch_formula  # type: ignore[attr-defined]
 
 
 # --------------------------------------------------------------------------- loads

@@ -40,6 +40,7 @@ from .element import (
     ning_residual,
     prandtl_factor,
     relative_velocity,
+    residual_inverse,
     tangential_induction,
     tip_loss_exponent,
 )
@@ -270,18 +271,13 @@ def _induction(k: Dual, F: Dual, phi: Dual, hi: str, flags: dict[str, bool]
     momentum theory, the high-induction branch ``hi`` past its branch point, the brake's
     for phi < 0) and I of Ning's residual (1 + k, 1/(1 - a) on a branch, 1 - k for
     phi <= 0; eq. 10.18)."""
-    inv = 1.0 + k
+    inv, on_branch, a_branch = residual_inverse(k, F, phi, hi, empirical=_empirical)
     a = momentum_induction(k)
     if hi != "none":
-        m = k.v > HIGH_INDUCTION[hi].branch_k
         flags["branch"] |= bool(np.any(k.v == HIGH_INDUCTION[hi].branch_k))
-        if m.any():
-            a_emp = _empirical(k[m], F[m], hi)
-            inv[m] = 1.0 / (1.0 - a_emp)
-            a[m] = a_emp
-    brake = phi.v <= 0
-    if brake.any():
-        inv = where(brake, 1.0 - k, inv)
+        if a_branch is not None:
+            a[on_branch] = a_branch
+    if np.any(phi.v <= 0):  # the brake's branch (its I is residual_inverse's)
         a = where(phi.v < 0, brake_induction(k), a)
     return inv, a
 

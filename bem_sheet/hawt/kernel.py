@@ -22,9 +22,7 @@ from ..model.airfoil import AirfoilSet
 from . import stall_delay as _stall_delay
 from .corrections import effective_k
 from .element import (
-    HIGH_INDUCTION,
     axial_induction,
-    empirical_induction,
     force_coefficients,
     hub_loss_exponent,
     inflow_angle,
@@ -36,6 +34,7 @@ from .element import (
     prandtl_factor,
     relative_velocity,
     residual_axial_part,
+    residual_inverse,
     residual_tangential_part,
     section_loads_per_span,
     tangential_induction,
@@ -361,22 +360,9 @@ def _residual_parts(q: dict[str, np.ndarray], phi: np.ndarray, p: ElementProblem
                     g_out: np.ndarray | None, h_out: np.ndarray | None
                     ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`residual_parts` into ``g_out`` and ``h_out`` when given."""
-    k, kp = q["k"], q["kp"]
-    s, c = q["sin"], q["cos"]
-    # 1/(1-a) on the momentum branch, a = k/(1+k), without the pole at k = -1
-    inv = np.add(k, 1.0, out=h_out)
-    hi = p.switches.high_induction
-    if hi != "none":
-        m = k > HIGH_INDUCTION[hi].branch_k  # the empirical branch: the same a as axial_induction()
-        if m.any():
-            a = empirical_induction(k[m], q["F"][m], hi)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                inv[m] = 1.0 / (1.0 - a)
-    g = residual_axial_part(s, inv, out=g_out)
-    h = residual_tangential_part(c, kp, out=inv)
-    brake = phi <= 0
-    if brake.any():  # propeller brake (Ning 2014): sin phi (1 - k)
-        np.copyto(g, residual_axial_part(s, 1.0 - k), where=brake)
+    inv = residual_inverse(q["k"], q["F"], phi, p.switches.high_induction, out=h_out)[0]
+    g = residual_axial_part(q["sin"], inv, out=g_out)
+    h = residual_tangential_part(q["cos"], q["kp"], out=inv)
     return g, h
 
 
