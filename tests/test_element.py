@@ -205,3 +205,32 @@ def test_residual_inverse_on_every_branch_arrays_and_duals(name):
     assert el.residual_inverse.formula("X1", "K1", "A1") == el.residual_inverse_formula(
         "X1", "K1", "A1")
     assert el.residual_inverse.branch_formula is el.branch_formula
+
+
+def test_effective_k_on_duals_and_jets_is_the_balance_slope():
+    """corrections.effective_k on forward-mode numbers: the arrays' value, the slope of
+    Glauert's yawed balance (eqs 9.13-9.14) against central differences in k and tan^2
+    chi_0, and on a jet the outer part equal to the first-order slope along the outer
+    direction; k returned unchanged (and its derivatives) where k <= -1/2."""
+    from bem_sheet.hawt.corrections import effective_k
+    from bem_sheet.numerics.jet import seed
+
+    k = np.array([-0.7, 0.05, 0.3, 0.8, 2.0])
+    t2 = np.array([0.1, 0.2, 0.5, 1.0, 3.0])
+    kd, td = Dual.seed(k, 0, 2), Dual.seed(t2, 1, 2)
+    ke = effective_k(kd, td)
+    np.testing.assert_array_equal(ke.v, effective_k(k, t2))
+    h = 1e-6
+    dk = (effective_k(k + h, t2) - effective_k(k - h, t2)) / (2 * h)
+    dt = (effective_k(k, t2 + h) - effective_k(k, t2 - h)) / (2 * h)
+    np.testing.assert_allclose(ke.d[0], dk, rtol=1e-7)
+    np.testing.assert_allclose(ke.d[1], dt, rtol=1e-7, atol=1e-12)
+    assert ke.d[0][0] == 1.0 and ke.d[1][0] == 0.0  # k <= -1/2: k as it is
+    kj, tj = seed(k, 0, 2, outer=1.0), seed(t2, 1, 2, outer=0.5)
+    kej = effective_k(kj, tj)
+    np.testing.assert_array_equal(kej.v, ke.v)
+    np.testing.assert_allclose(kej.b.v, ke.d[0] + 0.5 * ke.d[1], rtol=1e-14)
+    # second order: the outer part's slope in k against differences of the first-order slope
+    d1 = [effective_k(Dual.seed(k + s, 0, 2), Dual.seed(t2, 1, 2)) for s in (h, -h)]
+    second = (d1[0].d[0] + 0.5 * d1[0].d[1] - d1[1].d[0] - 0.5 * d1[1].d[1]) / (2 * h)
+    np.testing.assert_allclose(kej.b.d[0], second, rtol=1e-6, atol=1e-9)

@@ -10,8 +10,12 @@ imports at merge).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
+from ..numerics.dual import Dual, value, where
+from ..numerics.jet import Jet
 from .element import (  # noqa: F401 (kept for importers outside hawt)
     GLAUERT_NEWTON_STEPS,
     HIGH_INDUCTION,
@@ -37,7 +41,26 @@ from .element import (  # noqa: F401 (kept for importers outside hawt)
 SKEW_MOMENTUM_STEPS = 12
 
 
-def effective_k(k: np.ndarray, tan2_chi0: np.ndarray) -> np.ndarray:
+def skew_momentum_balance(b: Any, k: Any, tan2_chi0: Any) -> tuple[Any, Any]:
+    """Glauert's yawed momentum balance f(b) = (1 - b) sqrt(b^2 + tan^2 chi_0) - k b^2 (-),
+    b = 1 - a, and its slope df/db (eq. 9.13 times (1 - a)^2, less k (1 - a)^2): the one
+    definition :func:`effective_k`'s Newton steps and its derivatives both use. On numpy
+    arrays and on forward-mode numbers."""
+    s = np.sqrt(b * b + tan2_chi0)
+    f = (1.0 - b) * s - k * b * b
+    df = -s + (1.0 - b) * b / s - 2.0 * k * b
+    return f, df
+
+
+def _inner(x: Any, jet: bool) -> Any:
+    """One order down: on a jet's level (``jet``) a jet's inner dual, else a dual's value;
+    anything of a lower order as it is."""
+    if jet:
+        return x.a if isinstance(x, Jet) else x
+    return x.v if isinstance(x, Dual) else x
+
+
+def effective_k(k: Any, tan2_chi0: Any) -> Any:
     """Glauert's momentum balance of a yawed rotor (AeroDyn's SkewMomCorr; docs/theory.md
     eqs 9.13-9.14), as the load parameter the axial equations then use.
 
@@ -49,19 +72,51 @@ def effective_k(k: np.ndarray, tan2_chi0: np.ndarray) -> np.ndarray:
         k = a sqrt((1 - a)^2 + tan^2 chi_0) / (1 - a)^2                     (9.13)
 
     (k = a / (1 - a) at chi_0 = 0). It is solved for b = 1 - a by Newton's method from the
-    axial b = 1/(1 + k), and returned as k_eff = a / (1 - a) = 1/b - 1  (9.14), so that the
-    momentum branch a = k_eff / (1 + k_eff), Ning's residual and the high-induction branch
-    (at a = 0.4, continuous) read it unchanged. Where k <= -1/2, or the iteration leaves
-    (0, 10], k is returned as it is.
+    axial b = 1/(1 + k) (:func:`skew_momentum_balance`), and returned as
+    k_eff = a / (1 - a) = 1/b - 1  (9.14), so that the momentum branch
+    a = k_eff / (1 + k_eff), Ning's residual and the high-induction branch (at a = 0.4,
+    continuous) read it unchanged. Where k <= -1/2, or the iteration leaves (0, 10], k is
+    returned as it is.
+
+    Parameters
+    ----------
+    k : array_like or Dual or Jet
+        The axial load parameter k (-), eq. 7.1.
+    tan2_chi0 : array_like or Dual or Jet
+        tan^2 chi_0 (-) of the inflow skew chi_0 (eq. 9.9).
+
+    Returns
+    -------
+    ndarray or Dual or Jet
+        k_eff (-). On forward-mode numbers (:mod:`bem_sheet.numerics`) the value is the
+        arrays' and the derivatives are those of the converged balance (eq. 10.9, the
+        implicit-function step d b = -df / f_b of :func:`skew_momentum_balance`, on the inner
+        duals for a jet's outer part, eq. 10.24), not those of the Newton steps.
     """
+    if isinstance(k, Dual) or isinstance(tan2_chi0, Dual):
+        return _effective_k_implicit(k, tan2_chi0)
     k = np.asarray(k, float)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         ok = np.isfinite(k) & (k > -0.5)
         b = np.where(ok, 1.0 / (1.0 + np.where(ok, k, 0.0)), 1.0)
         for _ in range(SKEW_MOMENTUM_STEPS):
-            s = np.sqrt(b * b + tan2_chi0)
-            f = (1.0 - b) * s - k * b * b
-            df = -s + (1.0 - b) * b / s - 2.0 * k * b
+            f, df = skew_momentum_balance(b, k, tan2_chi0)
             b = b - f / df
         ok &= np.isfinite(b) & (b > 0.0) & (b <= 10.0)
         return np.where(ok, 1.0 / b - 1.0, k)
+
+
+def _effective_k_implicit(k: Any, tan2_chi0: Any) -> Any:
+    """:func:`effective_k` on forward-mode numbers: k_eff one order down (the arrays', or a
+    jet's inner dual by this function), then the balance f(b, k, tan^2 chi_0) at that b
+    held gives the step d k_eff = -d b / b^2 = d f / (f_b b^2) where k_eff moved."""
+    jet = isinstance(k, Jet) or isinstance(tan2_chi0, Jet)
+    k_in, t2_in = _inner(k, jet), _inner(tan2_chi0, jet)
+    ke_inner = effective_k(k_in, t2_in)
+    changed = value(ke_inner) != value(k)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        b = 1.0 / (1.0 + ke_inner)
+        f = skew_momentum_balance(b, k, tan2_chi0)[0]
+        f_b = skew_momentum_balance(b, k_in, t2_in)[1]
+        ke = ke_inner + (f - _inner(f, jet)) / (f_b * b * b)
+    return where(changed, ke, k)

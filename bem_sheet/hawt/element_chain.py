@@ -23,6 +23,7 @@ from ..numerics.dual import Dual, where
 from ..numerics.jet import Jet
 from . import fastchain
 from . import stall_delay as _stall_delay
+from .corrections import effective_k
 from .element import (
     HIGH_INDUCTION,
     brake_induction,
@@ -152,39 +153,6 @@ def _glauert(k: Dual) -> Dual:
     return Dual(a, glauert_slope(k.v, None, a)[0] * k.dense_derivatives(), k.idx, k.seeds)
 
 
-def _effective_k(k: Dual, t2: Dual) -> Dual:
-    """corrections.effective_k differentiated through its converged balance
-    f(b) = (1 - b) sqrt(b^2 + t) - k b^2 = 0, k_eff = 1/b - 1 (eqs 9.13-9.14, 10.9). On a
-    jet (eq. 10.24) the same implicit slope evaluated on the inner duals."""
-    from .corrections import effective_k
-    if isinstance(k, Jet):
-        t2_in = t2.a if isinstance(t2, Jet) else t2
-        ke_in = _effective_k(k.a, t2_in)
-        t2_out = t2.b if isinstance(t2, Jet) else None
-        if k.b is None and t2_out is None:
-            return Jet(ke_in)
-        changed = ke_in.v != k.v
-        with np.errstate(divide="ignore", invalid="ignore"):
-            b = 1.0 / (1.0 + ke_in)
-            s = np.sqrt(b * b + t2_in)
-            f_b = -s + (1.0 - b) * b / s - 2.0 * k.a * b
-            num = -b * b * k.outer
-            if t2_out is not None:
-                num = num + (1.0 - b) / (2.0 * s) * t2_out
-            db = -num / f_b
-            out = where(changed, -db / (b * b), k.outer)
-        return Jet(ke_in, out)
-    ke = effective_k(k.v, t2.v)
-    changed = ke != k.v
-    with np.errstate(divide="ignore", invalid="ignore"):
-        b = 1.0 / (1.0 + ke)
-        s = np.sqrt(b * b + t2.v)
-        f_b = -s + (1.0 - b) * b / s - 2.0 * k.v * b
-        db = -(-b * b * k.d + (1.0 - b) / (2.0 * s) * t2.d) / f_b
-        d = np.where(changed, -db / (b * b), k.d)
-    return Dual(ke, d)
-
-
 def _quantities(phi: Dual, x: dict[str, Any], p: ElementProblem, flags: dict[str, bool],
                 need_k: bool = True) -> dict[str, Any]:
     """kernel.element_quantities on forward-mode numbers: F, C_N, C_in-plane, k, k' at phi
@@ -210,7 +178,7 @@ def _quantities(phi: Dual, x: dict[str, Any], p: ElementProblem, flags: dict[str
         sigma = x["sigma"] if "sigma" in x else local_solidity(B, chord, r)
         k = load_parameter(sigma, cn, F, s)
         if "t2" in x:
-            k = _effective_k(k, x["t2"])
+            k = effective_k(k, x["t2"])  # eqs 9.13-9.14 on duals or jets
         out["k"] = k
         out["kp"] = (inplane_load_parameter(sigma, ct, F, s, c) if sw.tangential_induction
                      else 0.0 * phi)
