@@ -234,3 +234,29 @@ def test_effective_k_on_duals_and_jets_is_the_balance_slope():
     d1 = [effective_k(Dual.seed(k + s, 0, 2), Dual.seed(t2, 1, 2)) for s in (h, -h)]
     second = (d1[0].d[0] + 0.5 * d1[0].d[1] - d1[1].d[0] - 0.5 * d1[1].d[1]) / (2 * h)
     np.testing.assert_allclose(kej.b.d[0], second, rtol=1e-6, atol=1e-9)
+
+
+def test_pitt_peters_both_forms_and_on_duals():
+    """skew.pitt_peters_induction (eq. 9.11): the radial-wind form the derivative passes use
+    equals the cos psi_d form, runs on duals with the slope in chi_0 of central differences,
+    and at chi_0 = 0 keeps the slope in the radial wind (tan(chi/2)/sin chi_0 -> (0.6a+1)/2)."""
+    from bem_sheet.hawt.skew import PITT_PETERS_FACTOR, pitt_peters_induction
+
+    a = np.array([0.1, 0.3, 0.45])
+    rR = np.array([0.3, 0.7, 0.95])
+    cos_psi = np.array([1.0, -0.4, 0.8])
+    chi0 = 0.35
+    base = pitt_peters_induction(a, rR, cos_psi, chi0)
+    radial = pitt_peters_induction(a, rR, None, chi0, radial_wind=np.sin(chi0) * cos_psi)
+    np.testing.assert_allclose(radial, base, rtol=1e-14)
+    c = Dual.seed(np.full(3, chi0), 0, 1)
+    dual = pitt_peters_induction(a, rR, None, c, radial_wind=np.sin(c) * cos_psi)
+    h = 1e-6
+    fd = (pitt_peters_induction(a, rR, cos_psi, chi0 + h)
+          - pitt_peters_induction(a, rR, cos_psi, chi0 - h)) / (2 * h)
+    np.testing.assert_allclose(dual.d[0], fd, rtol=1e-7)
+    n = Dual.seed(np.zeros(3), 0, 1)
+    at_zero = pitt_peters_induction(a, rR, None, 0.0, radial_wind=n)
+    np.testing.assert_array_equal(at_zero.v, a)
+    np.testing.assert_allclose(at_zero.d[0], a * PITT_PETERS_FACTOR * rR * 0.5 * (0.6 * a + 1.0),
+                               rtol=1e-14)

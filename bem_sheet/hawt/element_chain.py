@@ -47,7 +47,7 @@ from .element import (
 )
 from .gradient_polar import NODE_TOL_DEG, aspect_ratio_terms, polar_duals
 from .kernel import ElementProblem
-from .skew import PITT_PETERS_FACTOR, WAKE_SKEW_SLOPE, correct_solution, inflow_skew
+from .skew import correct_solution, inflow_skew, pitt_peters_induction
 
 
 @dataclass(frozen=True, eq=False)
@@ -264,12 +264,8 @@ def element_chain(phi: Dual, x: dict[str, Any], p: ElementProblem, rho: float, p
     ap = tangential_induction(kp) if sw.tangential_induction else 0.0 * phi
     cn, ct = q["cn"], q["ct"]
     if pitt is not None:  # eqs 9.9-9.11, then Swift's chain from (a_skew, a')
-        m_fac = WAKE_SKEW_SLOPE * a + 1.0
-        if pitt["chi0"] == 0.0:
-            pf = x["npsi"] * (0.5 * m_fac)  # tan(m chi0 / 2) cos psi_d as chi0 -> 0
-        else:
-            pf = np.tan(0.5 * m_fac * x["chi0"]) * x["npsi"] / np.sin(x["chi0"])
-        a = a * (1.0 + PITT_PETERS_FACTOR * (x["r"] / x["tip"]) * pf)
+        chi0 = 0.0 if pitt["chi0"] == 0.0 else x["chi0"]
+        a = pitt_peters_induction(a, x["r"] / x["tip"], None, chi0, radial_wind=x["npsi"])
         q2 = _quantities(inflow_angle(1.0, lam, a, ap), x, p, flags, need_k=False)
         cn, ct = q2["cn"], q2["ct"]
     v_rel = x["vx"] * relative_velocity(1.0, lam, a, ap)  # V_x held: eq. 10.11

@@ -26,6 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from .element import value
+
 #: The Pitt-Peters factor of eq. 9.11 (AeroDyn's 15 pi / 32).
 PITT_PETERS_FACTOR = 15.0 * math.pi / 32.0
 #: Burton et al.'s wake-skew growth with induction, chi = (1 + 0.6 a) chi_0 (eq. 9.10).
@@ -48,11 +50,40 @@ def cos_downwind_azimuth(azimuth: np.ndarray, yaw_deg: float, tilt_deg: float) -
     return (math.cos(g) * math.sin(t) * np.cos(azimuth) + math.sin(g) * np.sin(azimuth)) / s
 
 
-def pitt_peters_induction(a: np.ndarray, r_over_R: np.ndarray, cos_psi_d: np.ndarray,
-                          chi0: float) -> np.ndarray:
-    """a_skew of eq. 9.11 with the wake skew of eq. 9.10."""
-    chi = (WAKE_SKEW_SLOPE * a + 1.0) * chi0
-    return a * (1.0 + PITT_PETERS_FACTOR * r_over_R * np.tan(0.5 * chi) * cos_psi_d)
+def pitt_peters_induction(a: Any, r_over_R: Any, cos_psi_d: Any, chi0: Any,
+                          radial_wind: Any = None) -> Any:
+    """a_skew = a [1 + (15 pi / 32) (r / R) tan(chi / 2) cos psi_d] (-), eq. 9.11 with the
+    wake skew chi = (0.6 a + 1) chi_0 of eq. 9.10.
+
+    Parameters
+    ----------
+    a : array_like or Dual or Jet
+        The axial induction of the uniform-induction solution (-).
+    r_over_R : array_like or Dual or Jet
+        The element's radius over the tip radius (-).
+    cos_psi_d : array_like or None
+        cos psi_d of eq. 9.12 (-); unused when ``radial_wind`` is given.
+    chi0 : float or Dual or Jet
+        The inflow skew chi_0 (rad), eq. 9.9.
+    radial_wind : array_like or Dual or Jet, optional
+        sin chi_0 cos psi_d = V_r(psi) / V (-) instead of cos psi_d: the form the
+        derivative passes use, which stays differentiable at chi_0 = 0, where
+        tan(chi / 2) / sin chi_0 -> (0.6 a + 1) / 2.
+
+    Returns
+    -------
+    array_like or Dual or Jet
+        a_skew (-), on numpy arrays or forward-mode numbers alike.
+    """
+    wake = WAKE_SKEW_SLOPE * a + 1.0
+    if radial_wind is None:
+        skew = PITT_PETERS_FACTOR * r_over_R * np.tan(0.5 * (wake * chi0)) * cos_psi_d
+    elif np.all(value(chi0) == 0.0):
+        skew = PITT_PETERS_FACTOR * r_over_R * (radial_wind * (0.5 * wake))
+    else:
+        skew = PITT_PETERS_FACTOR * r_over_R * (np.tan(0.5 * wake * chi0) * radial_wind
+                                                / np.sin(chi0))
+    return a * (1.0 + skew)
 
 
 def correct_solution(sol: Any, problem: Any, sectors: int, sections: int, yaw_deg: float,
