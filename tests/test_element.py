@@ -168,3 +168,95 @@ def test_design_sheet_formulas_are_the_sheets():
     sigma = el.local_solidity.formula("Des_Blades", c, r)
     assert (el.swift_induction.formula(sigma, f"Des_CL*COS({rad})", f"SIN({rad})")
             == f"1/(1+4*SIN({rad})^2/(Des_Blades*{c}/(2*PI()*{r})*Des_CL*COS({rad})))")
+
+
+@pytest.mark.parametrize("name", list(el.HIGH_INDUCTION))
+def test_residual_inverse_on_every_branch_arrays_and_duals(name):
+    """I of Ning's residual: 1 - k on the brake, 1/(1 - a) past the branch point, 1 + k on
+    momentum theory's; the same numbers on arrays (with and without ``out``) and on duals,
+    the dual's slope that of the branch's I, and the formula the Jacobian sheet's."""
+    rng = np.random.default_rng(7)
+    branch_k = el.HIGH_INDUCTION[name].branch_k if name != "none" else 1.0
+    k = np.concatenate([rng.uniform(-0.4, 3.0, 40), [branch_k]])
+    F = rng.uniform(0.3, 1.0, k.size)
+    phi = rng.uniform(-0.3, 1.2, k.size)
+    inv, on, a_b = el.residual_inverse(k, F, phi, name)
+    a = el.axial_induction(k, F, phi, name)
+    expect = np.where(phi <= 0, 1.0 - k, 1.0 + k)
+    if on is not None:
+        assert not on[-1]  # the branch starts past its point
+        past = on & (phi > 0)
+        expect[past] = 1.0 / (1.0 - a[past])
+        np.testing.assert_array_equal(a_b, el.empirical_induction(k[on], F[on], name))
+    np.testing.assert_allclose(inv, expect, rtol=1e-14)
+    buf = np.empty_like(k)
+    got = el.residual_inverse(k, F, phi, name, out=buf)[0]
+    assert got is buf
+    np.testing.assert_array_equal(buf, inv)
+    if name != "glauert":  # Glauert's a runs on arrays; its dual is the implicit slope
+        kd = Dual.seed(k, 0, 1)
+        inv_d = el.residual_inverse(kd, Dual.const(F, 1), Dual.const(phi, 1), name)[0]
+        np.testing.assert_array_equal(inv_d.v, inv)
+        h = 1e-7
+        fd = (el.residual_inverse(k + h, F, phi, name)[0]
+              - el.residual_inverse(k - h, F, phi, name)[0]) / (2 * h)
+        near = np.abs(k - branch_k) < 1e-5
+        np.testing.assert_allclose(inv_d.d[0][~near], fd[~near], rtol=1e-5, atol=1e-6)
+    assert el.residual_inverse.formula("X1", "K1", "A1") == el.residual_inverse_formula(
+        "X1", "K1", "A1")
+    assert el.residual_inverse.branch_formula is el.branch_formula
+
+
+def test_effective_k_on_duals_and_jets_is_the_balance_slope():
+    """corrections.effective_k on forward-mode numbers: the arrays' value, the slope of
+    Glauert's yawed balance (eqs 9.13-9.14) against central differences in k and tan^2
+    chi_0, and on a jet the outer part equal to the first-order slope along the outer
+    direction; k returned unchanged (and its derivatives) where k <= -1/2."""
+    from bem_sheet.hawt.corrections import effective_k
+    from bem_sheet.numerics.jet import seed
+
+    k = np.array([-0.7, 0.05, 0.3, 0.8, 2.0])
+    t2 = np.array([0.1, 0.2, 0.5, 1.0, 3.0])
+    kd, td = Dual.seed(k, 0, 2), Dual.seed(t2, 1, 2)
+    ke = effective_k(kd, td)
+    np.testing.assert_array_equal(ke.v, effective_k(k, t2))
+    h = 1e-6
+    dk = (effective_k(k + h, t2) - effective_k(k - h, t2)) / (2 * h)
+    dt = (effective_k(k, t2 + h) - effective_k(k, t2 - h)) / (2 * h)
+    np.testing.assert_allclose(ke.d[0], dk, rtol=1e-7)
+    np.testing.assert_allclose(ke.d[1], dt, rtol=1e-7, atol=1e-12)
+    assert ke.d[0][0] == 1.0 and ke.d[1][0] == 0.0  # k <= -1/2: k as it is
+    kj, tj = seed(k, 0, 2, outer=1.0), seed(t2, 1, 2, outer=0.5)
+    kej = effective_k(kj, tj)
+    np.testing.assert_array_equal(kej.v, ke.v)
+    np.testing.assert_allclose(kej.b.v, ke.d[0] + 0.5 * ke.d[1], rtol=1e-14)
+    # second order: the outer part's slope in k against differences of the first-order slope
+    d1 = [effective_k(Dual.seed(k + s, 0, 2), Dual.seed(t2, 1, 2)) for s in (h, -h)]
+    second = (d1[0].d[0] + 0.5 * d1[0].d[1] - d1[1].d[0] - 0.5 * d1[1].d[1]) / (2 * h)
+    np.testing.assert_allclose(kej.b.d[0], second, rtol=1e-6, atol=1e-9)
+
+
+def test_pitt_peters_both_forms_and_on_duals():
+    """skew.pitt_peters_induction (eq. 9.11): the radial-wind form the derivative passes use
+    equals the cos psi_d form, runs on duals with the slope in chi_0 of central differences,
+    and at chi_0 = 0 keeps the slope in the radial wind (tan(chi/2)/sin chi_0 -> (0.6a+1)/2)."""
+    from bem_sheet.hawt.skew import PITT_PETERS_FACTOR, pitt_peters_induction
+
+    a = np.array([0.1, 0.3, 0.45])
+    rR = np.array([0.3, 0.7, 0.95])
+    cos_psi = np.array([1.0, -0.4, 0.8])
+    chi0 = 0.35
+    base = pitt_peters_induction(a, rR, cos_psi, chi0)
+    radial = pitt_peters_induction(a, rR, None, chi0, radial_wind=np.sin(chi0) * cos_psi)
+    np.testing.assert_allclose(radial, base, rtol=1e-14)
+    c = Dual.seed(np.full(3, chi0), 0, 1)
+    dual = pitt_peters_induction(a, rR, None, c, radial_wind=np.sin(c) * cos_psi)
+    h = 1e-6
+    fd = (pitt_peters_induction(a, rR, cos_psi, chi0 + h)
+          - pitt_peters_induction(a, rR, cos_psi, chi0 - h)) / (2 * h)
+    np.testing.assert_allclose(dual.d[0], fd, rtol=1e-7)
+    n = Dual.seed(np.zeros(3), 0, 1)
+    at_zero = pitt_peters_induction(a, rR, None, 0.0, radial_wind=n)
+    np.testing.assert_array_equal(at_zero.v, a)
+    np.testing.assert_allclose(at_zero.d[0], a * PITT_PETERS_FACTOR * rR * 0.5 * (0.6 * a + 1.0),
+                               rtol=1e-14)

@@ -23,6 +23,7 @@ from ..numerics.dual import Dual, where
 from ..numerics.jet import Jet
 from . import fastchain
 from . import stall_delay as _stall_delay
+from .corrections import effective_k
 from .element import (
     HIGH_INDUCTION,
     brake_induction,
@@ -40,12 +41,13 @@ from .element import (
     ning_residual,
     prandtl_factor,
     relative_velocity,
+    residual_inverse,
     tangential_induction,
     tip_loss_exponent,
 )
 from .gradient_polar import NODE_TOL_DEG, aspect_ratio_terms, polar_duals
 from .kernel import ElementProblem
-from .skew import PITT_PETERS_FACTOR, WAKE_SKEW_SLOPE, correct_solution, inflow_skew
+from .skew import correct_solution, inflow_skew, pitt_peters_induction
 
 
 @dataclass(frozen=True, eq=False)
@@ -148,40 +150,7 @@ def _glauert(k: Dual) -> Dual:
             return Jet(a_in)
         return Jet(a_in, glauert_slope(k.a, None, a_in)[0] * k.b)
     a = glauert_induction(k.v)
-    return Dual(a, glauert_slope(k.v, None, a)[0] * k._full_dd(), k.idx, k.seeds)
-
-
-def _effective_k(k: Dual, t2: Dual) -> Dual:
-    """corrections.effective_k differentiated through its converged balance
-    f(b) = (1 - b) sqrt(b^2 + t) - k b^2 = 0, k_eff = 1/b - 1 (eqs 9.13-9.14, 10.9). On a
-    jet (eq. 10.24) the same implicit slope evaluated on the inner duals."""
-    from .corrections import effective_k
-    if isinstance(k, Jet):
-        t2_in = t2.a if isinstance(t2, Jet) else t2
-        ke_in = _effective_k(k.a, t2_in)
-        t2_out = t2.b if isinstance(t2, Jet) else None
-        if k.b is None and t2_out is None:
-            return Jet(ke_in)
-        changed = ke_in.v != k.v
-        with np.errstate(divide="ignore", invalid="ignore"):
-            b = 1.0 / (1.0 + ke_in)
-            s = np.sqrt(b * b + t2_in)
-            f_b = -s + (1.0 - b) * b / s - 2.0 * k.a * b
-            num = -b * b * k.outer
-            if t2_out is not None:
-                num = num + (1.0 - b) / (2.0 * s) * t2_out
-            db = -num / f_b
-            out = where(changed, -db / (b * b), k.outer)
-        return Jet(ke_in, out)
-    ke = effective_k(k.v, t2.v)
-    changed = ke != k.v
-    with np.errstate(divide="ignore", invalid="ignore"):
-        b = 1.0 / (1.0 + ke)
-        s = np.sqrt(b * b + t2.v)
-        f_b = -s + (1.0 - b) * b / s - 2.0 * k.v * b
-        db = -(-b * b * k.d + (1.0 - b) / (2.0 * s) * t2.d) / f_b
-        d = np.where(changed, -db / (b * b), k.d)
-    return Dual(ke, d)
+    return Dual(a, glauert_slope(k.v, None, a)[0] * k.dense_derivatives(), k.idx, k.seeds)
 
 
 def _quantities(phi: Dual, x: dict[str, Any], p: ElementProblem, flags: dict[str, bool],
@@ -209,7 +178,7 @@ def _quantities(phi: Dual, x: dict[str, Any], p: ElementProblem, flags: dict[str
         sigma = x["sigma"] if "sigma" in x else local_solidity(B, chord, r)
         k = load_parameter(sigma, cn, F, s)
         if "t2" in x:
-            k = _effective_k(k, x["t2"])
+            k = effective_k(k, x["t2"])  # eqs 9.13-9.14 on duals or jets
         out["k"] = k
         out["kp"] = (inplane_load_parameter(sigma, ct, F, s, c) if sw.tangential_induction
                      else 0.0 * phi)
@@ -270,18 +239,13 @@ def _induction(k: Dual, F: Dual, phi: Dual, hi: str, flags: dict[str, bool]
     momentum theory, the high-induction branch ``hi`` past its branch point, the brake's
     for phi < 0) and I of Ning's residual (1 + k, 1/(1 - a) on a branch, 1 - k for
     phi <= 0; eq. 10.18)."""
-    inv = 1.0 + k
+    inv, on_branch, a_branch = residual_inverse(k, F, phi, hi, empirical=_empirical)
     a = momentum_induction(k)
     if hi != "none":
-        m = k.v > HIGH_INDUCTION[hi].branch_k
         flags["branch"] |= bool(np.any(k.v == HIGH_INDUCTION[hi].branch_k))
-        if m.any():
-            a_emp = _empirical(k[m], F[m], hi)
-            inv[m] = 1.0 / (1.0 - a_emp)
-            a[m] = a_emp
-    brake = phi.v <= 0
-    if brake.any():
-        inv = where(brake, 1.0 - k, inv)
+        if a_branch is not None:
+            a[on_branch] = a_branch
+    if np.any(phi.v <= 0):  # the brake's branch (its I is residual_inverse's)
         a = where(phi.v < 0, brake_induction(k), a)
     return inv, a
 
@@ -300,12 +264,8 @@ def element_chain(phi: Dual, x: dict[str, Any], p: ElementProblem, rho: float, p
     ap = tangential_induction(kp) if sw.tangential_induction else 0.0 * phi
     cn, ct = q["cn"], q["ct"]
     if pitt is not None:  # eqs 9.9-9.11, then Swift's chain from (a_skew, a')
-        m_fac = WAKE_SKEW_SLOPE * a + 1.0
-        if pitt["chi0"] == 0.0:
-            pf = x["npsi"] * (0.5 * m_fac)  # tan(m chi0 / 2) cos psi_d as chi0 -> 0
-        else:
-            pf = np.tan(0.5 * m_fac * x["chi0"]) * x["npsi"] / np.sin(x["chi0"])
-        a = a * (1.0 + PITT_PETERS_FACTOR * (x["r"] / x["tip"]) * pf)
+        chi0 = 0.0 if pitt["chi0"] == 0.0 else x["chi0"]
+        a = pitt_peters_induction(a, x["r"] / x["tip"], None, chi0, radial_wind=x["npsi"])
         q2 = _quantities(inflow_angle(1.0, lam, a, ap), x, p, flags, need_k=False)
         cn, ct = q2["cn"], q2["ct"]
     v_rel = x["vx"] * relative_velocity(1.0, lam, a, ap)  # V_x held: eq. 10.11
@@ -343,7 +303,7 @@ def fast_partials(p: ElementProblem, phi: np.ndarray, rho: float, flags: dict[st
     polar = fastchain.keyed_polar(p.airfoils, alpha, p, flags, NODE_TOL_DEG)
     if polar is None:  # a nominal airfoil or a clamped table: polar_duals on one seed, alpha
         cl_d, cd_d = polar_duals(p.airfoils, Dual.seed(alpha, 0, 1), p.airfoil_index, flags)
-        polar = (cl_d.v, cd_d.v, cl_d._full_dd()[0], cd_d._full_dd()[0])
+        polar = (cl_d.v, cd_d.v, cl_d.dense_derivatives()[0], cd_d.dense_derivatives()[0])
     got = fastchain.chain(phi, s, c, p.solidity, p.local_tsr, p.vx, p.chord, F, F_phi,
                            *polar, p.blades, rho, p.switches.high_induction,
                            p.switches.tangential_induction, flags)
