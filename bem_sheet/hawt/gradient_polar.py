@@ -68,7 +68,7 @@ def polar_duals(airfoils: AirfoilSet, alpha: Dual, index: np.ndarray,
     index = np.asarray(index)
     cl_v, cd_v = airfoils.coefficients(a, index)
     s_cl, s_cd = segment_slopes(airfoils, a, index, flags)
-    dd = alpha._full_dd()
+    dd = alpha.dense_derivatives()
     cl = Dual(cl_v, s_cl * dd, alpha.idx, alpha.seeds)
     cd = Dual(cd_v, s_cd * dd, alpha.idx, alpha.seeds)
     for k, af in airfoils.nominal_airfoils:

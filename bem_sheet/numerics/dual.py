@@ -106,9 +106,6 @@ class Dual:
         ``idx``, broadcast to the value's shape (a read-only view)."""
         return np.broadcast_to(self.dd, (len(self.idx),) + self.v.shape)
 
-    #: The former private name of :meth:`dense_derivatives`, kept while
-    #: hawt/gradient_polar.py still reads it.
-    _full_dd = dense_derivatives
 
     def __getitem__(self, key: Any) -> Dual:
         key_t = key if isinstance(key, tuple) else (key,)
