@@ -40,10 +40,11 @@ import numpy as np
 
 from ..errors import InputError
 from ..model.case import Case
+from ..model.constants import RPM_TO_RAD_S
 from . import element_chain, fastchain
 from .gradient_geometry import cached_geometry
 from .gradient_polar import NODE_TOL_DEG
-from .gradient_totals import RPM_TO_RAD_S, GradientRun, finish_block
+from .gradient_totals import GradientRun, finish_block
 from .kernel import ElementProblem
 from .problem import (
     CHUNK_ELEMENTS,
