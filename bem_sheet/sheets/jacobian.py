@@ -44,6 +44,7 @@ from ..hawt.airfoil import (
 )
 from ..hawt.corrections import HIGH_INDUCTION
 from ..inputs.case import Case
+from ..numerics.dual import Dual
 from . import style as st_
 from .bem import column_format
 from .bem_values import lookup_values
@@ -213,13 +214,12 @@ class JacobianSheet:
         phi_deg = np.degrees(st.phi)
         ph = np.radians(phi_deg)
         s, co = np.sin(ph), np.cos(ph)
-        deg = 180.0 / math.pi
         r, ch = p.r, p.chord
         sigma = p.solidity
-        F, Ft, Fh = st.F, st.F_tip, st.F_hub
+        F = st.F
         k, kp, cl, cd, cn, ct = st.k, st.kp, st.cl, st.cd, st.cn, st.ct
         a_new = st.a_new
-        B, rho = rot.blades, op.air_density_kg_m3
+        rho = op.air_density_kg_m3
         omega, U = op.omega_rad_s, op.wind_speed_m_s
         alook, rows = lookup_values(m)
         v: dict[str, np.ndarray] = {
@@ -247,22 +247,11 @@ class JacobianSheet:
         v["cl_a"], v["cd_a"] = cl_a, cd_a
         v["cn_a"] = el.normal_force_coefficient(cl_a, cd_a, s, co)
         v["ct_a"] = el.inplane_force_coefficient(cl_a, cd_a, s, co)
-        # dF/dphi = dF/df (-f cos phi / sin phi) times the other factor (eq. 10.15)
-        F_phi = np.zeros(n)
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            if mm.tip_loss:
-                f = el.tip_loss_exponent(B, r, rot.tip_radius_m, s)
-                F_phi += el.prandtl_slope(f) * (-f) * co / s * Fh
-            if mm.hub_loss:
-                f = el.hub_loss_exponent(B, r, rot.hub_radius_m, s)
-                F_phi += el.prandtl_slope(f) * (-f) * co / s * Ft
-        v["F_phi"] = F_phi
         tang = 1.0 if mm.tangential_induction else 0.0
-        v["k_phi"] = sigma / (4 * F * s ** 2) * (v["cn_a"] * deg - ct) - k * (F_phi / F + 2 * co / s)
-        v["kp_phi"] = tang * (sigma / (4 * F * s * co) * (v["ct_a"] * deg + cn)
-                              - kp * (F_phi / F + co / s - s / co))
-        v["k_t"] = -el.load_parameter(sigma, v["cn_a"], F, s)
-        v["kp_t"] = tang * -el.inplane_load_parameter(sigma, v["ct_a"], F, s, co)
+        # the partials along phi, c and theta: forward-mode numbers through element.py
+        fwd = _ForwardElement(c, st, p, ph, v["cl_a"], v["cd_a"])
+        for key in ("F_phi", "k_phi", "kp_phi", "k_t", "kp_t"):
+            v[key] = fwd.column(key)
         branch = _branches(phi_deg, k, mm.high_induction)
         v["branch"] = branch
         a_k, a_F = el.induction_slope(k, F, a_new, np.where(branch == "brake", -1.0, 1.0),
@@ -276,18 +265,14 @@ class JacobianSheet:
             v["inv_F"] = np.where(brake | mom, 0.0, a_F / (1 - a_new) ** 2)
         lam, inv, inv_k, inv_F = v["lam"], v["inv"], v["inv_k"], v["inv_F"]
         v["R"] = el.ning_residual(s, co, inv, kp, lam)
-        v["R_phi"] = (co * inv + s * (inv_k * v["k_phi"] + inv_F * F_phi)
-                      + (s * (1 - kp) + co * v["kp_phi"]) / lam)
-        v["R_c"] = s * inv_k * k / ch + co * (kp / ch) / lam
-        v["R_t"] = s * inv_k * v["k_t"] + co * v["kp_t"] / lam
+        fwd.residual_and_torque(inv, inv_k, inv_F, lam)
+        for key in ("R_phi", "R_c", "R_t"):
+            v[key] = fwd.column(key)
         v["phi_c"] = -v["R_c"] / v["R_phi"]
         v["phi_t"] = -v["R_t"] / v["R_phi"]
-        v["qf"] = B / 2 * rho * ch * r * (omega * r) ** 2 / (co ** 2 * (1 - kp) ** 2)
+        for key in ("qf", "Q", "Q_phi", "Q_c", "Q_t"):
+            v[key] = fwd.column(key)
         qf = v["qf"]
-        v["Q"] = qf * ct
-        v["Q_phi"] = qf * (v["ct_a"] * deg + cn + ct * (2 * s / co + 2 * v["kp_phi"] / (1 - kp)))
-        v["Q_c"] = qf * ct * (1 / ch + 2 * (kp / ch) / (1 - kp))
-        v["Q_t"] = qf * (-v["ct_a"] + ct * 2 * v["kp_t"] / (1 - kp))
         v["dQ_c"] = v["Q_c"] + v["Q_phi"] * v["phi_c"]
         v["dQ_t"] = v["Q_t"] + v["Q_phi"] * v["phi_t"]
         qav = 0.5 * rho * math.pi * rot.tip_radius_m ** 2 * U ** 3
@@ -537,6 +522,63 @@ class JacobianSheet:
             w.text(c0 + len(checks) + 1 + j, 1, text, NOTE_FONT)
         w.ws.freeze_panes = w.ws.cell(row=self.first, column=3)
         return w
+
+
+class _ForwardElement:
+    """One station row's element equations (hawt/element.py) on forward-mode numbers
+    (numerics.dual) seeded in phi (rad), the chord c (m) and theta = twist + pitch (deg) at
+    the sheet's state: the partials the Jacobian sheet's cells write out (eqs 10.14-10.21).
+    The polar enters through its slope where the lookup is (``cl_a``, ``cd_a`` per deg)."""
+
+    SEEDS = {"phi": 0, "c": 1, "t": 2}
+
+    def __init__(self, case: Case, st, p, phi_rad: np.ndarray, cl_a: np.ndarray,
+                 cd_a: np.ndarray) -> None:
+        mm, rot = case.model, case.rotor
+        n = st.phi.size
+        phi = Dual.seed(phi_rad, 0, 3)
+        self.chord = Dual.seed(p.chord, 1, 3)
+        theta = Dual.seed(p.twist_deg, 2, 3) + p.pitch_deg
+        alpha = el.angle_of_attack(np.degrees(phi), 0.0, theta)
+        shift = alpha - alpha.v  # value 0: the polar's slope times d alpha
+        cl, cd = st.cl + cl_a * shift, st.cd + cd_a * shift
+        self.s, self.co = np.sin(phi), np.cos(phi)
+        B, r = rot.blades, p.r
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            F_tip = (el.prandtl_factor(el.tip_loss_exponent(B, r, rot.tip_radius_m, self.s))
+                     if mm.tip_loss else Dual.const(np.ones(n), 3))
+            F_hub = (el.prandtl_factor(el.hub_loss_exponent(B, r, rot.hub_radius_m, self.s))
+                     if mm.hub_loss else Dual.const(np.ones(n), 3))
+        self.F = F_tip * F_hub
+        sigma = el.local_solidity(B, self.chord, r)
+        self.cn = el.normal_force_coefficient(cl, cd, self.s, self.co)
+        self.ct = el.inplane_force_coefficient(cl, cd, self.s, self.co)
+        self.k = el.load_parameter(sigma, self.cn, self.F, self.s)
+        tang = 1.0 if mm.tangential_induction else 0.0
+        self.kp = tang * el.inplane_load_parameter(sigma, self.ct, self.F, self.s, self.co)
+        self.state, self.case, self.r = st, case, r
+        self.out: dict[str, Dual] = {}
+
+    def residual_and_torque(self, inv: np.ndarray, inv_k: np.ndarray, inv_F: np.ndarray,
+                            lam: np.ndarray) -> None:
+        """Ning's residual (eq. 10.18) with the branch's I(k, F) (its slopes ``inv_k``,
+        ``inv_F``, eq. 10.18), and the torque per span Q' = q' C_in-plane (eq. 10.20)."""
+        st, op = self.state, self.case.operating
+        inv_d = inv + inv_k * (self.k - st.k) + inv_F * (self.F - st.F)
+        self.out["R"] = el.ning_residual(self.s, self.co, inv_d, self.kp, lam)
+        omega, r = op.omega_rad_s, self.r
+        qf = (self.case.rotor.blades / 2 * op.air_density_kg_m3 * self.chord * r
+              * (omega * r) ** 2 / (self.co ** 2 * (1 - self.kp) ** 2))
+        self.out["qf"], self.out["Q"] = qf, qf * self.ct
+
+    def column(self, key: str) -> np.ndarray:
+        """A column's value: ``F_phi``, ``k_t``, ``R_c``, ... (the quantity's partial along
+        the seed after the underscore) or ``qf``, ``Q``."""
+        name, _, seed = key.partition("_")
+        q = {"F": self.F, "k": self.k, "kp": self.kp, **self.out}[name]
+        if not seed:
+            return np.array(q.v)
+        return np.array(q.d[self.SEEDS[seed]])
 
 
 def _engine_gradients(ref: BemSheet) -> dict[str, np.ndarray]:
