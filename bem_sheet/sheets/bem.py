@@ -16,7 +16,8 @@ from ..errors import InputError
 from ..hawt import skew as skew_
 from ..hawt import stall_delay as sd
 from ..hawt.api import loads_per_span, rotor_totals
-from ..hawt.corrections import HIGH_INDUCTION, SKEW_MOMENTUM_STEPS
+from ..hawt.corrections import SKEW_MOMENTUM_STEPS
+from ..hawt.element import HIGH_INDUCTION
 from ..inputs.case import Case
 from . import style as st_
 from .airfoil import AirfoilSheet

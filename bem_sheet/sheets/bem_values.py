@@ -15,11 +15,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..hawt import element as el
 from ..hawt import skew as skew_
 from ..hawt import stall_delay as sd
 from ..hawt.airfoil import Polar
 from ..hawt.api import solve
-from ..hawt.corrections import HIGH_INDUCTION, SKEW_MOMENTUM_STEPS
+from ..hawt.corrections import SKEW_MOMENTUM_STEPS
+from ..hawt.element import HIGH_INDUCTION
 from ..hawt.geometry import sector_azimuths
 from ..hawt.kernel import ElementProblem, ElementState
 from ..inputs.case import Case
@@ -99,13 +101,13 @@ def geometry_values(model: SheetModel) -> dict[str, np.ndarray]:
 def skew_momentum_values(model: SheetModel, state: ElementState, chi0: float
                          ) -> dict[str, np.ndarray]:
     """Cached values of the yawed-momentum columns at ``state``: the axial k from the
-    state's loads (sigma' C_N / (4 F sin^2 phi)) and the Newton steps of
+    state's loads (element.load_parameter, sigma' C_N / (4 F sin^2 phi)) and the Newton
+    steps of
     corrections.effective_k (eqs 9.13-9.14), whose result is the state's k (k_eff).
 
     corrections.effective_k returns only its last step; the steps are taken here as it
     takes them (the same update, from the same start)."""
-    sig, s2 = model.problem.solidity, np.sin(state.phi) ** 2
-    k = sig * state.cn / (4.0 * state.F * s2)
+    k = el.load_parameter(model.problem.solidity, state.cn, state.F, np.sin(state.phi))
     t2 = math.tan(chi0) ** 2
     out = {"k_ax": k}
     with np.errstate(divide="ignore", invalid="ignore"):

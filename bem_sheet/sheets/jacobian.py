@@ -42,7 +42,7 @@ from ..hawt.airfoil import (
     Polar,
     viterna_cd_max,
 )
-from ..hawt.corrections import HIGH_INDUCTION
+from ..hawt.element import HIGH_INDUCTION
 from ..inputs.case import Case
 from ..numerics.dual import Dual
 from . import style as st_
@@ -247,9 +247,8 @@ class JacobianSheet:
         v["cl_a"], v["cd_a"] = cl_a, cd_a
         v["cn_a"] = el.normal_force_coefficient(cl_a, cd_a, s, co)
         v["ct_a"] = el.inplane_force_coefficient(cl_a, cd_a, s, co)
-        tang = 1.0 if mm.tangential_induction else 0.0
         # the partials along phi, c and theta: forward-mode numbers through element.py
-        fwd = _ForwardElement(c, st, p, ph, v["cl_a"], v["cd_a"])
+        fwd = _ForwardElement(c, st, p, ph, (v["cl_a"], v["cd_a"]), (cl_A, cd_A))
         for key in ("F_phi", "k_phi", "kp_phi", "k_t", "kp_t"):
             v[key] = fwd.column(key)
         branch = _branches(phi_deg, k, mm.high_induction)
@@ -272,7 +271,6 @@ class JacobianSheet:
         v["phi_t"] = -v["R_t"] / v["R_phi"]
         for key in ("qf", "Q", "Q_phi", "Q_c", "Q_t"):
             v[key] = fwd.column(key)
-        qf = v["qf"]
         v["dQ_c"] = v["Q_c"] + v["Q_phi"] * v["phi_c"]
         v["dQ_t"] = v["Q_t"] + v["Q_phi"] * v["phi_t"]
         qav = 0.5 * rho * math.pi * rot.tip_radius_m ** 2 * U ** 3
@@ -280,10 +278,8 @@ class JacobianSheet:
         v["cp_t"] = omega * m.weights * v["dQ_t"] / qav
         if self.aspect:
             v["cl_A"], v["cd_A"] = cl_A, cd_A
-            v["k_A"] = sigma * (cl_A * co + cd_A * s) / (4 * F * s ** 2)
-            v["kp_A"] = tang * sigma * (cl_A * s - cd_A * co) / (4 * F * s * co)
-            v["R_A"] = s * inv_k * v["k_A"] + co * v["kp_A"] / lam
-            v["Q_A"] = qf * ((cl_A * s - cd_A * co) + ct * 2 * v["kp_A"] / (1 - kp))
+            for key in ("k_A", "kp_A", "R_A", "Q_A"):
+                v[key] = fwd.column(key)
             v["cp_A"] = omega * m.weights * (v["Q_A"] + v["Q_phi"] * (-v["R_A"] / v["R_phi"])) / qav
             v["w_mid"] = _midpoint_widths(r, rot.hub_radius_m, rot.tip_radius_m)
             v["cw"] = ch * v["w_mid"]
@@ -526,29 +522,35 @@ class JacobianSheet:
 
 class _ForwardElement:
     """One station row's element equations (hawt/element.py) on forward-mode numbers
-    (numerics.dual) seeded in phi (rad), the chord c (m) and theta = twist + pitch (deg) at
-    the sheet's state: the partials the Jacobian sheet's cells write out (eqs 10.14-10.21).
-    The polar enters through its slope where the lookup is (``cl_a``, ``cd_a`` per deg)."""
+    (numerics.dual) seeded in phi (rad), the chord c (m), theta = twist + pitch (deg) and
+    the Viterna extension's aspect ratio AR at the sheet's state: the partials the Jacobian
+    sheet's cells write out (eqs 10.14-10.22). The polar enters through its slopes where the
+    lookup is (``alpha_slopes``: dC_L/dalpha, dC_D/dalpha per deg; ``aspect_slopes``:
+    dC_L/dAR, dC_D/dAR)."""
 
-    SEEDS = {"phi": 0, "c": 1, "t": 2}
+    SEEDS = {"phi": 0, "c": 1, "t": 2, "A": 3}
 
-    def __init__(self, case: Case, st, p, phi_rad: np.ndarray, cl_a: np.ndarray,
-                 cd_a: np.ndarray) -> None:
+    def __init__(self, case: Case, st, p, phi_rad: np.ndarray,
+                 alpha_slopes: tuple[np.ndarray, np.ndarray],
+                 aspect_slopes: tuple[np.ndarray, np.ndarray]) -> None:
         mm, rot = case.model, case.rotor
         n = st.phi.size
-        phi = Dual.seed(phi_rad, 0, 3)
-        self.chord = Dual.seed(p.chord, 1, 3)
-        theta = Dual.seed(p.twist_deg, 2, 3) + p.pitch_deg
+        phi = Dual.seed(phi_rad, 0, 4)
+        self.chord = Dual.seed(p.chord, 1, 4)
+        theta = Dual.seed(p.twist_deg, 2, 4) + p.pitch_deg
         alpha = el.angle_of_attack(np.degrees(phi), 0.0, theta)
         shift = alpha - alpha.v  # value 0: the polar's slope times d alpha
-        cl, cd = st.cl + cl_a * shift, st.cd + cd_a * shift
+        d_aspect = Dual.seed(np.zeros(n), 3, 4)
+        (cl_a, cd_a), (cl_A, cd_A) = alpha_slopes, aspect_slopes
+        cl = st.cl + cl_a * shift + cl_A * d_aspect
+        cd = st.cd + cd_a * shift + cd_A * d_aspect
         self.s, self.co = np.sin(phi), np.cos(phi)
         B, r = rot.blades, p.r
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             F_tip = (el.prandtl_factor(el.tip_loss_exponent(B, r, rot.tip_radius_m, self.s))
-                     if mm.tip_loss else Dual.const(np.ones(n), 3))
+                     if mm.tip_loss else Dual.const(np.ones(n), 4))
             F_hub = (el.prandtl_factor(el.hub_loss_exponent(B, r, rot.hub_radius_m, self.s))
-                     if mm.hub_loss else Dual.const(np.ones(n), 3))
+                     if mm.hub_loss else Dual.const(np.ones(n), 4))
         self.F = F_tip * F_hub
         sigma = el.local_solidity(B, self.chord, r)
         self.cn = el.normal_force_coefficient(cl, cd, self.s, self.co)
