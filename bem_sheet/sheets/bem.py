@@ -1,7 +1,11 @@
 """The BEM.Basic and BEM.Refined sheets: Swift's Table 1 (inputs, defined names), Table 2
 (one row per blade section, every dependent cell a formula) and Table 3 (sums, power, CP,
-CT); Swift 2011 section 5, docs/theory.md sections 1-3. The unrolled iteration sheet is in
-:mod:`bem_sheet.sheets.iteration`."""
+CT); Swift 2011 section 5, docs/theory.md sections 1-3.
+
+This module lays the sheet out and writes it: each Table 2 formula's text comes from
+:mod:`bem_sheet.sheets.bem_formulas` (the element equations' from hawt/element.py), each
+cached value from :mod:`bem_sheet.sheets.bem_values` (the engine's solution). The unrolled
+iteration sheet is in :mod:`bem_sheet.sheets.iteration`."""
 
 from __future__ import annotations
 
