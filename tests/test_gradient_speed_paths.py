@@ -2,15 +2,17 @@
 evaluation (element_chain.element_chain) they replace where a case qualifies (docs/theory.md section 10).
 
 Two independent evaluations of the same derivatives: hand-written partials in plain arrays,
-and forward-mode dual numbers through the kernel's own functions. Buhl's branch
+and forward-mode dual numbers through the element equations (bem_sheet.hawt.element). Buhl's branch
 a = (g1 - sqrt(g2)) / g3 loses digits where g3 -> 0 (its derivative by 1/g3^2); the fast
 path differentiates the equal form (2Fk - 4/9) / (g1 + sqrt(g2)), and so does the
-reference here (the dual path with corrections.buhl_induction's derivative taken from that
+reference here (the dual path with element.buhl_induction's derivative taken from that
 form), while a separate test checks both forms' derivatives against 60-digit arithmetic.
 """
 
 from __future__ import annotations
 
+import zlib
+from dataclasses import replace
 from decimal import Decimal, getcontext
 
 import numpy as np
@@ -207,7 +209,7 @@ def test_buhl_derivative_against_60_digit_arithmetic(g3):
     assert a[0] == buhl_induction(np.array([k]), np.array([F]))[0]  # the solver's value
     assert abs(a_k[0] - ref_k) <= 1e-12 * abs(ref_k)
     assert abs(a_F[0] - ref_F) <= 1e-12 * max(abs(ref_F), abs(ref_k))
-    # the dual path's (corrections.buhl_induction on duals: the stable form) is as exact
+    # the dual path's (element.buhl_induction on duals: the stable form) is as exact
     kk = Dual(np.array([k]), np.array([[1.0], [0.0]]))
     FF = Dual(np.array([F]), np.array([[0.0], [1.0]]))
     st = buhl_induction(kk, FF)
@@ -234,3 +236,85 @@ def test_buhl_first_form_loses_digits_near_its_degenerate_point():
     assert abs(first.d[0][0] - ref_k) > 1e-9 * abs(ref_k)
     assert abs(fastchain._branch("buhl", np.array([k]), np.array([F]))[1][0] - ref_k) \
         <= 1e-12 * abs(ref_k)
+
+
+# --------------------------------------------------------------------------- randomised
+#: Every switch the closed form covers: (tip loss, hub loss, tangential induction,
+#: high-induction model), on a keyed full-circle table (nrel5mw_flat) and on the nominal
+#: airfoil (swift_example1, its polar by the forward-mode lookup).
+SWITCHES = [(tip, hub, tang, hi) for tip in (False, True) for hub in (False, True)
+            for tang in (False, True) for hi in fastchain.MODELS]
+#: At random points (not roots) a derivative's terms may cancel to a small part of their
+#: size, and the two evaluations' last-bit differences (sin phi by tan(phi/2) or by np.sin)
+#: show at that scale: measured up to 3.4e-11 of each element's largest derivative over
+#: 1920 random blocks. A change to either side that changes the derivative shows at 1e-4
+#: and above.
+RTOL_RANDOM = 1e-10
+
+
+def _random_block(case, rng, n_points):
+    """A block of random operating points and random inflow angles (not roots: the partials
+    of R and of the loads are defined at any phi), away from phi = 0, pi/2 and from
+    k' = 1 and k = -1, where R or the loads have poles."""
+    V = rng.uniform(3.0, 16.0, n_points)
+    om = rng.uniform(2.0, 18.0, n_points) * V / case.rotor.tip_radius_m
+    pitch = rng.uniform(-15.0, 10.0, n_points)
+    p = build_problem(case, V, om, pitch)
+    phi = rng.uniform(0.03, 1.45, p.size) * np.where(rng.random(p.size) < 0.15, -0.4, 1.0)
+    q = kernel.element_quantities(phi, p)
+    keep = (np.abs(1.0 - q["kp"]) > 0.05) & (np.abs(1.0 + q["k"]) > 0.05) & (q["k"] < HEAVY_K)
+    return p, phi, keep
+
+
+def _compare_partials(fast, dual, keep, what):
+    names = ("R_d", "T_n", "T_d", "Q_n", "Q_d", "dF/dr", "dF/dR", "dF/dR_hub")
+    got = [*fast[:5], *fast[5]]
+    ref = [*dual[:5], *dual[5]]
+    # the loads' own scale q sqrt(C_L^2 + C_D^2) = |(T_n, Q_n)|: C_in-plane (or C_N) is a
+    # difference that may cancel, and the two evaluations' sin phi differ in the last bits
+    load_scale = np.hypot(np.asarray(dual[1])[keep], np.asarray(dual[3])[keep])
+    for name, g, r in zip(names, got, ref, strict=True):
+        g, r = np.asarray(g)[..., keep], np.asarray(r)[..., keep]
+        assert g.shape == r.shape, (what, name)
+        # each element against its own scale along the rows (a derivative row's entries
+        # differ by orders of magnitude between elements)
+        scale = np.max(np.abs(r), axis=0) if r.ndim > 1 else np.abs(r)
+        if name in ("T_n", "Q_n"):
+            scale = load_scale
+        err = np.abs(g - r)
+        bad = err > RTOL_RANDOM * np.maximum(scale, 1e-300) + 1e-300
+        assert not bad.any(), (what, name, float(np.max(err / np.maximum(scale, 1e-300))))
+
+
+@pytest.mark.parametrize("case_name", ["nrel5mw_flat", "swift_example1"])
+@pytest.mark.parametrize(("tip", "hub", "tang", "hi"), SWITCHES)
+def test_closed_form_equals_forward_mode_at_random_points(case_name, tip, hub, tang, hi):
+    """fastchain's partials against element_chain's forward-mode ones (the element
+    equations differentiated through their one definition) at random points under every
+    switch: a change to either side that makes them differ fails here."""
+    base = load_case(case_name)
+    if base.rotor.hub_radius_m == 0:  # a hub inside the first element, for the hub loss
+        base = replace(base, rotor=replace(base.rotor, hub_radius_m=0.5 * base.blade.r_m[0]))
+    case = base.with_overrides(tip_loss=tip, hub_loss=hub, tangential_induction=tang,
+                               high_induction=hi)
+    rng = np.random.default_rng(zlib.crc32(repr((case_name, tip, hub, tang, hi)).encode()))
+    seeds = EC.element_seeds(case)
+    assert fastchain.qualifies(case, list(seeds.names), seeds.ar_terms)
+    rho = case.operating.air_density_kg_m3
+    covered = 0
+    with np.errstate(all="ignore"):
+        for _ in range(3):
+            p, phi, keep = _random_block(case, rng, 40)
+            flags = {"node": False, "clamped": False, "branch": False, "unconverged": False}
+            fast = EC.fast_partials(p, phi, rho, dict(flags))
+            if fast is None:  # an edge of Buhl's branch: left to the forward-mode path
+                continue
+            fast = tuple(np.array(a) for a in fast[:5]) + (tuple(np.array(d) for d in fast[5]),)
+            dual = EC.dual_partials(seeds, p, phi, 40, rho, dict(flags))
+            _compare_partials(fast, dual, keep, (case_name, tip, hub, tang, hi))
+            covered += int(keep.sum())
+            if hi != "none":  # the branch itself is exercised
+                k = kernel.element_quantities(phi, p)["k"]
+                assert np.any((k > HIGH_INDUCTION[hi].branch_k) & keep & (phi > 0))
+            assert np.any((phi < 0) & keep)  # and the propeller brake
+    assert covered > 1000

@@ -139,7 +139,7 @@ def test_momentum_identities_all_corrections_nrel5mw():
 
 @pytest.mark.parametrize("hi", ["glauert", "spera", "buhl"])
 def test_high_induction_branches_are_continuous_and_satisfy_their_ct(hi):
-    from bem_sheet.hawt.corrections import axial_induction
+    from bem_sheet.hawt.element import axial_induction
 
     k = np.linspace(0.01, 20, 4001)
     F = np.full_like(k, 0.8)
@@ -334,7 +334,7 @@ def test_heavily_loaded_elements_roots_equal_brentq_on_the_whole_windmill_bracke
 
 
 def test_public_prandtl_functions_equal_the_solvers_factors():
-    from bem_sheet.hawt.corrections import hub_loss, tip_loss
+    from bem_sheet.hawt.element import hub_loss, tip_loss
 
     t2 = bem_sheet.solve("nrel5mw_flat").table2
     phi = np.radians(t2.phi_deg.to_numpy())
@@ -348,7 +348,7 @@ def test_glauert_newton_keeps_every_digit_up_to_k_1e6():
     against scipy's brentq on the same cubic in a, for k from the branch point to 1e6."""
     from scipy.optimize import brentq
 
-    from bem_sheet.hawt.corrections import glauert_induction, glauert_iterates
+    from bem_sheet.hawt.element import glauert_induction, glauert_iterates
 
     k = np.concatenate([np.linspace(0.5 + 1e-9, 3.0, 400), np.logspace(0.5, 6, 400)])
     a = glauert_induction(k)
@@ -374,7 +374,7 @@ def test_root_finder_against_brentq_and_its_third_point_first_step():
     inverse is a quadratic, where the plain start (linear) needs two."""
     from scipy.optimize import brentq
 
-    from bem_sheet.hawt.solvers import chandrupatla
+    from bem_sheet.numerics.roots import chandrupatla
 
     c = np.linspace(0.2, 3.0, 15)
 
@@ -441,10 +441,10 @@ def test_root_finder_against_brentq_and_its_third_point_first_step():
 
 
 def test_cubic_first_point_is_the_root_of_the_cubic_through_four_points():
-    """operation.cubic_first_point: exact (to the sampling's linear interpolation of a
+    """pitch.cubic_first_point: exact (to the sampling's linear interpolation of a
     cubic, here 1e-6) for points on a cubic, the four around the sign change chosen; nan
     where a needed point is missing (not finite)."""
-    from bem_sheet.hawt.operation import cubic_first_point
+    from bem_sheet.hawt.pitch import cubic_first_point
 
     root = np.array([3.3, 7.1, 15.2, 24.0])
     x = np.tile(np.array([0.0, 2.0, 6.0, 12.0, 20.0, 35.0]), (root.size, 1))
@@ -488,7 +488,7 @@ def test_branch_free_select_and_in_place_step_are_bit_exact():
     """The root finder's in-place helpers give numpy.where's and the allocating step's
     numbers bit for bit, including nan, inf and -0.0, and with the output aliasing an
     input."""
-    from bem_sheet.hawt.solvers import _iqi_step, _select
+    from bem_sheet.numerics.roots import _iqi_step, _select
 
     rng = np.random.default_rng(3)
     a = rng.normal(size=400)
@@ -570,7 +570,8 @@ def test_given_brackets_give_the_cold_roots_and_fall_back_where_they_fail():
     root leave the solve exactly as without them; a mix takes what holds and solves the
     rest as before."""
     from bem_sheet.hawt.api import build_problem
-    from bem_sheet.hawt.solvers import solve_bracket, warm_brackets
+    from bem_sheet.hawt.solvers import solve_bracket
+    from bem_sheet.numerics.roots import warm_brackets
 
     case = bem_sheet.load_case("nrel5mw_flat")
     n_el = case.blade.sections
@@ -800,6 +801,7 @@ def test_tabulated_brackets_third_point_lies_beyond_hi_so_the_first_step_is_quad
     the 1000-point NREL 5-MW sweep the step is taken for over 99 % of the elements."""
     from bem_sheet.hawt import solvers
     from bem_sheet.hawt.api import build_problem
+    from bem_sheet.numerics.roots import _iqi_step
 
     case = bem_sheet.load_case("nrel5mw_flat")
     tsr = np.linspace(3.0, 14.0, 1000)
@@ -817,6 +819,6 @@ def test_tabulated_brackets_third_point_lies_beyond_hi_so_the_first_step_is_quad
     assert (x3[has] > hi[has]).all() and (f3[has] >= 0).all() and (r_hi[has] >= 0).all()
     # the first step: inverse quadratic (finite) nearly everywhere
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = solvers._iqi_step(hi[has], r_hi[has], lo[has], r_lo[has], x3[has], f3[has],
-                              lo[has] - hi[has], np.nan)
+        t = _iqi_step(hi[has], r_hi[has], lo[has], r_lo[has], x3[has], f3[has],
+                      lo[has] - hi[has], np.nan)
     assert np.isfinite(t).mean() > 0.99

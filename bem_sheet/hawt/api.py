@@ -1,13 +1,17 @@
-"""The pandas API: ``solve`` one operating point, ``sweep`` many.
+"""The pandas API of the physics: ``solve`` one operating point of a case, ``sweep`` many.
 
-Both build one :class:`~bem_sheet.bem.ElementProblem` over all (operating point,
+Both build one :class:`~bem_sheet.hawt.kernel.ElementProblem` over all (operating point,
 element) pairs and call the solver core once; this module only arranges its results
-as Swift's three tables (Table 1 inputs, Table 2 per section, Table 3 totals).
+as Swift's three tables (Table 1 inputs, Table 2 per section, Table 3 totals). Every
+function takes a :class:`~bem_sheet.model.case.Case`; :mod:`bem_sheet.api` wraps them to
+take a case file or a bundled case's name too.
 """
 
 from __future__ import annotations
 
+import html
 import math
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -16,20 +20,15 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
-from ..inputs.case import (
-    MAX_WIND_SPEED_M_S,
-    Case,
-    check_tip_speed_ratio,
-    load_case,
-)
-from ..inputs.validate import BETZ_LIMIT as BETZ_LIMIT  # Swift eq. 3.8: 16/27, one definition
+from ..model.case import MAX_WIND_SPEED_M_S, Case, check_tip_speed_ratio
+from ..model.constants import BETZ_LIMIT as BETZ_LIMIT  # Swift eq. 3.8: 16/27, one definition
 from .corrections import axial_induction, tangential_induction
 from .geometry import sector_azimuths
 from .kernel import (
     ElementLoads,
     ElementProblem,
     ElementState,
-    _aero,
+    element_quantities,
     element_state,
     residual_from,
 )
@@ -45,9 +44,17 @@ from .solvers import ElementSolution, solve_bracket, solve_fixed_point
 #: Most operating points one sweep may ask for (tsr or wind speeds x pitch angles).
 MAX_SWEEP_POINTS = 1_000_000
 #: Most (operating point, element) pairs of one sweep, Cp surface or power curve: the work
-#: grows as their product (1000 stations x 191,000 points did not end in 120 s; 17 x 191,000,
-#: 3.2 M pairs, takes 23 s and 211 MB).
+#: and the memory grow as their product.
 MAX_ELEMENT_POINTS = 4_000_000
+
+
+def require_case(case: Any, function: str) -> None:
+    """A TypeError unless ``case`` is a :class:`~bem_sheet.model.case.Case`: the physics
+    reads no files (the functions of :mod:`bem_sheet.api` take a path or a name too)."""
+    if not isinstance(case, Case):
+        raise TypeError(f"{function} takes a Case, not {type(case).__name__}; load the case "
+                        f"first (bem_sheet.load_case) or call bem_sheet.{function}, which also "
+                        "takes a case file or a bundled case's name")
 
 
 def check_element_points(case: Case, points: int, key: str) -> None:
@@ -85,13 +92,90 @@ def run_solver(case: Case, problem: ElementProblem, *, keep_history: bool = Fals
     return sol
 
 
+#: Table 2's in-plane force coefficient C_T = C_L sin(phi) - C_D cos(phi) (Swift eq. 5.7),
+#: distinct from the rotor's thrust coefficient ``ct`` of Table 3 (eq. 5.16).
+IN_PLANE_COLUMN = "c_inplane"
+#: Its old name, kept working (with a DeprecationWarning) for one minor version.
+DEPRECATED_IN_PLANE_COLUMN = "ct"
+
+
+def _warn_in_plane_name() -> None:
+    warnings.warn(f"Table 2's column {DEPRECATED_IN_PLANE_COLUMN!r} (the in-plane coefficient, "
+                  f"eq. 5.7) is now {IN_PLANE_COLUMN!r}; {DEPRECATED_IN_PLANE_COLUMN!r} is "
+                  "Table 3's thrust coefficient (eq. 5.16). The old name goes in the next minor "
+                  "version", DeprecationWarning, stacklevel=3)  # the caller of t2["ct"]
+
+
+class Table2Row(pd.Series):
+    """A row of :class:`Table2Frame` (``iterrows``, ``iloc[i]``): ``row.ct`` and ``row["ct"]``
+    still read ``c_inplane``, with a DeprecationWarning (one minor version)."""
+
+    @property
+    def _constructor(self) -> type[pd.Series]:
+        return pd.Series
+
+    def _aliased(self) -> bool:
+        index = self.index
+        return DEPRECATED_IN_PLANE_COLUMN not in index and IN_PLANE_COLUMN in index
+
+    def __getitem__(self, key: Any) -> Any:
+        if isinstance(key, str) and key == DEPRECATED_IN_PLANE_COLUMN and self._aliased():
+            _warn_in_plane_name()
+            return super().__getitem__(IN_PLANE_COLUMN)
+        return super().__getitem__(key)
+
+    def __getattr__(self, name: str) -> Any:
+        if name == DEPRECATED_IN_PLANE_COLUMN and self._aliased():
+            _warn_in_plane_name()
+            return super().__getitem__(IN_PLANE_COLUMN)
+        return super().__getattr__(name)
+
+
+class Table2Frame(pd.DataFrame):
+    """Swift's Table 2 (one row per blade section): a DataFrame whose deprecated column name
+    ``ct`` still reads the in-plane coefficient ``c_inplane`` (eq. 5.7), with a
+    DeprecationWarning, for one minor version (``t2["ct"]``, ``t2.ct``, ``t2[[..., "ct"]]``
+    and the rows' ``row.ct``)."""
+
+    @property
+    def _constructor(self) -> type[Table2Frame]:
+        return Table2Frame
+
+    @property
+    def _constructor_sliced(self) -> type[pd.Series]:
+        return Table2Row
+
+    def _aliased(self) -> bool:
+        cols = self.columns
+        return DEPRECATED_IN_PLANE_COLUMN not in cols and IN_PLANE_COLUMN in cols
+
+    def __getitem__(self, key: Any) -> Any:
+        if isinstance(key, str) and key == DEPRECATED_IN_PLANE_COLUMN and self._aliased():
+            _warn_in_plane_name()
+            return super().__getitem__(IN_PLANE_COLUMN).rename(DEPRECATED_IN_PLANE_COLUMN)
+        if isinstance(key, list) and DEPRECATED_IN_PLANE_COLUMN in key and self._aliased():
+            _warn_in_plane_name()
+            new = [IN_PLANE_COLUMN if k == DEPRECATED_IN_PLANE_COLUMN else k for k in key]
+            return super().__getitem__(new).rename(
+                columns={IN_PLANE_COLUMN: DEPRECATED_IN_PLANE_COLUMN})
+        return super().__getitem__(key)
+
+    def __getattr__(self, name: str) -> Any:
+        if name == DEPRECATED_IN_PLANE_COLUMN and self._aliased():
+            _warn_in_plane_name()
+            return super().__getitem__(IN_PLANE_COLUMN).rename(DEPRECATED_IN_PLANE_COLUMN)
+        return super().__getattr__(name)
+
+
 @dataclass(frozen=True, eq=False)
 class BemResult:
     """The solution of one operating point as Swift's three tables.
 
     table1: Swift's independent parameters (one row). table2: one row per blade
-    section. table3: thrust_N, torque_Nm, power_W, cp, ct, cq (one row).
-    ``warnings`` lists elements that did not converge or ran off a polar's table.
+    section (:class:`Table2Frame`). table3: thrust_N, torque_Nm, power_W, cp, ct, cq (one
+    row). ``warnings`` lists elements that did not converge or ran off a polar's table. Its
+    repr is a summary (power, thrust, CP, CT, converged, the case's title); in a notebook
+    a small table (``_repr_html_``).
     """
 
     case: Case
@@ -110,13 +194,45 @@ class BemResult:
         return bool(self.table2["converged"].all())
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"table1": {...}, "table2": [{...}, ...], "table3": {...}}`` (JSON-ready)."""
+        """``{"table1": {...}, "table2": [{...}, ...], "table3": {...}}`` (JSON-ready). Table
+        2's records carry the in-plane coefficient as ``c_inplane`` and, for one minor
+        version, under its old key ``ct`` too."""
+        rows = []
+        for row in _records(self.table2):
+            out = {}
+            for k, v in row.items():
+                out[k] = v
+                if k == IN_PLANE_COLUMN:
+                    out[DEPRECATED_IN_PLANE_COLUMN] = v
+            rows.append(out)
         return {
             "table1": _records(self.table1)[0],
-            "table2": _records(self.table2),
+            "table2": rows,
             "table3": _records(self.table3)[0],
             "warnings": list(self.warnings),
         }
+
+    def summary(self) -> dict[str, Any]:
+        """Title, power (W), thrust (N), CP, CT (Swift eqs 5.14-5.16) and converged."""
+        t3 = self.table3.iloc[0]
+        return {"title": self.case.title, "power_W": float(t3["power_W"]),
+                "thrust_N": float(t3["thrust_N"]), "cp": float(t3["cp"]),
+                "ct": float(t3["ct"]), "converged": self.converged}
+
+    def __repr__(self) -> str:
+        s = self.summary()
+        return (f"BemResult({s['title']!r}: power {s['power_W']:.6g} W, thrust "
+                f"{s['thrust_N']:.6g} N, CP {s['cp']:.4f}, CT {s['ct']:.4f}, converged "
+                f"{s['converged']})")
+
+    def _repr_html_(self) -> str:
+        s = self.summary()
+        rows = [("power", f"{s['power_W']:.6g} W"), ("thrust", f"{s['thrust_N']:.6g} N"),
+                ("CP", f"{s['cp']:.4f}"), ("CT", f"{s['ct']:.4f}"),
+                ("converged", str(s["converged"]))]
+        body = "".join(f"<tr><th>{k}</th><td>{v}</td></tr>" for k, v in rows)
+        return (f"<table><caption>BemResult: {html.escape(s['title'] or '(untitled case)')}"
+                f"</caption>{body}</table>")
 
 
 def _records(df: pd.DataFrame) -> list[dict[str, Any]]:
@@ -161,13 +277,14 @@ def table1_frame(case: Case) -> pd.DataFrame:
     return pd.DataFrame([row])
 
 
-def solve(case: Case | str, derivatives: bool = False, **overrides: Any) -> BemResult:
+def solve(case: Case, derivatives: bool = False, **overrides: Any) -> BemResult:
     """Solve one operating point of a case and return Swift's three tables.
 
     Parameters
     ----------
     case:
-        A :class:`~bem_sheet.case.Case`, a case file path, or a bundled case name.
+        A :class:`~bem_sheet.model.case.Case` (:func:`bem_sheet.solve` also takes a case
+        file or a bundled case's name).
     **overrides:
         Operating-point or model values to replace, e.g. ``wind_speed_m_s=8``,
         ``rotor_speed_rpm=12``, ``pitch_deg=2``, ``tip_loss=True``, ``solver="fixed-point"``.
@@ -179,14 +296,14 @@ def solve(case: Case | str, derivatives: bool = False, **overrides: Any) -> BemR
     BemResult
         ``table2`` columns (units in the names): section, r_m, dr_m, chord_m, twist_deg,
         airfoil, a, a_prime, local_solidity, local_tsr, phi_deg (eq. 5.3/7.1.a),
-        v_rel_m_s (5.4), alpha_deg (5.5), cl, cd, cn (5.6), ct (in-plane, 5.7), F, F_tip,
+        v_rel_m_s (5.4), alpha_deg (5.5), cl, cd, cn (5.6), c_inplane (in-plane, 5.7; its
+        old name ``ct`` still reads it, deprecated), F, F_tip,
         F_hub, a_new (5.8), a_prime_new (7.1), error (5.9), thrust_per_span_N_m,
         torque_per_span_Nm_m, thrust_N (5.10), torque_Nm (5.11), iterations, residual,
         converged, alpha_in_table. ``table3``: thrust_N (5.12), torque_Nm (5.13),
         power_W (5.14), cp (5.15), ct (5.16), cq.
     """
-    if not isinstance(case, Case):
-        case = load_case(case)
+    require_case(case, "solve")
     if overrides:
         case = case.with_overrides(**overrides)
     op = case.operating
@@ -234,7 +351,7 @@ def result_from_solution(case: Case, problem: ElementProblem,
             columns["azimuth_deg"] = np.repeat(np.degrees(sector_azimuths(n_sec)), b.sections)
         columns.update({"cone_deg": tile(np.degrees(g["cone"])), "z_az_m": tile(g["z_az"]),
                         "vx_m_s": problem.vx, "vy_m_s": problem.vy})
-    t2 = pd.DataFrame({
+    t2 = Table2Frame({
         **columns,
         "a": s.a,
         "a_prime": s.a_prime,
@@ -246,7 +363,7 @@ def result_from_solution(case: Case, problem: ElementProblem,
         "cl": s.cl,
         "cd": s.cd,
         "cn": s.cn,
-        "ct": s.ct,
+        IN_PLANE_COLUMN: s.ct,
         "F": s.F,
         "F_tip": s.F_tip,
         "F_hub": s.F_hub,
@@ -305,8 +422,8 @@ def point_loads(case: Case, wind_speed: np.ndarray, omega: np.ndarray, pitch_deg
     ``phi_out`` (same length), when given, receives the roots (rad).
 
     One vectorized solve over the (point, element) pairs, in chunks of about
-    :data:`CHUNK_ELEMENTS` elements (arrays that stay in the processor's cache: 12 % faster
-    on the 2500-point Cp surface than one chunk) or of 512 points when reporting progress.
+    :data:`CHUNK_ELEMENTS` elements (arrays that stay in the processor's cache) or of 512
+    points when reporting progress.
     The core of :func:`sweep` and of the power curve.
     """
     n_op = wind_speed.size
@@ -351,9 +468,9 @@ def residual_and_torque(case: Case, problem: ElementProblem, phi: np.ndarray
     span of eq. 5.11 at the a, a' that phi gives, times the element's integration weight),
     the same chain :func:`point_loads` applies at the roots. For derivatives of the rotor
     torque with respect to phi and the operating point (the power curve's joint Newton
-    iteration, operation._joint_newton)."""
+    iteration, pitch._joint_newton)."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        q = _aero(phi, problem)
+        q = element_quantities(phi, problem)
         res = residual_from(q, phi, problem)
         a = axial_induction(q["k"], q["F"], phi, problem.switches.high_induction)
         ap = tangential_induction(q["kp"]) if problem.switches.tangential_induction \
@@ -365,7 +482,7 @@ def residual_and_torque(case: Case, problem: ElementProblem, phi: np.ndarray
     return res, q_span * np.tile(weights, phi.size // n_el)
 
 
-def sweep(case: Case | str, *, tsr: Sequence[float] | np.ndarray | None = None,
+def sweep(case: Case, *, tsr: Sequence[float] | np.ndarray | None = None,
           wind_speed: Sequence[float] | np.ndarray | None = None,
           pitch_deg: float | Sequence[float] | np.ndarray | None = None,
           progress: Callable[[int, int], None] | None = None, chunk: int | None = None,
@@ -383,8 +500,7 @@ def sweep(case: Case | str, *, tsr: Sequence[float] | np.ndarray | None = None,
     gradients along the points ((points, stations) for station variables; docs/theory.md
     section 10) and ``df.attrs["gradient_notes"]`` their notes.
     """
-    if not isinstance(case, Case):
-        case = load_case(case)
+    require_case(case, "sweep")
     if overrides:
         case = case.with_overrides(**overrides)
     if (tsr is None) == (wind_speed is None):
@@ -502,7 +618,7 @@ class FixedPointRun:
         return state_at(self.case, self.history[step, 0], self.history[step, 1])
 
 
-def fixed_point(case: Case | str, *, steps: int | None = None, relaxation: float | None = None,
+def fixed_point(case: Case, *, steps: int | None = None, relaxation: float | None = None,
                 initial_a: float | None = None, tolerance: float | None = None,
                 every_step: bool = False) -> FixedPointRun:
     """Run Swift's iteration a <- a + w (a_new - a) (likewise a') at the case's operating
@@ -511,8 +627,7 @@ def fixed_point(case: Case | str, *, steps: int | None = None, relaxation: float
     ``every_step=True`` makes every element take all ``steps`` (as the workbook's unrolled
     sheet lays them out) instead of stopping at ``tolerance``.
     """
-    if not isinstance(case, Case):
-        case = load_case(case)
+    require_case(case, "fixed_point")
     m = case.model
     sol = solve_fixed_point(operating_problem(case), m.initial_a if initial_a is None else initial_a,
                             m.relaxation if relaxation is None else relaxation,

@@ -45,6 +45,7 @@ from .element import (
     HIGH_INDUCTION,
     brake_induction,
     brake_induction_slope,
+    buhl_terms,
     inplane_force_coefficient,
     inplane_load_parameter,
     load_parameter,
@@ -98,9 +99,7 @@ def _branch(hi: str, k: np.ndarray, F: np.ndarray
     |g3| < 1e-6 where buhl_induction takes the linear form)."""
     model = HIGH_INDUCTION[hi]
     if hi == "buhl":
-        fk2 = 2.0 * F * k
-        g2 = fk2 - F * (4.0 / 3.0 - F)
-        g3 = fk2 - (25.0 / 9.0 - 2.0 * F)
+        _, _, g2, g3 = buhl_terms(k, F)
         if np.any(np.abs(g3) < BUHL_LINEAR_G3) or not np.all(g2 > 0.0):
             return None
     a = model.induction(k, F)
@@ -187,9 +186,10 @@ def keyed_polar(airfoils: Any, alpha_deg: np.ndarray, p: Any, flags: dict[str, b
     """(C_L, C_D, dC_L/dalpha, dC_D/dalpha per deg) where every airfoil is a full-circle
     table (AirfoilSet.keyed): the row the solver's lookup takes (AirfoilSet._locate, exactly
     numpy.searchsorted's), the values as AirfoilSet.keyed_coefficients computes them and the
-    slope of that segment (eq. 10.7), as gradients._polar gives them; sets flags["node"]
+    slope of that segment (eq. 10.7), as gradient_polar.polar_duals gives them; sets flags["node"]
     where alpha is within ``node_tol`` deg of a table node. None where the set is not keyed
-    (the caller then uses gradients._polar). The arrays are this thread's work arrays."""
+    (the caller then uses gradient_polar.polar_duals). The arrays are this thread's work
+    arrays."""
     const = p.constants
     if not airfoils.keyed or "key_offset" not in const:
         return None
@@ -198,7 +198,7 @@ def keyed_polar(airfoils: Any, alpha_deg: np.ndarray, p: Any, flags: dict[str, b
     if n and -180.0 <= alpha_deg.min() and alpha_deg.max() < 180.0:
         wrapped = alpha_deg  # wrap_deg would return the same numbers
     else:
-        from .airfoil import wrap_deg
+        from ..model.airfoil import wrap_deg
         wrapped = wrap_deg(alpha_deg)
     key = np.add(wrapped, const["key_offset"], out=w["fc_key"])
     i = airfoils._locate(wrapped, key, const["bucket_base"], w)

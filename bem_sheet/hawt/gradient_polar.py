@@ -14,10 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from ..inputs.case import Case
-from ..numerics.dual import Dual, where
-from ..numerics.jet import Jet
-from .airfoil import (
+from ..model.airfoil import (
     NOMINAL_CD0,
     NOMINAL_CD2,
     NOMINAL_LIFT_SLOPE_PER_RAD,
@@ -27,6 +24,9 @@ from .airfoil import (
     Polar,
     wrap_deg,
 )
+from ..model.case import Case
+from ..numerics.dual import Dual, where
+from ..numerics.jet import Jet
 from .gradient_geometry import integration_weights_dual
 
 #: An angle of attack this close to a polar table node (deg) is reported (the notes): there
@@ -186,7 +186,7 @@ def aspect_ratio_terms(case: Case) -> dict[str, Any] | None:
     R, R_hub) and, per airfoil the extension changes, the extension at two aspect ratios
     (C_L and C_D are affine in CD_max = 1.11 + 0.018 AR, so their difference quotient is the
     derivative to rounding); None where nothing depends on it."""
-    from .airfoil import viterna_cd_max
+    from ..model.airfoil import viterna_cd_max
     m, b, rot = case.model, case.blade, case.rotor
     if m.post_stall != "viterna" or m.aspect_ratio is not None:
         return None

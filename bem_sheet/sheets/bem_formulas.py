@@ -19,11 +19,11 @@ from typing import Any
 from ..hawt import element as el
 from ..hawt import skew as skew_
 from ..hawt import stall_delay as sd
-from ..hawt.airfoil import NominalAirfoil
 from ..hawt.corrections import SKEW_MOMENTUM_STEPS
-from ..inputs.case import Case
+from ..model.airfoil import NominalAirfoil
+from ..model.case import Case
 from .airfoil import AirfoilSheet, nominal_viterna_formulas
-from .charts import _col
+from .charts import column_letter
 
 #: The Table 2 columns the Pitt-Peters chain evaluates again at a_skew.
 PITT_PETERS_CHAIN = {"phi": "phi_s", "alpha": "alpha_s", "alook": "alook_s", "row": "row_s",
@@ -59,7 +59,7 @@ class Table2Layout:
 
     def cell(self, key: str, i: int) -> str:
         """The cell of column ``key`` in row i (element i % n_el of sector i // n_el)."""
-        return f"{_col(self.cols[key])}{self.first + i}"
+        return f"{column_letter(self.cols[key])}{self.first + i}"
 
 
 class Table2Formulas:

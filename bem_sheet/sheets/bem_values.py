@@ -18,13 +18,13 @@ import numpy as np
 from ..hawt import element as el
 from ..hawt import skew as skew_
 from ..hawt import stall_delay as sd
-from ..hawt.airfoil import Polar
 from ..hawt.api import solve
 from ..hawt.corrections import SKEW_MOMENTUM_STEPS
 from ..hawt.element import HIGH_INDUCTION
 from ..hawt.geometry import sector_azimuths
 from ..hawt.kernel import ElementProblem, ElementState
-from ..inputs.case import Case
+from ..model.airfoil import Polar
+from ..model.case import Case
 
 
 @dataclass

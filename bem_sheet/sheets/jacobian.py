@@ -33,7 +33,8 @@ import numpy as np
 from openpyxl import Workbook
 
 from ..hawt import element as el
-from ..hawt.airfoil import (
+from ..hawt.element import HIGH_INDUCTION
+from ..model.airfoil import (
     NOMINAL_CD2,
     NOMINAL_LIFT_SLOPE_PER_RAD,
     NOMINAL_STALL_DEG,
@@ -42,14 +43,13 @@ from ..hawt.airfoil import (
     Polar,
     viterna_cd_max,
 )
-from ..hawt.element import HIGH_INDUCTION
-from ..inputs.case import Case
+from ..model.case import Case
 from ..numerics.dual import Dual
 from . import style as st_
 from .bem import column_format
 from .bem_values import lookup_values
 from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter
-from .charts import _col
+from .charts import column_letter
 
 if TYPE_CHECKING:
     from .bem import BemSheet
@@ -195,10 +195,10 @@ class JacobianSheet:
         self.w = SheetWriter(wb, SHEET)
 
     def cell(self, key: str, i: int) -> str:
-        return f"{_col(self.cols[key])}{self.first + i}"
+        return f"{column_letter(self.cols[key])}{self.first + i}"
 
     def span(self, key: str) -> str:
-        c = _col(self.cols[key])
+        c = column_letter(self.cols[key])
         return f"{c}{self.first}:{c}{self.last}"
 
     # ------------------------------------------------------------------ values
@@ -384,7 +384,7 @@ class JacobianSheet:
         return f
 
     def sum_cell(self, key: str) -> str:
-        return f"${_col(self.cols[key])}${self.last + 1}"
+        return f"${column_letter(self.cols[key])}${self.last + 1}"
 
     def _table(self, i: int) -> bool:
         af = self.ref.m.problem.airfoils.airfoils[int(self.case.blade.airfoil_index[i])]

@@ -6,14 +6,16 @@ import numpy as np
 from openpyxl import Workbook
 
 from ..hawt.api import sweep
-from ..inputs.case import Case
+from ..model.case import Case
 from . import style
 from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, SheetWriter
-from .charts import _scatter
+from .charts import add_scatter_chart
 
 
 def write_sweep_sheet(wb: Workbook, basic: Case, refined: Case, points: int) -> SheetWriter:
-    """Cp-TSR: a solver sweep of both models with scatter charts of CP and CT."""
+    """Add the Cp-TSR sheet: a solver sweep of the ``basic`` and ``refined`` models at
+    ``points`` tip speed ratios from max(1, TSR/4) to 2 TSR (TSR the case's own, -), CP
+    (docs/theory.md eq. 5.15) and CT (eq. 5.16) as numbers, with their scatter charts."""
     w = SheetWriter(wb, "Cp-TSR")
     tsr0 = basic.tip_speed_ratio
     tsr = np.linspace(max(1.0, 0.25 * tsr0), 2.0 * tsr0, points)
@@ -38,10 +40,10 @@ def write_sweep_sheet(wb: Workbook, basic: Case, refined: Case, points: int) -> 
         w.number(r, 6, bool(sb.converged[i]))
         w.number(r, 7, bool(sr.converged[i]))
     last = 4 + points
-    _scatter(w.ws, "Power coefficient CP against tip speed ratio", "tip speed ratio (-)", "CP (-)",
-             1, 5, last, [(2, "CP basic"), (4, "CP refined")], "I4", x_fmt="0", y_fmt="0.00")
-    _scatter(w.ws, "Thrust coefficient CT against tip speed ratio", "tip speed ratio (-)",
-             "CT (-)", 1, 5, last, [(3, "CT basic"), (5, "CT refined")], "I22", x_fmt="0",
-             y_fmt="0.00")
+    add_scatter_chart(w.ws, "Power coefficient CP against tip speed ratio", "tip speed ratio (-)", "CP (-)",
+                      1, 5, last, [(2, "CP basic"), (4, "CP refined")], "I4", x_fmt="0", y_fmt="0.00")
+    add_scatter_chart(w.ws, "Thrust coefficient CT against tip speed ratio", "tip speed ratio (-)",
+                      "CT (-)", 1, 5, last, [(3, "CT basic"), (5, "CT refined")], "I22", x_fmt="0",
+                      y_fmt="0.00")
     w.title_rows = "4:4"
     return w
