@@ -20,8 +20,8 @@ from ..hawt import element as el
 from ..hawt import skew as skew_
 from ..hawt import stall_delay as sd
 from ..hawt.corrections import SKEW_MOMENTUM_STEPS
-from ..inputs.case import Case
 from ..model.airfoil import NominalAirfoil
+from ..model.case import Case
 from .airfoil import AirfoilSheet, nominal_viterna_formulas
 from .charts import column_letter
 
