@@ -68,10 +68,10 @@ def test_no_module_imports_a_private_name_of_another():
 
 def test_the_model_names_the_physics_models():
     """The model's tables of names are the keys of the physics' tables (one definition)."""
-    from bem_sheet.hawt import corrections, stall_delay
+    from bem_sheet.hawt import element, stall_delay
     from bem_sheet.model import case
 
-    assert tuple(corrections.HIGH_INDUCTION) == case.HIGH_INDUCTION
+    assert tuple(element.HIGH_INDUCTION) == case.HIGH_INDUCTION
     assert stall_delay.MODELS == case.STALL_DELAY
 
 

@@ -1,11 +1,9 @@
 """Glauert's momentum balance of a yawed rotor (docs/theory.md eqs 9.13-9.14), as the load
 parameter the axial equations then use.
 
-The element equations this module held (the Prandtl tip and hub loss, a(k) for momentum
-theory and the high-induction corrections, a' from k') now stand once in
-:mod:`bem_sheet.hawt.element`; they are imported here only for the modules outside
-``hawt`` that still import them from this one (sheets, inputs; the lead rewrites those
-imports at merge).
+The element equations this module used to hold (the Prandtl tip and hub loss, a(k) for
+momentum theory and the high-induction corrections, a' from k') stand once in
+:mod:`bem_sheet.hawt.element`.
 """
 
 from __future__ import annotations
@@ -16,25 +14,6 @@ import numpy as np
 
 from ..numerics.dual import Dual, value, where
 from ..numerics.jet import Jet
-from .element import (  # noqa: F401 (kept for importers outside hawt)
-    GLAUERT_NEWTON_STEPS,
-    HIGH_INDUCTION,
-    SPERA_AC,
-    HighInduction,
-    axial_induction,
-    buhl_induction,
-    empirical_induction,
-    glauert_induction,
-    glauert_iterates,
-    glauert_newton,
-    glauert_start,
-    hub_loss,
-    momentum_induction,
-    prandtl_factor,
-    spera_induction,
-    tangential_induction,
-    tip_loss,
-)
 
 #: Newton steps of :func:`effective_k` (from the axial solution; 6 reach rounding for
 #: |tan chi_0| <= 2, the rest are margin).

@@ -26,7 +26,7 @@ from .geometry import azimuthal_coordinates, local_cone, swept_radius
 from .values import boolean, choice, integer, number
 
 #: Names of the high-induction corrections (``[model] high_induction``; their equations are
-#: the table :data:`bem_sheet.hawt.corrections.HIGH_INDUCTION`, keyed by these names).
+#: the table :data:`bem_sheet.hawt.element.HIGH_INDUCTION`, keyed by these names).
 HIGH_INDUCTION = ("none", "glauert", "buhl", "spera")
 POST_STALL = ("none", "viterna")
 ROOT_CHOICES = ("tightest", "ning")  # hawt.solvers.solve_bracket: which root where several

@@ -17,13 +17,12 @@ from openpyxl import Workbook
 from openpyxl.worksheet.datavalidation import DataValidation
 
 from ..errors import InputError
-from ..hawt import skew as skew_
-from ..hawt import stall_delay as sd
+from ..hawt import skew, stall_delay
 from ..hawt.api import loads_per_span, rotor_totals
 from ..hawt.corrections import SKEW_MOMENTUM_STEPS
 from ..hawt.element import HIGH_INDUCTION
 from ..model.case import Case
-from . import style as st_
+from . import style
 from .airfoil import AirfoilSheet
 from .bem_formulas import Table2Formulas, Table2Layout
 from .bem_values import (
@@ -169,28 +168,28 @@ STALL_HEADERS = {"cl": "CL,3D = CL,2D + Delta CL [9.1]", "cd": "CD,3D = CD,2D + 
 
 #: Number format of each Table 2 column (style.load for the loads: set per sheet).
 COLUMN_FORMAT = {
-    "a": st_.INDUCTION, "SN": st_.INTEGER, "r": st_.LENGTH, "phi": st_.ANGLE, "vrel": st_.SPEED,
-    "alpha": st_.ANGLE, "cl": st_.COEFFICIENT, "cd": st_.COEFFICIENT, "cn": st_.COEFFICIENT,
-    "ct": st_.COEFFICIENT, "a_new": st_.INDUCTION, "error": st_.SCIENTIFIC, "dr": st_.LENGTH,
-    "c": st_.LENGTH, "twist": st_.ANGLE, "sigma": st_.RATIO, "alook": st_.ANGLE,
-    "row": st_.INTEGER, "ap": st_.INDUCTION, "ap_new": st_.INDUCTION, "error_p": st_.SCIENTIFIC,
-    "F_tip": st_.RATIO, "F_hub": st_.RATIO, "F": st_.RATIO, "k": st_.RATIO, "kp": st_.RATIO,
-    "azimuth": st_.ANGLE, "prebend": st_.LENGTH, "presweep": st_.LENGTH, "x_az": st_.LENGTH,
-    "z_az": st_.LENGTH, "cone": st_.ANGLE, "cone_T": st_.ANGLE, "vx": st_.SPEED,
-    "vy": st_.SPEED, "c_r": st_.RATIO, "sd_fl": st_.RATIO, "sd_gd": st_.RATIO,
-    "sd_w": st_.RATIO, "cl2d": st_.COEFFICIENT, "cd2d": st_.COEFFICIENT,
-    "cl_lin": st_.COEFFICIENT, "d_cl": st_.COEFFICIENT, "d_cd": st_.COEFFICIENT,
-    "k_ax": st_.RATIO, "cos_psi_d": st_.RATIO, "chi": st_.ANGLE, "a_skew": st_.INDUCTION,
-    "phi_s": st_.ANGLE, "alpha_s": st_.ANGLE, "alook_s": st_.ANGLE, "row_s": st_.INTEGER,
-    "cl_s": st_.COEFFICIENT, "cd_s": st_.COEFFICIENT, "cn_s": st_.COEFFICIENT,
-    "ct_s": st_.COEFFICIENT, "vrel_s": st_.SPEED,
+    "a": style.INDUCTION, "SN": style.INTEGER, "r": style.LENGTH, "phi": style.ANGLE, "vrel": style.SPEED,
+    "alpha": style.ANGLE, "cl": style.COEFFICIENT, "cd": style.COEFFICIENT, "cn": style.COEFFICIENT,
+    "ct": style.COEFFICIENT, "a_new": style.INDUCTION, "error": style.SCIENTIFIC, "dr": style.LENGTH,
+    "c": style.LENGTH, "twist": style.ANGLE, "sigma": style.RATIO, "alook": style.ANGLE,
+    "row": style.INTEGER, "ap": style.INDUCTION, "ap_new": style.INDUCTION, "error_p": style.SCIENTIFIC,
+    "F_tip": style.RATIO, "F_hub": style.RATIO, "F": style.RATIO, "k": style.RATIO, "kp": style.RATIO,
+    "azimuth": style.ANGLE, "prebend": style.LENGTH, "presweep": style.LENGTH, "x_az": style.LENGTH,
+    "z_az": style.LENGTH, "cone": style.ANGLE, "cone_T": style.ANGLE, "vx": style.SPEED,
+    "vy": style.SPEED, "c_r": style.RATIO, "sd_fl": style.RATIO, "sd_gd": style.RATIO,
+    "sd_w": style.RATIO, "cl2d": style.COEFFICIENT, "cd2d": style.COEFFICIENT,
+    "cl_lin": style.COEFFICIENT, "d_cl": style.COEFFICIENT, "d_cd": style.COEFFICIENT,
+    "k_ax": style.RATIO, "cos_psi_d": style.RATIO, "chi": style.ANGLE, "a_skew": style.INDUCTION,
+    "phi_s": style.ANGLE, "alpha_s": style.ANGLE, "alook_s": style.ANGLE, "row_s": style.INTEGER,
+    "cl_s": style.COEFFICIENT, "cd_s": style.COEFFICIENT, "cn_s": style.COEFFICIENT,
+    "ct_s": style.COEFFICIENT, "vrel_s": style.SPEED,
 }
 
 
 def column_format(key: str) -> str:
     """The number format of a Table 2 (or iteration sheet) column; a correction's helper
     cells (Glauert's Newton steps on b = 1 - a) as ratios."""
-    return COLUMN_FORMAT.get(key, st_.RATIO)
+    return COLUMN_FORMAT.get(key, style.RATIO)
 
 
 
@@ -228,7 +227,7 @@ class BemSheet:
         #: chi_0 (rad, eq. 9.9): the skewed-inflow cells are written where it is not 0 (the
         #: sheet then has its geometry columns and sectors); at 0 neither switch changes a
         #: number, in the engine or here
-        self.chi0 = skew_.inflow_skew(cm.operating.yaw_deg, cm.rotor.tilt_deg)
+        self.chi0 = skew.inflow_skew(cm.operating.yaw_deg, cm.rotor.tilt_deg)
         skewed = self.geometry and self.chi0 > 0
         self.skew_k = skewed and cm.model.skew_momentum
         self.pitt = skewed and cm.model.skew_correction == "pitt-peters"
@@ -326,9 +325,9 @@ class BemSheet:
         n_switches = len(items)
         extra_choices = []
         if self.stall:
-            items.append(("Stall delay [9.1-9.8]: " + " | ".join(sd.MODELS), "Stall_delay",
+            items.append(("Stall delay [9.1-9.8]: " + " | ".join(stall_delay.MODELS), "Stall_delay",
                           c.model.stall_delay, None))
-            extra_choices.append('"' + ",".join(sd.MODELS) + '"')
+            extra_choices.append('"' + ",".join(stall_delay.MODELS) + '"')
         if self.skew_k or self.pitt:
             items.append(("Inflow skew chi_0 (deg) [9.9]", "Chi0_deg", math.degrees(self.chi0),
                           f"DEGREES(ACOS(COS(RADIANS({self.nm('Yaw_deg')}))*"
@@ -351,7 +350,7 @@ class BemSheet:
                 continue
             if formula:
                 w.formula(row + 1, col, formula, value,
-                          fmt=st_.ANGLE if name == "Chi0_deg" else st_.TSR)
+                          fmt=style.ANGLE if name == "Chi0_deg" else style.TSR)
             elif isinstance(value, str):
                 cc = w.text(row + 1, col, value)
                 cc.fill = INPUT_FILL
@@ -388,7 +387,7 @@ class BemSheet:
         w.title_rows = f"{self.T2_HEAD}:{self.T2_HEAD}"
         w.title_cols = "A:C"  # a, section number, r on every printed page
         values = self.table2_values()
-        self.formats = {"dT": st_.load(values["dT"]), "dQ": st_.load(values["dQ"])}
+        self.formats = {"dT": style.load(values["dT"]), "dQ": style.load(values["dQ"])}
         for i in range(self.n):
             self._table2_row(i, values)
 
@@ -472,24 +471,24 @@ class BemSheet:
             w.formula(row, self.cols["c"], nm("Chord_m"), b.chord_m[e])
             w.formula(row, self.cols["twist"], nm("Twist_deg"), b.twist_deg[e])
         elif b.layout == "uniform":
-            w.formula(row, self.cols["r"], fx.uniform_radius(ref), b.r_m[e], fmt=st_.LENGTH)
+            w.formula(row, self.cols["r"], fx.uniform_radius(ref), b.r_m[e], fmt=style.LENGTH)
             w.formula(row, self.cols["c"], nm("Chord_m"), b.chord_m[e])
             w.formula(row, self.cols["twist"], nm("Twist_deg"), b.twist_deg[e])
         elif self.design_first_row is not None:
             # a designed blade: chord and twist follow the Design sheet's formulas
             d_row = self.design_first_row + e
-            w.number(row, self.cols["r"], float(b.r_m[e]), is_input=True, fmt=st_.LENGTH)
+            w.number(row, self.cols["r"], float(b.r_m[e]), is_input=True, fmt=style.LENGTH)
             src = f"'{DESIGN_SHEET}'!"
             w.formula(row, self.cols["c"], f"{src}{DESIGN_COLUMN['chord']}{d_row}",
-                      b.chord_m[e], fmt=st_.LENGTH)
+                      b.chord_m[e], fmt=style.LENGTH)
             w.formula(row, self.cols["twist"], f"{src}{DESIGN_COLUMN['twist']}{d_row}",
-                      b.twist_deg[e], fmt=st_.ANGLE)
+                      b.twist_deg[e], fmt=style.ANGLE)
         else:
-            w.number(row, self.cols["r"], float(b.r_m[e]), is_input=True, fmt=st_.LENGTH)
+            w.number(row, self.cols["r"], float(b.r_m[e]), is_input=True, fmt=style.LENGTH)
             w.number(row, self.cols["c"], float(b.chord_m[e]), is_input=True,
-                     fmt=st_.LENGTH)
+                     fmt=style.LENGTH)
             w.number(row, self.cols["twist"], float(b.twist_deg[e]), is_input=True,
-                     fmt=st_.ANGLE)
+                     fmt=style.ANGLE)
         w.text(row, self.cols["airfoil"], b.airfoil_names[e])
         formulas: dict[str, str] = {}
         if self.geometry:  # the stations' azimuth, prebend and presweep are inputs
@@ -523,14 +522,14 @@ class BemSheet:
         w, st = self.w, self.m.state
         a_ref, ap_ref = self.cell("a", i), (self.cell("ap", i) if self.m.refined else None)
         if self.iteration == "solver":
-            w.number(row, self.cols["a"], float(st.a[i]), is_input=True, fmt=st_.INDUCTION)
+            w.number(row, self.cols["a"], float(st.a[i]), is_input=True, fmt=style.INDUCTION)
             if ap_ref:
-                w.number(row, self.cols["ap"], float(st.a_prime[i]), is_input=True, fmt=st_.INDUCTION)
+                w.number(row, self.cols["ap"], float(st.a_prime[i]), is_input=True, fmt=style.INDUCTION)
         elif self.iteration == "unrolled":
             a_src, ap_src = self.iter_final[i]
-            w.formula(row, self.cols["a"], a_src, st.a[i], fmt=st_.INDUCTION)
+            w.formula(row, self.cols["a"], a_src, st.a[i], fmt=style.INDUCTION)
             if ap_ref:
-                w.formula(row, self.cols["ap"], ap_src, st.a_prime[i], fmt=st_.INDUCTION)
+                w.formula(row, self.cols["ap"], ap_src, st.a_prime[i], fmt=style.INDUCTION)
         else:
             # One self-referencing cell per element, a <- a + w (a_new(a) - a), with a_new
             # written out in full: LibreOffice iterates a cycle correctly only when it is
@@ -549,7 +548,7 @@ class BemSheet:
                     f"the circular formula of section {i + 1} would be {len(text)} characters, "
                     f"over Excel's limit of {EXCEL_FORMULA_LIMIT}; use --iteration unrolled",
                     key="--iteration circular", show_value=False)
-            w.formula(row, self.cols["a"], text, st.a[i], fmt=st_.INDUCTION)
+            w.formula(row, self.cols["a"], text, st.a[i], fmt=style.INDUCTION)
 
     def loads_per_span(self) -> tuple[np.ndarray, np.ndarray]:
         """The solver's thrust and torque per unit span at the sheet's state (eqs 5.10, 5.11)."""
@@ -601,8 +600,8 @@ class BemSheet:
                     self._leave_blank(name, None, cell=f"{column_letter(j + 1)}{r0 + 1}")
                     self.blanked[-1] = (self.blanked[-1][0], label, None)
             else:
-                fmt = (st_.load(value) if j < 3 else st_.SCIENTIFIC if name == "SSE"
-                       else st_.COEFFICIENT)
+                fmt = (style.load(value) if j < 3 else style.SCIENTIFIC if name == "SSE"
+                       else style.COEFFICIENT)
                 w.formula(r0 + 1, j + 1, formula, value, fmt=fmt)
             w.name(self.nm(name), r0 + 1, j + 1)
         # a student's sheet (blank) carries the assignment's own notes above Table 1 instead

@@ -17,8 +17,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..hawt import element as el
-from ..hawt import skew as skew_
-from ..hawt import stall_delay as sd
+from ..hawt import skew, stall_delay
 from ..hawt.corrections import SKEW_MOMENTUM_STEPS
 from ..model.airfoil import NominalAirfoil
 from ..model.case import Case
@@ -172,16 +171,16 @@ class Table2Formulas:
         # d R / (Lambda r) (eqs 9.6, 9.7)
         omega_r = f"{nm('Omega')}*{nm('R_tip')}"
         lam = f"{omega_r}/SQRT({nm('U_inf')}^2+({omega_r})^2)"
-        expo = f"{sd.DU_SELIG_D!r}/(({lam})*{ref['r']}/{nm('R_tip')})"
+        expo = f"{stall_delay.DU_SELIG_D!r}/(({lam})*{ref['r']}/{nm('R_tip')})"
 
         def du_selig(e: str) -> str:
             p = f"{cr}^({e})"
-            return (f"MAX(({sd.DU_SELIG_K!r}*{cr}*({sd.DU_SELIG_A!r}-{p})/({sd.DU_SELIG_B!r}+{p})"
-                    f"-1)/(2*PI()),0)")
+            k, a, b = stall_delay.DU_SELIG_K, stall_delay.DU_SELIG_A, stall_delay.DU_SELIG_B
+            return f"MAX(({k!r}*{cr}*({a!r}-{p})/({b!r}+{p})-1)/(2*PI()),0)"
 
-        ch = (f"{sd.CH_A!r}*{cr}^{sd.CH_H!r}*COS(RADIANS({ref['twist']}+{nm('Pitch_deg')}))"
-              f"^{sd.CH_N!r}")
-        fl = use("sd_fl", f'IF({model}="snel",{sd.SNEL_A!r}*{cr}^2,IF({model}="du-selig",'
+        ch = (f"{stall_delay.CH_A!r}*{cr}^{stall_delay.CH_H!r}*COS(RADIANS({ref['twist']}+{nm('Pitch_deg')}))"
+              f"^{stall_delay.CH_N!r}")
+        fl = use("sd_fl", f'IF({model}="snel",{stall_delay.SNEL_A!r}*{cr}^2,IF({model}="du-selig",'
                           f'{du_selig(expo)},IF({model}="chaviaropoulos-hansen",{ch},0)))')
         gd = use("sd_gd", f'IF({model}="du-selig",-{du_selig(f"0.5*{expo}")},'
                           f'IF({model}="chaviaropoulos-hansen",{fl},0))')
@@ -363,9 +362,9 @@ class Table2Formulas:
         f = {
             "cos_psi_d": (f"IF({nm('Chi0_deg')}=0,0,(COS({g})*SIN({t})*COS({az})+SIN({g})*"
                           f"SIN({az}))/SIN({chi0}))"),
-            "chi": f"DEGREES(({skew_.WAKE_SKEW_SLOPE!r}*{ref['a']}+1)*{chi0})",
+            "chi": f"DEGREES(({skew.WAKE_SKEW_SLOPE!r}*{ref['a']}+1)*{chi0})",
             "a_skew": (f'IF({nm("Skew_correction")}="pitt-peters",{ref["a"]}*(1+'
-                       f"{skew_.PITT_PETERS_FACTOR!r}*{ref['r']}/{nm('R_tip')}*"
+                       f"{skew.PITT_PETERS_FACTOR!r}*{ref['r']}/{nm('R_tip')}*"
                        f"TAN(RADIANS({ref['chi']})/2)*{ref['cos_psi_d']}),{ref['a']})"),
         }
         inline = ("sd_w", "cl_lin", "cl2d", "cd2d", "d_cl", "d_cd")

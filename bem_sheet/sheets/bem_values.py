@@ -16,8 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..hawt import element as el
-from ..hawt import skew as skew_
-from ..hawt import stall_delay as sd
+from ..hawt import skew, stall_delay
 from ..hawt.api import solve
 from ..hawt.corrections import SKEW_MOMENTUM_STEPS
 from ..hawt.element import HIGH_INDUCTION
@@ -125,11 +124,11 @@ def pitt_peters_values(model: SheetModel, chi0: float) -> dict[str, np.ndarray]:
     c, sk = model.case, model.skewed
     n_el = c.blade.sections
     sector = np.arange(model.problem.size) // n_el
-    cos_psi = skew_.cos_downwind_azimuth(sector_azimuths(c.sectors)[sector],
+    cos_psi = skew.cos_downwind_azimuth(sector_azimuths(c.sectors)[sector],
                                          c.operating.yaw_deg, c.rotor.tilt_deg)
     alook, rows = lookup_values(model, sk)
     return {"cos_psi_d": cos_psi,
-            "chi": np.degrees((skew_.WAKE_SKEW_SLOPE * model.state.a + 1.0) * chi0),
+            "chi": np.degrees((skew.WAKE_SKEW_SLOPE * model.state.a + 1.0) * chi0),
             "a_skew": sk.a, "phi_s": np.degrees(sk.phi), "alpha_s": sk.alpha_deg,
             "alook_s": alook, "row_s": rows, "cl_s": sk.cl, "cd_s": sk.cd, "cn_s": sk.cn,
             "ct_s": sk.ct, "vrel_s": sk.v_rel}
@@ -142,17 +141,17 @@ def stall_values(model: SheetModel, state: ElementState) -> dict[str, np.ndarray
     p, case = model.problem, model.case
     if case.model.stall_delay == "none":
         return {}
-    const = sd.element_constants(case.model.stall_delay, p.airfoils, p.airfoil_index,
+    const = stall_delay.element_constants(case.model.stall_delay, p.airfoils, p.airfoil_index,
                                  p.chord, p.r, p.tip_radius, p.wind_speed, p.omega,
                                  p.twist_deg + p.pitch_deg)
     alpha = state.alpha_deg
     cl2d, cd2d = p.airfoils.coefficients(alpha, p.airfoil_index)
     cl2d, cd2d = np.array(cl2d, float), np.array(cd2d, float)
-    cl3, cd3 = sd.apply(cl2d.copy(), cd2d.copy(), alpha, const)
-    a = sd.wrap(alpha)
+    cl3, cd3 = stall_delay.apply(cl2d.copy(), cd2d.copy(), alpha, const)
+    a = stall_delay.wrap(alpha)
     return {
         "c_r": p.chord / p.r, "sd_fl": const["sd_fl"], "sd_gd": const["sd_gd"],
-        "sd_w": sd.window(a, const["sd_alpha0"], const["sd_alpha_max"]),
+        "sd_w": stall_delay.window(a, const["sd_alpha0"], const["sd_alpha_max"]),
         "cl2d": cl2d, "cd2d": cd2d,
         "cl_lin": const["sd_slope"] * np.radians(a - const["sd_alpha0"]),
         "d_cl": cl3 - cl2d, "d_cd": cd3 - cd2d,

@@ -45,7 +45,7 @@ from ..model.airfoil import (
 )
 from ..model.case import Case
 from ..numerics.dual import Dual
-from . import style as st_
+from . import style
 from .bem import column_format
 from .bem_values import lookup_values
 from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter
@@ -88,7 +88,7 @@ REFERENCED = [
 ]
 #: (key, header, number format) of the computed columns, in order.
 COMPUTED = [
-    ("lam", "lambda_r = Omega r / U [2.7]", st_.TSR),
+    ("lam", "lambda_r = Omega r / U [2.7]", style.TSR),
     ("cl_a", "dCL/dalpha (1/deg) [10.7]", DERIVATIVE),
     ("cd_a", "dCD/dalpha (1/deg) [10.7]", DERIVATIVE),
     ("cn_a", "dCN/dalpha (1/deg) [10.14]", DERIVATIVE),
@@ -101,10 +101,10 @@ COMPUTED = [
     ("branch", "Branch of a(k) [10.17]", None),
     ("a_k", "da/dk on the branch [10.17]", DERIVATIVE),
     ("a_F", "da/dF on the branch [10.17]", DERIVATIVE),
-    ("inv", "G/sin phi = 1/(1-a) [10.18]", st_.RATIO),
+    ("inv", "G/sin phi = 1/(1-a) [10.18]", style.RATIO),
     ("inv_k", "d(G/sin phi)/dk [10.18]", DERIVATIVE),
     ("inv_F", "d(G/sin phi)/dF [10.18]", DERIVATIVE),
-    ("R", "Residual R(phi) [10.18]", st_.SCIENTIFIC),
+    ("R", "Residual R(phi) [10.18]", style.SCIENTIFIC),
     ("R_phi", "dR/dphi (1/rad) [10.19]", DERIVATIVE),
     ("R_c", "dR/dc (1/m) [10.19]", DERIVATIVE),
     ("R_t", "dR/dtheta (1/deg) [10.19]", DERIVATIVE),
@@ -128,7 +128,7 @@ ASPECT = [
     ("R_A", "dR/dAR [10.22]", DERIVATIVE),
     ("Q_A", "dQ'/dAR at fixed phi (N) [10.22]", DERIVATIVE),
     ("cp_A", "Station's share of dCP/dAR [10.22]", DERIVATIVE),
-    ("w_mid", "Midpoint width w_j (m) of AR = S^2/sum(c w)", st_.LENGTH),
+    ("w_mid", "Midpoint width w_j (m) of AR = S^2/sum(c w)", style.LENGTH),
     ("cw", "c_j w_j (m^2)", DERIVATIVE),
     ("AR_c", "dAR/dc_j = -S^2 w_j/(sum c w)^2 (1/m) [10.22]", DERIVATIVE),
     ("cp_c0", "dCP/dc_j at fixed AR (1/m) [10.23]", DERIVATIVE),
@@ -471,7 +471,7 @@ class JacobianSheet:
         w.title_cols = "A:C"  # section number, r and c on every printed page
         v = self.values()
         src_fmt = {k: column_format(k) for k, _ in REFERENCED}
-        src_fmt.update({"SN": st_.INTEGER, "row": st_.INTEGER, "dr": st_.LENGTH})
+        src_fmt.update({"SN": style.INTEGER, "row": style.INTEGER, "dr": style.LENGTH})
         for i in range(self.n):
             row = self.first + i
             for key, text in self.formulas(i).items():
@@ -505,11 +505,11 @@ class JacobianSheet:
              float(np.sum(v["cp_t"])), DERIVATIVE),
             ("CP from Q' dr [5.15]",
              f"{nm('Omega')}*SUMPRODUCT({self.span('Q')},{self.span('dr')})/{qav}", cp_here,
-             st_.COEFFICIENT),
-            (f"CP, {SOURCE} [5.15]", nm("CP_rotor"), _cp(ref), st_.COEFFICIENT),
+             style.COEFFICIENT),
+            (f"CP, {SOURCE} [5.15]", nm("CP_rotor"), _cp(ref), style.COEFFICIENT),
             ("Largest |R| [10.18]",
              f"MAX(MAX({self.span('R')}),-MIN({self.span('R')}))",
-             float(np.max(np.abs(v["R"]))), st_.SCIENTIFIC),
+             float(np.max(np.abs(v["R"]))), style.SCIENTIFIC),
         ]
         for j, (label, formula, value, fmt) in enumerate(checks):
             w.text(c0 + j, 1, label, HEADER_FONT)
