@@ -50,6 +50,12 @@ def cos_downwind_azimuth(azimuth: np.ndarray, yaw_deg: float, tilt_deg: float) -
     return (math.cos(g) * math.sin(t) * np.cos(azimuth) + math.sin(g) * np.sin(azimuth)) / s
 
 
+def wake_skew_angle(a: Any, chi0: Any) -> Any:
+    """The wake skew angle chi = (1 + 0.6 a) chi_0 (rad, as ``chi0``; docs/theory.md
+    eq. 9.10), on numpy arrays and forward-mode numbers."""
+    return (WAKE_SKEW_SLOPE * a + 1.0) * chi0
+
+
 def pitt_peters_induction(a: Any, r_over_R: Any, cos_psi_d: Any, chi0: Any,
                           radial_wind: Any = None) -> Any:
     """a_skew = a [1 + (15 pi / 32) (r / R) tan(chi / 2) cos psi_d] (-), eq. 9.11 with the
@@ -77,7 +83,7 @@ def pitt_peters_induction(a: Any, r_over_R: Any, cos_psi_d: Any, chi0: Any,
     """
     wake = WAKE_SKEW_SLOPE * a + 1.0
     if radial_wind is None:
-        skew = PITT_PETERS_FACTOR * r_over_R * np.tan(0.5 * (wake * chi0)) * cos_psi_d
+        skew = PITT_PETERS_FACTOR * r_over_R * np.tan(0.5 * wake_skew_angle(a, chi0)) * cos_psi_d
     elif np.all(value(chi0) == 0.0):
         skew = PITT_PETERS_FACTOR * r_over_R * (radial_wind * (0.5 * wake))
     else:

@@ -18,7 +18,7 @@ import numpy as np
 from ..hawt import element as el
 from ..hawt import skew, stall_delay
 from ..hawt.api import solve
-from ..hawt.corrections import SKEW_MOMENTUM_STEPS
+from ..hawt.corrections import SKEW_MOMENTUM_STEPS, skew_momentum_balance
 from ..hawt.element import HIGH_INDUCTION
 from ..hawt.geometry import sector_azimuths
 from ..hawt.kernel import ElementProblem, ElementState
@@ -112,8 +112,8 @@ def skew_momentum_values(model: SheetModel, state: ElementState, chi0: float
     with np.errstate(divide="ignore", invalid="ignore"):
         b = np.where(k > -0.5, 1.0 / (1.0 + k), 1.0)
         for j in range(1, SKEW_MOMENTUM_STEPS + 1):
-            sq = np.sqrt(b * b + t2)
-            b = b - ((1.0 - b) * sq - k * b * b) / (-sq + (1.0 - b) * b / sq - 2.0 * k * b)
+            f, slope = skew_momentum_balance(b, k, t2)
+            b = b - f / slope
             out[f"skb_{j}"] = b
     return out
 
@@ -128,7 +128,7 @@ def pitt_peters_values(model: SheetModel, chi0: float) -> dict[str, np.ndarray]:
                                          c.operating.yaw_deg, c.rotor.tilt_deg)
     alook, rows = lookup_values(model, sk)
     return {"cos_psi_d": cos_psi,
-            "chi": np.degrees((skew.WAKE_SKEW_SLOPE * model.state.a + 1.0) * chi0),
+            "chi": np.degrees(skew.wake_skew_angle(model.state.a, chi0)),
             "a_skew": sk.a, "phi_s": np.degrees(sk.phi), "alpha_s": sk.alpha_deg,
             "alook_s": alook, "row_s": rows, "cl_s": sk.cl, "cd_s": sk.cd, "cn_s": sk.cn,
             "ct_s": sk.ct, "vrel_s": sk.v_rel}
