@@ -65,7 +65,7 @@ def test_rated_wind_speed_of_the_joint_root_find_equals_a_scalar_brentq(curve):
     # and the pitch of each region-3 point is a root: sweep at that pitch gives rated power
     r3 = curve[curve.region == REGION_3].iloc[::7]
     for _, row in r3.iterrows():
-        sw = bem_sheet.sweep(case, wind_speed=[row.wind_speed_m_s], pitch_deg=row.pitch_deg,
+        sw = bem_sheet.sweep(case, wind_speed_m_s=[row.wind_speed_m_s], pitch_deg=row.pitch_deg,
                              rotor_speed_rpm=row.rotor_speed_rpm)
         eff = case.control.drivetrain_efficiency
         assert eff * sw.power_W.iloc[0] == pytest.approx(case.control.rated_power_W, rel=1e-9)
@@ -558,7 +558,7 @@ def test_joint_newton_and_the_plain_start_agree_on_random_controllers(monkeypatc
 def _scan(case, V, rpm, pitches):
     """Power (W) and thrust (N) at wind speed V, rotor speed rpm and each pitch (deg): a
     plain solve per pitch, the brute-force reference of the minimum-pitch schedule."""
-    sw = bem_sheet.sweep(case, wind_speed=[V], pitch_deg=list(pitches), rotor_speed_rpm=rpm)
+    sw = bem_sheet.sweep(case, wind_speed_m_s=[V], pitch_deg=list(pitches), rotor_speed_rpm=rpm)
     return sw.power_W.to_numpy(), sw.thrust_N.to_numpy()
 
 

@@ -263,7 +263,7 @@ def test_sweep_over_pitch_is_a_cartesian_product_and_matches_solve():
 
 
 def test_sweep_by_wind_speed_keeps_rotor_speed():
-    df = bem_sheet.sweep(SWIFT, wind_speed=[6.0, 8.0, 12.0])
+    df = bem_sheet.sweep(SWIFT, wind_speed_m_s=[6.0, 8.0, 12.0])
     assert np.allclose(df.omega_rad_s, 2.2)
     assert np.allclose(df.tsr, 2.2 * 38.5 / df.wind_speed_m_s)
     assert set(["tsr", "wind_speed_m_s", "omega_rad_s", "pitch_deg", "cp", "ct", "cq", "power_W",

@@ -27,10 +27,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         kwargs["tsr"] = tsr_range(args.tsr)
         n, flags = kwargs["tsr"].size, "--tsr"
     else:
-        kwargs["wind_speed"] = parse_range(args.wind_speed, "--wind-speed", low=0.0,
-                                           high=MAX_WIND_SPEED_M_S, low_open=True,
-                                           what="wind speeds", unit="m/s")
-        n, flags = kwargs["wind_speed"].size, "--wind-speed"
+        kwargs["wind_speed_m_s"] = parse_range(args.wind_speed, "--wind-speed", low=0.0,
+                                               high=MAX_WIND_SPEED_M_S, low_open=True,
+                                               what="wind speeds", unit="m/s")
+        n, flags = kwargs["wind_speed_m_s"].size, "--wind-speed"
     if args.pitch is not None:
         kwargs["pitch_deg"] = pitch_range(args.pitch)
         n *= kwargs["pitch_deg"].size

@@ -38,6 +38,7 @@ from .problem import element_loads_per_span as element_loads_per_span
 from .problem import element_velocities as element_velocities
 from .problem import integration_weights as integration_weights
 from .problem import rotor_totals as rotor_totals
+from .renamed import renamed_keywords
 from .skew import correct_solution
 from .solvers import ElementSolution, solve_bracket, solve_fixed_point
 
@@ -409,7 +410,9 @@ def _as_array(name: str, v: Any) -> np.ndarray:
     return arr
 
 
-def point_loads(case: Case, wind_speed: np.ndarray, omega: np.ndarray, pitch_deg: np.ndarray, *,
+@renamed_keywords(wind_speed="wind_speed_m_s", omega="omega_rad_s")
+def point_loads(case: Case, wind_speed_m_s: np.ndarray, omega_rad_s: np.ndarray,
+                pitch_deg: np.ndarray, *,
                 progress: Callable[[int, int], None] | None = None,
                 chunk: int | None = None,
                 phi_brackets: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
@@ -426,7 +429,7 @@ def point_loads(case: Case, wind_speed: np.ndarray, omega: np.ndarray, pitch_deg
     points when reporting progress.
     The core of :func:`sweep` and of the power curve.
     """
-    n_op = wind_speed.size
+    n_op = wind_speed_m_s.size
     n_el = case.blade.sections * case.sectors  # elements per operating point
     weights = np.tile(integration_weights(case), case.sectors)
     thrust = np.empty(n_op)
@@ -440,7 +443,7 @@ def point_loads(case: Case, wind_speed: np.ndarray, omega: np.ndarray, pitch_deg
             chunk = max(1, math.ceil(n_op / pieces))
     for start in range(0, n_op, chunk):
         sl = slice(start, min(start + chunk, n_op))
-        problem = build_problem(case, wind_speed[sl], omega[sl], pitch_deg[sl])
+        problem = build_problem(case, wind_speed_m_s[sl], omega_rad_s[sl], pitch_deg[sl])
         el = slice(sl.start * n_el, sl.stop * n_el)
         sol = run_solver(case, problem, full_state=False,
                          phi_brackets=[(b_lo[el], b_hi[el]) for b_lo, b_hi in phi_brackets or ()],
@@ -482,8 +485,9 @@ def residual_and_torque(case: Case, problem: ElementProblem, phi: np.ndarray
     return res, q_span * np.tile(weights, phi.size // n_el)
 
 
+@renamed_keywords(wind_speed="wind_speed_m_s")
 def sweep(case: Case, *, tsr: Sequence[float] | np.ndarray | None = None,
-          wind_speed: Sequence[float] | np.ndarray | None = None,
+          wind_speed_m_s: Sequence[float] | np.ndarray | None = None,
           pitch_deg: float | Sequence[float] | np.ndarray | None = None,
           progress: Callable[[int, int], None] | None = None, chunk: int | None = None,
           derivatives: bool = False, **overrides: Any) -> pd.DataFrame:
@@ -503,8 +507,8 @@ def sweep(case: Case, *, tsr: Sequence[float] | np.ndarray | None = None,
     require_case(case, "sweep")
     if overrides:
         case = case.with_overrides(**overrides)
-    if (tsr is None) == (wind_speed is None):
-        raise InputError("give exactly one of tsr or wind_speed", key="sweep")
+    if (tsr is None) == (wind_speed_m_s is None):
+        raise InputError("give exactly one of tsr or wind_speed_m_s", key="sweep")
     R = case.rotor.tip_radius_m
     op = case.operating
     pitches = _as_array("pitch_deg", op.pitch_deg if pitch_deg is None else pitch_deg)
@@ -517,13 +521,14 @@ def sweep(case: Case, *, tsr: Sequence[float] | np.ndarray | None = None,
         V = np.full(lam.size, op.wind_speed_m_s)
         omega = lam * V / R
     else:
-        V = _as_array("wind_speed", wind_speed)
+        V = _as_array("wind_speed_m_s", wind_speed_m_s)
         if np.any(V <= 0) or np.any(V > MAX_WIND_SPEED_M_S):
             raise InputError(f"wind speeds must be in (0, {MAX_WIND_SPEED_M_S:g}] m/s",
-                             key="wind_speed", value=float(V[(V <= 0) | (V > MAX_WIND_SPEED_M_S)][0]))
+                             key="wind_speed_m_s",
+                             value=float(V[(V <= 0) | (V > MAX_WIND_SPEED_M_S)][0]))
         omega = np.full(V.size, op.omega_rad_s)
         lam = omega * R / V
-        check_tip_speed_ratio(lam, "sweep", "wind_speed (at the case's rotor speed)")
+        check_tip_speed_ratio(lam, "sweep", "wind_speed_m_s (at the case's rotor speed)")
     if lam.size * pitches.size > MAX_SWEEP_POINTS:
         raise InputError(f"{lam.size} tip speed ratios or wind speeds x {pitches.size} pitch angles "
                          f"= {lam.size * pitches.size} points; at most {MAX_SWEEP_POINTS:,}",

@@ -35,22 +35,30 @@ import math
 
 import numpy as np
 
+from .renamed import renamed_keywords
+
 
 def sector_azimuths(sectors: int) -> np.ndarray:
     """Azimuth of each sector (rad): 0, 2 pi / n, ... (blade up at 0)."""
     return 2.0 * np.pi * np.arange(sectors) / sectors
 
 
+@renamed_keywords(wind_speed="wind_speed_m_s", omega="omega_rad_s", azimuth="azimuth_rad",
+                  hub_height="hub_height_m")
 def wind_components(x_az: np.ndarray, y_az: np.ndarray, z_az: np.ndarray, cone: np.ndarray,
-                    wind_speed: np.ndarray, omega: np.ndarray, azimuth: np.ndarray, *,
-                    tilt_rad: float = 0.0, yaw_rad: float = 0.0, hub_height: float | None = None,
+                    wind_speed_m_s: np.ndarray, omega_rad_s: np.ndarray,
+                    azimuth_rad: np.ndarray, *, tilt_rad: float = 0.0, yaw_rad: float = 0.0,
+                    hub_height_m: float | None = None,
                     shear_exponent: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Velocities normal (V_x) and tangential (V_y) to each element in m/s, eqs G5-G8.
 
-    Station arrays (x_az, y_az, z_az, cone) broadcast against the operating-point arrays
-    (``wind_speed`` at hub height in m/s, ``omega`` in rad/s) and ``azimuth`` (rad); the
-    caller shapes them, e.g. (points, sectors, stations).
+    Station arrays (x_az, y_az, z_az in m, cone in rad) broadcast against the
+    operating-point arrays (``wind_speed_m_s`` at hub height in m/s, ``omega_rad_s`` in
+    rad/s) and ``azimuth_rad`` (rad); the caller shapes them, e.g. (points, sectors,
+    stations). ``hub_height_m`` (m) is needed with a shear exponent.
     """
+    wind_speed, omega, azimuth, hub_height = wind_speed_m_s, omega_rad_s, azimuth_rad, \
+        hub_height_m
     sa, ca = np.sin(azimuth), np.cos(azimuth)
     st, ct = math.sin(tilt_rad), math.cos(tilt_rad)
     sy, cy = math.sin(yaw_rad), math.cos(yaw_rad)

@@ -33,6 +33,7 @@ from .gradient_geometry import cached_geometry
 from .gradient_polar import aspect_ratio_terms
 from .gradients import BLOCK_ELEMENTS, kink_notes, operating_arrays
 from .problem import build_problem
+from .renamed import renamed_keywords
 from .skew import inflow_skew
 
 
@@ -54,13 +55,14 @@ class PitchSecondDerivatives:
     notes: list[str] = field(default_factory=list)
 
 
-def pitch_second_derivatives(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
+@renamed_keywords(wind_speed="wind_speed_m_s", omega="omega_rad_s")
+def pitch_second_derivatives(case: Case, wind_speed_m_s: np.ndarray, omega_rad_s: np.ndarray,
                              pitch_deg: np.ndarray) -> PitchSecondDerivatives:
     """d P/d pitch, d2P/d pitch2 and d2P/d pitch d(chord_j, twist_j) at n operating points
     (wind speed m/s, omega rad/s, pitch deg: equal-length 1-D arrays), eq. 10.25, with the
     rotor speed and wind speed held; the elements solved as
     :func:`bem_sheet.hawt.gradients.point_gradients` solves them."""
-    wind_speed, omega, pitch_deg = operating_arrays(wind_speed, omega, pitch_deg,
+    wind_speed, omega, pitch_deg = operating_arrays(wind_speed_m_s, omega_rad_s, pitch_deg,
                                                     "pitch_second_derivatives")
     m = case.model
     n_op, n_st, n_sec = wind_speed.size, case.blade.sections, case.sectors

@@ -18,18 +18,21 @@ from ..numerics.quadrature import element_widths, trapezoid_weights
 from .element import section_loads_per_span
 from .geometry import sector_azimuths, wind_components
 from .kernel import ElementProblem, Switches
+from .renamed import renamed_keywords
 from .skew import inflow_skew
 
 #: Elements solved per chunk (point_loads): about 20,000 keeps each array near 160 kB.
 CHUNK_ELEMENTS = 20_000
 
 
-def build_problem(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
+@renamed_keywords(wind_speed="wind_speed_m_s", omega="omega_rad_s")
+def build_problem(case: Case, wind_speed_m_s: np.ndarray, omega_rad_s: np.ndarray,
                   pitch_deg: np.ndarray) -> ElementProblem:
     """The elements of ``case`` at each operating point (and azimuth sector), flattened
-    point-major, then sector, then element: one array entry per (point, sector, element)."""
-    wind_speed = np.atleast_1d(np.asarray(wind_speed, dtype=float))
-    omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    point-major, then sector, then element: one array entry per (point, sector, element).
+    ``wind_speed_m_s`` (m/s), ``omega_rad_s`` (rad/s) and ``pitch_deg`` (deg): one per point."""
+    wind_speed = np.atleast_1d(np.asarray(wind_speed_m_s, dtype=float))
+    omega = np.atleast_1d(np.asarray(omega_rad_s, dtype=float))
     pitch_deg = np.atleast_1d(np.asarray(pitch_deg, dtype=float))
     n_op = wind_speed.size
     b = case.blade
@@ -59,9 +62,13 @@ def build_problem(case: Case, wind_speed: np.ndarray, omega: np.ndarray,
         airfoils=case.solver_airfoils, switches=switches, vx=vx, vy=vy)
 
 
-def element_velocities(case: Case, wind_speed: np.ndarray,
-                       omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """V_x and V_y (m/s) of every (point, sector, element), eqs G5-G8, flattened."""
+@renamed_keywords(wind_speed="wind_speed_m_s", omega="omega_rad_s")
+def element_velocities(case: Case, wind_speed_m_s: np.ndarray,
+                       omega_rad_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """V_x and V_y (m/s) of every (point, sector, element), eqs G5-G8, flattened, at the
+    points' wind speeds ``wind_speed_m_s`` (m/s, at hub height) and rotor speeds
+    ``omega_rad_s`` (rad/s)."""
+    wind_speed, omega = wind_speed_m_s, omega_rad_s
     g = case.station_geometry()
     rot, op = case.rotor, case.operating
     az = sector_azimuths(case.sectors)[None, :, None]
@@ -69,7 +76,7 @@ def element_velocities(case: Case, wind_speed: np.ndarray,
         g["x_az"][None, None, :], g["y_az"][None, None, :], g["z_az"][None, None, :],
         g["cone"][None, None, :], wind_speed[:, None, None], omega[:, None, None], az,
         tilt_rad=math.radians(rot.tilt_deg), yaw_rad=math.radians(op.yaw_deg),
-        hub_height=rot.hub_height_m, shear_exponent=op.shear_exponent)
+        hub_height_m=rot.hub_height_m, shear_exponent=op.shear_exponent)
     shape = (wind_speed.size, az.size, case.blade.sections)
     vx = np.broadcast_to(vx, shape).ravel()
     vy = np.broadcast_to(vy, shape).ravel()
@@ -113,14 +120,18 @@ def integration_weights(case: Case) -> np.ndarray:
     return w / case.sectors if case.sectors > 1 else w
 
 
-def rotor_totals(case: Case, V: Any, omega: Any, thrust: Any, torque: Any,
-                 converged: Any = True) -> dict[str, Any]:
+@renamed_keywords(V="wind_speed_m_s", omega="omega_rad_s", thrust="thrust_N",
+                  torque="torque_Nm")
+def rotor_totals(case: Case, wind_speed_m_s: Any, omega_rad_s: Any, thrust_N: Any,
+                 torque_Nm: Any, converged: Any = True) -> dict[str, Any]:
     """T, Q, P = omega Q (5.14), CP (2.1), CT (2.2), CQ = CP/lambda, normalised with the
-    swept radius R cos(precone) (eq. G10; R when there is no precone).
+    swept radius R cos(precone) (eq. G10; R when there is no precone), from each point's
+    wind speed (m/s), rotor speed (rad/s), thrust (N) and torque (N m).
 
     ``converged`` (bool, or one per point): the points whose every element converged. There,
     with a high-induction correction, a CP above Betz's limit is a bug (an internal error); a
     point with unconverged elements is flagged instead, its CP only the best estimate."""
+    V, omega, thrust, torque = wind_speed_m_s, omega_rad_s, thrust_N, torque_Nm
     R = case.rotor.swept_radius_m
     rho = case.operating.air_density_kg_m3
     area = math.pi * R**2

@@ -36,6 +36,7 @@ import numpy as np
 
 from ..model.case import STALL_DELAY
 from ..numerics.dual import Dual
+from .renamed import renamed_keywords
 
 #: The switch values of ``[model] stall_delay`` (defined with the case's other model names).
 MODELS = STALL_DELAY
@@ -142,12 +143,17 @@ def window(alpha_deg: np.ndarray, alpha0_deg: np.ndarray, alpha_max_deg: np.ndar
     return np.where((a >= alpha0_deg) & (a <= 90.0), w, 0.0)
 
 
-def element_constants(model: str, airfoils, airfoil_index: np.ndarray, chord: np.ndarray,
-                      r: np.ndarray, tip_radius: float, wind_speed: np.ndarray,
-                      omega: np.ndarray, theta_deg: np.ndarray) -> dict[str, np.ndarray]:
+@renamed_keywords(chord="chord_m", r="r_m", tip_radius="tip_radius_m",
+                  wind_speed="wind_speed_m_s", omega="omega_rad_s")
+def element_constants(model: str, airfoils, airfoil_index: np.ndarray, chord_m: np.ndarray,
+                      r_m: np.ndarray, tip_radius_m: float, wind_speed_m_s: np.ndarray,
+                      omega_rad_s: np.ndarray, theta_deg: np.ndarray) -> dict[str, np.ndarray]:
     """The per-element constants :func:`apply` needs (``sd_`` arrays of the elements'
     length), for kernel.ElementProblem: f_L, g_D, m, alpha_0, C_D,0 and alpha_max of each
-    element."""
+    element, from its chord (m), radius (m), the tip radius (m), its point's wind speed
+    (m/s) and rotor speed (rad/s), and its twist plus pitch (deg)."""
+    chord, r, tip_radius = chord_m, r_m, tip_radius_m
+    wind_speed, omega = wind_speed_m_s, omega_rad_s
     lin = np.array([linear_lift(af) for af in airfoils.airfoils]).reshape(-1, 4)
     idx = np.asarray(airfoil_index, dtype=np.intp)
     omega_r = np.asarray(omega, float) * tip_radius

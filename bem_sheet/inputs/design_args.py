@@ -10,6 +10,7 @@ import math
 from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError
+from ..hawt.renamed import renamed_keywords
 from ..model.case import DESIGN_METHODS, MAX_TIP_SPEED_RATIO
 from .validate import MAX_TIP_RADIUS_M, Origin, validate_rotor
 
@@ -17,11 +18,17 @@ if TYPE_CHECKING:
     from ..hawt.design import RotorDesign
 
 
-def check_design_args(blades: Any, R: Any, lam: Any, sections: Any, hub: Any, method: Any,
-                      cl: Any, alpha: Any, max_chord: Any, pitch: Any) -> None:
+@renamed_keywords(R="tip_radius_m", lam="design_tsr", hub="hub_radius_m", cl="cl_design",
+                  alpha="alpha_design_deg", max_chord="max_chord_m", pitch="pitch_deg")
+def check_design_args(blades: Any, tip_radius_m: Any, design_tsr: Any, sections: Any,
+                      hub_radius_m: Any, method: Any, cl_design: Any, alpha_design_deg: Any,
+                      max_chord_m: Any, pitch_deg: Any) -> None:
     """Refuse a design input out of range (one InputError, keyed by its command-line
-    option): blades, tip radius R (m), design TSR lambda, sections, hub radius (m), method,
-    design C_L and alpha (deg, both or neither), max chord (m), pitch (deg)."""
+    option): blades, tip radius (m), design tip speed ratio, sections, hub radius (m),
+    method, design C_L and angle of attack (deg, both or neither), max chord (m), pitch
+    (deg); the names of :func:`bem_sheet.api.design_rotor`."""
+    R, lam, hub, cl = tip_radius_m, design_tsr, hub_radius_m, cl_design
+    alpha, max_chord, pitch = alpha_design_deg, max_chord_m, pitch_deg
     def num(v: Any) -> bool:
         return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
