@@ -33,7 +33,13 @@ from scipy.integrate import quad
 from ..errors import InputError
 from ..model.airfoil import NOMINAL_NAME, NominalAirfoil, Polar
 from ..model.case import DESIGN_METHODS, Blade, Case, DesignSpec, Model, Operating, Rotor
-from .element import tip_loss
+from .element import (
+    load_parameter,
+    local_solidity,
+    normal_force_coefficient,
+    swift_induction,
+    tip_loss,
+)
 from .renamed import renamed_keywords
 
 METHODS = DESIGN_METHODS
@@ -188,17 +194,22 @@ def design_rotor(*, blades: int, tip_radius_m: float, design_tsr: float,
     elif method == "schmitz":
         phi = (2.0 / 3.0) * np.arctan(1.0 / x)
         chord = 8 * np.pi * r * (1 - np.cos(phi)) / (B * cl)
-        sigma = B * chord / (2 * np.pi * r)
-        a = 1.0 / (1.0 + 4 * np.sin(phi) ** 2 / (sigma * cl * np.cos(phi)))
+        sin_phi, cos_phi = np.sin(phi), np.cos(phi)
+        # Swift's a (eq. 5.8) with the design's C_N = C_L cos phi (Schmitz's design has no drag)
+        cn = normal_force_coefficient(cl, 0.0, sin_phi, cos_phi)
+        a = swift_induction(local_solidity(B, chord, r), cn, sin_phi)
         ap = (1 - 3 * a) / (4 * a - 1)
     else:  # glauert-tiploss-drag
         a = glauert_optimum_a(x)
         ap = (1 - 3 * a) / (4 * a - 1)
         phi = np.arctan2(1 - a, (1 + ap) * x)
         F = tip_loss(B, r, R, phi)
-        cn = cl * np.cos(phi) + cd_design * np.sin(phi)
-        sigma = 4 * F * np.sin(phi) ** 2 * a / ((1 - a) * cn)
-        chord = 2 * np.pi * r * sigma / B
+        sin_phi = np.sin(phi)
+        cn = normal_force_coefficient(cl, cd_design, sin_phi, np.cos(phi))
+        # the solidity whose load parameter k (section 3) gives this a: a = k/(1+k) turned
+        # around, k = a/(1-a), over k per unit solidity
+        sigma = (a / (1 - a)) / load_parameter(1.0, cn, F, sin_phi)
+        chord = sigma / local_solidity(B, 1.0, r)
     if not np.all(np.isfinite(chord) & (chord > 0)):
         raise InputError(f"gives chords that are not finite and positive at design C_L "
                          f"{cl:g}, C_D {cd_design:g} (method {method}); allowed: an airfoil "
