@@ -281,16 +281,22 @@ def table1_frame(case: Case) -> pd.DataFrame:
 def solve(case: Case, derivatives: bool = False, **overrides: Any) -> BemResult:
     """Solve one operating point of a case and return Swift's three tables.
 
+    Each element's a, a' are found by the case's solver (Ning's residual, docs/theory.md
+    section 3, by default; Swift's fixed-point iteration a -> a_new, eqs 5.8-5.9, with
+    ``solver="fixed-point"``), with the refinements the case's model switches on (eqs 7.1,
+    7.2, the high-induction branch of section 3, section 9).
+
     Parameters
     ----------
-    case:
+    case : Case
         A :class:`~bem_sheet.model.case.Case` (:func:`bem_sheet.solve` also takes a case
         file or a bundled case's name).
-    **overrides:
-        Operating-point or model values to replace, e.g. ``wind_speed_m_s=8``,
-        ``rotor_speed_rpm=12``, ``pitch_deg=2``, ``tip_loss=True``, ``solver="fixed-point"``.
-    derivatives:
+    derivatives : bool, default False
         Also the exact gradients (docs/theory.md section 10) in ``result.gradients``.
+    **overrides
+        Operating-point or model values to replace, with their units in their names, e.g.
+        ``wind_speed_m_s=8`` (m/s), ``rotor_speed_rpm=12`` (rpm), ``pitch_deg=2`` (deg),
+        ``tip_loss=True``, ``solver="fixed-point"``.
 
     Returns
     -------
@@ -303,6 +309,13 @@ def solve(case: Case, derivatives: bool = False, **overrides: Any) -> BemResult:
         torque_per_span_Nm_m, thrust_N (5.10), torque_Nm (5.11), iterations, residual,
         converged, alpha_in_table. ``table3``: thrust_N (5.12), torque_Nm (5.13),
         power_W (5.14), cp (5.15), ct (5.16), cq.
+
+    References
+    ----------
+    .. [1] A. Swift, "Rotor aerodynamic modeling using blade element momentum (BEM)
+       methods", Texas Tech University (2011), sections 2-5 and 7.
+    .. [2] S. A. Ning, "A simple solution method for the blade element momentum equations
+       with guaranteed convergence", Wind Energy 17 (2014) 1327-1345.
     """
     require_case(case, "solve")
     if overrides:
@@ -491,18 +504,59 @@ def sweep(case: Case, *, tsr: Sequence[float] | np.ndarray | None = None,
           pitch_deg: float | Sequence[float] | np.ndarray | None = None,
           progress: Callable[[int, int], None] | None = None, chunk: int | None = None,
           derivatives: bool = False, **overrides: Any) -> pd.DataFrame:
-    """Solve many operating points at once; one row per point.
+    """Solve many operating points of a case at once; one row per point.
 
-    Give ``tsr`` (tip speed ratios at the case's wind speed: omega = lambda V / R) or
-    ``wind_speed`` (m/s, at the case's rotor speed). ``pitch_deg`` may be a number or a
-    list; with a list every pitch is combined with every tsr / wind speed.
+    Every element of every point is solved by the case's solver (Ning's residual,
+    docs/theory.md section 3, or Swift's fixed-point iteration, eqs 5.3-5.9), its loads
+    summed to the rotor's thrust and torque (eqs 5.10-5.13) and normalised (eqs 2.1, 2.2,
+    5.14-5.16; on a coned rotor with the swept radius, eq. G10).
 
-    Columns: tsr, wind_speed_m_s, omega_rad_s, pitch_deg, cp, ct, cq, power_W,
-    thrust_N, torque_Nm, converged (all elements of the point converged),
-    unconverged_elements. ``df.attrs["warnings"]`` lists unconverged points.
-    With ``derivatives=True`` ``df.attrs["gradients"][output][variable]`` holds the exact
-    gradients along the points ((points, stations) for station variables; docs/theory.md
-    section 10) and ``df.attrs["gradient_notes"]`` their notes.
+    Parameters
+    ----------
+    case : Case
+        A :class:`~bem_sheet.model.case.Case` (:func:`bem_sheet.sweep` also takes a case file
+        or a bundled case's name).
+    tsr : array_like of float, optional
+        Tip speed ratios lambda = omega R / V (-, eq. 2.7) at the case's wind speed (m/s).
+    wind_speed_m_s : array_like of float, optional
+        Wind speeds (m/s, in (0, MAX_WIND_SPEED_M_S]) at the case's rotor speed. Give exactly
+        one of ``tsr`` and ``wind_speed_m_s``. (Its old name ``wind_speed`` still works, with
+        a DeprecationWarning.)
+    pitch_deg : float or array_like of float, optional
+        Blade pitch (deg, in [-90, 90]); default the case's. With several, every pitch is
+        combined with every tsr / wind speed (pitch-major).
+    progress : callable, optional
+        ``progress(done, total)`` after each chunk of points.
+    chunk : int, optional
+        Points solved per vectorized chunk (default: chunks of about
+        :data:`CHUNK_ELEMENTS` elements, or 512 points when reporting progress).
+    derivatives : bool, default False
+        Also the exact gradients along the points (docs/theory.md section 10).
+    **overrides
+        Operating-point or model values to replace, as :func:`solve` takes them.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns: tsr (-), wind_speed_m_s, omega_rad_s, pitch_deg, cp (2.1), ct (2.2),
+        cq (= cp / tsr), power_W (5.14), thrust_N (5.12), torque_Nm (5.13), converged (every
+        element of the point converged), unconverged_elements. ``df.attrs["warnings"]``
+        lists unconverged points. With ``derivatives=True``
+        ``df.attrs["gradients"][output][variable]`` holds the gradients ((points, stations)
+        for station variables) and ``df.attrs["gradient_notes"]`` their notes.
+
+    Raises
+    ------
+    InputError
+        Neither or both of ``tsr`` and ``wind_speed_m_s``; a value out of range; too many
+        points.
+
+    References
+    ----------
+    .. [1] A. Swift, "Rotor aerodynamic modeling using blade element momentum (BEM)
+       methods", Texas Tech University (2011), sections 2-5 and 7.
+    .. [2] S. A. Ning, "A simple solution method for the blade element momentum equations
+       with guaranteed convergence", Wind Energy 17 (2014) 1327-1345.
     """
     require_case(case, "sweep")
     if overrides:
@@ -626,11 +680,38 @@ class FixedPointRun:
 def fixed_point(case: Case, *, steps: int | None = None, relaxation: float | None = None,
                 initial_a: float | None = None, tolerance: float | None = None,
                 every_step: bool = False) -> FixedPointRun:
-    """Run Swift's iteration a <- a + w (a_new - a) (likewise a') at the case's operating
-    point, from ``initial_a`` (default the case's, 0.333), keeping every step.
+    """Run Swift's fixed-point iteration at the case's operating point, keeping every step.
 
-    ``every_step=True`` makes every element take all ``steps`` (as the workbook's unrolled
-    sheet lays them out) instead of stopping at ``tolerance``.
+    Each step computes a_new from a (eqs 5.3-5.8; a'_new by eq. 7.1 where the model has
+    tangential induction) and relaxes, a <- a + w (a_new - a) (likewise a'), until the
+    error a - a_new (eq. 5.9) is below ``tolerance`` (docs/theory.md section 1).
+
+    Parameters
+    ----------
+    case : Case
+        A :class:`~bem_sheet.model.case.Case`.
+    steps : int, optional
+        The most steps (default the case's ``max_iterations``).
+    relaxation : float, optional
+        The relaxation factor w (-), default the case's.
+    initial_a : float, optional
+        The starting axial induction a (-), default the case's (0.333 in Swift's examples).
+    tolerance : float, optional
+        |a - a_new| (-) at which an element stops, default the case's.
+    every_step : bool, default False
+        Every element takes all ``steps`` (as the workbook's unrolled sheet lays them out)
+        instead of stopping at ``tolerance``.
+
+    Returns
+    -------
+    FixedPointRun
+        ``history[j]`` the (a, a') before step j, per element; ``converged`` and
+        ``iterations`` per element; ``state(j)`` Table 2 at step j.
+
+    References
+    ----------
+    .. [1] A. Swift, "Rotor aerodynamic modeling using blade element momentum (BEM)
+       methods", Texas Tech University (2011), sections 5 and 7.
     """
     require_case(case, "fixed_point")
     m = case.model

@@ -107,10 +107,31 @@ def glauert_optimum_a(local_tsr: np.ndarray) -> np.ndarray:
 
 
 def ideal_cp(tsr: float | np.ndarray) -> np.ndarray:
-    """Glauert's ideal power coefficient with wake rotation (Manwell eq. 3.91):
-    Cp = (8 / lambda^2) integral_0^lambda a' (1 - a) lambda_r^3 d lambda_r, with a(lambda_r)
-    from :func:`glauert_optimum_a` and a' = (1 - 3a)/(4a - 1). Evaluated by quadrature;
-    tends to the Betz limit 16/27 as lambda grows."""
+    """Glauert's ideal power coefficient with wake rotation (docs/theory.md section 5).
+
+    Cp_max = (8 / lambda^2) integral_0^lambda a' (1 - a) lambda_r^3 d lambda_r (Manwell
+    eq. 3.91), with a(lambda_r) from :func:`glauert_optimum_a` (Hansen eq. 6.33) and
+    a' = (1 - 3a)/(4a - 1) (Manwell eq. 3.108).
+
+    Parameters
+    ----------
+    tsr : float or array_like of float
+        Tip speed ratio lambda = omega R / V (-, eq. 2.7).
+
+    Returns
+    -------
+    numpy.ndarray
+        Cp_max (-) at each tip speed ratio, shaped as ``tsr`` (at least 1-D): by quadrature,
+        0.41550, 0.54540, 0.57948, 0.58523 at lambda = 1, 3, 7, 10; it tends to the Betz
+        limit 16/27 (eq. 3.8) as lambda grows.
+
+    References
+    ----------
+    .. [1] J. F. Manwell, J. G. McGowan and A. L. Rogers, "Wind Energy Explained", 2nd ed.,
+       Wiley (2009), sec. 3.7.
+    .. [2] M. O. L. Hansen, "Aerodynamics of Wind Turbines", 2nd ed., Earthscan (2008),
+       ch. 6.
+    """
     lam = np.atleast_1d(np.asarray(tsr, dtype=float))
     out = np.empty(lam.shape)
     for i, L in enumerate(lam.ravel()):
