@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import html
 import math
-import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -41,6 +40,9 @@ from .problem import rotor_totals as rotor_totals
 from .renamed import renamed_keywords
 from .skew import correct_solution
 from .solvers import ElementSolution, solve_bracket, solve_fixed_point
+from .table2 import DEPRECATED_IN_PLANE_COLUMN as DEPRECATED_IN_PLANE_COLUMN
+from .table2 import IN_PLANE_COLUMN, Table2Frame
+from .table2 import Table2Row as Table2Row
 
 #: Most operating points one sweep may ask for (tsr or wind speeds x pitch angles).
 MAX_SWEEP_POINTS = 1_000_000
@@ -91,81 +93,6 @@ def run_solver(case: Case, problem: ElementProblem, *, keep_history: bool = Fals
         sol = correct_solution(sol, problem, case.sectors, case.blade.sections,
                                case.operating.yaw_deg, case.rotor.tilt_deg)
     return sol
-
-
-#: Table 2's in-plane force coefficient C_T = C_L sin(phi) - C_D cos(phi) (Swift eq. 5.7),
-#: distinct from the rotor's thrust coefficient ``ct`` of Table 3 (eq. 5.16).
-IN_PLANE_COLUMN = "c_inplane"
-#: Its old name, kept working (with a DeprecationWarning) for one minor version.
-DEPRECATED_IN_PLANE_COLUMN = "ct"
-
-
-def _warn_in_plane_name() -> None:
-    warnings.warn(f"Table 2's column {DEPRECATED_IN_PLANE_COLUMN!r} (the in-plane coefficient, "
-                  f"eq. 5.7) is now {IN_PLANE_COLUMN!r}; {DEPRECATED_IN_PLANE_COLUMN!r} is "
-                  "Table 3's thrust coefficient (eq. 5.16). The old name goes in the next minor "
-                  "version", DeprecationWarning, stacklevel=3)  # the caller of t2["ct"]
-
-
-class Table2Row(pd.Series):
-    """A row of :class:`Table2Frame` (``iterrows``, ``iloc[i]``): ``row.ct`` and ``row["ct"]``
-    still read ``c_inplane``, with a DeprecationWarning (one minor version)."""
-
-    @property
-    def _constructor(self) -> type[pd.Series]:
-        return pd.Series
-
-    def _aliased(self) -> bool:
-        index = self.index
-        return DEPRECATED_IN_PLANE_COLUMN not in index and IN_PLANE_COLUMN in index
-
-    def __getitem__(self, key: Any) -> Any:
-        if isinstance(key, str) and key == DEPRECATED_IN_PLANE_COLUMN and self._aliased():
-            _warn_in_plane_name()
-            return super().__getitem__(IN_PLANE_COLUMN)
-        return super().__getitem__(key)
-
-    def __getattr__(self, name: str) -> Any:
-        if name == DEPRECATED_IN_PLANE_COLUMN and self._aliased():
-            _warn_in_plane_name()
-            return super().__getitem__(IN_PLANE_COLUMN)
-        return super().__getattr__(name)
-
-
-class Table2Frame(pd.DataFrame):
-    """Swift's Table 2 (one row per blade section): a DataFrame whose deprecated column name
-    ``ct`` still reads the in-plane coefficient ``c_inplane`` (eq. 5.7), with a
-    DeprecationWarning, for one minor version (``t2["ct"]``, ``t2.ct``, ``t2[[..., "ct"]]``
-    and the rows' ``row.ct``)."""
-
-    @property
-    def _constructor(self) -> type[Table2Frame]:
-        return Table2Frame
-
-    @property
-    def _constructor_sliced(self) -> type[pd.Series]:
-        return Table2Row
-
-    def _aliased(self) -> bool:
-        cols = self.columns
-        return DEPRECATED_IN_PLANE_COLUMN not in cols and IN_PLANE_COLUMN in cols
-
-    def __getitem__(self, key: Any) -> Any:
-        if isinstance(key, str) and key == DEPRECATED_IN_PLANE_COLUMN and self._aliased():
-            _warn_in_plane_name()
-            return super().__getitem__(IN_PLANE_COLUMN).rename(DEPRECATED_IN_PLANE_COLUMN)
-        if isinstance(key, list) and DEPRECATED_IN_PLANE_COLUMN in key and self._aliased():
-            _warn_in_plane_name()
-            new = [IN_PLANE_COLUMN if k == DEPRECATED_IN_PLANE_COLUMN else k for k in key]
-            return super().__getitem__(new).rename(
-                columns={IN_PLANE_COLUMN: DEPRECATED_IN_PLANE_COLUMN})
-        return super().__getitem__(key)
-
-    def __getattr__(self, name: str) -> Any:
-        if name == DEPRECATED_IN_PLANE_COLUMN and self._aliased():
-            _warn_in_plane_name()
-            return super().__getitem__(IN_PLANE_COLUMN).rename(DEPRECATED_IN_PLANE_COLUMN)
-        return super().__getattr__(name)
 
 
 @dataclass(frozen=True, eq=False)
@@ -498,6 +425,38 @@ def residual_and_torque(case: Case, problem: ElementProblem, phi: np.ndarray
     return res, q_span * np.tile(weights, phi.size // n_el)
 
 
+def _sweep_points(case: Case, tsr: Any, wind_speed_m_s: Any, pitch_deg: Any
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The tip speed ratios (-), wind speeds (m/s), rotor speeds (rad/s) and pitch angles
+    (deg) of :func:`sweep`'s points, checked (ranges, the point caps) before any work."""
+    R = case.rotor.tip_radius_m
+    op = case.operating
+    pitches = _as_array("pitch_deg", op.pitch_deg if pitch_deg is None else pitch_deg)
+    if np.any(np.abs(pitches) > 90.0):
+        raise InputError("pitch angles must be in [-90, 90] deg", key="pitch_deg",
+                         value=float(pitches[np.abs(pitches) > 90.0][0]))
+    if tsr is not None:
+        lam = _as_array("tsr", tsr)
+        check_tip_speed_ratio(lam, "sweep", "tsr")
+        V = np.full(lam.size, op.wind_speed_m_s)
+        omega = lam * V / R
+    else:
+        V = _as_array("wind_speed_m_s", wind_speed_m_s)
+        if np.any(V <= 0) or np.any(V > MAX_WIND_SPEED_M_S):
+            raise InputError(f"wind speeds must be in (0, {MAX_WIND_SPEED_M_S:g}] m/s",
+                             key="wind_speed_m_s",
+                             value=float(V[(V <= 0) | (V > MAX_WIND_SPEED_M_S)][0]))
+        omega = np.full(V.size, op.omega_rad_s)
+        lam = omega * R / V
+        check_tip_speed_ratio(lam, "sweep", "wind_speed_m_s (at the case's rotor speed)")
+    if lam.size * pitches.size > MAX_SWEEP_POINTS:
+        raise InputError(f"{lam.size} tip speed ratios or wind speeds x {pitches.size} pitch angles "
+                         f"= {lam.size * pitches.size} points; at most {MAX_SWEEP_POINTS:,}",
+                         key="sweep", show_value=False)
+    check_element_points(case, lam.size * pitches.size, "sweep")
+    return lam, V, omega, pitches
+
+
 @renamed_keywords(wind_speed="wind_speed_m_s")
 def sweep(case: Case, *, tsr: Sequence[float] | np.ndarray | None = None,
           wind_speed_m_s: Sequence[float] | np.ndarray | None = None,
@@ -563,31 +522,8 @@ def sweep(case: Case, *, tsr: Sequence[float] | np.ndarray | None = None,
         case = case.with_overrides(**overrides)
     if (tsr is None) == (wind_speed_m_s is None):
         raise InputError("give exactly one of tsr or wind_speed_m_s", key="sweep")
+    lam, V, omega, pitches = _sweep_points(case, tsr, wind_speed_m_s, pitch_deg)
     R = case.rotor.tip_radius_m
-    op = case.operating
-    pitches = _as_array("pitch_deg", op.pitch_deg if pitch_deg is None else pitch_deg)
-    if np.any(np.abs(pitches) > 90.0):
-        raise InputError("pitch angles must be in [-90, 90] deg", key="pitch_deg",
-                         value=float(pitches[np.abs(pitches) > 90.0][0]))
-    if tsr is not None:
-        lam = _as_array("tsr", tsr)
-        check_tip_speed_ratio(lam, "sweep", "tsr")
-        V = np.full(lam.size, op.wind_speed_m_s)
-        omega = lam * V / R
-    else:
-        V = _as_array("wind_speed_m_s", wind_speed_m_s)
-        if np.any(V <= 0) or np.any(V > MAX_WIND_SPEED_M_S):
-            raise InputError(f"wind speeds must be in (0, {MAX_WIND_SPEED_M_S:g}] m/s",
-                             key="wind_speed_m_s",
-                             value=float(V[(V <= 0) | (V > MAX_WIND_SPEED_M_S)][0]))
-        omega = np.full(V.size, op.omega_rad_s)
-        lam = omega * R / V
-        check_tip_speed_ratio(lam, "sweep", "wind_speed_m_s (at the case's rotor speed)")
-    if lam.size * pitches.size > MAX_SWEEP_POINTS:
-        raise InputError(f"{lam.size} tip speed ratios or wind speeds x {pitches.size} pitch angles "
-                         f"= {lam.size * pitches.size} points; at most {MAX_SWEEP_POINTS:,}",
-                         key="sweep", show_value=False)
-    check_element_points(case, lam.size * pitches.size, "sweep")
     V_all = np.tile(V, pitches.size)
     omega_all = np.tile(omega, pitches.size)
     pitch_all = np.repeat(pitches, V.size)
