@@ -207,6 +207,62 @@ def test_residual_inverse_on_every_branch_arrays_and_duals(name):
     assert el.residual_inverse.branch_formula is el.branch_formula
 
 
+@pytest.mark.parametrize("name", list(el.HIGH_INDUCTION))
+def test_residual_inverse_slopes_are_its_differences_and_the_jacobians(name):
+    """dI/dk and dI/dF (the Jacobian sheet's inv_k, inv_F) against central differences of
+    :func:`residual_inverse` on every branch, on arrays and on duals; their formulas and
+    q''s (eq. 10.20) the texts sheets/jacobian.py wrote before it took them from here."""
+    rng = np.random.default_rng(11)
+    branch_k = el.HIGH_INDUCTION[name].branch_k if name != "none" else 1.0
+    k = rng.uniform(-0.4, 3.0, 60)
+    k = k[np.abs(k - branch_k) > 1e-3]
+    F = rng.uniform(0.3, 1.0, k.size)
+    phi = rng.uniform(-0.3, 1.2, k.size)
+    phi[np.abs(phi) < 1e-3] = 0.5
+    _, on, _ = el.residual_inverse(k, F, phi, name)
+    brake = phi <= 0
+    on_branch = np.zeros(k.size, bool) if on is None else on & ~brake
+    momentum = ~brake & ~on_branch
+    a = el.axial_induction(k, F, phi, name)
+    a_k, a_F = el.induction_slope(k, F, a, phi, name)
+    inv_k = el.residual_inverse_k_slope(a_k, a, brake, momentum)
+    inv_F = el.residual_inverse_F_slope(a_F, a, brake, momentum)
+    h = 1e-7
+
+    def inv(k_, F_):
+        return el.residual_inverse(k_, F_, phi, name)[0]
+
+    fd_k = (inv(k + h, F) - inv(k - h, F)) / (2 * h)
+    fd_F = (inv(k, F + h) - inv(k, F - h)) / (2 * h)
+    np.testing.assert_allclose(inv_k, fd_k, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(inv_F, fd_F, rtol=1e-5, atol=1e-6)
+    ad = Dual.seed(a, 0, 1)
+    inv_k_d = el.residual_inverse_k_slope(a_k, ad, brake, momentum)
+    inv_F_d = el.residual_inverse_F_slope(a_F, ad, brake, momentum)
+    np.testing.assert_array_equal(inv_k_d.v, inv_k)
+    np.testing.assert_array_equal(inv_F_d.v, inv_F)
+    b, ak, aF, an = "AF5", "AG5", "AH5", "P5"
+    assert (el.residual_inverse_k_slope.formula(b, ak, an)
+            == f'IF({b}="brake",-1,IF({b}="momentum",1,{ak}/(1-{an})^2))')
+    assert (el.residual_inverse_F_slope.formula(b, aF, an)
+            == f'IF(OR({b}="brake",{b}="momentum"),0,{aF}/(1-{an})^2)')
+
+
+def test_torque_load_factor_is_eq_10_20_on_arrays_duals_and_the_sheets():
+    r, c, kp, co = np.array([5.0, 20.0]), np.array([1.2, 0.8]), np.array([0.01, 0.03]), \
+        np.array([0.9, 0.99])
+    q = el.torque_load_factor(3, 1.225, c, r, 1.2, co, kp)
+    np.testing.assert_allclose(q, 1.5 * 1.225 * c * r * (1.2 * r) ** 2 / (co * (1 - kp)) ** 2,
+                               rtol=1e-14)
+    qd = el.torque_load_factor(3, 1.225, c, r, 1.2, co, Dual.seed(kp, 0, 1))
+    np.testing.assert_array_equal(qd.v, q)
+    np.testing.assert_allclose(qd.d[0], 2 * q / (1 - kp), rtol=1e-12)
+    C = "COS(RADIANS(D5))"
+    assert (el.torque_load_factor.formula("N_blades", "Rho_air", "C5", "B5", "Omega", C, "L5")
+            == f"N_blades/2*Rho_air*C5*B5*(Omega*B5)^2/({C}^2*(1-L5)^2)")
+    assert el.torque_load_factor.equation == "section 10, eq. 10.20"
+
+
 def test_effective_k_on_duals_and_jets_is_the_balance_slope():
     """corrections.effective_k on forward-mode numbers: the arrays' value, the slope of
     Glauert's yawed balance (eqs 9.13-9.14) against central differences in k and tan^2

@@ -860,6 +860,64 @@ def residual_inverse(k: Any, F: Any, phi: Any, high_induction: str,
 residual_inverse.branch_formula = branch_formula  # type: ignore[attr-defined]
 
 
+def _residual_inverse_k_slope_formula(branch: str, a_k: str, a: str) -> str:
+    return f'IF({branch}="brake",-1,IF({branch}="momentum",1,{a_k}/(1-{a})^2))'
+
+
+@_equation(_residual_inverse_k_slope_formula, "section 10, eq. 10.18")
+def residual_inverse_k_slope(a_k: Any, a: Any, brake: Any, momentum: Any) -> Any:
+    """dI/dk (-) of :func:`residual_inverse`'s I on each element's branch (eq. 10.18).
+
+    -1 on the propeller brake (I = 1 - k), 1 on momentum theory's branch (I = 1 + k) and
+    da/dk / (1 - a)^2 on a high-induction branch (I = 1/(1 - a)).
+
+    Parameters
+    ----------
+    a_k, a : array_like or forward-mode numbers
+        da/dk (:func:`induction_slope`) and a of each element (-).
+    brake, momentum : array_like of bool
+        The elements on the propeller brake's branch and on momentum theory's
+        (:func:`branch_formula`'s "brake" and "momentum").
+
+    Returns
+    -------
+    array_like or forward-mode number
+        dI/dk of each element. ``formula(branch, a_k, a)`` is the sheet's text of the branch
+        cell ``branch`` and the cells of da/dk and a.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        on_branch = a_k / (1 - a) ** 2
+    return where(brake, -1.0, where(momentum, 1.0, on_branch))
+
+
+def _residual_inverse_F_slope_formula(branch: str, a_F: str, a: str) -> str:
+    return f'IF(OR({branch}="brake",{branch}="momentum"),0,{a_F}/(1-{a})^2)'
+
+
+@_equation(_residual_inverse_F_slope_formula, "section 10, eq. 10.18")
+def residual_inverse_F_slope(a_F: Any, a: Any, brake: Any, momentum: Any) -> Any:
+    """dI/dF (-) of :func:`residual_inverse`'s I on each element's branch (eq. 10.18).
+
+    0 on the propeller brake and on momentum theory's branch (I there does not depend on F),
+    da/dF / (1 - a)^2 on a high-induction branch (I = 1/(1 - a)).
+
+    Parameters
+    ----------
+    a_F, a : array_like or forward-mode numbers
+        da/dF (:func:`induction_slope`) and a of each element (-).
+    brake, momentum : array_like of bool
+        The elements on the propeller brake's branch and on momentum theory's.
+
+    Returns
+    -------
+    array_like or forward-mode number
+        dI/dF of each element. ``formula(branch, a_F, a)`` is the sheet's text.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        on_branch = a_F / (1 - a) ** 2
+    return where(np.logical_or(brake, momentum), 0.0, on_branch)
+
+
 # --------------------------------------------------------------------------- loads
 
 
@@ -894,6 +952,39 @@ def torque_per_span(v_rel: Any, ct: Any, chord: Any, blades: Any, rho: Any, arm:
     ``arm`` the torque arm (m: r, or z_az on a coned or curved blade, section 7). The
     formula (with the cell ``dr``) is the element's torque dQ (N m)."""
     return dynamic_load(v_rel, chord, blades, rho) * ct * arm
+
+
+def _torque_load_factor_formula(blades: str, rho: str, chord: str, r: str, omega: str,
+                                cos_phi: str, kp: str) -> str:
+    return f"{blades}/2*{rho}*{chord}*{r}*({omega}*{r})^2/({cos_phi}^2*(1-{kp})^2)"
+
+
+@_equation(_torque_load_factor_formula, "section 10, eq. 10.20")
+def torque_load_factor(blades: Any, rho: Any, chord: Any, r: Any, omega: Any, cos_phi: Any,
+                       kp: Any) -> Any:
+    """q' = (B/2) rho c r (Omega r)^2 / (cos phi (1 - k'))^2 (N), the factor of the torque per
+    span Q' = q' C_in-plane (eq. 10.20): eq. 5.11 without dr, with V_rel = Omega r /
+    (cos phi (1 - k')), which equals V (1 - a) / sin phi where Ning's residual is zero.
+
+    Parameters
+    ----------
+    blades : int
+        Number of blades B.
+    rho : float
+        Air density (kg/m^3).
+    chord, r : array_like or forward-mode numbers
+        Chord c (m) and radius r (m) of each element.
+    omega : float
+        Rotor speed Omega (rad/s).
+    cos_phi, kp : array_like or forward-mode numbers
+        cos phi and the in-plane load parameter k' (eq. 7.1.a) of each element.
+
+    Returns
+    -------
+    array_like or forward-mode number
+        q' of each element (N). ``formula`` takes the cells' references in the same order.
+    """
+    return blades / 2 * rho * chord * r * (omega * r) ** 2 / (cos_phi ** 2 * (1 - kp) ** 2)
 
 
 def section_loads_per_span(v_rel: np.ndarray, cn: np.ndarray, ct: np.ndarray, chord: np.ndarray,

@@ -260,8 +260,8 @@ class JacobianSheet:
         brake = branch == "brake"
         with np.errstate(divide="ignore", invalid="ignore"):
             v["inv"] = np.where(brake, 1 - k, np.where(mom, 1 + k, 1 / (1 - a_new)))
-            v["inv_k"] = np.where(brake, -1.0, np.where(mom, 1.0, a_k / (1 - a_new) ** 2))
-            v["inv_F"] = np.where(brake | mom, 0.0, a_F / (1 - a_new) ** 2)
+        v["inv_k"] = el.residual_inverse_k_slope(a_k, a_new, brake, mom)
+        v["inv_F"] = el.residual_inverse_F_slope(a_F, a_new, brake, mom)
         lam, inv, inv_k, inv_F = v["lam"], v["inv"], v["inv_k"], v["inv_F"]
         v["R"] = el.ning_residual(s, co, inv, kp, lam)
         fwd.residual_and_torque(inv, inv_k, inv_F, lam)
@@ -337,8 +337,8 @@ class JacobianSheet:
         b, a = X["branch"], X["a_new"]
         f["a_k"], f["a_F"] = el.induction_slope_formulas(b, k, F, a)
         f["inv"] = el.residual_inverse_formula(b, k, a)
-        f["inv_k"] = f'IF({b}="brake",-1,IF({b}="momentum",1,{X["a_k"]}/(1-{a})^2))'
-        f["inv_F"] = f'IF(OR({b}="brake",{b}="momentum"),0,{X["a_F"]}/(1-{a})^2)'
+        f["inv_k"] = el.residual_inverse_k_slope.formula(b, X["a_k"], a)
+        f["inv_F"] = el.residual_inverse_F_slope.formula(b, X["a_F"], a)
         lam, inv, inv_k = X["lam"], X["inv"], X["inv_k"]
         f["R"] = el.ning_residual.formula(S, C, inv, kp, lam)
         f["R_phi"] = (f"{C}*{inv}+{S}*({inv_k}*{X['k_phi']}+{X['inv_F']}*{X['F_phi']})"
@@ -349,8 +349,7 @@ class JacobianSheet:
         f["phi_c"] = f"-{X['R_c']}/{X['R_phi']}"
         f["phi_t"] = f"-{X['R_t']}/{X['R_phi']}"
         rr = X["r"]
-        f["qf"] = (f"{B}/2*{nm('Rho_air')}*{cc}*{rr}*({nm('Omega')}*{rr})^2"
-                   f"/({C}^2*(1-{kp})^2)")
+        f["qf"] = el.torque_load_factor.formula(B, nm("Rho_air"), cc, rr, nm("Omega"), C, kp)
         qf, ct = X["qf"], X["ct"]
         f["Q"] = f"{qf}*{ct}"
         f["Q_phi"] = (f"{qf}*({X['ct_a']}*{deg}+{X['cn']}+{ct}*(2*{S}/{C}"
@@ -569,8 +568,8 @@ class _ForwardElement:
         inv_d = inv + inv_k * (self.k - st.k) + inv_F * (self.F - st.F)
         self.out["R"] = el.ning_residual(self.s, self.co, inv_d, self.kp, lam)
         omega, r = op.omega_rad_s, self.r
-        qf = (self.case.rotor.blades / 2 * op.air_density_kg_m3 * self.chord * r
-              * (omega * r) ** 2 / (self.co ** 2 * (1 - self.kp) ** 2))
+        qf = el.torque_load_factor(self.case.rotor.blades, op.air_density_kg_m3, self.chord,
+                                   r, omega, self.co, self.kp)
         self.out["qf"], self.out["Q"] = qf, qf * self.ct
 
     def column(self, key: str) -> np.ndarray:
