@@ -213,6 +213,21 @@ def _loads_inputs(rng):
             "ct": _uniform(rng, -0.5, 1.0), "arm": _uniform(rng, 0.5, 60.0)}
 
 
+def _inverse_slope_inputs(rng):
+    """The branch cell (brake, momentum or a high-induction model), a below 1 and a slope."""
+    branch = rng.choice(["brake", "momentum", "buhl", "glauert", "spera"], POINTS)
+    branch[:3] = ["brake", "momentum", "buhl"]
+    return {"branch": branch, "brake": branch == "brake", "momentum": branch == "momentum",
+            "a": _uniform(rng, -0.3, 0.95), "slope": _uniform(rng, -3.0, 3.0)}
+
+
+def _torque_factor_inputs(rng):
+    phi = _uniform(rng, 0.05, 1.4)
+    return {"blades": _blades(rng), "rho": _uniform(rng, 0.9, 1.4),
+            "chord": _uniform(rng, 0.05, 3.0), "r": _uniform(rng, 0.5, 60.0),
+            "omega": _uniform(rng, 0.5, 5.0), "cos_phi": np.cos(phi), "kp": _uniform(rng, -0.5, 0.9)}
+
+
 E = element
 CASES: dict[str, Case] = {
     "local_solidity": Case(("blades", "chord", "r"), _solidity_inputs,
@@ -282,6 +297,16 @@ CASES: dict[str, Case] = {
                             lambda x: E.torque_per_span(x["v_rel"], x["ct"], x["chord"],
                                                         x["blades"], x["rho"], x["arm"])
                             * x["dr"]),
+    "residual_inverse_k_slope": Case(
+        ("branch", "slope", "a"), _inverse_slope_inputs,
+        lambda x: E.residual_inverse_k_slope(x["slope"], x["a"], x["brake"], x["momentum"])),
+    "residual_inverse_F_slope": Case(
+        ("branch", "slope", "a"), _inverse_slope_inputs,
+        lambda x: E.residual_inverse_F_slope(x["slope"], x["a"], x["brake"], x["momentum"])),
+    "torque_load_factor": Case(
+        ("blades", "rho", "chord", "r", "omega", "cos_phi", "kp"), _torque_factor_inputs,
+        lambda x: E.torque_load_factor(x["blades"], x["rho"], x["chord"], x["r"], x["omega"],
+                                       x["cos_phi"], x["kp"])),
 }
 
 #: EQUATIONS entries not evaluated here, with the reason (none today).
