@@ -100,9 +100,22 @@ def design_rotor(*, blades: int, tip_radius_m: float, design_tsr: float,
 
 
 def dmst(rotor: DmstRotor | str | Path, tsr: Any = None) -> DmstResult:
-    """:func:`bem_sheet.vawt.dmst.dmst` of ``rotor``, a :class:`~bem_sheet.vawt.dmst.DmstRotor`,
-    a VAWT case file or a bundled case's name (read by
-    :func:`~bem_sheet.inputs.vawt_case.load_dmst_case`)."""
+    """The double-multiple streamtube model of a VAWT (docs/theory.md section 8).
+
+    Parameters
+    ----------
+    rotor : DmstRotor or str or Path
+        The rotor, a VAWT case file or a bundled case's name (read by
+        :func:`~bem_sheet.inputs.vawt_case.load_dmst_case`).
+    tsr : array_like of float, optional
+        Equatorial tip speed ratios (-); default 1 to 10 by 0.25.
+
+    Returns
+    -------
+    DmstResult
+        ``curve`` (x, cp, ct, cq, converged, ...) and ``tubes`` (one row per disc), as
+        :func:`bem_sheet.vawt.dmst.dmst` gives them.
+    """
     if not isinstance(rotor, DmstRotor):
         rotor = load_dmst_case(rotor)
     return _vawt_dmst(rotor, tsr)

@@ -41,9 +41,25 @@ from .windio import is_windio_file, read_windio
 
 
 def load_case(path: str | Path) -> Case:
-    """Read and validate a HAWT case file (TOML); see ``templates/README.md``.
+    """Read and validate a HAWT case.
 
-    ``path`` may also name a bundled template (``swift_example1``, ``nrel5mw``).
+    Parameters
+    ----------
+    path : str or Path
+        A case file: TOML (the keys of ``templates/README.md``), an OpenFAST AeroDyn v15
+        deck or a windIO turbine YAML; or a bundled case's name (``swift_example1``,
+        ``nrel5mw``; ``bem-sheet cases`` lists them).
+
+    Returns
+    -------
+    Case
+        The validated case (docs/theory.md section 1 gives its quantities' symbols and units).
+
+    Raises
+    ------
+    InputError
+        A missing, unknown or out-of-range key, naming the file, the key, the value and
+        what is allowed.
     """
     path = resolve_case_path(path)
     if is_windio_file(path):

@@ -51,9 +51,28 @@ def resolve_airfoil_path(spec: str, base_dir: Path | None = None) -> Path:
 
 def load_airfoil(spec: str, *, base_dir: Path | None = None,
                  reynolds: float | None = None) -> Airfoil:
-    """Load an airfoil by name (``nominal``, a bundled table) or by file path.
+    """Load an airfoil by name or by file.
 
-    ``reynolds`` picks a block of a multi-Reynolds CACTUS file (nearest in log Re).
+    Parameters
+    ----------
+    spec : str
+        ``nominal`` (Swift's analytic airfoil, docs/theory.md section 2), a bundled table's
+        name (``airfoils/README.md``) or a polar file's path.
+    base_dir : Path, optional
+        The folder a relative path is read from (default: the working folder).
+    reynolds : float, optional
+        The Reynolds number (-) whose block of a multi-Reynolds CACTUS file is taken
+        (nearest in log Re).
+
+    Returns
+    -------
+    NominalAirfoil or Polar
+        C_L and C_D against the angle of attack (deg).
+
+    Raises
+    ------
+    InputError
+        An unknown name, an unreadable file or a table out of range.
     """
     if spec == NOMINAL_NAME:
         return NominalAirfoil()
@@ -61,7 +80,26 @@ def load_airfoil(spec: str, *, base_dir: Path | None = None,
 
 
 def load_polar(path: str | Path, *, reynolds: float | None = None) -> Polar:
-    """Load a tabulated polar, detecting the format (AeroDyn v13, CACTUS, CSV)."""
+    """Load a tabulated polar, detecting its format.
+
+    Parameters
+    ----------
+    path : str or Path
+        An AeroDyn v13 or v15 (AirfoilInfo) table, a CACTUS file or a CSV of
+        ``alpha_deg, cl, cd``.
+    reynolds : float, optional
+        The Reynolds number (-) whose block of a multi-Reynolds file is taken.
+
+    Returns
+    -------
+    Polar
+        The table: alpha (deg), C_L, C_D (-), linear between rows (docs/theory.md section 2).
+
+    Raises
+    ------
+    InputError
+        A malformed file, naming its line, or values out of range.
+    """
     path = Path(path)
     # numbers are ASCII; a comment in another encoding must not stop the load
     text = read_bytes(path, "the airfoil file").decode("utf-8-sig", errors="replace")

@@ -51,7 +51,24 @@ def chord_ratio_of(v: dict[str, Any], src: str) -> Any:
 
 
 def load_vawt_case(path: str | Path) -> DarrieusRotor:
-    """Read a VAWT case file (TOML with a [vawt] table); see templates/README.md."""
+    """Read a VAWT case for Beans' closed-form model.
+
+    Parameters
+    ----------
+    path : str or Path
+        A TOML case file with a ``[vawt]`` table (``templates/README.md``), or a bundled
+        case's name (``sandia_5m``).
+
+    Returns
+    -------
+    DarrieusRotor
+        The rotor of docs/theory.md section 4 (Beans 1987).
+
+    Raises
+    ------
+    InputError
+        A missing, unknown or out-of-range key.
+    """
     p = resolve_case_path(path)
     data = read_toml(p)
     return vawt_from_dict(data, source=p)
@@ -108,8 +125,25 @@ def vawt_from_dict(data: dict[str, Any], source: str | Path | None = None) -> Da
 
 
 def load_dmst_case(path: str | Path) -> DmstRotor:
-    """Read a VAWT case file for the streamtube model: the [vawt] table with real
-    dimensions (see templates/README.md) and the optional [dmst] table."""
+    """Read a VAWT case for the double-multiple streamtube model.
+
+    Parameters
+    ----------
+    path : str or Path
+        A TOML case file: the ``[vawt]`` table with real dimensions (m, rpm, an airfoil
+        table) and the optional ``[dmst]`` table (``templates/README.md``), or a bundled
+        case's name (``sandia_5m``).
+
+    Returns
+    -------
+    DmstRotor
+        The rotor of docs/theory.md section 8 (Paraschivoiu 2002; Strickland 1975).
+
+    Raises
+    ------
+    InputError
+        A missing, unknown or out-of-range key.
+    """
     p = resolve_case_path(path)
     return dmst_from_dict(read_toml(p), source=p)
 
