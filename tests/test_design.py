@@ -267,3 +267,25 @@ def test_design_assignment_grades_phi_chord_and_twist(tmp_path):
     chord = fb[fb.quantity.str.startswith("Chord")]
     assert (chord.status == "wrong").all()
     assert chord.likely_cause.str.contains("r/R used where the radius").all()
+
+
+def test_design_equations_are_one_entry_for_engine_and_sheet():
+    """hawt.design computes with hawt.design_equations' functions and the Design sheet
+    writes their formulas (issue 31: each equation once)."""
+    from bem_sheet.hawt import design as hawt_design
+    from bem_sheet.hawt import design_equations as deq
+    from bem_sheet.sheets.design import station_formulas
+
+    assert hawt_design.glauert_optimum_a is deq.glauert_optimum_a
+    x = np.array([0.5, 3.0, 7.0])
+    with pytest.warns(DeprecationWarning, match="local_tsr"):  # the old keyword still works
+        old = deq.glauert_optimum_a(x=x)
+    assert np.array_equal(old, deq.glauert_optimum_a(x))
+    cells = {k: f"{k}_cell" for k in ("SN", "r", "rR", "x", "phi", "F", "cn", "aG", "c_ideal",
+                                      "chord", "a", "ap", "twist", "clipped")}
+    f = station_formulas(cells)
+    assert f["aG"] == deq.glauert_optimum_a.formula("x_cell")
+    assert deq.optimum_tangential_induction.formula("a_cell") in f["ap"]
+    for name in ("betz_ideal_chord", "schmitz_ideal_chord", "glauert_ideal_chord"):
+        assert deq.DESIGN_EQUATIONS[name].equation.startswith("section 5")
+    assert "8*PI()*r_cell*SIN(RADIANS(phi_cell))/(3*Des_Blades*Des_CL*x_cell)" in f["c_ideal"]

@@ -21,7 +21,7 @@ from functools import cache
 import numpy as np
 import pytest
 
-from bem_sheet.hawt import element
+from bem_sheet.hawt import design_equations, element
 
 formulas = pytest.importorskip("formulas")
 
@@ -485,3 +485,47 @@ def test_induction_slope_formulas_match_function(name):
         got_F.append(excel(a_F_text, values))
     _assert_close(np.array(got_k), want_k)
     _assert_close(np.array(got_F), want_F)
+
+
+# --------------------------------------------------------------------------- DESIGN_EQUATIONS
+
+
+def _design_chord_inputs(rng):
+    return {"r": _uniform(rng, 0.5, 60.0), "blades": _blades(rng), "cl": _uniform(rng, 0.3, 1.6),
+            "x": _uniform(rng, 0.05, 12.0), "sin_phi": _uniform(rng, 0.05, 1.0),
+            "cos_phi": _uniform(rng, 0.0, 0.999), "F": _uniform(rng, 0.05, 1.0),
+            "a": _uniform(rng, 0.2501, 0.3333), "cn": _uniform(rng, 0.2, 1.6)}
+
+
+DESIGN_CASES = {
+    "glauert_optimum_a": Case(("x",), _design_chord_inputs,
+                              lambda x: design_equations.glauert_optimum_a(x["x"])),
+    "optimum_tangential_induction": Case(
+        ("a",), _design_chord_inputs,
+        lambda x: design_equations.optimum_tangential_induction(x["a"])),
+    "betz_ideal_chord": Case(
+        ("r", "blades", "cl", "x", "sin_phi"), _design_chord_inputs,
+        lambda x: design_equations.betz_ideal_chord(x["r"], x["blades"], x["cl"], x["x"],
+                                                    x["sin_phi"])),
+    "schmitz_ideal_chord": Case(
+        ("r", "blades", "cl", "cos_phi"), _design_chord_inputs,
+        lambda x: design_equations.schmitz_ideal_chord(x["r"], x["blades"], x["cl"],
+                                                       x["cos_phi"])),
+    "glauert_ideal_chord": Case(
+        ("r", "blades", "F", "sin_phi", "a", "cn"), _design_chord_inputs,
+        lambda x: design_equations.glauert_ideal_chord(x["r"], x["blades"], x["F"],
+                                                       x["sin_phi"], x["a"], x["cn"])),
+}
+
+
+def test_every_design_equation_has_a_case():
+    assert set(DESIGN_CASES) == set(design_equations.DESIGN_EQUATIONS)
+
+
+@pytest.mark.parametrize("name", sorted(DESIGN_CASES))
+def test_design_formula_matches_function(name):
+    """Each design equation's formula (the Design sheet's text) against its function."""
+    case = DESIGN_CASES[name]
+    x = case.draw(np.random.default_rng(_seed(name)))
+    got = excel_many(design_equations.DESIGN_EQUATIONS[name].formula, case.names, x, case.extra)
+    _assert_close(got, case.numeric(x))

@@ -33,8 +33,14 @@ from scipy.integrate import quad
 from ..errors import InputError
 from ..model.airfoil import NOMINAL_NAME, NominalAirfoil, Polar
 from ..model.case import DESIGN_METHODS, Blade, Case, DesignSpec, Model, Operating, Rotor
+from .design_equations import (
+    betz_ideal_chord,
+    glauert_ideal_chord,
+    glauert_optimum_a,
+    optimum_tangential_induction,
+    schmitz_ideal_chord,
+)
 from .element import (
-    load_parameter,
     local_solidity,
     normal_force_coefficient,
     swift_induction,
@@ -87,25 +93,6 @@ def best_lift_to_drag(airfoil: Any, alpha_range_deg: tuple[float, float] = (0.0,
     return float(alpha[i]), float(cl[i])
 
 
-@renamed_keywords(x="local_tsr")
-def glauert_optimum_a(local_tsr: np.ndarray) -> np.ndarray:
-    """a of Glauert's optimum rotor at local speed ratio x (``local_tsr``, lambda_r; docs/theory.md
-    section 5).
-
-    The root in [1/4, 1/3) of 16a^3 - 24a^2 + a(9 - 3x^2) - 1 + x^2 = 0 (Hansen 2008
-    eq. 6.33; x^2 = (1-a)(4a-1)^2 / (1-3a)), in closed form: with the optimum's inflow angle
-    phi = (2/3) atan(1/x) and a' = (1-3a)/(4a-1), tan phi = (1-a)/((1+a') x) becomes
-    4a^2 + (y - 5)a + 1 = 0, y = x tan phi, so a = ((5 - y) - sqrt((5 - y)^2 - 16)) / 8.
-    No cancellation: y < 2/3 keeps the square root above 1.6. (The workbook's Design sheet
-    uses the same formula.)
-    """
-    x = np.asarray(local_tsr, dtype=float)
-    with np.errstate(divide="ignore"):
-        phi = (2.0 / 3.0) * np.arctan(1.0 / x)
-    y = x * np.tan(phi)
-    return ((5.0 - y) - np.sqrt((5.0 - y) ** 2 - 16.0)) / 8.0
-
-
 def ideal_cp(tsr: float | np.ndarray) -> np.ndarray:
     """Glauert's ideal power coefficient with wake rotation (docs/theory.md section 5).
 
@@ -139,7 +126,7 @@ def ideal_cp(tsr: float | np.ndarray) -> np.ndarray:
             if x == 0.0:
                 return 0.0
             a = float(glauert_optimum_a(x))
-            ap = (1 - 3 * a) / (4 * a - 1)
+            ap = optimum_tangential_induction(a)
             return ap * (1 - a) * x**3
 
         val, _ = quad(integrand, 0.0, L, epsabs=1e-13, epsrel=1e-12, limit=200)
@@ -209,28 +196,25 @@ def design_rotor(*, blades: int, tip_radius_m: float, design_tsr: float,
     cl = float(cl_design)
     if method == "betz":
         phi = np.arctan2(2.0, 3.0 * x)
-        chord = 8 * np.pi * r * np.sin(phi) / (3 * B * cl * x)
+        chord = betz_ideal_chord(r, B, cl, x, np.sin(phi))
         a = np.full(r.size, 1.0 / 3.0)
         ap = np.zeros(r.size)
     elif method == "schmitz":
         phi = (2.0 / 3.0) * np.arctan(1.0 / x)
-        chord = 8 * np.pi * r * (1 - np.cos(phi)) / (B * cl)
+        chord = schmitz_ideal_chord(r, B, cl, np.cos(phi))
         sin_phi, cos_phi = np.sin(phi), np.cos(phi)
         # Swift's a (eq. 5.8) with the design's C_N = C_L cos phi (Schmitz's design has no drag)
         cn = normal_force_coefficient(cl, 0.0, sin_phi, cos_phi)
         a = swift_induction(local_solidity(B, chord, r), cn, sin_phi)
-        ap = (1 - 3 * a) / (4 * a - 1)
+        ap = optimum_tangential_induction(a)
     else:  # glauert-tiploss-drag
         a = glauert_optimum_a(x)
-        ap = (1 - 3 * a) / (4 * a - 1)
+        ap = optimum_tangential_induction(a)
         phi = np.arctan2(1 - a, (1 + ap) * x)
         F = tip_loss(B, r, R, phi)
         sin_phi = np.sin(phi)
         cn = normal_force_coefficient(cl, cd_design, sin_phi, np.cos(phi))
-        # the solidity whose load parameter k (section 3) gives this a: a = k/(1+k) turned
-        # around, k = a/(1-a), over k per unit solidity
-        sigma = (a / (1 - a)) / load_parameter(1.0, cn, F, sin_phi)
-        chord = sigma / local_solidity(B, 1.0, r)
+        chord = glauert_ideal_chord(r, B, F, sin_phi, a, cn)
     if not np.all(np.isfinite(chord) & (chord > 0)):
         raise InputError(f"gives chords that are not finite and positive at design C_L "
                          f"{cl:g}, C_D {cd_design:g} (method {method}); allowed: an airfoil "

@@ -17,8 +17,9 @@ from openpyxl import Workbook
 from openpyxl.worksheet.datavalidation import DataValidation
 
 from ..api import design_rotor
+from ..hawt import design_equations as deq
 from ..hawt import element as el
-from ..hawt.design import glauert_optimum_a, ideal_cp
+from ..hawt.design import ideal_cp
 from ..model.case import DESIGN_METHODS, Case
 from . import style
 from .cells import (
@@ -163,7 +164,7 @@ def station_values(case: Case) -> dict[str, np.ndarray]:
     """Every station column's cached value, by key: the engine's design (design_rotor; the
     ideal chord from the same design without the maximum chord), Prandtl's tip loss and
     C_N at its phi (element.tip_loss, element.normal_force_coefficient) and the
-    Glauert-optimum a (design.glauert_optimum_a)."""
+    Glauert-optimum a (design_equations.glauert_optimum_a)."""
     spec, rot = case.design, case.rotor
     t = _design(case, spec.max_chord_m)
     ideal = t if spec.max_chord_m is None else _design(case, None)
@@ -171,7 +172,7 @@ def station_values(case: Case) -> dict[str, np.ndarray]:
     F = el.tip_loss(rot.blades, r, rot.tip_radius_m, phi)
     cn = el.normal_force_coefficient(spec.cl_design, spec.cd_design, np.sin(phi), np.cos(phi))
     return {"r": r, "rR": t.r_over_R.to_numpy(), "x": x, "phi": t.phi_deg.to_numpy(),
-            "F": F, "cn": cn, "aG": glauert_optimum_a(x), "c_ideal": ideal.chord_m.to_numpy(),
+            "F": F, "cn": cn, "aG": deq.glauert_optimum_a(x), "c_ideal": ideal.chord_m.to_numpy(),
             "chord": t.chord_m.to_numpy(), "a": t.a.to_numpy(), "ap": t.a_prime.to_numpy(),
             "twist": t.twist_deg.to_numpy(), "clipped": t.clipped.to_numpy()}
 
@@ -181,11 +182,14 @@ def station_formulas(g: dict[str, str]) -> dict[str, str]:
     equations of :mod:`bem_sheet.hawt.design`; docs/theory.md section 5)."""
     rad = f"RADIANS({g['phi']})"
     sin_phi, cos_phi = f"SIN({rad})", f"COS({rad})"
-    y = f"{g['x']}*TAN(2/3*ATAN(1/{g['x']}))"  # lambda_r tan phi at Glauert's optimum
     tip_exponent = el.tip_loss_exponent.formula("Des_Blades", g["r"], "Des_R_tip", sin_phi)
     # Schmitz's a: Swift's eq. 5.8 at the ideal chord's solidity, C_N = C_L cos phi
     sigma = el.local_solidity.formula("Des_Blades", g["c_ideal"], g["r"])
     schmitz_a = el.swift_induction.formula(sigma, f"Des_CL*{cos_phi}", sin_phi)
+    betz_chord = deq.betz_ideal_chord.formula(g["r"], "Des_Blades", "Des_CL", g["x"], sin_phi)
+    schmitz_chord = deq.schmitz_ideal_chord.formula(g["r"], "Des_Blades", "Des_CL", cos_phi)
+    glauert_chord = deq.glauert_ideal_chord.formula(g["r"], "Des_Blades", g["F"], sin_phi,
+                                                    g["aG"], g["cn"])
     return {
         "r": f"Des_R_hub+({g['SN']}-0.5)*(Des_R_tip-Des_R_hub)/Des_Sections",
         "rR": f"{g['r']}/Des_R_tip",
@@ -194,15 +198,13 @@ def station_formulas(g: dict[str, str]) -> dict[str, str]:
                f"DEGREES(2/3*ATAN(1/{g['x']})))",
         "F": el.prandtl_factor.formula(tip_exponent),
         "cn": el.normal_force_coefficient.formula("Des_CL", "Des_CD", sin_phi, cos_phi),
-        "aG": f"((5-{y})-SQRT((5-{y})^2-16))/8",
-        "c_ideal": (f'IF(Des_Method="betz",8*PI()*{g["r"]}*SIN({rad})/(3*Des_Blades*Des_CL*'
-                    f'{g["x"]}),IF(Des_Method="schmitz",8*PI()*{g["r"]}*(1-COS({rad}))/'
-                    f"(Des_Blades*Des_CL),2*PI()*{g['r']}/Des_Blades*4*{g['F']}*SIN({rad})^2*"
-                    f"{g['aG']}/((1-{g['aG']})*{g['cn']})))"),
+        "aG": deq.glauert_optimum_a.formula(g["x"]),
+        "c_ideal": f'IF(Des_Method="betz",{betz_chord},IF(Des_Method="schmitz",{schmitz_chord},'
+                   f"{glauert_chord}))",
         "chord": f"IF(ISNUMBER(Des_Max_chord),MIN({g['c_ideal']},Des_Max_chord),"
                  f"{g['c_ideal']})",
         "a": f'IF(Des_Method="betz",1/3,IF(Des_Method="schmitz",{schmitz_a},{g["aG"]}))',
-        "ap": f'IF(Des_Method="betz",0,(1-3*{g["a"]})/(4*{g["a"]}-1))',
+        "ap": f'IF(Des_Method="betz",0,{deq.optimum_tangential_induction.formula(g["a"])})',
         "twist": f"{g['phi']}-Des_alpha-Des_pitch",
         "clipped": f"{g['chord']}<{g['c_ideal']}",
     }
