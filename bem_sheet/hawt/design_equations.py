@@ -17,32 +17,15 @@ from typing import Any
 
 import numpy as np
 
-from .element import load_parameter, local_solidity
+from .element import equation_registry, load_parameter, local_solidity
 from .renamed import renamed_keywords
 
 #: Every design equation by name (each a function with ``formula`` and ``equation``).
 DESIGN_EQUATIONS: dict[str, Callable[..., Any]] = {}
 
 
-def design_equation(formula: Callable[..., str], equation: str
-                    ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
-    """Register a numeric function with its spreadsheet formula and its equation number.
-
-    Parameters
-    ----------
-    formula : callable
-        The cells' references (Excel text) -> the cell's formula (Excel text).
-    equation : str
-        Where docs/theory.md states the equation.
-    """
-
-    def register(fn: Callable[..., Any]) -> Callable[..., Any]:
-        fn.formula = formula  # type: ignore[attr-defined]
-        fn.equation = equation  # type: ignore[attr-defined]
-        DESIGN_EQUATIONS[fn.__name__] = fn
-        return fn
-
-    return register
+#: ``@design_equation(formula, equation)``: register a design equation (element.py's mechanism).
+design_equation = equation_registry(DESIGN_EQUATIONS)
 
 
 def _glauert_optimum_a_formula(x: str) -> str:

@@ -47,17 +47,29 @@ EQUATIONS: dict[str, Callable[..., Any]] = {}
 PRANDTL_EXPONENT_CAP = 50.0
 
 
-def _equation(formula: Callable[..., str], equation: str
-              ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
-    """Register a numeric function with its spreadsheet formula and its equation number."""
+def equation_registry(table: dict[str, Callable[..., Any]]
+                      ) -> Callable[[Callable[..., str], str],
+                                    Callable[[Callable[..., Any]], Callable[..., Any]]]:
+    """A decorator factory registering numeric functions in ``table``: ``@reg(formula,
+    equation)`` gives the function its spreadsheet formula (``formula``: the cells'
+    references, Excel text, -> the cell's formula) and its place in docs/theory.md
+    (``equation``), and lists it in ``table`` by name. :data:`EQUATIONS` is this module's
+    table; :mod:`.design_equations` keeps its own."""
 
-    def register(fn: Callable[..., Any]) -> Callable[..., Any]:
-        fn.formula = formula  # type: ignore[attr-defined]
-        fn.equation = equation  # type: ignore[attr-defined]
-        EQUATIONS[fn.__name__] = fn
-        return fn
+    def equation(formula: Callable[..., str], where: str
+                 ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+        def register(fn: Callable[..., Any]) -> Callable[..., Any]:
+            fn.formula = formula  # type: ignore[attr-defined]
+            fn.equation = where  # type: ignore[attr-defined]
+            table[fn.__name__] = fn
+            return fn
 
-    return register
+        return register
+
+    return equation
+
+
+_equation = equation_registry(EQUATIONS)
 
 
 def value(x: Any) -> Any:
