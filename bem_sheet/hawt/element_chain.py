@@ -155,15 +155,15 @@ def _quantities(phi: Dual, x: dict[str, Any], p: ElementProblem, flags: dict[str
     cl, cd = polar_duals(p.airfoils, alpha, p.airfoil_index, flags, x.get("ar"))
     if "sd" in x:  # rotational augmentation (theory.md eqs 9.1-9.4), stall_delay.apply
         cl, cd = stall_delay.apply(cl, cd, alpha, x["sd"])
-    cn, ct = force_coefficients(cl, cd, phi, s, c)
-    out = {"s": s, "c": c, "F": F, "cn": cn, "ct": ct}
+    cn, c_inplane = force_coefficients(cl, cd, phi, s, c)
+    out = {"s": s, "c": c, "F": F, "cn": cn, "c_inplane": c_inplane}
     if need_k:
         sigma = x["sigma"] if "sigma" in x else local_solidity(B, chord, r)
         k = load_parameter(sigma, cn, F, s)
         if "t2" in x:
             k = effective_k(k, x["t2"])  # eqs 9.13-9.14 on duals or jets
         out["k"] = k
-        out["kp"] = (inplane_load_parameter(sigma, ct, F, s, c) if sw.tangential_induction
+        out["kp"] = (inplane_load_parameter(sigma, c_inplane, F, s, c) if sw.tangential_induction
                      else 0.0 * phi)
     return out
 
@@ -237,15 +237,15 @@ def element_chain(phi: Dual, x: dict[str, Any], p: ElementProblem, rho: float, p
     lam = x["lam"]
     R = ning_residual(s, c, inv, kp, lam)
     ap = tangential_induction(kp) if sw.tangential_induction else 0.0 * phi
-    cn, ct = q["cn"], q["ct"]
+    cn, c_inplane = q["cn"], q["c_inplane"]
     if pitt is not None:  # eqs 9.9-9.11, then Swift's chain from (a_skew, a')
         chi0 = 0.0 if pitt["chi0"] == 0.0 else x["chi0"]
         a = pitt_peters_induction(a, x["r"] / x["tip"], None, chi0, radial_wind=x["npsi"])
         q2 = _quantities(inflow_angle(1.0, lam, a, ap), x, p, flags, need_k=False)
-        cn, ct = q2["cn"], q2["ct"]
+        cn, c_inplane = q2["cn"], q2["c_inplane"]
     v_rel = x["vx"] * relative_velocity(1.0, lam, a, ap)  # V_x held: eq. 10.11
     qd = dynamic_load(v_rel, x["chord"], p.blades, rho)
-    return R, qd * cn, qd * ct
+    return R, qd * cn, qd * c_inplane
 
 
 
@@ -298,7 +298,7 @@ def element_partials(problem: ElementProblem, phi: np.ndarray, rho: float
     sheet writes out cell by cell).
 
     Returns ``{name: {"value": ..., "phi": ..., "theta": ..., "chord": ...}}`` for
-    ``F`` (-), ``cn``, ``ct`` (-), ``k``, ``kp`` (-), ``a`` (-), ``inv`` (I of Ning's
+    ``F`` (-), ``cn``, ``c_inplane`` (-), ``k``, ``kp`` (-), ``a`` (-), ``inv`` (I of Ning's
     residual, eq. 10.18), ``R`` (Ning's residual, -), ``thrust`` and ``torque`` (the loads
     per span before projection, q C_N in N/m and q C_in-plane r in N m/m, with V_x held:
     eq. 10.11), each an array over the elements of ``problem``. ``rho`` in kg/m^3.
@@ -325,8 +325,8 @@ def element_partials(problem: ElementProblem, phi: np.ndarray, rho: float
               else 0.0 * phi_d)
         v_rel = x["vx"] * relative_velocity(1.0, x["lam"], a, ap)
         qd = dynamic_load(v_rel, x["chord"], problem.blades, rho)
-        out = {"F": q["F"], "cn": q["cn"], "ct": q["ct"], "k": q["k"], "kp": q["kp"], "a": a,
-               "inv": inv, "R": R, "thrust": qd * q["cn"], "torque": qd * q["ct"] * problem.r}
+        out = {"F": q["F"], "cn": q["cn"], "c_inplane": q["c_inplane"], "k": q["k"], "kp": q["kp"], "a": a,
+               "inv": inv, "R": R, "thrust": qd * q["cn"], "torque": qd * q["c_inplane"] * problem.r}
     result = {}
     for name, d in out.items():
         d = d if isinstance(d, Dual) else Dual.const(np.broadcast_to(d, (N,)), K)

@@ -224,9 +224,9 @@ def _forces(w: WorkViews, s: np.ndarray, c: np.ndarray, cl: np.ndarray, cd: np.n
     element's force coefficients applied to the polar's values and slopes."""
     t = w["fc_t1"]
     return {"cn": normal_force_coefficient(cl, cd, s, c, out=w["fc_cn"], work=t),
-            "ct": inplane_force_coefficient(cl, cd, s, c, out=w["fc_ct"], work=t),
+            "c_inplane": inplane_force_coefficient(cl, cd, s, c, out=w["fc_c_inplane"], work=t),
             "cn_a": normal_force_coefficient(cl_a, cd_a, s, c, out=w["fc_cn_a"], work=t),
-            "ct_a": inplane_force_coefficient(cl_a, cd_a, s, c, out=w["fc_ct_a"], work=t)}
+            "ct_a": inplane_force_coefficient(cl_a, cd_a, s, c, out=w["fc_c_inplane_a"], work=t)}
 
 
 def _load_parameters(w: WorkViews, v: dict[str, Any], sigma: np.ndarray, F: np.ndarray,
@@ -241,11 +241,11 @@ def _load_parameters(w: WorkViews, v: dict[str, Any], sigma: np.ndarray, F: np.n
     v["k_F"] = np.divide(k, F, out=w["fc_k_F"])
     np.negative(v["k_F"], out=v["k_F"])
     if tangential:
-        kp = v["kp"] = inplane_load_parameter(sigma, v["ct"], F, s, c, out=w["fc_kp"],
+        kp = v["kp"] = inplane_load_parameter(sigma, v["c_inplane"], F, s, c, out=w["fc_kp"],
                                               work=w["fc_Ep"])
         Ep = w["fc_Ep"]  # 4 F s c
         v["sEp"] = np.divide(sigma, Ep, out=w["fc_sEp"])
-        v["kp_sig"] = np.divide(v["ct"], Ep, out=w["fc_kp_sig"])
+        v["kp_sig"] = np.divide(v["c_inplane"], Ep, out=w["fc_kp_sig"])
         v["kp_F"] = np.divide(kp, F, out=w["fc_kp_F"])
         np.negative(v["kp_F"], out=v["kp_F"])
     else:
@@ -345,9 +345,9 @@ def _residual_and_load_coefficients(w: WorkViews, v: dict[str, Any], c: np.ndarr
         W_kp *= Y
     v["W_lam"] = np.multiply(Y, Y1, out=w["fc_W_lam"])
     v["Tn"] = np.multiply(qd, v["cn"], out=w["fc_Tn"])
-    v["Qn"] = np.multiply(qd, v["ct"], out=w["fc_Qn"])
+    v["Qn"] = np.multiply(qd, v["c_inplane"], out=w["fc_Qn"])
     v["qcn"] = np.multiply(q2, v["cn"], out=w["fc_qcn"])
-    v["qct"] = np.multiply(q2, v["ct"], out=w["fc_qct"])
+    v["qct"] = np.multiply(q2, v["c_inplane"], out=w["fc_qct"])
 
 
 def _rows(sc: Scratch, w: WorkViews, v: dict[str, Any], F_phi: np.ndarray, tangential: bool
@@ -373,7 +373,7 @@ def _rows(sc: Scratch, w: WorkViews, v: dict[str, Any], F_phi: np.ndarray, tange
 
     # phi (total)
     dcn = np.multiply(cn_a, _DEG_INV, out=w["fc_dcn"])
-    dcn -= v["ct"]
+    dcn -= v["c_inplane"]
     dct = np.multiply(ct_a, _DEG_INV, out=w["fc_dct"])
     dct += v["cn"]
     cot = np.divide(c, s, out=w["fc_cot"])

@@ -335,7 +335,7 @@ def _quantities_into(phi: np.ndarray, p: ElementProblem, w: WorkViews) -> dict[s
         cl, cd = stall_delay.apply(cl, cd, alpha_deg, const)
     tmp = w["tmp"]
     cn = normal_force_coefficient(cl, cd, s, c, out=w["cn"], work=tmp)  # 5.6
-    c_inplane = inplane_force_coefficient(cl, cd, s, c, out=w["ct"], work=tmp)  # 5.7
+    c_inplane = inplane_force_coefficient(cl, cd, s, c, out=w["c_inplane"], work=tmp)  # 5.7
     sigma = const["solidity"]
     k = load_parameter(sigma, cn, F, s, out=w["k"], work=w["four_f_s"])
     if "skew_tan2" in const:  # Glauert's yawed momentum as k_eff (theory.md eqs 9.13-9.14)
