@@ -7,6 +7,8 @@ the entries changes no workbook cell).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -324,3 +326,73 @@ def test_the_names_a_case_accepts_are_the_element_table_s():
     from bem_sheet.model.case import HIGH_INDUCTION_MODELS
 
     assert list(HIGH_INDUCTION_MODELS) == list(el.HIGH_INDUCTION)
+
+
+def _slope_points(name: str, n: int = 400):
+    """Random (k, F, phi) over every branch of ``name``: the brake (phi < 0), momentum theory,
+    the high-induction branch from just past its branch point to k = 60, small F (Buhl's
+    g1 <= 0), and Buhl's linear limit |g3| < 1e-6."""
+    rng = np.random.default_rng(2026)
+    k = np.concatenate([rng.uniform(-0.5, 3.0, n), np.exp(rng.uniform(-3.0, math.log(60.0), n))])
+    F = rng.uniform(0.02, 1.0, k.size)
+    if name == "buhl":  # g3 = 2Fk - (25/9 - 2F) within 1e-6 of 0
+        Fl = rng.uniform(0.3, 1.0, 40)
+        k = np.concatenate([k, (25.0 / 9.0 - 2.0 * Fl) / (2.0 * Fl) + rng.uniform(-4e-7, 4e-7, 40)])
+        F = np.concatenate([F, Fl])
+    phi = rng.uniform(-0.5, 1.3, k.size)
+    phi[np.abs(phi) < 1e-3] = 0.4
+    branch_k = el.HIGH_INDUCTION[name].branch_k
+    keep = (np.abs(k - branch_k) > 1e-6) & (np.abs(k - 1.0) > 1e-3)  # kinks: no derivative
+    return k[keep], F[keep], phi[keep]
+
+
+@pytest.mark.parametrize("name", list(el.HIGH_INDUCTION))
+def test_every_hand_slope_is_forward_mode_through_its_own_definition(name):
+    """Each closed-form slope of :mod:`bem_sheet.hawt.element` (the branch's da/dk and da/dF,
+    momentum theory's, the brake's, and I's dI/dk, dI/dF of Ning's residual) against the
+    forward-mode derivative of the value function it belongs to, at random points on every
+    branch: a slope changed on one side and not the other fails here."""
+    k, F, phi = _slope_points(name)
+    kd, Fd = Dual.seed(k, 0, 2), Dual.seed(F, 1, 2)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        inv_d = el.residual_inverse(kd, Fd, phi, name)[0]
+        inv, on, _ = el.residual_inverse(k, F, phi, name)
+        a = el.axial_induction(k, F, phi, name)
+        a_k, a_F = el.induction_slope(k, F, a, phi, name)
+    brake = phi <= 0
+    on_branch = np.zeros(k.size, bool) if on is None else on & ~brake
+    momentum = ~brake & ~on_branch
+    np.testing.assert_array_equal(inv_d.v, inv)
+    np.testing.assert_allclose(el.residual_inverse_k_slope(a_k, a, brake, momentum), inv_d.d[0],
+                               rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(el.residual_inverse_F_slope(a_F, a, brake, momentum), inv_d.d[1],
+                               rtol=1e-9, atol=1e-12)
+    model = el.HIGH_INDUCTION[name]
+    past = ~brake & (k > model.branch_k)
+    if model.induction is not None and past.any():  # the branch's own a(k, F) on duals
+        a_d = el.empirical_induction(kd[past], Fd[past], name)
+        s_k, s_F = model.slope(k[past], F[past], a[past])
+        np.testing.assert_allclose(s_k, a_d.d[0], rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(0.0 if s_F is None else s_F, a_d.d[1], rtol=1e-9, atol=1e-12)
+    mom = ~brake & ~past & (k > -0.9)
+    np.testing.assert_allclose(el.momentum_induction_slope(k[mom]),
+                               el.momentum_induction(kd[mom]).d[0], rtol=1e-12)
+    br = brake & (k > 1.0)
+    np.testing.assert_allclose(el.brake_induction_slope(k[br]),
+                               el.brake_induction(kd[br]).d[0], rtol=1e-12)
+
+
+def test_prandtl_slope_is_forward_mode_through_the_factor():
+    """dF/df of Prandtl's factor (prandtl_slope and prandtl_factor_and_slope, the solver's)
+    against forward mode through :func:`prandtl_factor`, from f = 1e-4 to past the exponent's
+    cap."""
+    f = np.exp(np.random.default_rng(5).uniform(math.log(1e-4), math.log(800.0), 500))
+    fd = Dual.seed(f, 0, 1)
+    with np.errstate(over="ignore", under="ignore"):
+        F_d = el.prandtl_factor(fd)
+        slope = el.prandtl_slope(f)
+        out, out_slope = np.empty_like(f), np.empty_like(f)
+        el.prandtl_factor_and_slope(f, out, out_slope)
+    np.testing.assert_allclose(slope, F_d.d[0], rtol=1e-12, atol=1e-300)
+    np.testing.assert_array_equal(out, F_d.v)
+    np.testing.assert_allclose(out_slope, F_d.d[0], rtol=1e-12, atol=1e-300)

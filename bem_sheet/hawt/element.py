@@ -985,6 +985,18 @@ def residual_inverse_F_slope(a_F: Any, a: Any, brake: Any, momentum: Any) -> Any
 # --------------------------------------------------------------------------- loads
 
 
+def induction_factors(k: np.ndarray, kp: np.ndarray, F: np.ndarray, phi: np.ndarray,
+                      high_induction: str = "none", tangential: bool = True
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """The element's (a, a') from its load parameters (-): :func:`axial_induction` (section 3,
+    eq. 5.8) and, where the tangential induction is on, :func:`tangential_induction` (eq.
+    7.1), else a' = 0. ``high_induction`` and ``tangential`` are the case's switches
+    (``Model.high_induction``, ``Model.tangential_induction``)."""
+    a = axial_induction(k, F, phi, high_induction)
+    ap = tangential_induction(kp) if tangential else np.zeros_like(a)
+    return a, ap
+
+
 @_equation(lambda v_axial, a, sin_phi: f"{v_axial}*(1-{a})/{sin_phi}", "eqs 5.4, 7.1.a")
 def relative_velocity(vx: Any, vy: Any, a: Any, a_prime: Any) -> Any:
     """Relative velocity V_rel = V_x (1 - a) / sin phi (m/s), eq. 5.4, evaluated as the

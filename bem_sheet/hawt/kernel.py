@@ -23,9 +23,9 @@ from ..model.airfoil import AirfoilSet
 from . import stall_delay
 from .corrections import effective_k
 from .element import (
-    axial_induction,
     force_coefficients,
     hub_loss_exponent,
+    induction_factors,
     inflow_angle,
     inplane_force_coefficient,
     inplane_load_parameter,
@@ -38,7 +38,6 @@ from .element import (
     residual_inverse,
     residual_tangential_part,
     section_loads_per_span,
-    tangential_induction,
     tip_loss_exponent,
 )
 from .workspace import Scratch, WorkViews, thread_scratch
@@ -408,8 +407,8 @@ def element_state(a: np.ndarray, a_prime: np.ndarray, p: ElementProblem) -> Elem
     phi = inflow_angle(p.vx, p.vy, a, a_prime)
     q = element_quantities(phi, p)
     del q["sin"], q["cos"]
-    a_new = axial_induction(q["k"], q["F"], phi, p.switches.high_induction)
-    ap_new = tangential_induction(q["kp"]) if p.switches.tangential_induction else np.zeros_like(a)
+    a_new, ap_new = induction_factors(q["k"], q["kp"], q["F"], phi, p.switches.high_induction,
+                                      p.switches.tangential_induction)
     v_rel = relative_velocity(p.vx, p.vy, a, a_prime)
     return ElementState(a=a, a_prime=a_prime, a_new=a_new, a_prime_new=ap_new, error=a - a_new,
                         error_prime=a_prime - ap_new, phi=phi, v_rel=v_rel, **q)

@@ -21,7 +21,7 @@ import pandas as pd
 from ..errors import InputError
 from ..model.case import MAX_WIND_SPEED_M_S, Case, check_tip_speed_ratio
 from ..model.constants import BETZ_LIMIT as BETZ_LIMIT  # Swift eq. 3.8: 16/27, one definition
-from .element import axial_induction, tangential_induction
+from .element import induction_factors, relative_velocity
 from .geometry import sector_azimuths
 from .kernel import (
     ElementLoads,
@@ -415,10 +415,9 @@ def residual_and_torque(case: Case, problem: ElementProblem, phi: np.ndarray
     with np.errstate(divide="ignore", invalid="ignore"):
         q = element_quantities(phi, problem)
         res = residual_from(q, phi, problem)
-        a = axial_induction(q["k"], q["F"], phi, problem.switches.high_induction)
-        ap = tangential_induction(q["kp"]) if problem.switches.tangential_induction \
-            else np.zeros_like(phi)
-        v_rel = np.hypot(problem.vx * (1.0 - a), problem.vy * (1.0 + ap))
+        a, ap = induction_factors(q["k"], q["kp"], q["F"], phi, problem.switches.high_induction,
+                                  problem.switches.tangential_induction)
+        v_rel = relative_velocity(problem.vx, problem.vy, a, ap)
     _, q_span = element_loads_per_span(case, v_rel, q["cn"], q["c_inplane"], problem.chord,
                                        problem.r)
     n_el = case.blade.sections * case.sectors

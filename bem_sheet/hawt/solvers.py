@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..numerics.roots import SELECT_BITS_MIN, brent, chandrupatla
-from .element import axial_induction, tangential_induction
+from .element import induction_factors, relative_velocity
 from .kernel import (
     ElementLoads,
     ElementProblem,
@@ -158,12 +158,12 @@ def solve_bracket(p: ElementProblem, maxiter: int = 200, xatol: float = 1e-13, *
         q = element_quantities(phi[redo], p.take(redo, residual_only=True))
         for name in _KEPT:
             kept[name][redo] = q[name]
-    a = axial_induction(kept["k"], kept["F"], phi, p.switches.high_induction)
-    ap = tangential_induction(kept["kp"]) if p.switches.tangential_induction else np.zeros(n)
+    a, ap = induction_factors(kept["k"], kept["kp"], kept["F"], phi, p.switches.high_induction,
+                              p.switches.tangential_induction)
     if full_state:
         state = element_state(a, ap, p)
     else:  # loads at the root itself (sweeps): skips re-evaluating Swift's chain from (a, a')
-        v_rel = np.hypot(p.vx * (1.0 - a), p.vy * (1.0 + ap))
+        v_rel = relative_velocity(p.vx, p.vy, a, ap)
         state = ElementLoads(a=a, a_prime=ap, phi=phi, v_rel=v_rel, cn=kept["cn"],
                              c_inplane=kept["c_inplane"])
     finite = np.all([np.isfinite(v) for v in state.arrays().values()], axis=0)
@@ -531,6 +531,9 @@ def _windmill_brackets(p: ElementProblem, found: np.ndarray, lo: np.ndarray, hi:
     left to the plain bracket).
     """
     top = np.pi / 2 - 1e-9
+    # the inflow angles (eq. 5.3, element.inflow_angle) of a = 1/3, 0 and 0.8 with a' = 0,
+    # atan2(1 - a, lambda_r), with 1 - a written as the exact fractions 2/3, 1 and 0.2 (in
+    # floats 1 - 1/3 is not 2/3): bracket ends, so a numerics choice, not a printed value
     phi0 = np.clip(np.arctan2(2.0 / 3.0, p.local_tsr), PHI_EPS + 1e-9, top)
     phi_u = np.clip(np.arctan2(1.0, p.local_tsr), PHI_EPS + 2e-9, top)
     r0, r_u = _residual_at_ends(p, None, phi0, phi_u)
