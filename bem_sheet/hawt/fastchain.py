@@ -226,7 +226,7 @@ def _forces(w: WorkViews, s: np.ndarray, c: np.ndarray, cl: np.ndarray, cd: np.n
     return {"cn": normal_force_coefficient(cl, cd, s, c, out=w["fc_cn"], work=t),
             "c_inplane": inplane_force_coefficient(cl, cd, s, c, out=w["fc_c_inplane"], work=t),
             "cn_a": normal_force_coefficient(cl_a, cd_a, s, c, out=w["fc_cn_a"], work=t),
-            "ct_a": inplane_force_coefficient(cl_a, cd_a, s, c, out=w["fc_c_inplane_a"], work=t)}
+            "c_inplane_a": inplane_force_coefficient(cl_a, cd_a, s, c, out=w["fc_c_inplane_a"], work=t)}
 
 
 def _load_parameters(w: WorkViews, v: dict[str, Any], sigma: np.ndarray, F: np.ndarray,
@@ -360,7 +360,7 @@ def _rows(sc: Scratch, w: WorkViews, v: dict[str, Any], F_phi: np.ndarray, tange
     G_s, G_k, G_F, R_c, R_kp = v["G_s"], v["G_k"], v["G_F"], v["R_c"], v["R_kp"]
     W_k, W_F, W_kp = v["W_k"], v["W_F"], v["W_kp"]
     sE, sEp, k_F, kp_F = v["sE"], v["sEp"], v["k_F"], v["kp_F"]
-    cn_a, ct_a = v["cn_a"], v["ct_a"]
+    cn_a, c_inplane_a = v["cn_a"], v["c_inplane_a"]
     R_d = sc("fc_R_d", N, rows=5)
     T_d = sc("fc_T_d", N, rows=5)
     Q_d = sc("fc_Q_d", N, rows=5)
@@ -374,7 +374,7 @@ def _rows(sc: Scratch, w: WorkViews, v: dict[str, Any], F_phi: np.ndarray, tange
     # phi (total)
     dcn = np.multiply(cn_a, _DEG_INV, out=w["fc_dcn"])
     dcn -= v["c_inplane"]
-    dct = np.multiply(ct_a, _DEG_INV, out=w["fc_dct"])
+    dct = np.multiply(c_inplane_a, _DEG_INV, out=w["fc_dct"])
     dct += v["cn"]
     cot = np.divide(c, s, out=w["fc_cot"])
     dk = _sum(w["fc_dk"], t2, (sE, dcn), (k_F, F_phi))
@@ -392,14 +392,14 @@ def _rows(sc: Scratch, w: WorkViews, v: dict[str, Any], F_phi: np.ndarray, tange
     _sum(R_d[1], t, (G_k, v["k_sig"]), (R_kp, v["kp_sig"]))
     _sum(dW, t, (W_k, v["k_sig"]), (W_kp, v["kp_sig"]))
     loads(1, None, None)
-    # theta: alpha = phi - theta, so d C_N = -cn_a, d k = -sE cn_a, d k' = -sEp ct_a
+    # theta: alpha = phi - theta, so d C_N = -cn_a, d k = -sE cn_a, d k' = -sEp c_inplane_a
     dk = np.multiply(sE, cn_a, out=w["fc_dk"])
     np.negative(dk, out=dk)
     if tangential:
-        dkp = np.multiply(sEp, ct_a, out=w["fc_dkp"])
+        dkp = np.multiply(sEp, c_inplane_a, out=w["fc_dkp"])
         np.negative(dkp, out=dkp)
     dcn = np.negative(cn_a, out=w["fc_dcn"])
-    dct = np.negative(ct_a, out=w["fc_dct"])
+    dct = np.negative(c_inplane_a, out=w["fc_dct"])
     _sum(R_d[2], t, (G_k, dk), (R_kp, dkp))
     _sum(dW, t, (W_k, dk), (W_kp, dkp))
     loads(2, dcn, dct)
