@@ -66,6 +66,93 @@ def test_no_module_imports_a_private_name_of_another():
         f"{a} imports {c} from {b}" for a, b, c in new)
 
 
+def _private(name: str) -> bool:
+    return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+def private_attributes() -> tuple[dict[str, set[str]], dict[str, set[str]], set[tuple[str, str]]]:
+    """Private attributes across modules: (name -> modules that set it on an object not their
+    own ``self``/``cls``, name -> modules that read or set it anywhere, (module, attribute)
+    read off another bem_sheet module imported by name, as ``kernel._aero``)."""
+    setters: dict[str, set[str]] = {}
+    users: dict[str, set[str]] = {}
+    off_modules: set[tuple[str, str]] = set()
+    for path in sorted(PACKAGE.rglob("*.py")):
+        mod = module_name(path)
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        modules = set()  # names bound to bem_sheet modules here
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom):
+                src = imported_module(node, mod, path.name == "__init__.py")
+                if src.startswith("bem_sheet"):
+                    modules |= {a.asname or a.name for a in node.names
+                                if (PACKAGE.parent / (src + "." + a.name).replace(".", "/")).with_suffix(".py").exists()
+                                or (PACKAGE.parent / (src + "." + a.name).replace(".", "/") / "__init__.py").exists()}
+            elif isinstance(node, ast.Import):
+                modules |= {a.asname or a.name for a in node.names if a.name.startswith("bem_sheet")}
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Attribute) and _private(node.attr):
+                users.setdefault(node.attr, set()).add(mod)
+                own = isinstance(node.value, ast.Name) and node.value.id in ("self", "cls")
+                if isinstance(node.ctx, ast.Store) and not own:
+                    setters.setdefault(node.attr, set()).add(mod)
+                if isinstance(node.value, ast.Name) and node.value.id in modules:
+                    off_modules.add((mod, node.attr))
+            elif (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+                  and node.func.id in ("getattr", "setattr", "hasattr") and len(node.args) > 1
+                  and isinstance(node.args[1], ast.Constant) and isinstance(node.args[1].value, str)
+                  and _private(node.args[1].value)):
+                users.setdefault(node.args[1].value, set()).add(mod)
+                if node.func.id == "setattr":
+                    setters.setdefault(node.args[1].value, set()).add(mod)
+    return setters, users, off_modules
+
+
+def library_private_attributes() -> set[str]:
+    """The private attribute names openpyxl's own source uses (``._name``)."""
+    import re
+
+    import openpyxl
+
+    root = Path(openpyxl.__file__).parent
+    names: set[str] = set()
+    for path in root.rglob("*.py"):
+        names |= set(re.findall(r"\.(_[A-Za-z]\w*)", path.read_text(encoding="utf-8")))
+    return names
+
+
+def test_no_module_shares_a_private_attribute_with_another():
+    """No private attribute stuck on an object by one module is read by another (as a
+    workbook's ``_bem_sheet_template`` flag was: sheets.style now keeps a public weak set),
+    and no module reads a private name off another bem_sheet module (``kernel._aero``).
+    Attributes that openpyxl's own source uses (``cell._style``, ``anchor._from``: the
+    layout pass works on openpyxl's objects as openpyxl does) are openpyxl's, not shared
+    between bem_sheet's modules, and are not counted."""
+    setters, users, off_modules = private_attributes()
+    library = library_private_attributes()
+    shared = {name: sorted(users[name] - mods) for name, mods in setters.items()
+              if users[name] - mods and name not in library}
+    assert shared == {}
+    assert off_modules == set()
+
+
+def test_the_attribute_scan_sees_a_shared_flag(tmp_path):
+    """The checker itself: a flag set in one module and read in another is found."""
+    pkg = tmp_path / "bem_sheet"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("def mark(wb):\n    wb._flag = True\n")
+    (pkg / "b.py").write_text("from . import a\n\ndef f(wb):\n    return getattr(wb, '_flag', 0), a._x\n")
+    globals()["PACKAGE"], saved = pkg, PACKAGE
+    try:
+        setters, users, off = private_attributes()
+    finally:
+        globals()["PACKAGE"] = saved
+    assert setters == {"_flag": {"bem_sheet.a"}}
+    assert users["_flag"] == {"bem_sheet.a", "bem_sheet.b"}
+    assert off == {("bem_sheet.b", "_x")}
+
+
 def test_the_model_names_the_physics_models():
     """The model's tables of names are the keys of the physics' tables (one definition)."""
     from bem_sheet.hawt import element, stall_delay

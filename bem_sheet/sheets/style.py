@@ -24,6 +24,7 @@ from __future__ import annotations
 import functools
 import math
 import re
+import weakref
 from pathlib import Path
 from typing import Any
 
@@ -249,11 +250,26 @@ def row_height_for(lines: int, font: Font | None) -> float:
 # --------------------------------------------------------------------------- finishing a sheet
 
 
+#: The workbooks opened from an instructor's template (sheets.template.load_template): they
+#: keep their own default font. A weak set, so a workbook is not kept alive by being in it.
+TEMPLATE_WORKBOOKS: weakref.WeakSet = weakref.WeakSet()
+
+
+def mark_template_workbook(wb: Any) -> None:
+    """Record that ``wb`` came from an instructor's template (:data:`TEMPLATE_WORKBOOKS`)."""
+    TEMPLATE_WORKBOOKS.add(wb)
+
+
+def is_template_workbook(wb: Any) -> bool:
+    """Whether ``wb`` came from an instructor's template (:func:`mark_template_workbook`)."""
+    return wb in TEMPLATE_WORKBOOKS
+
+
 def body_font(wb: Any) -> None:
     """Make Arial 10 the workbook's default font (every cell without a font of its own)."""
     from openpyxl.utils.indexed_list import IndexedList
 
-    if getattr(wb, "_bem_sheet_template", False):
+    if is_template_workbook(wb):
         return  # an instructor's template keeps its font; style.finish sets ours per cell
     if wb._fonts and wb._fonts[0] == BODY_FONT:
         return
@@ -370,7 +386,7 @@ def finish(w: Any) -> None:
         if c.data_type == "s" and not aligns[c._style.alignmentId].wrap_text
         and (c.row, c.column + 1) not in filled and (c.row, c.column - 1) not in filled
         and c.column not in caps and ref not in autowrapped}
-    if getattr(ws.parent, "_bem_sheet_template", False):
+    if is_template_workbook(ws.parent):
         for c in cells:
             if c.font == ws.parent._fonts[0]:
                 c.font = BODY_FONT

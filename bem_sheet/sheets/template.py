@@ -17,6 +17,7 @@ from ..inputs.archive import require_archive
 from ..inputs.fileio import FORMULA_TRIGGERS
 from ..model.case import Case
 from .cells import clean_text
+from .style import mark_template_workbook
 
 #: The sheet of a template that holds its named cells, and those names.
 TEMPLATE_SHEET = "Cover"
@@ -112,7 +113,7 @@ def open_template(template: str | Path) -> Workbook:
     _check_sheet_names(wb, p)
     _check_names(wb, p)
     _check_formulas(wb, p)
-    wb._bem_sheet_template = True  # its own default font stays (style.body_font)
+    mark_template_workbook(wb)  # its own default font stays (style.body_font)
     return wb
 
 
