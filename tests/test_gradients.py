@@ -503,12 +503,14 @@ def test_hand_chained_totals_equal_the_generated_form(case_name, tip, hub, tang,
                                        err_msg=f"{out} / {var}")
 
 
-def test_generated_form_refuses_what_it_does_not_cover():
-    """forward_gradients names what it leaves out (tilt, yaw, shear; prebend, presweep)."""
+def test_generated_form_covers_every_case():
+    """forward_gradients covers tilt, yaw, shear, prebend and presweep now (it refused them
+    before the geometry was written once for floats and duals): the bundled decks with
+    them are covered, and it runs on them (tests/test_gradient_forward.py compares it)."""
     from bem_sheet.hawt.gradient_forward import covered, forward_gradients
 
-    for name, why in (("nrel5mw", "tilt, yaw or shear"), ("iea15mw", "tilt, yaw or shear")):
+    for name in ("nrel5mw", "iea15mw"):
         case = bem_sheet.load_case(name)
-        assert why in covered(case)
-        with pytest.raises(ValueError, match="does not cover"):
-            forward_gradients(case, [8.0], [1.0], [0.0])
+        assert covered(case) is None
+        got = forward_gradients(case, [8.0], [8.0 * 7.0 / case.rotor.tip_radius_m], [0.0])
+        assert np.all(np.isfinite(got["power_W"]["tilt_deg"]))

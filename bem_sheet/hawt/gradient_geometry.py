@@ -6,20 +6,22 @@ eqs G7-G8, the integration weights, the thrust projection and the torque arm) as
 :class:`~bem_sheet.numerics.dual.Dual` numbers over the geometry seeds: the radii in three
 colours (a station's radius moves its own and its two neighbours' cone angles and weights,
 so stations three apart never share an element: eq. 10.6), precone, tilt, yaw, shear, tip
-and hub radius.
+and hub radius. No equation of the geometry is restated here: the functions of
+:mod:`bem_sheet.model.geometry` and :mod:`.geometry` (written for arrays and duals alike) are
+evaluated on the seeds.
 """
 
 from __future__ import annotations
 
 import math
 import weakref
-from typing import Any
 
 import numpy as np
 
 from ..model.case import Case
-from ..numerics.dual import Dual, concatenate, cumsum
-from .geometry import sector_azimuths
+from ..model.geometry import span_weights, station_geometry
+from ..numerics.dual import Dual
+from .geometry import radial_wind_factor, sector_azimuths, velocity_coefficients
 
 _DEG = math.pi / 180.0
 #: The station geometry's duals per case (a case is frozen; power curves and optimisers
@@ -36,35 +38,18 @@ def cached_geometry(case: Case) -> tuple[dict[str, Dual], list[str], list[str]]:
     return cached
 
 
-def _local_cone(x: Dual, z: Dual) -> Dual:
-    """Eq. G4 on duals (geometry.local_cone)."""
-    n = x.size
-    if n == 1:
-        return Dual.const(np.zeros(1), x.seeds)
-    seg = np.arctan2(-(x[1:] - x[:-1]), z[1:] - z[:-1])
-    return concatenate([seg[:1], 0.5 * (seg[:-1] + seg[1:]), seg[-1:]])
-
-
-def integration_weights_dual(kind: str, x: Dual, hub: Any, tip: Any) -> Dual:
-    """The integration weights on forward-mode numbers: ``kind`` "trapezoid"
-    (numerics.quadrature.trapezoid_weights) or the element widths
-    (numerics.quadrature.element_widths), of the stations
-    ``x`` between ``hub`` and ``tip`` (m)."""
-    k = x.seeds
-    hub = hub if isinstance(hub, Dual) else Dual.const(np.atleast_1d(hub), k)
-    tip = tip if isinstance(tip, Dual) else Dual.const(np.atleast_1d(tip), k)
-    hub, tip = hub.reshape(1), tip.reshape(1)
-    if kind == "trapezoid":
-        xx = concatenate([hub, x, tip])
-        return 0.5 * (xx[2:] - xx[:-2])
-    edges = concatenate([hub, 0.5 * (x[1:] + x[:-1]), tip])
-    return edges[1:] - edges[:-1]
-
-
 def geometry_duals(case: Case) -> tuple[dict[str, Dual], list[str], list[str]]:
     """Station and sector quantities as duals over the geometry seeds (eqs G1-G10):
     r colours r0, r1, r2 (station j seeds colour j mod 3), precone, tilt, yaw, shear, tip and
-    hub radius (all per deg / per m / per unit). Returns (quantities, seed names, notes)."""
+    hub radius (all per deg / per m / per unit). Returns (quantities, seed names, notes).
+
+    The quantities are the geometry's own functions (:func:`.model.geometry.station_geometry`,
+    :func:`.model.geometry.span_weights`, :func:`.geometry.velocity_coefficients`,
+    :func:`.geometry.radial_wind_factor`) evaluated on the seeds: ``A``, ``B``, ``C``, ``Z``
+    (V_x = V A - Omega B, V_y = V C + Omega Z, eqs G5-G8) and ``npsi`` (eq. 9.12) per
+    (sector, station), ``z`` (the torque's arm z_az), ``cos_tc`` (the thrust's projection)
+    and ``w`` (the integration weights over the sectors, G9) per station, ``cchi`` = cos yaw
+    cos tilt (eq. 9.9)."""
     b, rot, op = case.blade, case.rotor, case.operating
     n = b.sections
     nc = min(3, n)
@@ -82,54 +67,35 @@ def geometry_duals(case: Case) -> tuple[dict[str, Dual], list[str], list[str]]:
     tip = Dual.seed(rot.tip_radius_m, ix["tip_radius_m"], K)
     hub = Dual.seed(rot.hub_radius_m, ix["hub_radius_m"], K)
     zeros = np.zeros(n)
-    pb = zeros if b.prebend_m is None else np.asarray(b.prebend_m, float)
-    ps = zeros if b.presweep_m is None else np.asarray(b.presweep_m, float)
-    sb, cb = np.sin(beta), np.cos(beta)
-    x = -r * sb + pb * cb  # G1
-    z = r * cb + pb * sb  # G2
-    y = Dual.const(ps, K)  # G3
-    cone = _local_cone(x, z)  # G4
-    hub1, tip1 = hub.reshape(1), tip.reshape(1)
-    xf = concatenate([-hub1 * sb, x, -tip1 * sb + rot.prebend_tip_m * cb])
-    zf = concatenate([hub1 * cb, z, tip1 * cb + rot.prebend_tip_m * sb])
-    thrust_cone = _local_cone(xf, zf)[1:-1]
-    kind = case.model.integration
-    if b.prebend_m is None and b.presweep_m is None:
-        w = integration_weights_dual(kind, r, hub, tip)
-    else:  # along the arc length (G9)
-        rr = concatenate([hub1, r, tip1])
-        pp = np.concatenate([[0.0], pb, [rot.prebend_tip_m]])
-        qq = np.concatenate([[0.0], ps, [rot.presweep_tip_m]])
-        step = np.sqrt(np.diff(pp) ** 2 + np.diff(qq) ** 2 + (rr[1:] - rr[:-1]) ** 2)
-        s = concatenate([Dual.const(np.zeros(1), K), cumsum(step)])
-        w = integration_weights_dual(kind, s[1:-1], 0.0, s[-1:])
+    g = station_geometry(r, zeros if b.prebend_m is None else b.prebend_m,
+                         zeros if b.presweep_m is None else b.presweep_m, beta, hub, tip,
+                         rot.prebend_tip_m, rot.presweep_tip_m)  # G1-G4
+    w = span_weights(case.model.integration, r, hub, tip, b.prebend_m, b.presweep_m,
+                     rot.prebend_tip_m, rot.presweep_tip_m)  # along the arc length (G9)
     sec = case.sectors
     if sec > 1:
         w = w / sec
-    # an axisymmetric rotor is solved with one sector; its derivatives in tilt, yaw and shear
-    # are those of the sector average it becomes when they leave zero (4 sectors, eq. 10.10)
-    sec_geo = 4 if sec == 1 and case.model.sectors is None else sec
+    sec_geo = geometry_sectors(case)
     az = sector_azimuths(sec_geo)[:, None]
-    sa, ca = np.sin(az), np.cos(az)
-    st, ct = np.sin(tilt), np.cos(tilt)
-    sy, cy = np.sin(yaw), np.cos(yaw)
-    sc, cc = np.sin(cone), np.cos(cone)
     notes = []
-    if rot.hub_height_m is not None:
-        h = (y * sa + z * ca) * ct - x * st  # G5
-        S = (1.0 + h / rot.hub_height_m) ** shear  # G6 (as a factor of V_hub)
-    else:
-        S = Dual.const(np.ones((sec, n)), K)
+    if rot.hub_height_m is None:
+        shear = 0.0
         notes.append("shear_exponent: no rotor.hub_height_m, so no shear profile; its "
                      "derivative is given as 0")
-    npsi = cy * st * ca + sy * sa  # (sec, 1): the radial wind's azimuth factor (9.12)
-    A = S * (npsi * sc + cy * ct * cc)  # G7: V_x = V A - omega B
-    Bq = y * sc
-    C = S * (cy * st * sa - sy * ca)  # G8: V_y = V C + omega z
-    out = {"A": A, "B": Bq + 0.0 * A, "C": C + 0.0 * A, "Z": z + 0.0 * A, "npsi": npsi + 0.0 * A}
+    A, B, C, Z = velocity_coefficients(g["x_az"], g["y_az"], g["z_az"], g["cone"], az,
+                                       tilt_rad=tilt, yaw_rad=yaw,
+                                       hub_height_m=rot.hub_height_m, shear_exponent=shear)
+    npsi = radial_wind_factor(az, tilt, yaw)  # (sec, 1): the radial wind's azimuth factor (9.12)
+    out = {"A": A, "B": B + 0.0 * A, "C": C + 0.0 * A, "Z": Z + 0.0 * A, "npsi": npsi + 0.0 * A}
     if sec_geo != sec:
         out = {k: (v.sum(axis=0) / sec_geo).reshape(1, n) for k, v in out.items()}
-    out.update({"z": z, "cos_tc": np.cos(thrust_cone), "w": w, "cchi": cy * ct})
+    out.update({"z": g["z_az"], "cos_tc": np.cos(g["thrust_cone"]), "w": w,
+                "cchi": np.cos(yaw) * np.cos(tilt)})
     return out, names, notes
 
 
+def geometry_sectors(case: Case) -> int:
+    """The sectors the geometry's derivatives are taken over: the case's, except that an
+    axisymmetric rotor solved with one sector takes its derivatives in tilt, yaw and shear
+    from the sector average it becomes when they leave zero (4 sectors, eq. 10.10)."""
+    return 4 if case.sectors == 1 and case.model.sectors is None else case.sectors

@@ -27,7 +27,7 @@ from ..model.airfoil import (
 from ..model.case import Case
 from ..numerics.dual import Dual
 from ..numerics.jet import Jet
-from .gradient_geometry import integration_weights_dual
+from ..numerics.quadrature import element_widths
 
 #: An angle of attack this close to a polar table node (deg) is reported (the notes): there
 #: the derivative from the other side of the node differs.
@@ -249,7 +249,7 @@ def aspect_ratio_terms(case: Case) -> dict[str, Any] | None:
     c = Dual(b.chord_m, eye[:, n:2 * n])
     tip = Dual.seed(rot.tip_radius_m, 2 * n, K)
     hub = Dual.seed(rot.hub_radius_m, 2 * n + 1, K)
-    w = integration_weights_dual("midpoint", r, hub, tip)
+    w = element_widths(r, hub, tip)
     S = tip - hub
     AR = S * S / (c * w).sum()
     d = AR.d

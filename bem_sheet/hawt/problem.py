@@ -13,8 +13,7 @@ import numpy as np
 from ..errors import InputError
 from ..model.case import Case
 from ..model.checks import check_betz
-from ..model.geometry import arc_length
-from ..numerics.quadrature import element_widths, trapezoid_weights
+from ..model.geometry import span_weights
 from .element import section_loads_per_span
 from .geometry import sector_azimuths, wind_components
 from .kernel import ElementProblem, Switches
@@ -126,18 +125,8 @@ def integration_weights(case: Case) -> np.ndarray:
     arc length of a curved blade (eq. G9; the hub end at prebend 0, the tip at the rotor's
     prebend_tip_m and presweep_tip_m, as CCBlade), divided by the number of sectors."""
     b, rot = case.blade, case.rotor
-    weigh = trapezoid_weights if case.model.integration == "trapezoid" else element_widths
-    if b.prebend_m is None and b.presweep_m is None:
-        w = weigh(b.r_m, rot.hub_radius_m, rot.tip_radius_m)
-    else:
-        zeros = np.zeros(b.sections)
-        s = arc_length(
-            np.concatenate([[rot.hub_radius_m], b.r_m, [rot.tip_radius_m]]),
-            np.concatenate([[0.0], zeros if b.prebend_m is None else b.prebend_m,
-                            [rot.prebend_tip_m]]),
-            np.concatenate([[0.0], zeros if b.presweep_m is None else b.presweep_m,
-                            [rot.presweep_tip_m]]))
-        w = weigh(s[1:-1], 0.0, float(s[-1]))
+    w = span_weights(case.model.integration, b.r_m, rot.hub_radius_m, rot.tip_radius_m,
+                     b.prebend_m, b.presweep_m, rot.prebend_tip_m, rot.presweep_tip_m)
     return w / case.sectors if case.sectors > 1 else w
 
 

@@ -23,7 +23,7 @@ from ..errors import InputError
 from ..numerics.quadrature import element_widths
 from .airfoil import Airfoil, AirfoilSet, NominalAirfoil, Polar
 from .constants import RPM_TO_RAD_S
-from .geometry import azimuthal_coordinates, local_cone, swept_radius
+from .geometry import station_geometry, swept_radius
 from .values import boolean, choice, integer, number
 
 #: Names of the HAWT high-induction corrections a case may ask for (``[model]
@@ -266,21 +266,13 @@ class Case:
 
     def station_geometry(self) -> dict[str, np.ndarray]:
         """x_az, y_az, z_az (m), local cone (rad) and the cone projecting the thrust (rad)
-        of every station (eqs G1-G4)."""
-        b = self.blade
+        of every station (eqs G1-G4; :func:`.geometry.station_geometry`)."""
+        b, rot = self.blade, self.rotor
         zeros = np.zeros(b.sections)
-        pb = zeros if b.prebend_m is None else b.prebend_m
-        ps = zeros if b.presweep_m is None else b.presweep_m
-        x, y, z = azimuthal_coordinates(b.r_m, pb, ps, math.radians(self.rotor.precone_deg))
-        out = {"x_az": x, "y_az": y, "z_az": z, "cone": local_cone(x, z)}
-        # the cone that projects the thrust: eq. G4 with the hub and tip points (CCBlade)
-        rot = self.rotor
-        xf, _, zf = azimuthal_coordinates(
-            np.concatenate([[rot.hub_radius_m], b.r_m, [rot.tip_radius_m]]),
-            np.concatenate([[0.0], pb, [rot.prebend_tip_m]]),
-            np.concatenate([[0.0], ps, [rot.presweep_tip_m]]), math.radians(rot.precone_deg))
-        out["thrust_cone"] = local_cone(xf, zf)[1:-1]
-        return out
+        return station_geometry(b.r_m, zeros if b.prebend_m is None else b.prebend_m,
+                                zeros if b.presweep_m is None else b.presweep_m,
+                                math.radians(rot.precone_deg), rot.hub_radius_m,
+                                rot.tip_radius_m, rot.prebend_tip_m, rot.presweep_tip_m)
 
     @property
     def aspect_ratio(self) -> float:

@@ -28,48 +28,124 @@ The loads are integrated over the path length along the blade::
 as the current CCBlade does (WISDEM 3.x, ccblade.py: "the most common [definition] across
 commercial aeroelastic solvers"); Ning's 2014 code (docs/theory.md section 7)
 added p_tip sin(beta). bem_sheet follows the current CCBlade so that the numbers compare.
+
+Each equation is written once, for numpy arrays and for the forward-mode numbers of
+:mod:`bem_sheet.numerics.dual` alike (any argument may be a
+:class:`~bem_sheet.numerics.dual.Dual`): the solver evaluates these functions on floats, and
+the gradients (:mod:`bem_sheet.hawt.gradient_geometry`, :mod:`bem_sheet.hawt.gradient_forward`)
+differentiate the same functions on duals.
 """
 
 from __future__ import annotations
 
-import math
+from typing import Any
 
 import numpy as np
 
-
-def azimuthal_coordinates(r: np.ndarray, prebend: np.ndarray, presweep: np.ndarray,
-                          precone_rad: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(x_az, y_az, z_az) in m of stations at blade-axis coordinate r (m), eqs G1-G3."""
-    sb, cb = math.sin(precone_rad), math.cos(precone_rad)
-    x = -r * sb + prebend * cb
-    z = r * cb + prebend * sb
-    return x, np.asarray(presweep, dtype=float) + 0.0 * r, z
+from ..numerics.dual import Dual, concatenate, cumsum, differences, sin_cos
+from ..numerics.quadrature import element_widths, trapezoid_weights
 
 
-def local_cone(x_az: np.ndarray, z_az: np.ndarray) -> np.ndarray:
+def azimuthal_coordinates(r: Any, prebend: Any, presweep: Any, precone_rad: Any
+                          ) -> tuple[Any, Any, Any]:
+    """(x_az, y_az, z_az) in m of stations at blade-axis coordinate ``r`` (m), eqs G1-G3.
+
+    Parameters
+    ----------
+    r, prebend, presweep : array_like or Dual
+        Blade-axis coordinate, prebend (out of plane, positive downwind) and presweep (in
+        plane) of each station (m).
+    precone_rad : float or Dual
+        The precone beta (rad).
+
+    Returns
+    -------
+    tuple
+        x_az, y_az, z_az (m), each shaped as ``r``; arrays or duals as the inputs are.
+    """
+    sb, cb = sin_cos(precone_rad)
+    x = -r * sb + prebend * cb  # G1
+    z = r * cb + prebend * sb  # G2
+    y = (presweep if isinstance(presweep, Dual) else np.asarray(presweep, dtype=float)) + 0.0 * r
+    return x, y, z  # (G3: y = presweep)
+
+
+def local_cone(x_az: Any, z_az: Any) -> Any:
     """Local cone angle (rad) of each station, eq. G4: the mean of the angles of the chords
     to its neighbours, one-sided at the first and last station (a single station: the
-    precone alone cannot be recovered from one point, so give two or more)."""
-    n = x_az.size
-    if n == 1:
-        return np.zeros(1)
-    seg = np.arctan2(-np.diff(x_az), np.diff(z_az))
-    cone = np.empty(n)
-    cone[0] = seg[0]
-    cone[-1] = seg[-1]
-    cone[1:-1] = 0.5 * (seg[:-1] + seg[1:])
-    return cone
+    precone alone cannot be recovered from one point, so give two or more).
+
+    ``x_az``, ``z_az`` (m): 1-D arrays or duals (eqs G1-G2); the result is of their kind."""
+    if x_az.size == 1:
+        return np.zeros(1) + 0.0 * x_az
+    seg = np.arctan2(-differences(x_az), differences(z_az))
+    return concatenate([seg[:1], 0.5 * (seg[:-1] + seg[1:]), seg[-1:]])
 
 
-def arc_length(r: np.ndarray, prebend: np.ndarray, presweep: np.ndarray) -> np.ndarray:
-    """Path length along the blade (m) from the first point, eq. G9."""
-    step = np.sqrt(np.diff(prebend) ** 2 + np.diff(presweep) ** 2 + np.diff(r) ** 2)
-    return np.concatenate([[0.0], np.cumsum(step)])
+def arc_length(r: Any, prebend: Any, presweep: Any) -> Any:
+    """Path length along the blade (m) from the first point, eq. G9, of points at
+    blade-axis coordinate ``r`` with ``prebend`` and ``presweep`` (m; arrays or duals)."""
+    step = np.sqrt(differences(prebend) ** 2 + differences(presweep) ** 2
+                   + differences(r) ** 2)
+    return concatenate([0.0, cumsum(step)])
 
 
-def swept_radius(tip_radius: float, precone_rad: float) -> float:
-    """Radius of the disc that normalises Cp, Ct, Cq (m), eq. G10: R cos(beta)."""
-    return tip_radius * math.cos(precone_rad)
+def swept_radius(tip_radius: Any, precone_rad: Any) -> Any:
+    """Radius of the disc that normalises Cp, Ct, Cq (m), eq. G10: R cos(beta), of the tip
+    radius (m) and precone (rad), floats or duals."""
+    return tip_radius * sin_cos(precone_rad)[1]
 
 
-__all__ = ["arc_length", "azimuthal_coordinates", "local_cone", "swept_radius"]
+def station_geometry(r: Any, prebend: Any, presweep: Any, precone_rad: Any, hub_radius: Any,
+                     tip_radius: Any, prebend_tip: Any = 0.0, presweep_tip: Any = 0.0
+                     ) -> dict[str, Any]:
+    """The coordinates and cones of a blade's stations, eqs G1-G4.
+
+    Parameters
+    ----------
+    r, prebend, presweep : array_like or Dual
+        Each station's blade-axis coordinate, prebend and presweep (m).
+    precone_rad : float or Dual
+        The precone (rad).
+    hub_radius, tip_radius : float or Dual
+        The blade's end points on its axis (m), where the prebend and presweep are 0 (hub)
+        and ``prebend_tip``, ``presweep_tip`` (tip, m).
+
+    Returns
+    -------
+    dict
+        ``x_az``, ``y_az``, ``z_az`` (m, G1-G3), ``cone`` (rad, G4 over the stations: the
+        cone of the velocities) and ``thrust_cone`` (rad, G4 over the stations with the hub
+        and tip points added, as CCBlade: the cone that projects the thrust).
+    """
+    x, y, z = azimuthal_coordinates(r, prebend, presweep, precone_rad)
+    out = {"x_az": x, "y_az": y, "z_az": z, "cone": local_cone(x, z)}
+    xf, _, zf = azimuthal_coordinates(concatenate([hub_radius, r, tip_radius]),
+                                      concatenate([0.0, prebend, prebend_tip]),
+                                      concatenate([0.0, presweep, presweep_tip]), precone_rad)
+    out["thrust_cone"] = local_cone(xf, zf)[1:-1]
+    return out
+
+
+def span_weights(integration: str, r: Any, hub_radius: Any, tip_radius: Any,
+                 prebend: Any = None, presweep: Any = None, prebend_tip: Any = 0.0,
+                 presweep_tip: Any = 0.0) -> Any:
+    """The stations' integration weights (m): the midpoint rule's element widths or the
+    trapezoid rule's weights (``integration`` "midpoint" or "trapezoid",
+    :mod:`bem_sheet.numerics.quadrature`), along the blade axis from ``hub_radius`` to
+    ``tip_radius`` on a straight blade, along the path length (eq. G9) on a prebent or
+    preswept one (``prebend``, ``presweep`` per station, None for none; the hub end at
+    prebend 0, the tip at ``prebend_tip``, ``presweep_tip``, as CCBlade). Every length in
+    m; arrays or duals."""
+    weigh = trapezoid_weights if integration == "trapezoid" else element_widths
+    if prebend is None and presweep is None:
+        return weigh(r, hub_radius, tip_radius)
+    zeros = np.zeros(np.shape(r))
+    s = arc_length(concatenate([hub_radius, r, tip_radius]),
+                   concatenate([0.0, zeros if prebend is None else prebend, prebend_tip]),
+                   concatenate([0.0, zeros if presweep is None else presweep, presweep_tip]))
+    return weigh(s[1:-1], 0.0, s[-1:] if isinstance(s, Dual) else float(s[-1]))
+
+
+__all__ = ["arc_length", "azimuthal_coordinates", "local_cone", "span_weights",
+           "station_geometry", "swept_radius"]

@@ -14,6 +14,7 @@ at 0 gives 0, ``minimum``/``maximum``/``fmin``/``fmax`` follow the argument that
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -265,10 +266,17 @@ def where(cond: Any, x: Any, y: Any) -> Dual | np.ndarray:
     return Dual(v, np.broadcast_to(d, (len(idx),) + v.shape), idx, k)
 
 
-def concatenate(parts: Any, axis: int = 0) -> Dual:
-    """np.concatenate of duals and plain arrays along ``axis`` (of the values)."""
-    k = next(p.seeds for p in parts if isinstance(p, Dual))
-    ps = [p if isinstance(p, Dual) else Dual.const(p, k) for p in parts]
+def concatenate(parts: Any, axis: int = 0) -> Any:
+    """np.concatenate of duals, plain arrays and scalars along ``axis`` (of the values): a
+    dual where any part is one, else numpy's own concatenation (the same numbers bit for
+    bit). A scalar or 0-d part (a float, a 0-d dual) enters as one entry (1-D parts)."""
+    ps = [p if isinstance(p, Dual) or np.ndim(p) else np.reshape(p, 1) for p in parts]
+    ps = [p.reshape(1) if isinstance(p, Dual) and p.ndim == 0 else p for p in ps]
+    duals = [p for p in ps if isinstance(p, Dual)]
+    if not duals:
+        return np.concatenate([np.asarray(p, dtype=float) for p in ps], axis=axis)
+    k = duals[0].seeds
+    ps = [p if isinstance(p, Dual) else Dual.const(p, k) for p in ps]
     idx: tuple[int, ...] = ()
     for p in ps:
         idx = _union(idx, p.idx)
@@ -278,9 +286,32 @@ def concatenate(parts: Any, axis: int = 0) -> Dual:
                 idx, k)
 
 
-def cumsum(x: Dual) -> Dual:
-    """np.cumsum of a 1-D dual."""
+def cumsum(x: Any) -> Any:
+    """np.cumsum of a 1-D dual or array (numpy's own on an array)."""
+    if not isinstance(x, Dual):
+        return np.cumsum(x)
     return Dual(np.cumsum(x.v), np.cumsum(x.dense_derivatives(), axis=-1), x.idx, x.seeds)
+
+
+def differences(x: Any) -> Any:
+    """x[1:] - x[:-1] of a 1-D dual or array: np.diff (the same numbers bit for bit), on
+    forward-mode numbers too."""
+    x = x if isinstance(x, Dual) else np.asarray(x, dtype=float)
+    return x[1:] - x[:-1]
+
+
+def sin_cos(x: Any) -> tuple[Any, Any]:
+    """(sin x, cos x) of an angle (rad): math's on a Python or numpy float scalar (the
+    float path's rounding, bit for bit, as the geometry wrote it), numpy's ufuncs otherwise
+    (arrays, :class:`Dual` and :class:`~bem_sheet.numerics.jet.Jet` numbers)."""
+    if isinstance(x, (float, int, np.floating, np.integer)):
+        return math.sin(x), math.cos(x)
+    return np.sin(x), np.cos(x)
+
+
+def is_dual(x: Any) -> bool:
+    """True for a forward-mode number (a :class:`Dual`, or a jet over duals)."""
+    return isinstance(x, Dual) or getattr(x, "second_order", False)
 
 
 #: The ufuncs whose result is not differentiated (comparisons, tests, sign): they act on

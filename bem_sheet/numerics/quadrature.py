@@ -1,24 +1,45 @@
 """Quadrature weights over the blade span: the midpoint rule's element widths and the
 trapezoid rule's weights at a set of stations between two end points (docs/theory.md
-section 5: the rotor totals integrate the loads per unit span with one of these)."""
+section 5: the rotor totals integrate the loads per unit span with one of these).
+
+Each is written once, for numpy arrays and for the forward-mode numbers of
+:mod:`.dual` alike (the stations, the hub and the tip may each be either): the gradients
+differentiate these same functions.
+"""
 
 from __future__ import annotations
 
-import numpy as np
+from typing import Any
+
+from .dual import concatenate, differences
 
 
-def element_widths(r: np.ndarray, hub: float, tip: float) -> np.ndarray:
+def element_widths(r: Any, hub: Any, tip: Any) -> Any:
     """Widths dr (m) of the elements around stations ``r`` (m): boundaries halfway between
     stations, the first at ``hub`` and the last at ``tip`` (m). Uniform sections (Swift eq.
-    5.2): (R - R_hub)/n each. These are the midpoint rule's weights."""
-    edges = np.concatenate([[hub], 0.5 * (r[1:] + r[:-1]), [tip]])
-    return np.diff(edges)
+    5.2): (R - R_hub)/n each. These are the midpoint rule's weights.
+
+    Parameters
+    ----------
+    r : array_like or Dual
+        The stations (m), 1-D.
+    hub, tip : float or Dual
+        The end points (m).
+
+    Returns
+    -------
+    ndarray or Dual
+        One width per station (m).
+    """
+    edges = concatenate([hub, 0.5 * (r[1:] + r[:-1]), tip])
+    return differences(edges)
 
 
-def trapezoid_weights(r: np.ndarray, hub: float, tip: float) -> np.ndarray:
+def trapezoid_weights(r: Any, hub: Any, tip: Any) -> Any:
     """Trapezoid-rule weights (m) for loads per unit span at stations ``r`` (m), the loads
-    taken as zero at ``hub`` and ``tip`` (m)."""
-    x = np.concatenate([[hub], r, [tip]])
+    taken as zero at ``hub`` and ``tip`` (m): 0.5 (r_(i+1) - r_(i-1)) with r_0 = hub and
+    r_(n+1) = tip. Arrays or forward-mode numbers, as :func:`element_widths`."""
+    x = concatenate([hub, r, tip])
     return 0.5 * (x[2:] - x[:-2])
 
 
