@@ -58,8 +58,9 @@ from bem_sheet.model.case import (
 #: The two forms take the same values through different sums (the hand chain collects
 #: each element's partials along its inputs, then the inputs' along the variables; forward
 #: mode carries every variable through every operation), so they differ in the last bits:
-#: measured up to 1.9e-12 over these tests (a derivative whose terms cancel to a part of their size). A change
-#: to either side shows at 1e-6 and above (test_a_wrong_hand_partial_fails_here).
+#: measured up to 1.9e-12 over these tests (a derivative whose terms cancel to a part of
+#: their size). A change to either side shows far above it: one closed-form partial of
+#: fastchain scaled by 1 + 1e-6 fails 36 of these tests.
 RTOL = 1e-11
 #: A derivative that vanishes by symmetry (tilt on an untilted rotor in four sectors, yaw on
 #: a flat one) is rounding on both sides, some 1e-19 of the output per unit variable: it is
