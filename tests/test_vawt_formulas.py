@@ -3,7 +3,8 @@
 For every entry of :data:`bem_sheet.vawt.disc.DISC_EQUATIONS` (the DMST disc's kinematics,
 blade thrust and torque, the rotor's Cp and Ct, D1-D2, D5, D8, D10-D12, ST11), :data:`bem_sheet.vawt.momentum.MOMENTUM_EQUATIONS`
 (its momentum relations, D6-D7) and :data:`bem_sheet.vawt.struts.STRUT_EQUATIONS` (the struts'
-flow path, drag and loads, ST3-ST10), the Excel text is evaluated with the ``formulas`` package at seeded random
+flow path, drag and loads, ST3-ST10) and :data:`bem_sheet.model.reynolds_polars.LOOKUP_EQUATIONS`
+(the Reynolds number, D3, and the polar lookup's steps), the Excel text is evaluated with the ``formulas`` package at seeded random
 points on every branch and compared with the function, as tests/test_element_formulas.py
 does for the blade element's; and the DMST sheets write these formulas.
 """
@@ -13,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from bem_sheet.model import reynolds_polars as rp
 from bem_sheet.model.constants import RPM_TO_RAD_S, rpm_to_rad_s_formula
 from bem_sheet.vawt import disc, momentum, struts
 
@@ -185,7 +187,47 @@ STRUT_CASES = {
         _args(struts.cross_flow_streamwise_force, "drag", "sin_theta")),
 }
 
+#: The grid :func:`bem_sheet.model.reynolds_polars.bracket_index` is checked on (an array
+#: constant in the formula's MATCH), uneven as a polar's angles are.
+GRID = np.array([-180.0, -20.0, -5.0, 0.0, 0.5, 3.0, 10.0, 45.0, 180.0])
+GRID_TEXT = "{" + ",".join(repr(float(g)) for g in GRID) + "}"
+
+
+def _lookup_inputs(rng):
+    # angles several turns round and on the wrap's seams; values on the grid's nodes, its ends
+    # and between; Re on both sides of its floor (W = 0 included)
+    x = np.concatenate([_uniform(rng, GRID[0], GRID[-1], POINTS - GRID.size), GRID])
+    lo, hi = _uniform(rng, -50.0, 5.0), _uniform(rng, 5.5, 60.0)
+    speed = np.concatenate([_uniform(rng, 0.0, 60.0, POINTS - 2), [0.0, 1e-7]])
+    corners = {f"f{k}": _uniform(rng, -2.0, 2.0) for k in ("00", "01", "10", "11")}
+    return {"alpha": np.concatenate([_uniform(rng, -720.0, 720.0, POINTS - 4),
+                                     [-180.0, 180.0, 540.0, -540.0]]),
+            "x": x, "lo": lo, "hi": hi, "v": _uniform(rng, -80.0, 80.0),
+            "speed": speed, "length": _uniform(rng, 0.005, 0.5),
+            "viscosity": _uniform(rng, 1e-6, 2e-5), "u": _uniform(rng, 0.0, 1.0),
+            "t": _uniform(rng, 0.0, 1.0), **corners}
+
+
+LOOKUP_CASES = {
+    "reynolds_number": Case(("speed", "length", "viscosity"), _lookup_inputs,
+                            _args(rp.reynolds_number, "speed", "length", "viscosity")),
+    "clamp_to_table": Case(("v", "lo", "hi"), _lookup_inputs,
+                           _args(rp.clamp_to_table, "v", "lo", "hi")),
+    "lookup_angle": Case(("alpha", "lo", "hi"), _lookup_inputs,
+                         _args(rp.lookup_angle, "alpha", "lo", "hi", full_circle=True),
+                         extra={"full_circle": True}),
+    "bracket_index": Case(("x",), _lookup_inputs,
+                          lambda x: rp.bracket_index(x["x"], GRID) + 1,  # MATCH is 1-based
+                          extra={"grid": GRID_TEXT, "size": GRID.size}),
+    "interpolation_weight": Case(("v", "lo", "hi"), _lookup_inputs,
+                                 _args(rp.interpolation_weight, "v", "lo", "hi")),
+    "bilinear_interpolation": Case(
+        ("f00", "f01", "f10", "f11", "u", "t"), _lookup_inputs,
+        _args(rp.bilinear_interpolation, "f00", "f01", "f10", "f11", "u", "t")),
+}
+
 TABLES = {"disc": (disc.DISC_EQUATIONS, DISC_CASES),
+          "lookup": (rp.LOOKUP_EQUATIONS, LOOKUP_CASES),
           "momentum": (momentum.MOMENTUM_EQUATIONS, MOMENTUM_CASES),
           "struts": (struts.STRUT_EQUATIONS, STRUT_CASES)}
 
@@ -214,6 +256,57 @@ def test_disc_formula_without_its_optional_terms(name, branch):
     x = case.draw(np.random.default_rng(_seed(name + branch)))
     got = excel_many(disc.DISC_EQUATIONS[name].formula, case.names, x, case.extra)
     _assert_close(got, case.numeric(x))
+
+
+def test_lookup_angle_formula_on_a_table_that_is_not_a_full_circle():
+    """The clipped branch of lookup_angle (MAX/MIN to the table's angles)."""
+    x = _lookup_inputs(np.random.default_rng(_seed("lookup_angle clipped")))
+    got = excel_many(rp.lookup_angle.formula, ("alpha", "lo", "hi"), x, {"full_circle": False})
+    _assert_close(got, rp.lookup_angle(x["alpha"], x["lo"], x["hi"], False))
+    assert (x["alpha"] < x["lo"]).any() and (x["alpha"] > x["hi"]).any()
+
+
+def test_lookup_draws_cover_every_branch():
+    """Re's floor, the wrap's seams and the clamps' both sides, the bracket's grid nodes
+    (its last entry, where the last interval is taken) are all drawn."""
+    x = _lookup_inputs(np.random.default_rng(_seed("reynolds_number")))
+    re = x["speed"] * x["length"] / x["viscosity"]
+    assert (re < rp.MIN_REYNOLDS).any() and (re > rp.MIN_REYNOLDS).any()
+    assert ((x["v"] < x["lo"]).any() and (x["v"] > x["hi"]).any()
+            and ((x["v"] > x["lo"]) & (x["v"] < x["hi"])).any())
+    assert np.isin(GRID, x["x"]).all() and np.isin([-180.0, 180.0], x["alpha"]).all()
+
+
+def test_the_engines_lookup_is_these_functions():
+    """ReynoldsPolars.lookup_weights and coefficients compose the lookup functions: on a
+    bundled airfoil table (full circle) and on a cut of it (clipped), at random angles and
+    Reynolds numbers in and outside the blocks, the weights and coefficients are the
+    functions' to the last bit."""
+    import dataclasses
+
+    from bem_sheet.inputs.vawt_case import load_dmst_case
+
+    p = load_dmst_case("sandia_5m").polars
+    keep = (p.alpha_deg >= -4) & (p.alpha_deg <= 4)
+    short = dataclasses.replace(p, alpha_deg=p.alpha_deg[keep], cl=p.cl[:, keep],
+                                cd=p.cd[:, keep])
+    rng = np.random.default_rng(31)
+    alpha = rng.uniform(-400.0, 400.0, 500)
+    re = np.exp(rng.uniform(np.log(p.reynolds[0]) - 1, np.log(p.reynolds[-1]) + 1, 500))
+    for table in (p, short):
+        w = table.lookup_weights(alpha, re)
+        a = rp.lookup_angle(alpha, table.alpha_deg[0], table.alpha_deg[-1], table.full_circle)
+        logs = np.log(table.reynolds)
+        lr = rp.clamp_to_table(np.log(re), logs[0], logs[-1])
+        j, i = rp.bracket_index(a, table.alpha_deg), rp.bracket_index(lr, logs)
+        u = rp.interpolation_weight(a, table.alpha_deg[j], table.alpha_deg[j + 1])
+        t = rp.interpolation_weight(lr, logs[i], logs[i + 1])
+        for got, want in zip(w[:6], (a, lr, i, t, j, u), strict=True):
+            assert np.array_equal(got, want)
+        cl, cd, _ = table.coefficients(alpha, re)
+        for got, tab in ((cl, table.cl), (cd, table.cd)):
+            assert np.array_equal(got, rp.bilinear_interpolation(
+                tab[i, j], tab[i, j + 1], tab[i + 1, j], tab[i + 1, j + 1], u, t))
 
 
 def test_load_draws_cover_every_branch():
@@ -445,3 +538,78 @@ def test_dmst_sheet_lookup_helpers_are_the_engines_lookup():
         assert got == {"aw": look.alpha_deg[n], "k": look.j[n] + 1, "u": look.u[n],
                        "lnre": look.log_reynolds[n], "i": look.i[n] + 1, "t": look.t[n],
                        "cl": tubes.cl[n], "cd": tubes.cd[n]}
+
+
+def test_dmst_sheets_write_the_lookups_formulas(tmp_path):
+    """The VAWT DMST sheet's Re, lookup angle (wrapped on a full circle, clipped on a cut
+    table, shifted by pitch and flow curvature), MATCH rows, weights, ln Re and the bilinear
+    C_L and C_D, and the struts sheet's Re (a foil's W c_s / nu, a cylinder's |W_t| c_s / nu),
+    are the lookup functions' formulas (model/reynolds_polars.py), not copies of them."""
+    import dataclasses
+
+    import openpyxl
+    from openpyxl import Workbook
+
+    from bem_sheet.inputs.vawt_case import load_dmst_case
+    from bem_sheet.sheets.cells import save_workbook
+    from bem_sheet.sheets.dmst import COLUMNS, SHEET, STRUT_SHEET, write_dmst_sheet
+    from bem_sheet.sheets.dmst_struts import STRUT_COLUMNS
+
+    def book(rotor, tsr, name):
+        wb = Workbook()
+        wb.remove(wb.active)
+        return openpyxl.load_workbook(save_workbook(wb, tmp_path / name,
+                                                    write_dmst_sheet(wb, rotor, tsr), force=True))
+
+    letter = {key: openpyxl.utils.get_column_letter(i + 1) for i, (key, _) in enumerate(COLUMNS)}
+    sandia = load_dmst_case("sandia_5m")
+    p = sandia.polars
+    keep = (p.alpha_deg >= -4) & (p.alpha_deg <= 4)
+    short = dataclasses.replace(sandia, polars=dataclasses.replace(
+        p, alpha_deg=p.alpha_deg[keep], cl=p.cl[:, keep], cd=p.cd[:, keep]))
+    rvat = load_dmst_case("unh_rvat").with_values(streamtubes=4)
+    curved = rvat.with_values(flow_curvature="migliore", preset_pitch_deg=2.0)
+    for rotor, name in ((sandia, "s.xlsx"), (short, "short.xlsx"), (curved, "curved.xlsx")):
+        ws = book(rotor, 2.0, name)[SHEET]
+        n_a, n_re = rotor.polars.alpha_deg.size, rotor.polars.reynolds.size
+        for row in (10, 11 + rotor.streamtubes // 2):  # an upwind and a downwind disc
+            c = {key: f"{col}{row}" for key, col in letter.items()}
+            shifted = f"{c['alpha']}+DEGREES(DMST_shift)" if rotor is curved else c["alpha"]
+
+            def corner(tab, k, i):
+                return f"INDEX({tab},{k},{i})"
+
+            want = {
+                "re": rp.reynolds_number.formula(c["w"], "DMST_c", "DMST_nu"),
+                "aw": rp.lookup_angle.formula(shifted, "INDEX(DMST_alpha,1)",
+                                              f"INDEX(DMST_alpha,{n_a})",
+                                              rotor.polars.full_circle),
+                "k": rp.bracket_index.formula(c["aw"], "DMST_alpha", n_a),
+                "u": rp.interpolation_weight.formula(c["aw"], f"INDEX(DMST_alpha,{c['k']})",
+                                                     f"INDEX(DMST_alpha,{c['k']}+1)"),
+                "lnre": rp.clamp_to_table.formula(f"LN({c['re']})", "INDEX(DMST_lnRe,1,1)",
+                                                  f"INDEX(DMST_lnRe,1,{n_re})"),
+                "i": rp.bracket_index.formula(c["lnre"], "DMST_lnRe", n_re),
+                "t": rp.interpolation_weight.formula(c["lnre"], f"INDEX(DMST_lnRe,1,{c['i']})",
+                                                     f"INDEX(DMST_lnRe,1,{c['i']}+1)")}
+            for key, tab in (("cl", "DMST_CL"), ("cd", "DMST_CD")):
+                k, i = c["k"], c["i"]
+                want[key] = rp.bilinear_interpolation.formula(
+                    corner(tab, k, i), corner(tab, f"{k}+1", i), corner(tab, k, f"{i}+1"),
+                    corner(tab, f"{k}+1", f"{i}+1"), c["u"], c["t"])
+            for key, text in want.items():
+                assert ws[c[key]].value == "=" + text, (name, key)
+        if rotor is short:
+            assert ws[f"{letter['aw']}10"].value.startswith("=MAX(INDEX(DMST_alpha,1)")
+    scol = {key: openpyxl.utils.get_column_letter(i + 1)
+            for i, (key, _) in enumerate(STRUT_COLUMNS)}
+    cyl = rvat.with_values(struts=(struts.Strut(section="cylinder", diameter_m=0.02,
+                                                inner_radius_m=0.05),))
+    for rotor, name, speed in ((rvat, "foil.xlsx", "w"), (cyl, "cyl.xlsx", "wt")):
+        ws = book(rotor, 2.0, name)[STRUT_SHEET]
+        head = next(r[0].row for r in ws.iter_rows() if r[0].value == "Side")
+        for row in (head + 1, head + 2):
+            w = f"{scol[speed]}{row}"
+            want = rp.reynolds_number.formula(w if speed == "w" else f"ABS({w})", "DMST_S1_c",
+                                              "DMST_nu")
+            assert ws[f"{scol['re']}{row}"].value == "=" + want, name

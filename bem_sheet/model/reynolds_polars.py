@@ -1,14 +1,210 @@
 """An airfoil's polars at several Reynolds numbers (the VAWT streamtube model's tables):
-one lookup in the angle of attack and ln Re together (docs/theory.md section 8)."""
+one lookup in the angle of attack and ln Re together (docs/theory.md sections 2 and 8, D3).
+
+The lookup's steps are each written once, as a function on numpy arrays with its spreadsheet
+formula beside it (the attribute ``formula``: the cells' references, Excel text, -> the cell's
+formula; ``equation``: its place in docs/theory.md), as :mod:`bem_sheet.hawt.element`'s
+equations are; :data:`LOOKUP_EQUATIONS` lists them by name:
+
+- :func:`reynolds_number`, Re = W c / nu at least 1 (D3; a strut's, ST4-ST7, ST12);
+- :func:`lookup_angle`, the angle wrapped to [-180, 180) on a full-circle table, else
+  clamped to the table's angles (:func:`clamp_to_table`, which also clamps ln Re to the
+  blocks);
+- :func:`bracket_index`, the lower neighbour in a sorted grid (the sheet's MIN(MATCH(...)));
+- :func:`interpolation_weight`, the fraction between the two neighbours;
+- :func:`bilinear_interpolation`, linear in alpha within two blocks, then in ln Re between
+  them.
+
+:meth:`ReynoldsPolars.lookup_weights` and :meth:`ReynoldsPolars.coefficients` compose them,
+the streamtube model (:mod:`bem_sheet.vawt.dmst`, :mod:`bem_sheet.vawt.struts`) takes its
+Reynolds numbers from :func:`reynolds_number`, and the VAWT DMST sheets write their
+formulas.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from .airfoil import wrap_deg
+
+#: The lookup's equations by name (each a function with ``formula`` and ``equation``, as
+#: :data:`bem_sheet.hawt.element.EQUATIONS`).
+LOOKUP_EQUATIONS: dict[str, Callable[..., Any]] = {}
+
+#: The least Reynolds number (-) the streamtube model looks a table up at (D3): a blade or
+#: strut element at rest in the flow (W = 0) has Re 1, whose logarithm is finite.
+MIN_REYNOLDS = 1.0
+
+#: Where docs/theory.md describes the lookup the functions below compose.
+_LOOKUP = "section 8, the polar lookup (section 2)"
+
+
+def _equation(formula: Callable[..., str], where: str
+              ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Give a function its ``formula`` and ``equation`` and list it in
+    :data:`LOOKUP_EQUATIONS` (the mechanism of :func:`bem_sheet.hawt.element.equation_registry`,
+    which this layer, below ``hawt``, cannot import)."""
+
+    def register(fn: Callable[..., Any]) -> Callable[..., Any]:
+        fn.formula = formula  # type: ignore[attr-defined]
+        fn.equation = where  # type: ignore[attr-defined]
+        LOOKUP_EQUATIONS[fn.__name__] = fn
+        return fn
+
+    return register
+
+
+@_equation(lambda speed, length, viscosity:
+           f"MAX({speed}*{length}/{viscosity},{MIN_REYNOLDS:g})",
+           "section 8, D3; section 8.3, ST4-ST7, ST12")
+def reynolds_number(speed: Any, length: Any, viscosity: Any) -> Any:
+    """The Reynolds number Re = W c / nu (-), at least :data:`MIN_REYNOLDS` (D3).
+
+    Parameters
+    ----------
+    speed : array_like
+        The relative speed W (m/s): a blade's (D2), a foil strut's (ST2), |W_t| across a
+        cylindrical strut (ST7) or the wake V_e at the shaft (ST12).
+    length : array_like
+        The chord c, a strut's chord or diameter c_s, or the shaft's diameter (m).
+    viscosity : float
+        The kinematic viscosity nu (m^2/s).
+
+    Returns
+    -------
+    ndarray
+        max(W c / nu, 1) (-); ``formula(speed, length, viscosity)`` is
+        ``MAX(speed*length/viscosity,1)``.
+    """
+    return np.maximum(speed * length / viscosity, MIN_REYNOLDS)
+
+
+@_equation(lambda x, lo, hi: f"MAX({lo},MIN({hi},{x}))", _LOOKUP)
+def clamp_to_table(x: Any, lo: Any, hi: Any) -> Any:
+    """``x`` clamped to a table's range [lo, hi], in the table's units: an angle (deg) to a
+    table that is not a full circle, ln Re (-) to the Reynolds blocks (outside them the
+    nearest block, flagged ``outside``).
+
+    Parameters
+    ----------
+    x : array_like
+        The value looked up.
+    lo, hi : float
+        The table's first and last entries.
+
+    Returns
+    -------
+    ndarray
+        min(max(x, lo), hi); ``formula(x, lo, hi)`` is ``MAX(lo,MIN(hi,x))``.
+    """
+    return np.clip(x, lo, hi)
+
+
+def _lookup_angle_formula(alpha: str, first: str, last: str, full_circle: bool) -> str:
+    return (f"MOD({alpha}+180,360)-180" if full_circle
+            else clamp_to_table.formula(alpha, first, last))
+
+
+@_equation(_lookup_angle_formula, _LOOKUP)
+def lookup_angle(alpha_deg: Any, first_deg: float, last_deg: float, full_circle: bool) -> Any:
+    """The angle of attack (deg) a table is looked up at: wrapped to [-180, 180) on a
+    full-circle table (:func:`bem_sheet.model.airfoil.wrap_deg`, the sheet's
+    MOD(alpha + 180, 360) - 180), else clamped to the table's angles
+    (:func:`clamp_to_table`).
+
+    Parameters
+    ----------
+    alpha_deg : array_like
+        The angle of attack (deg).
+    first_deg, last_deg : float
+        The table's first and last angles (deg).
+    full_circle : bool
+        Whether the table spans [-180, 180] deg.
+
+    Returns
+    -------
+    ndarray
+        The lookup angle (deg); ``formula(alpha, first, last, full_circle)`` is its text.
+    """
+    a = np.asarray(alpha_deg, dtype=float)
+    return wrap_deg(a) if full_circle else clamp_to_table(a, first_deg, last_deg)
+
+
+def _bracket_index_formula(x: str, grid: str, size: int) -> str:
+    return f"MIN(MATCH({x},{grid},1),{size - 1})"
+
+
+@_equation(_bracket_index_formula, _LOOKUP)
+def bracket_index(x: Any, grid: np.ndarray) -> np.ndarray:
+    """The lower neighbour of ``x`` in the ascending ``grid`` of two or more entries, the
+    interval [grid[j], grid[j + 1]] linear interpolation takes: the last interval at the
+    grid's last entry, the first below its first (``x`` is clamped to the grid first).
+
+    Parameters
+    ----------
+    x : array_like
+        The values looked up, in the grid's units (deg, or ln Re).
+    grid : ndarray
+        The table's ascending entries.
+
+    Returns
+    -------
+    ndarray of int
+        The 0-based index j, 0 <= j <= size - 2. ``formula(x, grid, size)`` is the
+        spreadsheet's 1-based j + 1, ``MIN(MATCH(x,grid,1),size-1)`` (``grid`` a range,
+        ``size`` its entries).
+    """
+    return np.clip(np.searchsorted(grid, x, side="right") - 1, 0, grid.size - 2)
+
+
+@_equation(lambda x, lo, hi: f"({x}-{lo})/({hi}-{lo})", _LOOKUP)
+def interpolation_weight(x: Any, lo: Any, hi: Any) -> Any:
+    """The weight u = (x - lo) / (hi - lo) (-) of the upper neighbour ``hi`` when ``x`` is
+    interpolated linearly between ``lo`` and ``hi`` (angles in deg, or ln Re).
+
+    Returns
+    -------
+    ndarray
+        u (-), 0 at ``lo`` and 1 at ``hi``; ``formula(x, lo, hi)`` is
+        ``(x-lo)/(hi-lo)``.
+    """
+    return (x - lo) / (hi - lo)
+
+
+def _bilinear_formula(f00: str, f01: str, f10: str, f11: str, u: str, t: str) -> str:
+    lo = f"({f00}+{u}*({f01}-{f00}))"
+    hi = f"({f10}+{u}*({f11}-{f10}))"
+    return f"{lo}+{t}*({hi}-{lo})"
+
+
+@_equation(_bilinear_formula, _LOOKUP)
+def bilinear_interpolation(f00: Any, f01: Any, f10: Any, f11: Any, u: Any, t: Any) -> Any:
+    """A coefficient linear in alpha within each of two Reynolds blocks, then linear in
+    ln Re between them (-).
+
+    Parameters
+    ----------
+    f00, f01 : array_like
+        The lower block's coefficients at the angle rows j and j + 1.
+    f10, f11 : array_like
+        The upper block's, at the same rows.
+    u, t : array_like
+        The weights (:func:`interpolation_weight`) in alpha and in ln Re.
+
+    Returns
+    -------
+    ndarray
+        lo + t (hi - lo), lo = f00 + u (f01 - f00), hi = f10 + u (f11 - f10);
+        ``formula(f00, f01, f10, f11, u, t)`` is its text (each corner a cell or an
+        INDEX of the table).
+    """
+    lo = f00 + u * (f01 - f00)
+    hi = f10 + u * (f11 - f10)
+    return lo + t * (hi - lo)
 
 
 class PolarWeights(NamedTuple):
@@ -55,36 +251,37 @@ class ReynoldsPolars:
         """Where :meth:`coefficients` looks each (alpha, Re) up: the angle wrapped to
         [-180, 180) (a full circle; else clipped to the table), ln Re clamped to the
         blocks, the 0-based angle row j and block i (the lower neighbours), and the
-        interpolation weights u (in alpha) and t (in ln Re). The VAWT DMST sheet's lookup
-        helpers (its MOD, MATCH and weight columns) take their cached values from these."""
-        a = np.asarray(alpha_deg, dtype=float)
-        a = wrap_deg(a) if self.full_circle else np.clip(a, self.alpha_deg[0], self.alpha_deg[-1])
-        j = np.clip(np.searchsorted(self.alpha_deg, a, side="right") - 1, 0,
-                    self.alpha_deg.size - 2)
-        u = (a - self.alpha_deg[j]) / (self.alpha_deg[j + 1] - self.alpha_deg[j])
+        interpolation weights u (in alpha) and t (in ln Re), by :func:`lookup_angle`,
+        :func:`clamp_to_table`, :func:`bracket_index` and :func:`interpolation_weight`. The
+        VAWT DMST sheet's lookup helpers (its MOD, MATCH and weight columns) take their
+        cached values from these and their formulas from the same functions."""
+        grid = self.alpha_deg
+        a = lookup_angle(alpha_deg, grid[0], grid[-1], self.full_circle)
+        j = bracket_index(a, grid)
+        u = interpolation_weight(a, grid[j], grid[j + 1])
         lr = np.log(np.asarray(reynolds, dtype=float))
         logs = np.log(self.reynolds)
         outside = (lr < logs[0] - 1e-12) | (lr > logs[-1] + 1e-12)
-        lr_c = np.clip(lr, logs[0], logs[-1])
+        lr_c = clamp_to_table(lr, logs[0], logs[-1])
         if self.reynolds.size == 1:
             i = np.zeros(lr.shape, dtype=np.intp)
             t = np.zeros(lr.shape)
         else:
-            i = np.clip(np.searchsorted(logs, lr_c, side="right") - 1, 0, logs.size - 2)
-            t = (lr_c - logs[i]) / (logs[i + 1] - logs[i])
+            i = bracket_index(lr_c, logs)
+            t = interpolation_weight(lr_c, logs[i], logs[i + 1])
         return PolarWeights(a, lr_c, i, t, j, u, outside)
 
     def coefficients(self, alpha_deg: np.ndarray, reynolds: np.ndarray
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(C_L, C_D, outside): linear in alpha and in log Re between the two blocks around
-        Re; outside the blocks' Reynolds range the nearest block (``outside`` True)."""
+        Re (:func:`bilinear_interpolation` at :meth:`lookup_weights`); outside the blocks'
+        Reynolds range the nearest block (``outside`` True)."""
         _, _, i, t, j, u, outside = self.lookup_weights(alpha_deg, reynolds)
         i1 = np.minimum(i + 1, self.reynolds.size - 1)
 
         def look(tab: np.ndarray) -> np.ndarray:
-            lo = tab[i, j] + u * (tab[i, j + 1] - tab[i, j])
-            hi = tab[i1, j] + u * (tab[i1, j + 1] - tab[i1, j])
-            return lo + t * (hi - lo)
+            return bilinear_interpolation(tab[i, j], tab[i, j + 1], tab[i1, j], tab[i1, j + 1],
+                                          u, t)
 
         return look(self.cl), look(self.cd), outside
 
@@ -95,3 +292,8 @@ class ReynoldsPolars:
 
 
 # --------------------------------------------------------------------------- many airfoils
+
+
+__all__ = ["LOOKUP_EQUATIONS", "MIN_REYNOLDS", "PolarWeights", "ReynoldsPolars",
+           "bilinear_interpolation", "bracket_index", "clamp_to_table", "interpolation_weight",
+           "lookup_angle", "reynolds_number"]

@@ -31,6 +31,14 @@ from openpyxl import Workbook
 
 from ..hawt.element import inplane_force_coefficient, normal_force_coefficient
 from ..model.constants import rpm_to_rad_s_formula
+from ..model.reynolds_polars import (
+    bilinear_interpolation,
+    bracket_index,
+    clamp_to_table,
+    interpolation_weight,
+    lookup_angle,
+    reynolds_number,
+)
 from ..vawt.curvature import lookup_shift
 from ..vawt.disc import (
     blade_thrust_coefficient,
@@ -389,13 +397,18 @@ def _disc_formulas(ref: Any, row: int, theta_f: str, vin_f: str, n_a: int,
     differ upwind and downwind); ``n_a``, ``n_re``: the airfoil table's angles and blocks;
     ``frame``: a mount offset and a lookup shift add their terms (None: the plain rotor's)."""
     th = f"RADIANS({ref('theta', row)})"
+    k, uu, i, tw = (ref(c, row) for c in ("k", "u", "i", "t"))
 
-    def look(tab: str, row: int = row) -> str:
-        k, uu, i, tw = (ref(c, row) for c in ("k", "u", "i", "t"))
-        lo = f"(INDEX({tab},{k},{i})+{uu}*(INDEX({tab},{k}+1,{i})-INDEX({tab},{k},{i})))"
-        hi = (f"(INDEX({tab},{k},{i}+1)+{uu}*(INDEX({tab},{k}+1,{i}+1)"
-              f"-INDEX({tab},{k},{i}+1)))")
-        return f"{lo}+{tw}*({hi}-{lo})"
+    def look(tab: str) -> str:  # C_L or C_D at the row's weights (bilinear_interpolation)
+        return bilinear_interpolation.formula(
+            f"INDEX({tab},{k},{i})", f"INDEX({tab},{k}+1,{i})", f"INDEX({tab},{k},{i}+1)",
+            f"INDEX({tab},{k}+1,{i}+1)", uu, tw)
+
+    def alpha_at(j: str) -> str:
+        return f"INDEX(DMST_alpha,{j})"
+
+    def ln_re_at(j: str) -> str:  # DMST_lnRe is a row: Gnumeric's INDEX needs the 1 (row)
+        return f"INDEX(DMST_lnRe,1,{j})"
 
     off = "DMST_off" if frame["offset"] is not None else None
     lookup = (f"{ref('alpha', row)}+DEGREES(DMST_shift)" if frame["shift"] is not None
@@ -410,19 +423,18 @@ def _disc_formulas(ref: Any, row: int, theta_f: str, vin_f: str, n_a: int,
                                       offset=off),
         "w": relative_speed.formula(ref("wt", row), ref("wn", row)),
         "alpha": f"DEGREES({flow_angle.formula(ref('wt', row), ref('wn', row))})",
-        "re": f"MAX({ref('w', row)}*DMST_c/DMST_nu,1)",
-        # the engine's lookup angle (ReynoldsPolars.lookup_weights): wrapped on a full-circle
-        # table, else clipped to the table's angles
-        "aw": (f"MOD({lookup}+180,360)-180" if frame.get("full_circle", True) else
-               f"MAX(INDEX(DMST_alpha,1),MIN(INDEX(DMST_alpha,{n_a}),{lookup}))"),
-        "k": f"MIN(MATCH({ref('aw', row)},DMST_alpha,1),{n_a - 1})",
-        "u": (f"({ref('aw', row)}-INDEX(DMST_alpha,{ref('k', row)}))/(INDEX(DMST_alpha,"
-              f"{ref('k', row)}+1)-INDEX(DMST_alpha,{ref('k', row)}))"),
-        "lnre": (f"MAX(INDEX(DMST_lnRe,1,1),MIN(INDEX(DMST_lnRe,1,{n_re}),"
-                 f"LN({ref('re', row)})))"),
-        "i": f"MIN(MATCH({ref('lnre', row)},DMST_lnRe,1),{n_re - 1})",
-        "t": (f"({ref('lnre', row)}-INDEX(DMST_lnRe,1,{ref('i', row)}))/(INDEX(DMST_lnRe,1,"
-              f"{ref('i', row)}+1)-INDEX(DMST_lnRe,1,{ref('i', row)}))"),
+        "re": reynolds_number.formula(ref("w", row), "DMST_c", "DMST_nu"),
+        # the engine's lookup (ReynoldsPolars.lookup_weights), step by step: the angle wrapped
+        # on a full-circle table, else clipped to the table's angles; ln Re clipped to the
+        # blocks; each one's bracket (MATCH, 1-based) and weight
+        "aw": lookup_angle.formula(lookup, alpha_at("1"), alpha_at(str(n_a)),
+                                   frame.get("full_circle", True)),
+        "k": bracket_index.formula(ref("aw", row), "DMST_alpha", n_a),
+        "u": interpolation_weight.formula(ref("aw", row), alpha_at(k), alpha_at(f"{k}+1")),
+        "lnre": clamp_to_table.formula(f"LN({ref('re', row)})", ln_re_at("1"),
+                                       ln_re_at(str(n_re))),
+        "i": bracket_index.formula(ref("lnre", row), "DMST_lnRe", n_re),
+        "t": interpolation_weight.formula(ref("lnre", row), ln_re_at(i), ln_re_at(f"{i}+1")),
         "cl": look("DMST_CL"),
         "cd": look("DMST_CD"),
         "cn": normal_force_coefficient.formula(ref("cl", row), ref("cd", row), sin_a, cos_a),

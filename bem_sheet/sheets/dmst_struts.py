@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from ..model.reynolds_polars import reynolds_number
 from ..vawt.disc import (
     normal_velocity,
     power_coefficient,
@@ -232,7 +233,7 @@ def _element_cells(eq: DmstRotor, strut: Any, names: dict[str, str], t: Any, nod
     fixed = names.get("cdf")
     if strut.section == "foil":
         forms.update({
-            "re": f"MAX({c('w')}*{cs}/DMST_nu,1)",
+            "re": reynolds_number.formula(c("w"), cs, "DMST_nu"),  # ST4
             "p": flow_path_ratio.formula(c("w"), c("wt"), f"{names['L']}/{cs}"),
         })
         vals["p"] = float(t.path_ratio)
@@ -258,7 +259,7 @@ def _element_cells(eq: DmstRotor, strut: Any, names: dict[str, str], t: Any, nod
             "fx": strut_streamwise_force.formula(c("d"), c("v"), "DMST_omega", c("r"),
                                                  f"SIN({th})", c("w"))})
     else:
-        forms.update({"re": f"MAX(ABS({c('wt')})*{cs}/DMST_nu,1)",
+        forms.update({"re": reynolds_number.formula(f"ABS({c('wt')})", cs, "DMST_nu"),
                       "cd": fixed or cylinder_cd.formula(c("re")),
                       "d": cross_flow_drag.formula("DMST_rho", c("cd"), cs, c("wt"), c("dr")),
                       "q": cross_flow_torque.formula(c("r"), c("d")),

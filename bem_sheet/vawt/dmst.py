@@ -103,7 +103,7 @@ from ..errors import InputError
 from ..hawt.element import inplane_force_coefficient, normal_force_coefficient
 from ..model.case import MAX_WIND_SPEED_M_S
 from ..model.constants import RPM_TO_RAD_S
-from ..model.reynolds_polars import ReynoldsPolars
+from ..model.reynolds_polars import ReynoldsPolars, reynolds_number
 from ..numerics.roots import chandrupatla
 from .beans import gamma_from_height
 from .blockage import blockage_correction
@@ -373,7 +373,7 @@ def _blade(rotor: DmstRotor, d: _Discs, a: np.ndarray, shifts: tuple[np.ndarray,
     W = relative_speed(Wt, Wn)  # D2
     phi = flow_angle(Wt, Wn)
     alpha = phi if d.shift is None else phi + d.shift
-    re = np.maximum(W * chord / rotor.kinematic_viscosity_m2_s, 1.0)
+    re = reynolds_number(W, chord, rotor.kinematic_viscosity_m2_s)  # D3
     cl, cd, outside = rotor.polars.coefficients(np.degrees(alpha), re)
     if shifts is not None:
         cl, cd = _dynamic(rotor.polars, alpha, re, cl, cd, shifts)

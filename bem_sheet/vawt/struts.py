@@ -67,6 +67,7 @@ import numpy as np
 import pandas as pd
 
 from ..hawt.element import equation_registry
+from ..model.reynolds_polars import reynolds_number
 from .disc import disc_velocity, normal_velocity, relative_speed, tangential_velocity
 
 #: Every strut equation by name (each a function with ``formula``, the VAWT DMST struts
@@ -382,7 +383,7 @@ def strut_loads(strut: Strut, radius_m: float, omega: np.ndarray, v_local: np.nd
         return wt, ws, relative_speed(wt, ws)
 
     Wt, Ws, W = kinematics(r)
-    re = np.maximum(W * width / viscosity, 1.0)
+    re = reynolds_number(W, width, viscosity)
     if strut.section == "foil":
         path = flow_path_ratio(W, Wt, length / width)
         if strut.drag_coefficient is not None:
@@ -396,7 +397,7 @@ def strut_loads(strut: Strut, radius_m: float, omega: np.ndarray, v_local: np.nd
         fx = strut_streamwise_force(drag, v, om, r, st, W)  # ST10
     else:
         path = np.ones_like(W)
-        re_n = np.maximum(np.abs(Wt) * width / viscosity, 1.0)
+        re_n = reynolds_number(np.abs(Wt), width, viscosity)  # across the cylinder (ST7)
         cd = (np.full(np.broadcast_shapes(W.shape, r.shape), float(strut.drag_coefficient))
               if strut.drag_coefficient is not None else cylinder_cd(re_n))
         drag = cross_flow_drag(density, cd, width, Wt, dr)  # ST7, cross-flow
@@ -512,7 +513,7 @@ def shaft_thrust(rotor: Any, g: dict[str, np.ndarray], theta_up: np.ndarray,
     vc = np.broadcast_to(v_e, (n_x, g["z"].size, theta_up.size))[:, :, central].mean(axis=2)
     cd = (np.full(vc.shape, float(rotor.shaft_drag_coefficient))
           if rotor.shaft_drag_coefficient is not None
-          else cylinder_cd(np.maximum(vc * d / rotor.kinematic_viscosity_m2_s, 1.0)))
+          else cylinder_cd(reynolds_number(vc, d, rotor.kinematic_viscosity_m2_s)))
     return (0.5 * rotor.air_density_kg_m3 * cd * d * g["dz"][None, :] * vc * vc).sum(axis=1)
 
 
