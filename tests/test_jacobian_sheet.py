@@ -412,3 +412,62 @@ def test_several_sectors_on_a_flat_rotor_say_so():
     case = bem_sheet.load_case("swift_example1_refined").with_overrides(sectors=4)
     assert refined_model(case).flat
     assert "4 azimuth sectors" in not_covered(refined_model(case))
+
+
+def _coned_refined_sheet(precone_deg: float = 5.0):
+    """BEM.Refined of Swift's refined Example 1 with a precone (a rotor the Jacobian sheet
+    refuses), as built by build_workbook."""
+    from bem_sheet.sheets.workbook import build_workbook
+
+    case = case_with(bem_sheet.load_case("swift_example1_refined"),
+                     {"rotor.precone_deg": precone_deg}, "test")
+    wb, _, built = build_workbook(case, sweep_points=3)
+    return wb, next(b for b in built if b.m.refined)
+
+
+def test_cp_is_normalised_by_the_swept_radius_as_the_engine_does(tmp_path):
+    """Every CP on the sheet (dCP/dc_j, dCP/dtwist_j, dCP/dAR, the check CP) divides by the
+    sheet's swept-radius cell Jac_R_swept, R cos(precone) (eq. G10, model.geometry.swept_radius),
+    not by the tip radius: on a flat rotor R cos 0 = R_tip; on a coned BEM.Refined the cell's
+    formula and value are the refined sheet's own CP normaliser and the engine's."""
+    import math
+
+    from bem_sheet.model.geometry import swept_radius
+    from bem_sheet.sheets.jacobian import SWEPT_RADIUS, swept_radius_cell
+
+    for name in ("nrel_phase6", "default"):  # the default case has the dCP/dAR column
+        path = write(name, tmp_path / f"{name}.xlsx")
+        formulas, cached = spreadsheet.read_cells(path)
+        cps = [f for (s, _), f in formulas.items() if s == SHEET and "*PI()*" in f]
+        assert cps and all(f"PI()*{SWEPT_RADIUS}^2" in f for f in cps), name
+        assert not any("R_tip^2" in f for f in cps), name
+        sheet, ref = spreadsheet.name_cell(path, SWEPT_RADIUS)
+        case = refined_model(case_of(name, tmp_path))
+        assert cached[(sheet, ref)] == swept_radius(case.rotor.tip_radius_m, 0.0)
+        assert formulas[(sheet, ref)] == "=Ref_R_tip"
+    wb, coned = _coned_refined_sheet(5.0)
+    text, value = swept_radius_cell(coned)
+    tip = coned.m.case.rotor.tip_radius_m
+    assert value == swept_radius(tip, math.radians(5.0)) and value < tip
+    assert "Ref_Precone_deg" in text
+    (title, cell), = list(wb.defined_names["Ref_CP_rotor"].destinations)
+    assert f"({text})^2" in wb[title][cell.replace("$", "")].value  # BEM.Refined's own CP
+    op = coned.m.case.operating
+    res = bem_sheet.solve(coned.m.case).summary()  # the engine's CP is on the same radius
+    from bem_sheet.hawt.rotor_coefficients import power_coefficient
+
+    assert np.isclose(power_coefficient(res["power_W"], op.air_density_kg_m3, value,
+                                        op.wind_speed_m_s), res["cp"], rtol=1e-12)
+
+
+def test_a_coned_rotor_is_refused_with_a_clear_error():
+    """The sheet is written for flat rotors only (not_covered); asked for a coned one it
+    raises, naming why, rather than writing cells of the flat rotor's equations."""
+    from bem_sheet.errors import InputError
+    from bem_sheet.sheets.jacobian import write_jacobian_sheet
+
+    wb, coned = _coned_refined_sheet(5.0)
+    with pytest.raises(InputError, match="Jacobian sheet cannot be written: a rotor that is "
+                                         "not flat"):
+        write_jacobian_sheet(wb, coned)
+    assert SHEET not in wb.sheetnames

@@ -309,6 +309,18 @@ def test_the_engines_lookup_is_these_functions():
                 tab[i, j], tab[i, j + 1], tab[i + 1, j], tab[i + 1, j + 1], u, t))
 
 
+def test_lookup_shift_formula_is_the_functions():
+    """Flow curvature's lookup shift (C4, vawt.curvature.lookup_shift), the DMST sheet's
+    DMST_shift, computes what the function computes (c/R and x_p drawn)."""
+    from bem_sheet.vawt.curvature import lookup_shift
+
+    rng = np.random.default_rng(_seed("lookup_shift"))
+    x = {"cr": _uniform(rng, 0.01, 0.6), "xp": _uniform(rng, 0.0, 1.0)}
+    got = excel_many(lookup_shift.formula, ("cr", "xp"), x)
+    _assert_close(got, lookup_shift(x["cr"], x["xp"]))
+    _assert_close(got, x["cr"] / 2)  # = c / (2R), docs/theory.md section 8.4
+
+
 def test_load_draws_cover_every_branch():
     """The wake's clamp, the still element (W = 0) and the flow path's cap are all drawn."""
     x = _disc_inputs(np.random.default_rng(_seed("wake_velocity")))
@@ -601,6 +613,13 @@ def test_dmst_sheets_write_the_lookups_formulas(tmp_path):
                 assert ws[c[key]].value == "=" + text, (name, key)
         if rotor is short:
             assert ws[f"{letter['aw']}10"].value.startswith("=MAX(INDEX(DMST_alpha,1)")
+    from bem_sheet.vawt.curvature import lookup_shift
+
+    wb = book(curved, 2.0, "curved.xlsx")
+    (title, ref), = list(wb.defined_names["DMST_shift"].destinations)
+    assert wb[title][ref.replace("$", "")].value == (
+        '=-RADIANS(DMST_pitch)+IF(DMST_fc="migliore",'
+        f'{lookup_shift.formula("DMST_c/DMST_R", "DMST_mount")},0)')
     scol = {key: openpyxl.utils.get_column_letter(i + 1)
             for i, (key, _) in enumerate(STRUT_COLUMNS)}
     cyl = rvat.with_values(struts=(struts.Strut(section="cylinder", diameter_m=0.02,

@@ -263,11 +263,13 @@ def _input_items(eq: DmstRotor, tsr: float, N: int, area: float
                    "(DMST_mount-0.25)*DMST_c")]
     sh = _shift(eq)
     if sh is not None:
+        mount = "DMST_mount" if off is not None else repr(eq.mount_fraction)  # 0.25: no cell
+        curvature = lookup_shift.formula("DMST_c/DMST_R", mount)  # C4, = c / (2R)
         items += [("Preset pitch (deg, positive nose-out)", "DMST_pitch", eq.preset_pitch_deg,
                    None),
                   ("Flow curvature: none | migliore", "DMST_fc", eq.flow_curvature, None),
                   ("Lookup shift (rad) [C4]", "DMST_shift", sh,
-                   '-RADIANS(DMST_pitch)+IF(DMST_fc="migliore",DMST_c/(2*DMST_R),0)')]
+                   f'-RADIANS(DMST_pitch)+IF(DMST_fc="migliore",{curvature},0)')]
     if eq.struts:
         items.append(("Rotor swept area A (m^2)", "DMST_A", area, None))
         if eq.thickness_ratio is not None:

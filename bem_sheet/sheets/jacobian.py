@@ -28,16 +28,19 @@ hawt/element.py's functions (the same entries as the formulas).
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 from openpyxl import Workbook
 
+from ..errors import InputError
 from ..hawt import element as el
 from ..hawt.gradient_polar import nominal_slopes, polar_duals, segment_slopes
 from ..hawt.rotor_coefficients import power_coefficient
 from ..model.airfoil import VITERNA_CD_MAX_CAP, NominalAirfoil, Polar, viterna_cd_max
 from ..model.case import Case
+from ..model.geometry import swept_radius
 from ..numerics.dual import Dual
 from ..numerics.quadrature import element_widths
 from . import style
@@ -57,6 +60,10 @@ SOURCE = "BEM.Refined"
 HEAD = 4
 #: Derivatives in scientific notation, five significant digits.
 DERIVATIVE = "0.0000E+00"
+#: The defined name of the sheet's swept radius R cos(precone) (eq. G10), the radius every
+#: CP on the sheet is normalised by (hawt.rotor_coefficients.power_coefficient), as the
+#: engine's and BEM.Refined's CP are.
+SWEPT_RADIUS = "Jac_R_swept"
 
 #: (key, header) of the columns taken from BEM.Refined (formulas that reference it).
 REFERENCED = [
@@ -163,13 +170,40 @@ def not_covered(refined: Case) -> str | None:
     return None
 
 
+def swept_radius_cell(ref: BemSheet) -> tuple[str, float]:
+    """The swept radius R cos(precone) (m, eq. G10) of the refined sheet ``ref``, the radius
+    the engine normalises CP, CT and CQ by (:func:`bem_sheet.model.geometry.swept_radius`):
+    (its formula in ``ref``'s names, its value). On a flat refined sheet (no precone cell; the
+    only sheet the Jacobian is written for, :func:`not_covered`) R cos 0 = R, the tip
+    radius's cell."""
+    rot, nm = ref.m.case.rotor, ref.nm
+    value = swept_radius(rot.tip_radius_m, math.radians(rot.precone_deg))
+    if ref.geometry:  # BEM.Refined's inputs hold the precone (its CP's normaliser, eq. G10)
+        return f"{nm('R_tip')}*COS(RADIANS({nm('Precone_deg')}))", value
+    return nm("R_tip"), value
+
+
 class JacobianSheet:
-    """The Jacobian sheet of one written BEM.Refined sheet (a :class:`BemSheet`)."""
+    """The Jacobian sheet of one written BEM.Refined sheet (a :class:`BemSheet`).
+
+    Raises
+    ------
+    InputError
+        Where the refined model has no closed-form cells here (:func:`not_covered`: a rotor
+        that is not flat, several azimuth sectors, stall delay, a table Viterna extends with
+        the blade's own aspect ratio), naming why.
+    """
 
     def __init__(self, wb: Workbook, ref: BemSheet) -> None:
+        why = not_covered(ref.m.case)
+        if why is not None:
+            raise InputError(f"the Jacobian sheet cannot be written: {why} (docs/theory.md "
+                             "section 10.1; workbooks leave the sheet out and say why on "
+                             "the About sheet)", key="Jacobian")
         self.wb = wb
         self.ref = ref
         self.case = ref.m.case
+        self.radius = swept_radius_cell(ref)
         self.n = ref.n_el
         self.aspect = own_aspect_ratio(self.case) and any(
             isinstance(af, NominalAirfoil) for af in ref.m.problem.airfoils.airfoils)
@@ -264,7 +298,7 @@ class JacobianSheet:
         v["dQ_c"] = v["Q_c"] + v["Q_phi"] * v["phi_c"]
         v["dQ_t"] = v["Q_t"] + v["Q_phi"] * v["phi_t"]
         def cp_of(torque: np.ndarray) -> np.ndarray:  # CP of omega x the torque (eq. 5.15)
-            return power_coefficient(omega * m.weights * torque, rho, rot.tip_radius_m, U)
+            return power_coefficient(omega * m.weights * torque, rho, self.radius[1], U)
 
         cp_c = cp_of(v["dQ_c"])
         v["cp_t"] = cp_of(v["dQ_t"])
@@ -350,9 +384,9 @@ class JacobianSheet:
         f["Q_t"] = f"{qf}*(-{X['ct_a']}+{ct}*2*{X['kp_t']}/(1-{kp}))"
         f["dQ_c"] = f"{X['Q_c']}+{X['Q_phi']}*{X['phi_c']}"
         f["dQ_t"] = f"{X['Q_t']}+{X['Q_phi']}*{X['phi_t']}"
-        def cp_of(torque: str) -> str:  # CP of Omega x the torque (eq. 5.15)
+        def cp_of(torque: str) -> str:  # CP of Omega x the torque (eq. 5.15), swept radius
             return power_coefficient.formula(f"{nm('Omega')}*{X['dr']}*{torque}",
-                                             nm("Rho_air"), nm("R_tip"), nm("U_inf"))
+                                             nm("Rho_air"), SWEPT_RADIUS, nm("U_inf"))
 
         cp_c = cp_of(X["dQ_c"])
         f["cp_t"] = cp_of(X["dQ_t"])
@@ -464,23 +498,26 @@ class JacobianSheet:
         c = self.case
         op = c.operating
         cp_here = power_coefficient(op.omega_rad_s * float(np.sum(v["Q"] * m.weights)),
-                                    op.air_density_kg_m3, c.rotor.tip_radius_m, op.wind_speed_m_s)
+                                    op.air_density_kg_m3, self.radius[1], op.wind_speed_m_s)
         checks = [
             ("dCP/dpitch = sum dCP/dtwist_j [10.23]", f"SUM({self.span('cp_t')})",
              float(np.sum(v["cp_t"])), DERIVATIVE),
             ("CP from Q' dr [5.15]",
              power_coefficient.formula(
                  f"{nm('Omega')}*SUMPRODUCT({self.span('Q')},{self.span('dr')})",
-                 nm("Rho_air"), nm("R_tip"), nm("U_inf")), cp_here,
+                 nm("Rho_air"), SWEPT_RADIUS, nm("U_inf")), cp_here,
              style.COEFFICIENT),
             (f"CP, {SOURCE} [5.15]", nm("CP_rotor"), _cp(ref), style.COEFFICIENT),
             ("Largest |R| [10.18]",
              f"MAX(MAX({self.span('R')}),-MIN({self.span('R')}))",
              float(np.max(np.abs(v["R"]))), style.SCIENTIFIC),
+            ("Swept radius R cos(precone) (m), CP's normaliser [G10]", *self.radius,
+             style.LENGTH),
         ]
         for j, (label, formula, value, fmt) in enumerate(checks):
             w.text(c0 + j, 1, label, HEADER_FONT)
             w.formula(c0 + j, self.cols["phi"], formula, value, fmt=fmt)
+        w.name(SWEPT_RADIUS, c0 + len(checks) - 1, self.cols["phi"])
         for j, text in enumerate(notes):  # right of the key columns (A:C): on page 1 only
             w.text(c0 + len(checks) + 1 + j, NOTE_COLUMN, text, NOTE_FONT)
         w.ws.freeze_panes = w.ws.cell(row=self.first, column=3)

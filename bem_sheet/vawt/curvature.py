@@ -40,12 +40,23 @@ def virtual_incidence(chord_over_radius: float, mount_fraction: float) -> float:
     return (0.5 - mount_fraction) * chord_over_radius
 
 
+def _lookup_shift_formula(chord_over_radius: str, mount_fraction: str) -> str:
+    cr, xp = f"({chord_over_radius})", mount_fraction
+    return f"(0.5-{xp})*{cr}+2*({cr}/8)-(0.25-{xp})*{cr}"
+
+
 def lookup_shift(chord_over_radius, mount_fraction: float):
     """C4: the shift (rad) of the polar lookup angle beyond the quarter-chord flow angle:
-    alpha_vi + 2 f/c - (1/4 - x_p) c/R (= c / 2R)."""
+    alpha_vi + 2 f/c - (1/4 - x_p) c/R (= c / 2R), of C1 and C2 in their order of
+    operations. ``formula(chord_over_radius, mount_fraction)`` is its spreadsheet text (the
+    VAWT DMST sheet's lookup shift), the same operations on the cells."""
     return (virtual_incidence(chord_over_radius, mount_fraction)
             + 2.0 * virtual_camber(chord_over_radius)
             - (0.25 - mount_fraction) * chord_over_radius)
+
+
+lookup_shift.formula = _lookup_shift_formula  # type: ignore[attr-defined]
+lookup_shift.equation = "section 8.4, C4"  # type: ignore[attr-defined]
 
 
 __all__ = ["FLOW_CURVATURE", "lookup_shift", "virtual_camber", "virtual_incidence"]
