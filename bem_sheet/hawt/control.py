@@ -39,6 +39,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq, minimize_scalar
 
+from ..deprecation import renamed_keywords
 from ..errors import InputError
 from ..model.case import MAX_WIND_SPEED_M_S, Case, Control
 from ..model.checks import check_power_curve
@@ -69,7 +70,6 @@ from .pitch import (
     peak_shave,
     rated_roots,
 )
-from .renamed import renamed_keywords
 from .rotor import MAX_SWEEP_POINTS, check_element_points, sweep
 from .rotor_coefficients import wind_power
 

@@ -21,13 +21,13 @@ from typing import Any
 
 import numpy as np
 
+from ..deprecation import renamed_keywords
 from ..model.case import Case, Control
 from ..model.constants import RAD_S_TO_RPM
 from .drivetrain import electrical_power_slope
 from .gradients import point_gradients
 from .hessian import pitch_second_derivatives
 from .operating_points import speed_schedule_rpm
-from .renamed import renamed_keywords
 
 #: Most derivative values per column of a curve with derivatives (wind speeds x (2 x stations
 #: + 2) variables): 2 million, 16 MB per column (some 55,000 wind speeds of a 17-station blade).

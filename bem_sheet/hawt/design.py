@@ -30,6 +30,7 @@ import numpy as np
 import pandas as pd
 from scipy.integrate import quad
 
+from ..deprecation import renamed_keywords
 from ..errors import InputError
 from ..model.airfoil import NOMINAL_NAME, NominalAirfoil, Polar
 from ..model.case import DESIGN_METHODS, Blade, Case, DesignSpec, Model, Operating, Rotor
@@ -49,7 +50,6 @@ from .element import (
     swift_induction,
     tip_loss,
 )
-from .renamed import renamed_keywords
 
 METHODS = DESIGN_METHODS
 #: Wind speed (m/s) of the case a design hands to the solver (Cp does not depend on it).

@@ -38,9 +38,9 @@ from typing import Any
 
 import numpy as np
 
+from ..deprecation import renamed_keywords
 from ..numerics.dual import Dual, where
 from ..numerics.implicit import implicit_solution
-from .renamed import renamed_keywords
 
 #: Every element equation by name (each a function with ``formula`` and ``equation``).
 EQUATIONS: dict[str, Callable[..., Any]] = {}

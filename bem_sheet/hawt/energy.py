@@ -19,8 +19,8 @@ import numpy as np
 import pandas as pd
 from scipy.special import gamma as gamma_function
 
+from ..deprecation import renamed_keywords
 from ..errors import InputError
-from .renamed import renamed_keywords
 
 #: Hours in a year (IEC 61400-12-1: N_h = 8760 h).
 HOURS_PER_YEAR = 8760.0

@@ -41,8 +41,8 @@ from typing import Any
 
 import numpy as np
 
+from ..deprecation import renamed_keywords
 from ..numerics.dual import is_dual, sin_cos
-from .renamed import renamed_keywords
 
 
 def sector_azimuths(sectors: int) -> np.ndarray:

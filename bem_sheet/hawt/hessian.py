@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from ..deprecation import renamed_keywords
 from ..model.case import Case
 from ..numerics.dual import Dual
 from ..numerics.implicit import implicit_solution, second_order_step
@@ -38,7 +39,6 @@ from .gradient_geometry import cached_geometry
 from .gradient_polar import aspect_ratio_terms
 from .gradients import BLOCK_ELEMENTS, kink_notes, operating_arrays
 from .problem import build_problem
-from .renamed import renamed_keywords
 from .skew import inflow_skew
 
 

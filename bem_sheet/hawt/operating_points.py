@@ -11,11 +11,11 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from ..deprecation import renamed_keywords
 from ..errors import InputError
 from ..model.case import Case, Control
 from ..model.constants import RAD_S_TO_RPM
 from ..numerics.roots import warm_brackets
-from .renamed import renamed_keywords
 from .rotor import point_loads, rotor_totals
 from .rotor_coefficients import wind_power
 

@@ -18,9 +18,9 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..deprecation import renamed_keywords
 from ..errors import InternalError
 from ..model.case import Case
-from .renamed import renamed_keywords
 
 
 def control_radii(r_m: np.ndarray, n: int) -> np.ndarray:

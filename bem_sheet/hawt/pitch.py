@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from ..deprecation import renamed_keywords
 from ..model.case import Case, Control
 from ..model.constants import RPM_TO_RAD_S
 from ..numerics.roots import chandrupatla
@@ -29,7 +30,6 @@ from .operating_points import (
     point_totals,
     speed_schedule_rpm,
 )
-from .renamed import renamed_keywords
 from .rotor import build_problem, residual_and_torque
 
 #: Relative tolerance on the electrical power held in region 3.

@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from ..deprecation import renamed_keywords
 from ..errors import InputError
 from ..model.case import Case
 from ..model.checks import check_betz
@@ -17,7 +18,6 @@ from ..model.geometry import span_weights
 from .element import section_loads_per_span
 from .geometry import sector_azimuths, wind_components
 from .kernel import ElementProblem, Switches
-from .renamed import renamed_keywords
 from .rotor_coefficients import power_coefficient, thrust_coefficient, torque_coefficient
 from .skew import inflow_skew
 

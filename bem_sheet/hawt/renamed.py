@@ -1,43 +1,13 @@
-"""Old keyword names of renamed arguments, kept working for one minor version.
-
-:func:`renamed_keywords` wraps a function so that a call with an argument's old keyword
-name still works and warns (``DeprecationWarning``) with the new name.
-"""
+"""The old path of :func:`bem_sheet.deprecation.renamed_keywords` (the decorator that keeps
+a renamed keyword argument working), kept working for one minor version: it moved to the base
+layer so that the input layer need not import the physics for it. The name resolves with a
+``DeprecationWarning`` naming its new place (:func:`bem_sheet.deprecation.moved_names`)."""
 
 from __future__ import annotations
 
-import functools
-import warnings
-from collections.abc import Callable
-from typing import Any, TypeVar
+from ..deprecation import moved_names
 
-F = TypeVar("F", bound=Callable[..., Any])
+#: The public names of the module when it moved.
+NAMES = ("renamed_keywords",)
 
-
-def renamed_keywords(**old_to_new: str) -> Callable[[F], F]:
-    """A decorator: each keyword ``old`` of ``old_to_new`` is passed on as ``new``, with a
-    ``DeprecationWarning``; giving both is a ``TypeError``.
-
-    Parameters
-    ----------
-    **old_to_new : str
-        The old keyword name mapped to the new one, e.g. ``optimal="optimal_tsr"``.
-    """
-
-    def decorate(func: F) -> F:
-        @functools.wraps(func)
-        def wrapper(*args: Any, **kwargs: Any) -> Any:
-            for old, new in old_to_new.items():
-                if old in kwargs:
-                    if new in kwargs:
-                        raise TypeError(f"{func.__name__}() got both {old!r} (the old name) "
-                                        f"and {new!r}")
-                    warnings.warn(f"{func.__name__}(): the argument {old!r} is now {new!r}; "
-                                  f"the old name goes in the next minor version",
-                                  DeprecationWarning, stacklevel=2)
-                    kwargs[new] = kwargs.pop(old)
-            return func(*args, **kwargs)
-
-        return wrapper  # type: ignore[return-value]
-
-    return decorate
+__getattr__ = moved_names(__name__, {name: f"bem_sheet.deprecation:{name}" for name in NAMES})

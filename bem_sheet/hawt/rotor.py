@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ..deprecation import renamed_keywords
 from ..errors import InputError
 from ..model.case import MAX_WIND_SPEED_M_S, Case, check_tip_speed_ratio
 from ..model.constants import BETZ_LIMIT as BETZ_LIMIT  # Swift eq. 3.8: 16/27, one definition
@@ -37,7 +38,6 @@ from .problem import element_loads_per_span as element_loads_per_span
 from .problem import element_velocities as element_velocities
 from .problem import integration_weights as integration_weights
 from .problem import rotor_totals as rotor_totals
-from .renamed import renamed_keywords
 from .skew import correct_solution
 from .solvers import ElementSolution, solve_bracket, solve_fixed_point
 from .table2 import DEPRECATED_IN_PLANE_COLUMN as DEPRECATED_IN_PLANE_COLUMN

@@ -34,9 +34,9 @@ import math
 
 import numpy as np
 
+from ..deprecation import renamed_keywords
 from ..model.case import STALL_DELAY
 from ..numerics.dual import Dual
-from .renamed import renamed_keywords
 
 #: The switch values of ``[model] stall_delay`` (defined with the case's other model names).
 MODELS = STALL_DELAY

@@ -9,8 +9,8 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any
 
+from ..deprecation import renamed_keywords
 from ..errors import InputError
-from ..hawt.renamed import renamed_keywords
 from ..model.case import DESIGN_METHODS, MAX_TIP_SPEED_RATIO
 from .validate import MAX_TIP_RADIUS_M, Origin, validate_rotor
 
