@@ -8,17 +8,11 @@ from typing import Any
 
 def cmd_cases(args: argparse.Namespace) -> int:
     """Print the bundled case templates: name, kind (hawt or vawt) and title.
-    Returns the exit status (0)."""
-    import tomllib
+    Returns the exit status (0); a malformed template is an InputError (exit 2)."""
+    from ..inputs.casefile import bundled_case_summaries
 
-    from ..resources import templates_dir
-
-    rows = []
-    for path in sorted(templates_dir().glob("*.toml")):  # the package's own files, read directly
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-        kind = "vawt" if "vawt" in data else "hawt"
-        rows.append((path.stem, kind, str(data.get("title", ""))))
-    width = max(len(r[0]) for r in rows)
+    rows = bundled_case_summaries()
+    width = max((len(r[0]) for r in rows), default=0)
     for name, kind, title in rows:
         print(f"{name:<{width}}  {kind}  {title}")
     return 0

@@ -37,6 +37,21 @@ def resolve_case_path(spec: str | Path) -> Path:
     raise InputError(f"no such case file or bundled case (bundled: {names})", value=str(spec))
 
 
+def bundled_case_summaries() -> list[tuple[str, str, str]]:
+    """The bundled case templates as ``(name, kind, title)``: kind ``"vawt"`` for a file with
+    a ``[vawt]`` table, else ``"hawt"``; the title ``""`` when the file gives none.
+
+    Each file is parsed by :func:`read_toml` (the size, nesting and number caps of every case
+    read), so a malformed or oversized template is an
+    :class:`~bem_sheet.errors.InputError` naming it.
+    """
+    rows = []
+    for path in bundled_cases():
+        data = read_toml(path)
+        rows.append((path.stem, "vawt" if "vawt" in data else "hawt", str(data.get("title", ""))))
+    return rows
+
+
 def read_toml(path: Path) -> dict[str, Any]:
     """Parse a TOML case file: UTF-8, with or without a byte-order mark, once, within the
     nesting and number caps of :mod:`bem_sheet.inputs.limits`."""
@@ -71,4 +86,5 @@ def only_keys(t: dict[str, Any], allowed: tuple[str, ...], src: str, table: str)
                              key=full, show_value=False)
 
 
-__all__ = ["bundled_cases", "only_keys", "read_toml", "required", "resolve_case_path", "table"]
+__all__ = ["bundled_case_summaries", "bundled_cases", "only_keys", "read_toml", "required",
+           "resolve_case_path", "table"]
