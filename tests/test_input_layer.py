@@ -97,3 +97,110 @@ def test_the_summaries_are_the_templates(templates):
     (templates / "b.toml").write_text('= 1\n', encoding="utf-8")
     with pytest.raises(InputError, match="b.toml: not valid TOML"):
         casefile.bundled_case_summaries()
+
+
+# --------------------------------------------------------------------------- reference data
+
+#: Calls that read a file: a report or a command that makes one reads past the input layer.
+FILE_READS = {"open", "read_text", "read_bytes", "loadtxt", "genfromtxt", "read_csv", "load",
+              "loads", "reader", "DictReader"}
+FILE_READ_MODULES = {"tomllib", "json", "csv", "zipfile"}
+
+
+def file_reads(path: Path) -> list[str]:
+    """The calls of ``path`` that read a file, and its imports of reading modules, as
+    ``line: text``."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call):
+            f = node.func
+            name = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", "")
+            if name in FILE_READS:
+                found.append(f"{node.lineno}: {ast.unparse(node)[:80]}")
+        elif isinstance(node, ast.Import):
+            found += [f"{node.lineno}: import {a.name}" for a in node.names
+                      if a.name in FILE_READ_MODULES]
+        elif isinstance(node, ast.ImportFrom) and node.module in FILE_READ_MODULES:
+            found.append(f"{node.lineno}: from {node.module} import ...")
+    return found
+
+
+@pytest.mark.parametrize("path", sorted((PACKAGE / "report").glob("*.py"))
+                         + [PACKAGE / "cli" / "cases.py"], ids=lambda p: p.name)
+def test_the_reports_and_the_cases_command_read_no_file_themselves(path):
+    assert file_reads(path) == [], f"{path.relative_to(ROOT)} reads a file past bem_sheet.inputs"
+
+
+def test_the_reference_datasets_read(tmp_path):
+    from bem_sheet.inputs import reference_data as rd
+
+    tables = rd.nrel5mw_published_cp_ct()
+    assert len(tables) == 2 and all(list(t.columns) == ["tsr", "cp", "ct"] for _, t in tables)
+    for name in rd.PUBLISHED_POWER_CURVES:
+        curve = rd.published_power_curve(name)
+        assert list(curve.columns) == ["wind_speed_m_s", "electrical_power_W", "cp", "thrust_N",
+                                       "ct"]
+        assert curve.wind_speed_m_s.iloc[0] == 3.0  # the IEA file's 2.999999831, rounded
+    assert list(rd.phase6_measured().columns) == list(rd.PHASE6_COLUMNS)
+    assert list(rd.rvat_measured().columns) == list(rd.RVAT_COLUMNS)
+    sandia = rd.sandia5m_measured()
+    assert list(sandia.columns) == ["tsr", "cp"] and sandia.tsr.is_monotonic_increasing
+    assert len(rd.ccblade_phase6()["power_W"]) == len(rd.phase6_measured())
+    geo = rd.ccblade_geometry()
+    assert {"iea15mw", "iea15mw_flat", "nrel5mw"} <= set(geo["cases"])
+
+
+def reader(name: str):
+    from bem_sheet.inputs import reference_data as rd
+
+    return getattr(rd, name)
+
+
+@pytest.mark.parametrize(("func", "suffix", "text", "message"), [
+    ("phase6_measured", "csv", "wind_speed_m_s,rotor_power_W\n5,1\n",
+     "lss_torque_Nm: missing column"),
+    ("phase6_measured", "csv", "wind_speed_m_s,rotor_power_W,lss_torque_Nm,rpm,rho_kg_m3\n"
+     "5,1,2,72,fast\n", "rho_kg_m3: 'fast': not a number"),
+    ("phase6_measured", "csv", "wind_speed_m_s,rotor_power_W,lss_torque_Nm,rpm,rho_kg_m3\n",
+     "has no rows"),
+    ("phase6_measured", "csv", "", "not a readable CSV table"),
+    ("rvat_measured", "csv", 'tsr,cp\n"1,2\n', "not a readable CSV table"),
+    ("sandia5m_measured", "txt", "1.0 0.1\n2.0\n", "two columns of numbers"),
+    ("sandia5m_measured", "txt", "1.0 0.1 0.3\n", "holds 1 rows of 3"),
+    ("sandia5m_measured", "txt", "", "holds 0 rows"),
+    ("nrel5mw_published_cp_ct", "csv", "# A\nTSR,Cp,Ct\n3,0.1,x\n# B\n3,0.1,0.2\n",
+     "A: the table's rows must be three numbers"),
+    ("nrel5mw_published_cp_ct", "csv", "# A\nTSR,Cp,Ct\n3,0.1,0.2\n", "holds 1 tables"),
+    ("ccblade_phase6", "json", "{", "not valid JSON"),
+    ("ccblade_phase6", "json", "[1]", "must be a JSON object"),
+    ("ccblade_phase6", "json", '{"wind_speed_m_s": [5, 6]}', "rpm: missing key"),
+    ("ccblade_phase6", "json", '{"wind_speed_m_s": [5, 6], "rpm": [72]}',
+     "rpm: holds 1 values; 2 expected"),
+    ("ccblade_phase6", "json", '{"wind_speed_m_s": [5, "6"]}', "must be a list of finite"),
+    ("ccblade_geometry", "json", '{"tsr": [3], "cases": {"a": {"cp": [1]}}}',
+     "cases.a.power_W: missing key"),
+    ("ccblade_geometry", "json", '{"tsr": [3], "cases": []}', "cases: must be a table"),
+    ("ccblade_geometry", "json", "[" * 100_000 + "]" * 100_000, "JSON"),
+])
+def test_a_malformed_reference_file_is_an_input_error_naming_it(tmp_path, func, suffix, text,
+                                                                 message):
+    path = tmp_path / f"bad.{suffix}"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(InputError, match="bad") as info:
+        reader(func)(path=path)
+    assert message in str(info.value) and "\n" not in str(info.value), str(info.value)
+
+
+def test_an_unknown_published_curve_names_the_ones_there_are():
+    with pytest.raises(InputError, match="'vestas': no published power curve; there are: "
+                                         "nrel5mw, iea15mw"):
+        reader("published_power_curve")("vestas")
+
+
+def test_a_missing_bundled_file_is_an_input_error(tmp_path, monkeypatch):
+    from bem_sheet.inputs import reference_data as rd
+
+    monkeypatch.setattr(rd, "data_dir", lambda: tmp_path)
+    with pytest.raises(InputError, match="cannot read the UNH-RVAT runs"):
+        rd.rvat_measured()

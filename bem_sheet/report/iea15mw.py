@@ -3,13 +3,12 @@ without its geometry, against CCBlade, and its power curve."""
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pandas as pd
 
 from ..api import power_curve, sweep
 from ..inputs.case import case_from_windio, load_case
+from ..inputs.reference_data import ccblade_geometry
 from ..resources import templates_dir
 from .document import (
     Finding,
@@ -41,7 +40,7 @@ def build_iea15mw() -> Report:
     tsr = np.round(np.arange(3.0, 12.001, 0.1), 10)
     runs = {"deck, with geometry": deck, "deck, flat": flat, "windIO, with geometry": wio}
     sweeps = {label: sweep(c, tsr=tsr) for label, c in runs.items()}
-    ref = json.loads((templates_dir() / "data" / "ccblade_geometry.json").read_text())
+    ref = ccblade_geometry()
     cc_tsr = np.asarray(ref["tsr"])
     for col, label in (("cp", "CP"), ("ct", "CT")):
         fig, ax = new_figure(f"IEA 15-MW: {label} against tip speed ratio, pitch 0",

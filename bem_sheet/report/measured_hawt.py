@@ -13,7 +13,6 @@ from NREL/turbine-models).
 from __future__ import annotations
 
 import dataclasses
-import json
 from typing import Any
 
 import numpy as np
@@ -22,25 +21,15 @@ import pandas as pd
 from ..api import power_curve, solve
 from ..inputs.case import Case, load_case
 from ..inputs.polars import load_airfoil
+from ..inputs.reference_data import ccblade_phase6 as load_ccblade
+from ..inputs.reference_data import phase6_measured as load_measured
+from ..inputs.reference_data import published_power_curve as load_published
 from ..model.airfoil import Polar
 from ..model.constants import RPM_TO_RAD_S
-from ..resources import templates_dir
 from .document import Finding, Report, ReportFigure, ReportTable, bounded, finish_figure, new_figure
 
 #: Wind-speed bands of the rms errors (m/s, inclusive).
 BANDS = ((5.0, 8.0), (9.0, 15.0), (16.0, 25.0))
-
-
-def load_measured() -> pd.DataFrame:
-    """Measured sequence S: wind_speed_m_s (m/s), rotor_power_W (W), lss_torque_Nm (N m), rpm
-    (rotor speed, rpm), rho_kg_m3 (air density, kg/m^3)."""
-    return pd.read_csv(templates_dir() / "data" / "nrel_phase6_measured_S_power.csv",
-                       comment="#")
-
-
-def load_ccblade() -> dict[str, Any]:
-    """CCBlade's recorded numbers at the measured points (benchmarks/bench_phase6.py)."""
-    return json.loads((templates_dir() / "data" / "ccblade_phase6.json").read_text())
 
 
 #: The models compared, in the order of the plots (bem_sheet.hawt.stall_delay.MODELS).
@@ -160,25 +149,8 @@ def polar_study(case: Case | None = None) -> pd.DataFrame:
     return pd.concat(out, ignore_index=True)
 
 
-#: The published power curves (templates/data/README.md): case -> (file, what the thrust
-#: column is). Power [kW] is electrical (rated 5 MW / 15 MW); Cp and Ct are aerodynamic.
-PUBLISHED = {"nrel5mw": "nrel5mw_published_power_curve.csv",
-             "iea15mw": "iea15mw_published_power_curve.csv"}
 #: Wind-speed grid of the power-curve plots (m/s), to which the published speeds are added.
 CURVE_GRID_M_S = (3.0, 25.0, 0.25)
-
-
-def load_published(case_name: str) -> pd.DataFrame:
-    """The published power curve of ``case_name`` (a key of :data:`PUBLISHED`):
-    wind_speed_m_s (m/s), electrical_power_W (W), cp (-), thrust_N (N), ct (-)."""
-    df = pd.read_csv(templates_dir() / "data" / PUBLISHED[case_name], comment="#")
-    # the file's wind speeds carry single-precision noise (2.999999831 for the cut-in 3 m/s):
-    # rounded to 1e-6 m/s, so that cut-in is cut-in
-    return pd.DataFrame({"wind_speed_m_s": np.round(df["Wind Speed [m/s]"].to_numpy(float), 6),
-                         "electrical_power_W": df["Power [kW]"].to_numpy(float) * 1e3,
-                         "cp": df["Cp [-]"].to_numpy(float),
-                         "thrust_N": df["Thrust [kN]"].to_numpy(float) * 1e3,
-                         "ct": df["Ct [-]"].to_numpy(float)})
 
 
 def published_comparison(case_name: str) -> tuple[pd.DataFrame, pd.DataFrame, dict[str, Any]]:

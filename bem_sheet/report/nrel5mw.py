@@ -7,20 +7,8 @@ import pandas as pd
 
 from ..api import solve, sweep
 from ..inputs.case import load_case
-from ..resources import templates_dir
+from ..inputs.reference_data import nrel5mw_published_cp_ct
 from .document import Finding, Report, ReportFigure, ReportTable, betz_line, finish_figure, new_figure
-
-
-def _published_nrel() -> list[tuple[str, pd.DataFrame]]:
-    """The two published Cp, Ct tables, split at their comment headers."""
-    text = (templates_dir() / "data" / "nrel5mw_published_cp_ct_vs_tsr.csv").read_text()
-    out = []
-    for block in text.split("# ")[1:]:
-        lines = block.strip().splitlines()
-        head = lines[0].strip()
-        rows = [ln.split(",") for ln in lines[1:] if ln and not ln.startswith("TSR")]
-        out.append((head, pd.DataFrame(np.array(rows, dtype=float), columns=["tsr", "cp", "ct"])))
-    return out
 
 
 def build_nrel5mw() -> Report:
@@ -33,7 +21,7 @@ def build_nrel5mw() -> Report:
                  "(nrel5mw: precone 2.5 deg, tilt 5 deg, 4 azimuth sectors) for comparison.")
     case = load_case("nrel5mw_flat")
     real = load_case("nrel5mw")
-    pub = _published_nrel()
+    pub = nrel5mw_published_cp_ct()
     tsr = np.round(np.arange(3.0, 14.001, 0.1), 10)
     df = sweep(case, tsr=tsr)
     df_real = sweep(real, tsr=tsr)

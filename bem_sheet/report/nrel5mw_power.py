@@ -9,16 +9,8 @@ import pandas as pd
 from ..api import power_curve
 from ..hawt.energy import aep
 from ..inputs.case import load_case
-from ..resources import templates_dir
+from ..inputs.reference_data import published_power_curve
 from .document import Finding, Report, ReportFigure, ReportTable, bounded, finish_figure, new_figure
-
-
-def _published_power_curve() -> pd.DataFrame:
-    path = templates_dir() / "data" / "nrel5mw_published_power_curve.csv"
-    df = pd.read_csv(path, comment="#")
-    return pd.DataFrame({"wind_speed_m_s": df["Wind Speed [m/s]"],
-                         "electrical_power_W": df["Power [kW]"] * 1e3, "cp": df["Cp [-]"],
-                         "thrust_N": df["Thrust [kN]"] * 1e3, "ct": df["Ct [-]"]})
 
 
 def build_nrel5mw_power() -> Report:
@@ -35,7 +27,7 @@ def build_nrel5mw_power() -> Report:
     case = load_case("nrel5mw")
     V = np.round(np.arange(0.0, 26.001, 0.25), 10)
     curve = power_curve(case, V)
-    pub = _published_power_curve()
+    pub = published_power_curve("nrel5mw")
     ctrl = case.control
     rated = curve.attrs["rated_wind_speed_m_s"]
     # the published curve's rated wind speed: where its power first reaches 5 MW

@@ -8,18 +8,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ..inputs.reference_data import sandia5m_measured
 from ..inputs.vawt_case import load_dmst_case, load_vawt_case
-from ..resources import templates_dir
 from ..vawt.beans import DarrieusRotor
 from ..vawt.dmst import dmst
 from .document import Finding, Report, ReportFigure, ReportTable, finish_figure, new_figure
-
-
-def _sandia_measured() -> pd.DataFrame:
-    arr = np.loadtxt(templates_dir() / "data" / "sandia5m_3blade_cp_vs_tsr.txt")
-    return pd.DataFrame({"tsr": arr[:, 0], "cp": arr[:, 1]}).sort_values("tsr",
-                                                                         ignore_index=True)
-
 
 #: The blade chord of the Sandia 5-m (m): 6 in, constant (Sheldahl, Klimas & Feltz 1980,
 #: SAND80-0179, as Murray & Barone 2011, AIAA 2011-147, section III.D describe the test;
@@ -50,7 +43,7 @@ def build_vawt_measured() -> Report:
                  "rotor's chord, 0.1524 m, which the test report and CACTUS's geometry give; "
                  "Beans (1987) Fig. 4 used c/r = 0.075 (0.1875 m), and his closed form at that "
                  "chord is drawn for comparison with his paper.")
-    meas = _sandia_measured()
+    meas = sandia5m_measured()
     curve = rot.curve()
     x_m, cp_max = rot.max_point()
     x0 = rot.cut_in()

@@ -10,8 +10,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ..inputs.reference_data import rvat_measured as rvat_measured
 from ..inputs.vawt_case import load_dmst_case
-from ..resources import templates_dir
 from ..vawt.dmst import DmstRotor, dmst
 from .document import Finding, Report, ReportFigure, ReportTable, finish_figure, new_figure
 
@@ -52,11 +52,6 @@ def variants(blockage: float) -> list[Variant]:
                 {"flow_curvature": "migliore", "dynamic_stall": "gormont-berg"}, True,
                 ("k", "--")),
     ]
-
-
-def rvat_measured() -> pd.DataFrame:
-    """The UNH-RVAT runs (templates/data/unh_rvat_measured_perf.csv): one row per run."""
-    return pd.read_csv(templates_dir() / "data" / "unh_rvat_measured_perf.csv", comment="#")
 
 
 def model_cp(rotor: DmstRotor, variant: Variant, tsr: np.ndarray) -> pd.DataFrame:
