@@ -384,12 +384,48 @@ def check_geometry_together(case: Case, src: str) -> None:
                          value=rot.hub_height_m)
 
 
-def default_aspect_ratio(rotor: Rotor, blade: Blade) -> float:
-    """Blade span / mean chord, span = R - R_hub, mean chord by the element widths."""
-    span = rotor.tip_radius_m - rotor.hub_radius_m
-    widths = element_widths(blade.r_m, rotor.hub_radius_m, rotor.tip_radius_m)
-    mean_chord = float(np.sum(blade.chord_m * widths) / np.sum(widths))
+def default_aspect_ratio(rotor: Rotor | None = None, blade: Blade | None = None, *,
+                         r_m: Any = None, chord_m: Any = None, hub_radius_m: Any = None,
+                         tip_radius_m: Any = None) -> Any:
+    """The Viterna extension's default aspect ratio AR = span / mean chord (-), span S =
+    R - R_hub, the mean chord by the element widths w (numerics.quadrature.element_widths):
+    AR = S sum(w) / sum(c w) = S^2 / sum(c w) (docs/theory.md eqs 10.12, 10.22).
+
+    Parameters
+    ----------
+    rotor : Rotor, optional
+        Gives R (``tip_radius_m``) and R_hub (``hub_radius_m``) where they are not passed.
+    blade : Blade, optional
+        Gives the station radii r (``r_m``) and chords c (``chord_m``) where they are not
+        passed.
+    r_m, chord_m : array_like or forward-mode number, optional
+        Station radii and chords (m).
+    hub_radius_m, tip_radius_m : float or forward-mode number, optional
+        R_hub and R (m).
+
+    Returns
+    -------
+    float or forward-mode number
+        AR: a float of a rotor and a blade; a :class:`~bem_sheet.numerics.dual.Dual` where
+        any input is one (its derivatives those of the same operations: the Jacobian
+        sheet's and the gradient pass's dAR/dc_j, dAR/dr_j, dAR/dR, dAR/dR_hub).
+        ``default_aspect_ratio.formula(span, chord, width)`` is its spreadsheet text of
+        the cell ``span`` (S) and the ranges ``chord`` and ``width`` (c_j, w_j).
+    """
+    hub = rotor.hub_radius_m if hub_radius_m is None else hub_radius_m
+    tip = rotor.tip_radius_m if tip_radius_m is None else tip_radius_m
+    r = blade.r_m if r_m is None else r_m
+    chord = blade.chord_m if chord_m is None else chord_m
+    span = tip - hub
+    widths = element_widths(r, hub, tip)
+    mean_chord = (chord * widths).sum() / widths.sum()
+    if isinstance(mean_chord, np.floating):  # arrays: a float, as before
+        mean_chord = float(mean_chord)
     return span / mean_chord
+
+
+default_aspect_ratio.formula = (  # type: ignore[attr-defined]
+    lambda span, chord, width: f"{span}/(SUMPRODUCT({chord},{width})/SUM({width}))")
 
 
 def check_tip_speed_ratio(tsr: Any, src: str, key: str) -> None:
