@@ -212,6 +212,55 @@ def prandtl_factor_and_slope(f: np.ndarray, out: np.ndarray, out_slope: np.ndarr
     return _factor_of_exp(e, out=out), _slope_of_exp(e, f, work)
 
 
+def _switched(text: str, switch: str | None) -> str:
+    """``text`` where the condition cell text ``switch`` holds, else 0 (no switch: ``text``)."""
+    return text if switch is None else f"IF({switch},{text},0)"
+
+
+def _loss_factor_phi_slope_formula(tip_exponent: str, hub_exponent: str, F_tip: str,
+                                   F_hub: str, sin_phi: str, cos_phi: str,
+                                   tip: str | None = None, hub: str | None = None) -> str:
+    def part(f: str, other: str, switch: str | None) -> str:
+        return _switched(_prandtl_slope_formula(f, f"*(-{f})*{cos_phi}/{sin_phi}") + f"*{other}",
+                         switch)
+
+    return f"{part(tip_exponent, F_hub, tip)}+{part(hub_exponent, F_tip, hub)}"
+
+
+@_equation(_loss_factor_phi_slope_formula, "eq. 10.15")
+def loss_factor_phi_slope(tip_exponent: Any, hub_exponent: Any, F_tip: Any, F_hub: Any,
+                          sin_phi: Any, cos_phi: Any, tip: Any = True, hub: Any = True) -> Any:
+    """dF/dphi (per rad) of F = F_tip F_hub (eq. 7.2) at fixed r, R, R_hub: eq. 10.15,
+    dF/dphi = dF_tip/df_tip df_tip/dphi F_hub + dF_hub/df_hub df_hub/dphi F_tip with
+    df/dphi = -f cos phi / sin phi for either exponent f (the factor's slope
+    :func:`prandtl_slope`, 0 where f is capped).
+
+    Parameters
+    ----------
+    tip_exponent, hub_exponent : array_like
+        The exponents f_tip, f_hub (:func:`tip_loss_exponent`, :func:`hub_loss_exponent`).
+    F_tip, F_hub : array_like
+        The two factors (-): 1 where that loss is off.
+    sin_phi, cos_phi : array_like
+        sin phi and cos phi of the inflow angle.
+    tip, hub : bool, optional
+        The tip- and hub-loss switches (``Model.tip_loss``, ``Model.hub_loss``): a loss
+        that is off adds nothing.
+
+    Returns
+    -------
+    array_like
+        dF/dphi (1/rad). ``formula(f_tip, f_hub, F_tip, F_hub, s, c, tip, hub)`` is the
+        sheet's text, ``tip`` and ``hub`` the condition texts of the switch cells.
+    """
+    out = 0.0 * sin_phi
+    for on, f, other in ((tip, tip_exponent, F_hub), (hub, hub_exponent, F_tip)):
+        if on:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                out = out + prandtl_slope(f) * (-f * cos_phi / sin_phi) * other
+    return out
+
+
 def tip_loss(blades: int, r: np.ndarray, tip_radius: float, phi: np.ndarray,
              sin_phi: np.ndarray | None = None) -> np.ndarray:
     """Prandtl's tip loss F_tip (-) at the inflow angle ``phi`` (rad), eq. 7.2:
@@ -231,6 +280,15 @@ def hub_loss(blades: int, r: np.ndarray, hub_radius: float, phi: np.ndarray,
 
 
 # --------------------------------------------------------------------------- angles
+
+
+@_equation(lambda vy, vx: f"{vy}/{vx}", "eq. 2.7, section 3")
+def local_speed_ratio(vy: Any, vx: Any) -> Any:
+    """The local speed ratio lambda_r = V_y / V_x (-), eq. 2.7 and section 3: Omega r / U on
+    a flat rotor (the solver's ``ElementProblem.local_tsr``). ``formula(vy, vx)`` of the
+    cells' texts (the Jacobian sheet's ``Omega*r`` and ``U_inf``)."""
+    return vy / vx
+
 
 
 @_equation(lambda vx, vy, a, a_prime: f"DEGREES(ATAN2({vy}*(1+{a_prime}),{vx}*(1-{a})))",
@@ -352,6 +410,127 @@ def inplane_load_parameter_phi_slope_formula(sigma: str, c_inplane_phi: str, F: 
     eq. 10.16."""
     return (f"{sigma}/(4*{F}*{sin_phi}*{cos_phi})*({c_inplane_phi})"
             f"-{kp}*({F_phi}/{F}+{cos_phi}/{sin_phi}-{sin_phi}/{cos_phi})")
+
+
+#: A polar's slope per deg to per rad (eq. 10.14), as spreadsheet text.
+_PER_RAD = "180/PI()"
+
+
+def _cn_phi_formula(cn_alpha: str, c_inplane: str) -> str:
+    return f"{cn_alpha}*{_PER_RAD}-{c_inplane}"
+
+
+def _c_inplane_phi_formula(c_inplane_alpha: str, cn: str) -> str:
+    return f"{c_inplane_alpha}*{_PER_RAD}+{cn}"
+
+
+def _load_parameter_phi_slope_entry_formula(sigma: str, cn_alpha: str, c_inplane: str, F: str,
+                                            sin_phi: str, cos_phi: str, k: str,
+                                            F_phi: str) -> str:
+    return load_parameter_phi_slope_formula(sigma, _cn_phi_formula(cn_alpha, c_inplane), F,
+                                            sin_phi, cos_phi, k, F_phi)
+
+
+@_equation(_load_parameter_phi_slope_entry_formula, "eqs 10.14, 10.16")
+def load_parameter_phi_slope(sigma: Any, cn_alpha: Any, c_inplane: Any, F: Any, sin_phi: Any,
+                             cos_phi: Any, k: Any, F_phi: Any) -> Any:
+    """dk/dphi (per rad) of :func:`load_parameter` at fixed theta, c, r (eq. 10.16):
+    sigma' / (4 F s^2) dC_N/dphi - k (F_phi / F + 2 c / s), with dC_N/dphi = dC_N/dalpha -
+    C_in-plane (eq. 10.14; alpha = phi - theta).
+
+    Parameters
+    ----------
+    sigma, k : array_like
+        Local solidity sigma' and the load parameter k (-).
+    cn_alpha, c_inplane : array_like
+        dC_N/dalpha (per deg, :func:`normal_force_coefficient` of the polar's slopes) and
+        C_in-plane (-).
+    F, F_phi : array_like
+        The Prandtl factor (-) and dF/dphi (per rad, :func:`loss_factor_phi_slope`).
+    sin_phi, cos_phi : array_like
+        sin phi and cos phi.
+
+    Returns
+    -------
+    array_like
+        dk/dphi (1/rad); ``formula`` takes the cells' texts in the same order.
+    """
+    cn_phi = cn_alpha * (180.0 / np.pi) - c_inplane
+    return sigma / (4.0 * F * sin_phi ** 2) * cn_phi - k * (F_phi / F + 2.0 * cos_phi / sin_phi)
+
+
+def _inplane_load_parameter_phi_slope_entry_formula(
+        sigma: str, c_inplane_alpha: str, cn: str, F: str, sin_phi: str, cos_phi: str,
+        kp: str, F_phi: str, tangential: str | None = None) -> str:
+    return _switched(inplane_load_parameter_phi_slope_formula(
+        sigma, _c_inplane_phi_formula(c_inplane_alpha, cn), F, sin_phi, cos_phi, kp, F_phi),
+        tangential)
+
+
+@_equation(_inplane_load_parameter_phi_slope_entry_formula, "eqs 10.14, 10.16")
+def inplane_load_parameter_phi_slope(sigma: Any, c_inplane_alpha: Any, cn: Any, F: Any,
+                                     sin_phi: Any, cos_phi: Any, kp: Any, F_phi: Any,
+                                     tangential: Any = True) -> Any:
+    """dk'/dphi (per rad) of :func:`inplane_load_parameter` at fixed theta, c, r (eq.
+    10.16): sigma' / (4 F s c) dC_in-plane/dphi - k' (F_phi / F + c / s - s / c), with
+    dC_in-plane/dphi = dC_in-plane/dalpha + C_N (eq. 10.14); 0 without the tangential
+    induction (k' = 0).
+
+    Parameters are as :func:`load_parameter_phi_slope`'s, with ``c_inplane_alpha``
+    (dC_in-plane/dalpha per deg), ``cn`` (C_N), ``kp`` (k') and ``tangential`` the switch
+    (``Model.tangential_induction``; in ``formula`` the condition text of its cell).
+    """
+    ct_phi = c_inplane_alpha * (180.0 / np.pi) + cn
+    d = (sigma / (4.0 * F * sin_phi * cos_phi) * ct_phi
+         - kp * (F_phi / F + cos_phi / sin_phi - sin_phi / cos_phi))
+    return d if tangential else 0.0 * d
+
+
+@_equation(lambda sigma, cn_alpha, F, sin_phi:
+           f"-{_load_parameter_formula(sigma, cn_alpha, F, sin_phi)}", "eq. 10.16")
+def load_parameter_theta_slope(sigma: Any, cn_alpha: Any, F: Any, sin_phi: Any) -> Any:
+    """dk/dtheta (per deg) at fixed phi, theta = twist + pitch: -sigma' dC_N/dalpha /
+    (4 F sin^2 phi) (eq. 10.16; alpha = phi - theta, and k is linear in C_N:
+    :func:`load_parameter` of -dC_N/dalpha). ``cn_alpha`` dC_N/dalpha (per deg)."""
+    return -load_parameter(sigma, cn_alpha, F, sin_phi)
+
+
+@_equation(lambda sigma, c_inplane_alpha, F, sin_phi, cos_phi, tangential=None: _switched(
+    "-" + inplane_load_parameter.formula(sigma, c_inplane_alpha, F, sin_phi, cos_phi),
+    tangential), "eq. 10.16")
+def inplane_load_parameter_theta_slope(sigma: Any, c_inplane_alpha: Any, F: Any, sin_phi: Any,
+                                       cos_phi: Any, tangential: Any = True) -> Any:
+    """dk'/dtheta (per deg) at fixed phi: -sigma' dC_in-plane/dalpha / (4 F s c) (eq.
+    10.16), 0 without the tangential induction; ``tangential`` as
+    :func:`inplane_load_parameter_phi_slope`'s."""
+    d = -inplane_load_parameter(sigma, c_inplane_alpha, F, sin_phi, cos_phi)
+    return d if tangential else 0.0 * d
+
+
+@_equation(lambda sigma, cl_ar, cd_ar, F, sin_phi, cos_phi: _load_parameter_formula(
+    sigma, f"({normal_force_coefficient.formula(cl_ar, cd_ar, sin_phi, cos_phi)})", F,
+    sin_phi), "eq. 10.22")
+def load_parameter_aspect_ratio_slope(sigma: Any, cl_ar: Any, cd_ar: Any, F: Any,
+                                      sin_phi: Any, cos_phi: Any) -> Any:
+    """dk/dAR (-) at fixed phi of the Viterna extension's aspect ratio AR (eq. 10.22): C_N
+    moves through C_L and C_D alone, dC_N/dAR = :func:`normal_force_coefficient` of
+    (dC_L/dAR, dC_D/dAR) = (``cl_ar``, ``cd_ar``), and k is linear in C_N."""
+    return load_parameter(sigma, normal_force_coefficient(cl_ar, cd_ar, sin_phi, cos_phi), F,
+                          sin_phi)
+
+
+@_equation(lambda sigma, cl_ar, cd_ar, F, sin_phi, cos_phi, tangential=None: _switched(
+    inplane_load_parameter.formula(
+        sigma, f"({inplane_force_coefficient.formula(cl_ar, cd_ar, sin_phi, cos_phi)})", F,
+        sin_phi, cos_phi), tangential), "eq. 10.22")
+def inplane_load_parameter_aspect_ratio_slope(sigma: Any, cl_ar: Any, cd_ar: Any, F: Any,
+                                              sin_phi: Any, cos_phi: Any,
+                                              tangential: Any = True) -> Any:
+    """dk'/dAR (-) at fixed phi (eq. 10.22): :func:`inplane_load_parameter` of
+    dC_in-plane/dAR; 0 without the tangential induction."""
+    d = inplane_load_parameter(sigma, inplane_force_coefficient(cl_ar, cd_ar, sin_phi, cos_phi),
+                               F, sin_phi, cos_phi)
+    return d if tangential else 0.0 * d
 
 
 # --------------------------------------------------------------------------- induction
@@ -982,6 +1161,84 @@ def residual_inverse_F_slope(a_F: Any, a: Any, brake: Any, momentum: Any) -> Any
     return where(np.logical_or(brake, momentum), 0.0, on_branch)
 
 
+def _residual_phi_slope_formula(sin_phi: str, cos_phi: str, inv: str, inv_k: str, k_phi: str,
+                                inv_F: str, F_phi: str, kp: str, kp_phi: str, lam: str) -> str:
+    return (f"{cos_phi}*{inv}+{sin_phi}*({inv_k}*{k_phi}+{inv_F}*{F_phi})"
+            f"+({sin_phi}*(1-{kp})+{cos_phi}*{kp_phi})/{lam}")
+
+
+@_equation(_residual_phi_slope_formula, "eq. 10.19")
+def residual_phi_slope(sin_phi: Any, cos_phi: Any, inv: Any, inv_k: Any, k_phi: Any,
+                       inv_F: Any, F_phi: Any, kp: Any, kp_phi: Any, lam: Any) -> Any:
+    """dR/dphi (per rad) of :func:`ning_residual` along phi (eq. 10.19): c I + s (I_k
+    dk/dphi + I_F dF/dphi) + (s (1 - k') + c dk'/dphi) / lambda_r.
+
+    Parameters
+    ----------
+    sin_phi, cos_phi : array_like
+        sin phi and cos phi.
+    inv, inv_k, inv_F : array_like
+        I of Ning's residual (:func:`residual_inverse`) and its slopes dI/dk, dI/dF
+        (:func:`residual_inverse_k_slope`, :func:`residual_inverse_F_slope`).
+    k_phi, F_phi, kp_phi : array_like
+        dk/dphi, dF/dphi and dk'/dphi (per rad; :func:`load_parameter_phi_slope`,
+        :func:`loss_factor_phi_slope`, :func:`inplane_load_parameter_phi_slope`).
+    kp, lam : array_like
+        k' and the local speed ratio lambda_r (:func:`local_speed_ratio`).
+
+    Returns
+    -------
+    array_like
+        dR/dphi (1/rad); ``formula`` takes the cells' texts in the same order.
+    """
+    return (cos_phi * inv + sin_phi * (inv_k * k_phi + inv_F * F_phi)
+            + (sin_phi * (1.0 - kp) + cos_phi * kp_phi) / lam)
+
+
+def _residual_load_slope_formula(sin_phi: str, cos_phi: str, inv_k: str, k_x: str, kp_x: str,
+                                 lam: str) -> str:
+    return f"{sin_phi}*{inv_k}*{k_x}+{cos_phi}*{kp_x}/{lam}"
+
+
+def _residual_load_slope(sin_phi: Any, cos_phi: Any, inv_k: Any, k_x: Any, kp_x: Any,
+                         lam: Any) -> Any:
+    """dR/dx at fixed phi of an input x that moves k and k' alone (by dk/dx, dk'/dx):
+    s I_k dk/dx + c dk'/dx / lambda_r (eqs 10.19, 10.22)."""
+    return sin_phi * inv_k * k_x + cos_phi * kp_x / lam
+
+
+@_equation(_residual_load_slope_formula, "eq. 10.19")
+def residual_theta_slope(sin_phi: Any, cos_phi: Any, inv_k: Any, k_theta: Any, kp_theta: Any,
+                         lam: Any) -> Any:
+    """dR/dtheta (per deg) of :func:`ning_residual` at fixed phi (eq. 10.19): s dI/dk dk/dtheta
+    + c dk'/dtheta / lambda_r (theta moves k and k' alone, through C_N and C_in-plane;
+    ``k_theta``, ``kp_theta`` per deg from :func:`load_parameter_theta_slope` and
+    :func:`inplane_load_parameter_theta_slope`; the others as :func:`residual_phi_slope`'s).
+    ``formula`` takes the cells' texts in the same order."""
+    return _residual_load_slope(sin_phi, cos_phi, inv_k, k_theta, kp_theta, lam)
+
+
+@_equation(lambda sin_phi, cos_phi, inv_k, k, kp, chord, lam: _residual_load_slope_formula(
+    sin_phi, cos_phi, inv_k, f"{k}/{chord}", f"({kp}/{chord})", lam), "eq. 10.19")
+def residual_chord_slope(sin_phi: Any, cos_phi: Any, inv_k: Any, k: Any, kp: Any, chord: Any,
+                         lam: Any) -> Any:
+    """dR/dc (per m) of :func:`ning_residual` at fixed phi (eq. 10.19): the chord moves k and
+    k' alone, through sigma' = B c / (2 pi r), so dk/dc = k / c and dk'/dc = k' / c:
+    s dI/dk k / c + c_phi (k' / c) / lambda_r. ``chord`` c (m); the others as
+    :func:`residual_phi_slope`'s."""
+    return _residual_load_slope(sin_phi, cos_phi, inv_k, k / chord, kp / chord, lam)
+
+
+@_equation(_residual_load_slope_formula, "eq. 10.22")
+def residual_aspect_ratio_slope(sin_phi: Any, cos_phi: Any, inv_k: Any, k_ar: Any, kp_ar: Any,
+                                lam: Any) -> Any:
+    """dR/dAR (-) of :func:`ning_residual` at fixed phi along the Viterna extension's aspect
+    ratio (eq. 10.22): as :func:`residual_theta_slope`, of dk/dAR and dk'/dAR
+    (:func:`load_parameter_aspect_ratio_slope`,
+    :func:`inplane_load_parameter_aspect_ratio_slope`)."""
+    return _residual_load_slope(sin_phi, cos_phi, inv_k, k_ar, kp_ar, lam)
+
+
 # --------------------------------------------------------------------------- loads
 
 
@@ -1064,6 +1321,112 @@ def torque_load_factor(blades: Any, rho: Any, chord: Any, r: Any, omega: Any, co
         q' of each element (N). ``formula`` takes the cells' references in the same order.
     """
     return blades / 2 * rho * chord * r * (omega * r) ** 2 / (cos_phi ** 2 * (1 - kp) ** 2)
+
+
+@_equation(lambda load_factor, c_inplane: f"{load_factor}*{c_inplane}", "eq. 10.20")
+def torque_of_load_factor(load_factor: Any, c_inplane: Any) -> Any:
+    """The torque per span Q' = q' C_in-plane (N m/m), eq. 10.20: ``load_factor`` q' (N,
+    :func:`torque_load_factor`) times C_in-plane (-)."""
+    return load_factor * c_inplane
+
+
+def _torque_load_slope_formula(load_factor: str, c_inplane_x: str, c_inplane: str, kp: str,
+                               kp_x: str) -> str:
+    return f"{load_factor}*({c_inplane_x}+{c_inplane}*2*{kp_x}/(1-{kp}))"
+
+
+def _torque_load_slope(load_factor: Any, c_inplane_x: Any, c_inplane: Any, kp: Any,
+                       kp_x: Any) -> Any:
+    """dQ'/dx at fixed phi of an input x that moves C_in-plane and k' alone: q' (dC_in-plane/dx
+    + C_in-plane 2 dk'/dx / (1 - k')), eqs 10.21-10.22 (q' has (1 - k')^2 below)."""
+    return load_factor * (c_inplane_x + c_inplane * 2.0 * kp_x / (1.0 - kp))
+
+
+@_equation(lambda load_factor, c_inplane_alpha, cn, c_inplane, sin_phi, cos_phi, kp, kp_phi:
+           f"{load_factor}*({c_inplane_alpha}*{_PER_RAD}+{cn}+{c_inplane}*(2*{sin_phi}/{cos_phi}"
+           f"+2*{kp_phi}/(1-{kp})))", "eq. 10.21")
+def torque_phi_slope(load_factor: Any, c_inplane_alpha: Any, cn: Any, c_inplane: Any,
+                     sin_phi: Any, cos_phi: Any, kp: Any, kp_phi: Any) -> Any:
+    """dQ'/dphi (N per rad) of Q' = q' C_in-plane (:func:`torque_of_load_factor`, eq. 10.20)
+    at fixed c, theta (eq. 10.21): q' (dC_in-plane/dphi + C_in-plane (2 s / c + 2 dk'/dphi /
+    (1 - k'))), dC_in-plane/dphi = dC_in-plane/dalpha + C_N (eq. 10.14; q' holds
+    1 / (cos phi (1 - k'))^2).
+
+    Parameters
+    ----------
+    load_factor : array_like
+        q' (N, :func:`torque_load_factor`).
+    c_inplane_alpha : array_like
+        dC_in-plane/dalpha (per deg).
+    cn, c_inplane : array_like
+        C_N and C_in-plane (-).
+    sin_phi, cos_phi, kp, kp_phi : array_like
+        sin phi, cos phi, k' and dk'/dphi (per rad).
+
+    Returns
+    -------
+    array_like
+        dQ'/dphi (N/rad); ``formula`` takes the cells' texts in the same order.
+    """
+    ct_phi = c_inplane_alpha * (180.0 / np.pi) + cn
+    return load_factor * (ct_phi + c_inplane * (2.0 * sin_phi / cos_phi + 2.0 * kp_phi / (1.0 - kp)))
+
+
+@_equation(lambda load_factor, c_inplane, chord, kp:
+           f"{load_factor}*{c_inplane}*(1/{chord}+2*({kp}/{chord})/(1-{kp}))", "eq. 10.21")
+def torque_chord_slope(load_factor: Any, c_inplane: Any, chord: Any, kp: Any) -> Any:
+    """dQ'/dc (N per m) of Q' = q' C_in-plane at fixed phi (eq. 10.21): q' C_in-plane (1 / c +
+    2 (k' / c) / (1 - k')), q' being proportional to c and dk'/dc = k' / c."""
+    return load_factor * c_inplane * (1.0 / chord + 2.0 * (kp / chord) / (1.0 - kp))
+
+
+@_equation(lambda load_factor, c_inplane_alpha, c_inplane, kp, kp_theta:
+           _torque_load_slope_formula(load_factor, f"-{c_inplane_alpha}", c_inplane, kp,
+                                      kp_theta), "eq. 10.21")
+def torque_theta_slope(load_factor: Any, c_inplane_alpha: Any, c_inplane: Any, kp: Any,
+                       kp_theta: Any) -> Any:
+    """dQ'/dtheta (N per deg) of Q' = q' C_in-plane at fixed phi (eq. 10.21): q'
+    (-dC_in-plane/dalpha + C_in-plane 2 dk'/dtheta / (1 - k')); ``c_inplane_alpha`` per deg,
+    ``kp_theta`` from :func:`inplane_load_parameter_theta_slope`."""
+    return _torque_load_slope(load_factor, -c_inplane_alpha, c_inplane, kp, kp_theta)
+
+
+@_equation(lambda load_factor, cl_ar, cd_ar, sin_phi, cos_phi, c_inplane, kp, kp_ar:
+           _torque_load_slope_formula(
+               load_factor, f"({inplane_force_coefficient.formula(cl_ar, cd_ar, sin_phi, cos_phi)})",
+               c_inplane, kp, kp_ar), "eq. 10.22")
+def torque_aspect_ratio_slope(load_factor: Any, cl_ar: Any, cd_ar: Any, sin_phi: Any,
+                              cos_phi: Any, c_inplane: Any, kp: Any, kp_ar: Any) -> Any:
+    """dQ'/dAR (N) of Q' = q' C_in-plane at fixed phi along the Viterna extension's aspect
+    ratio (eq. 10.22): q' (dC_in-plane/dAR + C_in-plane 2 dk'/dAR / (1 - k')),
+    dC_in-plane/dAR = :func:`inplane_force_coefficient` of (dC_L/dAR, dC_D/dAR) =
+    (``cl_ar``, ``cd_ar``); ``kp_ar`` from :func:`inplane_load_parameter_aspect_ratio_slope`."""
+    return _torque_load_slope(load_factor, inplane_force_coefficient(cl_ar, cd_ar, sin_phi, cos_phi),
+                              c_inplane, kp, kp_ar)
+
+
+@_equation(lambda span, width, chord_width: f"-(({span})^2*{width}/SUM({chord_width})^2)",
+           "eq. 10.22")
+def aspect_ratio_chord_slope(span: Any, widths: Any, chord_widths: Any) -> Any:
+    """dAR/dc_j (per m) of the default aspect ratio AR = S^2 / sum(c w)
+    (model.case.default_aspect_ratio; eq. 10.22): -S^2 w_j / (sum c w)^2.
+
+    Parameters
+    ----------
+    span : float
+        S = R - R_hub (m).
+    widths : array_like
+        The element widths w_j (m, numerics.quadrature.element_widths).
+    chord_widths : array_like
+        c_j w_j (m^2) of every station.
+
+    Returns
+    -------
+    array_like
+        dAR/dc_j of each station (1/m). ``formula(span, width, chord_width)`` of the cell
+        texts of S and w_j and the range of c w.
+    """
+    return -(span ** 2 * widths / chord_widths.sum() ** 2)
 
 
 @renamed_keywords(ct="c_inplane")

@@ -290,20 +290,43 @@ def fast_partials(p: ElementProblem, phi: np.ndarray, rho: float, flags: dict[st
 PARTIAL_SEEDS = ("phi", "theta", "chord")
 
 
-def element_partials(problem: ElementProblem, phi: np.ndarray, rho: float
+def element_partials(problem: ElementProblem, phi: np.ndarray, rho: float,
+                     ar_terms: dict[str, Any] | None = None
                      ) -> dict[str, dict[str, np.ndarray]]:
     """The element quantities at the inflow angles ``phi`` (rad) and their partials in phi
     (per rad), theta = twist + pitch (per deg) and the chord (per m), by forward-mode
-    numbers through the equations of :mod:`.element` (eqs 10.14-10.21: what the Jacobian
-    sheet writes out cell by cell).
+    numbers through the equations of :mod:`.element` (eqs 10.14-10.22: what the Jacobian
+    sheet writes out cell by cell, and its cached values).
 
-    Returns ``{name: {"value": ..., "phi": ..., "theta": ..., "chord": ...}}`` for
-    ``F`` (-), ``cn``, ``c_inplane`` (-), ``k``, ``kp`` (-), ``a`` (-), ``inv`` (I of Ning's
-    residual, eq. 10.18), ``R`` (Ning's residual, -), ``thrust`` and ``torque`` (the loads
-    per span before projection, q C_N in N/m and q C_in-plane r in N m/m, with V_x held:
-    eq. 10.11), each an array over the elements of ``problem``. ``rho`` in kg/m^3.
+    Parameters
+    ----------
+    problem : ElementProblem
+        The elements (kernel.ElementProblem, hawt.problem.build_problem).
+    phi : ndarray
+        Inflow angle of each element (rad).
+    rho : float
+        Air density (kg/m^3).
+    ar_terms : dict, optional
+        gradient_polar.aspect_ratio_terms of the case, where the Viterna extension takes the
+        blade's own aspect ratio AR: then the partials along AR (per unit AR, at fixed phi,
+        theta and chord: eq. 10.22) too, under ``"AR"``.
+
+    Returns
+    -------
+    dict
+        ``{name: {"value": ..., "phi": ..., "theta": ..., "chord": ...[, "AR": ...]}}`` for
+        ``F`` (-), ``cn``, ``c_inplane`` (-), ``k``, ``kp`` (-), ``a`` (-), ``inv`` (I of
+        Ning's residual, eq. 10.18), ``R`` (Ning's residual, -), ``qf`` (q' of
+        element.torque_load_factor, N), ``torque`` (Q' = q' C_in-plane,
+        element.torque_of_load_factor, N m/m: eq. 10.20) and ``thrust`` (q' C_N / r, N/m),
+        each an array over the elements of ``problem``. The loads take V_rel = V_y /
+        (cos phi (1 - k')) (eq. 10.20; V_y = lambda_r V_x), equal to eq. 5.4's V_x (1 - a) /
+        sin phi where Ning's residual is zero; their partials are those at fixed V_y.
     """
-    K = len(PARTIAL_SEEDS)
+    from .element import torque_load_factor, torque_of_load_factor
+
+    seeds = PARTIAL_SEEDS + (("AR",) if ar_terms is not None else ())
+    K = len(seeds)
     N = problem.size
     flags = {"node": False, "clamped": False, "branch": False, "unconverged": False}
     x: dict[str, Any] = {
@@ -311,6 +334,8 @@ def element_partials(problem: ElementProblem, phi: np.ndarray, rho: float
         "chord": Dual.seed(problem.chord, 2, K), "r": problem.r,
         "tip": np.full(N, problem.tip_radius), "hub": np.full(N, problem.hub_radius),
         "lam": problem.local_tsr, "vx": problem.vx}
+    if ar_terms is not None:
+        x["ar"] = (ar_terms, 3)
     if "skew_tan2" in problem.constants:
         x["t2"] = Dual.const(problem.constants["skew_tan2"], K)
     if problem.switches.stall_delay != "none":
@@ -321,15 +346,15 @@ def element_partials(problem: ElementProblem, phi: np.ndarray, rho: float
         q = _quantities(phi_d, x, problem, flags)
         inv, a = _inverse_and_induction(q["k"], q["F"], phi_d, problem.switches.high_induction, flags)
         R = ning_residual(q["s"], q["c"], inv, q["kp"], x["lam"])
-        ap = (tangential_induction(q["kp"]) if problem.switches.tangential_induction
-              else 0.0 * phi_d)
-        v_rel = x["vx"] * relative_velocity(1.0, x["lam"], a, ap)
-        qd = dynamic_load(v_rel, x["chord"], problem.blades, rho)
-        out = {"F": q["F"], "cn": q["cn"], "c_inplane": q["c_inplane"], "k": q["k"], "kp": q["kp"], "a": a,
-               "inv": inv, "R": R, "thrust": qd * q["cn"], "torque": qd * q["c_inplane"] * problem.r}
+        r = problem.r
+        # Omega r of eq. 10.20 is V_y (omega r on a flat rotor)
+        qf = torque_load_factor(problem.blades, rho, x["chord"], r, problem.vy / r, q["c"], q["kp"])
+        out = {"F": q["F"], "cn": q["cn"], "c_inplane": q["c_inplane"], "k": q["k"], "kp": q["kp"],
+               "a": a, "inv": inv, "R": R, "qf": qf, "thrust": qf * q["cn"] / r,
+               "torque": torque_of_load_factor(qf, q["c_inplane"])}
     result = {}
     for name, d in out.items():
         d = d if isinstance(d, Dual) else Dual.const(np.broadcast_to(d, (N,)), K)
         dense = d.d
-        result[name] = {"value": np.asarray(d.v), **{s: dense[i] for i, s in enumerate(PARTIAL_SEEDS)}}
+        result[name] = {"value": np.asarray(d.v), **{s: dense[i] for i, s in enumerate(seeds)}}
     return result

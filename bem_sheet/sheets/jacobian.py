@@ -34,10 +34,11 @@ import numpy as np
 from openpyxl import Workbook
 
 from ..hawt import element as el
-from ..hawt.gradient_polar import nominal_slopes, polar_duals, segment_slopes
+from ..hawt.element_chain import element_partials
+from ..hawt.gradient_polar import aspect_ratio_terms, nominal_slopes, polar_duals, segment_slopes
 from ..hawt.rotor_coefficients import power_coefficient
 from ..model.airfoil import VITERNA_CD_MAX_CAP, NominalAirfoil, Polar, viterna_cd_max
-from ..model.case import Case
+from ..model.case import Case, default_aspect_ratio
 from ..numerics.dual import Dual
 from ..numerics.quadrature import element_widths
 from . import style
@@ -131,6 +132,16 @@ RESULT = [
     ("cp_c", "dCP/dc_j (1/m) [10.23]", DERIVATIVE),
     ("cp_t", "dCP/dtwist_j (1/deg) [10.23]", DERIVATIVE),
 ]
+#: column -> (quantity, seed) of hawt.element_chain.element_partials: the columns whose cached
+#: values are the engine's forward-mode partials (the seed "value": the quantity itself).
+PARTIALS = {
+    "F_phi": ("F", "phi"), "k_phi": ("k", "phi"), "kp_phi": ("kp", "phi"),
+    "k_t": ("k", "theta"), "kp_t": ("kp", "theta"),
+    "R_phi": ("R", "phi"), "R_c": ("R", "chord"), "R_t": ("R", "theta"),
+    "qf": ("qf", "value"), "Q": ("torque", "value"), "Q_phi": ("torque", "phi"),
+    "Q_c": ("torque", "chord"), "Q_t": ("torque", "theta"),
+    "k_A": ("k", "AR"), "kp_A": ("kp", "AR"), "R_A": ("R", "AR"), "Q_A": ("torque", "AR"),
+}
 
 
 def own_aspect_ratio(refined: Case) -> bool:
@@ -221,7 +232,7 @@ class JacobianSheet:
             "F": F, "k": k, "kp": kp, "a": st.a, "ap": st.a_prime, "a_new": a_new,
             "row": rows, "dr": m.weights,
         }
-        v["lam"] = omega * r / U
+        v["lam"] = p.local_tsr  # element.local_speed_ratio: V_y / V_x, Omega r / U here
         # the polar's slopes where the lookup is: the engine's pass (polar_duals, the
         # lookup's segment or the nominal airfoil's own definition on forward-mode numbers)
         index = np.asarray(c.blade.airfoil_index, dtype=int)
@@ -236,10 +247,12 @@ class JacobianSheet:
         v["cl_a"], v["cd_a"] = cl_a, cd_a
         v["cn_a"] = el.normal_force_coefficient(cl_a, cd_a, s, co)
         v["ct_a"] = el.inplane_force_coefficient(cl_a, cd_a, s, co)
-        # the partials along phi, c and theta: forward-mode numbers through element.py
-        fwd = _ForwardElement(c, st, p, ph, (v["cl_a"], v["cd_a"]), (cl_A, cd_A))
-        for key in ("F_phi", "k_phi", "kp_phi", "k_t", "kp_t"):
-            v[key] = fwd.column(key)
+        # the partials along phi, theta, c (and AR): the engine's forward-mode pass through
+        # element.py (element_chain.element_partials), whose closed forms the cells write
+        part = element_partials(p, ph, rho, aspect_ratio_terms(c) if self.aspect else None)
+        for key, (name, seed) in PARTIALS.items():
+            if seed != "AR" or self.aspect:
+                v[key] = part[name][seed]
         # I of Ning's residual and the branch each row is on: element.residual_inverse's
         inv, on_branch, _ = el.residual_inverse(k, F, st.phi, mm.high_induction)
         branch = el.residual_branch(st.phi, on_branch, mm.high_induction)
@@ -252,15 +265,9 @@ class JacobianSheet:
         v["inv"] = inv
         v["inv_k"] = el.residual_inverse_k_slope(a_k, a_new, brake, mom)
         v["inv_F"] = el.residual_inverse_F_slope(a_F, a_new, brake, mom)
-        lam, inv, inv_k, inv_F = v["lam"], v["inv"], v["inv_k"], v["inv_F"]
-        v["R"] = el.ning_residual(s, co, inv, kp, lam)
-        fwd.residual_and_torque(inv, inv_k, inv_F, lam)
-        for key in ("R_phi", "R_c", "R_t"):
-            v[key] = fwd.column(key)
+        v["R"] = el.ning_residual(s, co, v["inv"], kp, v["lam"])
         v["phi_c"] = -v["R_c"] / v["R_phi"]
         v["phi_t"] = -v["R_t"] / v["R_phi"]
-        for key in ("qf", "Q", "Q_phi", "Q_c", "Q_t"):
-            v[key] = fwd.column(key)
         v["dQ_c"] = v["Q_c"] + v["Q_phi"] * v["phi_c"]
         v["dQ_t"] = v["Q_t"] + v["Q_phi"] * v["phi_t"]
         def cp_of(torque: np.ndarray) -> np.ndarray:  # CP of omega x the torque (eq. 5.15)
@@ -270,13 +277,12 @@ class JacobianSheet:
         v["cp_t"] = cp_of(v["dQ_t"])
         if self.aspect:
             v["cl_A"], v["cd_A"] = cl_A, cd_A
-            for key in ("k_A", "kp_A", "R_A", "Q_A"):
-                v[key] = fwd.column(key)
             v["cp_A"] = cp_of(v["Q_A"] + v["Q_phi"] * (-v["R_A"] / v["R_phi"]))
             v["w_mid"] = element_widths(r, rot.hub_radius_m, rot.tip_radius_m)
             v["cw"] = ch * v["w_mid"]
-            S = rot.tip_radius_m - rot.hub_radius_m
-            v["AR_c"] = -S ** 2 * v["w_mid"] / np.sum(v["cw"]) ** 2
+            # dAR/dc_j: the default aspect ratio's own definition on forward-mode numbers
+            v["AR_c"] = default_aspect_ratio(rot, c.blade, r_m=r,
+                                             chord_m=Dual(ch, np.eye(n))).d
             v["cp_c0"] = cp_c
             v["cp_cA"] = np.sum(v["cp_A"]) * v["AR_c"]
             cp_c = cp_c + v["cp_cA"]
@@ -298,33 +304,24 @@ class JacobianSheet:
             f[key] = f"{src}{ref.cell(key, i)}"
         rad = f"RADIANS({X['phi']})"
         S, C = f"SIN({rad})", f"COS({rad})"
-        deg = "180/PI()"
-        f["lam"] = f"{nm('Omega')}*{X['r']}/{nm('U_inf')}"
+        f["lam"] = el.local_speed_ratio.formula(f"{nm('Omega')}*{X['r']}", nm("U_inf"))
         f["cl_a"], f["cd_a"] = self._slope_formulas(i, X)
         f["cn_a"] = el.normal_force_coefficient.formula(X["cl_a"], X["cd_a"], S, C)
         f["ct_a"] = el.inplane_force_coefficient.formula(X["cl_a"], X["cd_a"], S, C)
         B = nm("N_blades")
-
-        def dF(f_exp: str, other: str) -> str:  # d(Prandtl factor)/dphi times the other one
-            # dF/dphi = dF/df df/dphi, df/dphi = -f cos phi / sin phi (eq. 10.15)
-            return el.prandtl_slope.formula(f_exp, f"*(-{f_exp})*{C}/{S}") + f"*{other}"
-
         f_tip = f"({el.tip_loss_exponent.formula(B, X['r'], nm('R_tip'), S)})"
         f_hub = f"({el.hub_loss_exponent.formula(B, X['r'], nm('R_hub'), S)})"
         ft, fh = f"{src}{ref.cell('F_tip', i)}", f"{src}{ref.cell('F_hub', i)}"
-        f["F_phi"] = (f"IF({nm('Tip_loss')}=1,{dF(f_tip, fh)},0)"
-                      f"+IF({nm('Hub_loss')}=1,{dF(f_hub, ft)},0)")
+        f["F_phi"] = el.loss_factor_phi_slope.formula(f_tip, f_hub, ft, fh, S, C,
+                                                      f"{nm('Tip_loss')}=1", f"{nm('Hub_loss')}=1")
         sg, F, k, kp = X["sigma"], X["F"], X["k"], X["kp"]
         tang = f"{nm('Tangential')}=1"
-        # dC_N/dphi = dC_N/dalpha (per rad) - C_in-plane, dC_T/dphi = dC_T/dalpha + C_N (10.14)
-        f["k_phi"] = el.load_parameter_phi_slope_formula(
-            sg, f"{X['cn_a']}*{deg}-{X['ct']}", F, S, C, k, X["F_phi"])
-        kp_phi = el.inplane_load_parameter_phi_slope_formula(
-            sg, f"{X['ct_a']}*{deg}+{X['cn']}", F, S, C, kp, X["F_phi"])
-        f["kp_phi"] = f"IF({tang},{kp_phi},0)"
-        # dk/dtheta = -sigma' dC_N/dalpha / (4 F sin^2 phi), likewise k' (eq. 10.16)
-        f["k_t"] = f"-{el.load_parameter.formula(sg, X['cn_a'], F, S)}"
-        f["kp_t"] = f"IF({tang},-{el.inplane_load_parameter.formula(sg, X['ct_a'], F, S, C)},0)"
+        cn, ct, cn_a, ct_a = X["cn"], X["ct"], X["cn_a"], X["ct_a"]
+        f["k_phi"] = el.load_parameter_phi_slope.formula(sg, cn_a, ct, F, S, C, k, X["F_phi"])
+        f["kp_phi"] = el.inplane_load_parameter_phi_slope.formula(sg, ct_a, cn, F, S, C, kp,
+                                                                  X["F_phi"], tang)
+        f["k_t"] = el.load_parameter_theta_slope.formula(sg, cn_a, F, S)
+        f["kp_t"] = el.inplane_load_parameter_theta_slope.formula(sg, ct_a, F, S, C, tang)
         f["branch"] = el.branch_formula(X["phi"], k, nm("High_induction"))
         b, a = X["branch"], X["a_new"]
         f["a_k"], f["a_F"] = el.induction_slope_formulas(b, k, F, a)
@@ -333,21 +330,20 @@ class JacobianSheet:
         f["inv_F"] = el.residual_inverse_F_slope.formula(b, X["a_F"], a)
         lam, inv, inv_k = X["lam"], X["inv"], X["inv_k"]
         f["R"] = el.ning_residual.formula(S, C, inv, kp, lam)
-        f["R_phi"] = (f"{C}*{inv}+{S}*({inv_k}*{X['k_phi']}+{X['inv_F']}*{X['F_phi']})"
-                      f"+({S}*(1-{kp})+{C}*{X['kp_phi']})/{lam}")
+        f["R_phi"] = el.residual_phi_slope.formula(S, C, inv, inv_k, X["k_phi"], X["inv_F"],
+                                                   X["F_phi"], kp, X["kp_phi"], lam)
         cc = X["c"]
-        f["R_c"] = f"{S}*{inv_k}*{k}/{cc}+{C}*({kp}/{cc})/{lam}"
-        f["R_t"] = f"{S}*{inv_k}*{X['k_t']}+{C}*{X['kp_t']}/{lam}"
+        f["R_c"] = el.residual_chord_slope.formula(S, C, inv_k, k, kp, cc, lam)
+        f["R_t"] = el.residual_theta_slope.formula(S, C, inv_k, X["k_t"], X["kp_t"], lam)
         f["phi_c"] = f"-{X['R_c']}/{X['R_phi']}"
         f["phi_t"] = f"-{X['R_t']}/{X['R_phi']}"
         rr = X["r"]
         f["qf"] = el.torque_load_factor.formula(B, nm("Rho_air"), cc, rr, nm("Omega"), C, kp)
-        qf, ct = X["qf"], X["ct"]
-        f["Q"] = f"{qf}*{ct}"
-        f["Q_phi"] = (f"{qf}*({X['ct_a']}*{deg}+{X['cn']}+{ct}*(2*{S}/{C}"
-                      f"+2*{X['kp_phi']}/(1-{kp})))")
-        f["Q_c"] = f"{qf}*{ct}*(1/{cc}+2*({kp}/{cc})/(1-{kp}))"
-        f["Q_t"] = f"{qf}*(-{X['ct_a']}+{ct}*2*{X['kp_t']}/(1-{kp}))"
+        qf = X["qf"]
+        f["Q"] = el.torque_of_load_factor.formula(qf, ct)
+        f["Q_phi"] = el.torque_phi_slope.formula(qf, ct_a, cn, ct, S, C, kp, X["kp_phi"])
+        f["Q_c"] = el.torque_chord_slope.formula(qf, ct, cc, kp)
+        f["Q_t"] = el.torque_theta_slope.formula(qf, ct_a, ct, kp, X["kp_t"])
         f["dQ_c"] = f"{X['Q_c']}+{X['Q_phi']}*{X['phi_c']}"
         f["dQ_t"] = f"{X['Q_t']}+{X['Q_phi']}*{X['phi_t']}"
         def cp_of(torque: str) -> str:  # CP of Omega x the torque (eq. 5.15)
@@ -359,20 +355,20 @@ class JacobianSheet:
         if self.aspect:
             f["cl_A"], f["cd_A"] = self._aspect_formulas(i, X)
             clA, cdA = X["cl_A"], X["cd_A"]
-            # C_N, C_in-plane, k and k' move with AR through C_L and C_D alone (fixed phi):
-            # the same entries as their values, of the polar's AR slopes (eq. 10.22)
-            cn_A = f"({el.normal_force_coefficient.formula(clA, cdA, S, C)})"
-            ct_A = f"({el.inplane_force_coefficient.formula(clA, cdA, S, C)})"
-            f["k_A"] = el.load_parameter.formula(sg, cn_A, F, S)
-            f["kp_A"] = f"IF({tang},{el.inplane_load_parameter.formula(sg, ct_A, F, S, C)},0)"
-            f["R_A"] = f"{S}*{inv_k}*{X['k_A']}+{C}*{X['kp_A']}/{lam}"
-            f["Q_A"] = f"{qf}*({ct_A}+{ct}*2*{X['kp_A']}/(1-{kp}))"
+            # C_N, C_in-plane, k and k' move with AR through C_L and C_D alone (fixed phi)
+            f["k_A"] = el.load_parameter_aspect_ratio_slope.formula(sg, clA, cdA, F, S, C)
+            f["kp_A"] = el.inplane_load_parameter_aspect_ratio_slope.formula(sg, clA, cdA, F, S,
+                                                                             C, tang)
+            f["R_A"] = el.residual_aspect_ratio_slope.formula(S, C, inv_k, X["k_A"], X["kp_A"],
+                                                              lam)
+            f["Q_A"] = el.torque_aspect_ratio_slope.formula(qf, clA, cdA, S, C, ct, kp,
+                                                            X["kp_A"])
             f["cp_A"] = cp_of(f"({X['Q_A']}+{X['Q_phi']}*(-{X['R_A']}/{X['R_phi']}))")
-            f["w_mid"] = self._midpoint_width(i)
+            f["w_mid"] = element_widths.formula([self.cell("r", j) for j in range(self.n)], i,
+                                                nm("R_hub"), nm("R_tip"))
             f["cw"] = f"{cc}*{X['w_mid']}"
-            # (Excel's unary minus binds before ^: -x^2 is x^2)
-            f["AR_c"] = (f"-(({nm('R_tip')}-{nm('R_hub')})^2*{X['w_mid']}"
-                         f"/SUM({self.span('cw')})^2)")
+            f["AR_c"] = el.aspect_ratio_chord_slope.formula(f"{nm('R_tip')}-{nm('R_hub')}",
+                                                            X["w_mid"], self.span("cw"))
             f["cp_c0"] = cp_c
             f["cp_cA"] = f"{self.sum_cell('cp_A')}*{X['AR_c']}"
             f["cp_c"] = f"{X['cp_c0']}+{X['cp_cA']}"
@@ -402,15 +398,6 @@ class JacobianSheet:
         if self._table(i):
             return "0", "0"
         return nominal_slopes.aspect_formula(X["alpha"], self.ref.nm("Post_stall"))
-
-    def _midpoint_width(self, i: int) -> str:
-        """The element width of the aspect ratio's mean chord (case.element_widths): edges
-        halfway between stations, the first at the hub and the last at the tip."""
-        r = [self.cell("r", j) for j in range(self.n)]
-        hub, tip = self.ref.nm("R_hub"), self.ref.nm("R_tip")
-        left = hub if i == 0 else f"({r[i - 1]}+{r[i]})/2"
-        right = tip if i == self.n - 1 else f"({r[i]}+{r[i + 1]})/2"
-        return f"{right}-{left}"
 
     # ------------------------------------------------------------------ write
     def write(self) -> SheetWriter:
@@ -485,69 +472,6 @@ class JacobianSheet:
             w.text(c0 + len(checks) + 1 + j, NOTE_COLUMN, text, NOTE_FONT)
         w.ws.freeze_panes = w.ws.cell(row=self.first, column=3)
         return w
-
-
-class _ForwardElement:
-    """One station row's element equations (hawt/element.py) on forward-mode numbers
-    (numerics.dual) seeded in phi (rad), the chord c (m), theta = twist + pitch (deg) and
-    the Viterna extension's aspect ratio AR at the sheet's state: the partials the Jacobian
-    sheet's cells write out (eqs 10.14-10.22). The polar enters through its slopes where the
-    lookup is (``alpha_slopes``: dC_L/dalpha, dC_D/dalpha per deg; ``aspect_slopes``:
-    dC_L/dAR, dC_D/dAR)."""
-
-    SEEDS = {"phi": 0, "c": 1, "t": 2, "A": 3}
-
-    def __init__(self, case: Case, st, p, phi_rad: np.ndarray,
-                 alpha_slopes: tuple[np.ndarray, np.ndarray],
-                 aspect_slopes: tuple[np.ndarray, np.ndarray]) -> None:
-        mm, rot = case.model, case.rotor
-        n = st.phi.size
-        phi = Dual.seed(phi_rad, 0, 4)
-        self.chord = Dual.seed(p.chord, 1, 4)
-        theta = Dual.seed(p.twist_deg, 2, 4) + p.pitch_deg
-        alpha = el.angle_of_attack(np.degrees(phi), 0.0, theta)
-        shift = alpha - alpha.v  # value 0: the polar's slope times d alpha
-        d_aspect = Dual.seed(np.zeros(n), 3, 4)
-        (cl_a, cd_a), (cl_A, cd_A) = alpha_slopes, aspect_slopes
-        cl = st.cl + cl_a * shift + cl_A * d_aspect
-        cd = st.cd + cd_a * shift + cd_A * d_aspect
-        self.s, self.co = np.sin(phi), np.cos(phi)
-        B, r = rot.blades, p.r
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            F_tip = (el.prandtl_factor(el.tip_loss_exponent(B, r, rot.tip_radius_m, self.s))
-                     if mm.tip_loss else Dual.const(np.ones(n), 4))
-            F_hub = (el.prandtl_factor(el.hub_loss_exponent(B, r, rot.hub_radius_m, self.s))
-                     if mm.hub_loss else Dual.const(np.ones(n), 4))
-        self.F = F_tip * F_hub
-        sigma = el.local_solidity(B, self.chord, r)
-        self.cn = el.normal_force_coefficient(cl, cd, self.s, self.co)
-        self.ct = el.inplane_force_coefficient(cl, cd, self.s, self.co)
-        self.k = el.load_parameter(sigma, self.cn, self.F, self.s)
-        tang = 1.0 if mm.tangential_induction else 0.0
-        self.kp = tang * el.inplane_load_parameter(sigma, self.ct, self.F, self.s, self.co)
-        self.state, self.case, self.r = st, case, r
-        self.out: dict[str, Dual] = {}
-
-    def residual_and_torque(self, inv: np.ndarray, inv_k: np.ndarray, inv_F: np.ndarray,
-                            lam: np.ndarray) -> None:
-        """Ning's residual (eq. 10.18) with the branch's I(k, F) (its slopes ``inv_k``,
-        ``inv_F``, eq. 10.18), and the torque per span Q' = q' C_in-plane (eq. 10.20)."""
-        st, op = self.state, self.case.operating
-        inv_d = inv + inv_k * (self.k - st.k) + inv_F * (self.F - st.F)
-        self.out["R"] = el.ning_residual(self.s, self.co, inv_d, self.kp, lam)
-        omega, r = op.omega_rad_s, self.r
-        qf = el.torque_load_factor(self.case.rotor.blades, op.air_density_kg_m3, self.chord,
-                                   r, omega, self.co, self.kp)
-        self.out["qf"], self.out["Q"] = qf, qf * self.ct
-
-    def column(self, key: str) -> np.ndarray:
-        """A column's value: ``F_phi``, ``k_t``, ``R_c``, ... (the quantity's partial along
-        the seed after the underscore) or ``qf``, ``Q``."""
-        name, _, seed = key.partition("_")
-        q = {"F": self.F, "k": self.k, "kp": self.kp, **self.out}[name]
-        if not seed:
-            return np.array(q.v)
-        return np.array(q.d[self.SEEDS[seed]])
 
 
 def _engine_gradients(ref: BemSheet) -> dict[str, np.ndarray]:
