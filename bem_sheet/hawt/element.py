@@ -257,7 +257,8 @@ def loss_factor_phi_slope(tip_exponent: Any, hub_exponent: Any, F_tip: Any, F_hu
     for on, f, other in ((tip, tip_exponent, F_hub), (hub, hub_exponent, F_tip)):
         if on:
             with np.errstate(divide="ignore", invalid="ignore"):
-                out = out + prandtl_slope(f) * (-f * cos_phi / sin_phi) * other
+                d = prandtl_slope(f) * (-f * cos_phi / sin_phi) * other
+            out = out + where(f < PRANDTL_EXPONENT_CAP, d, 0.0 * out)  # capped: F = 1
     return out
 
 
