@@ -241,6 +241,16 @@ def _arguments(name: str, rng: np.random.Generator) -> list:
     return args
 
 
+def test_every_jacobian_entry_is_checked_here():
+    """element.JACOBIAN_EQUATIONS (the entries only the Jacobian sheet writes) are the ones
+    these tests evaluate, each with its formula and its equation number."""
+    assert set(el.JACOBIAN_EQUATIONS) == set(ENTRIES) | {"aspect_ratio_chord_slope"}
+    for name, fn in el.JACOBIAN_EQUATIONS.items():
+        assert callable(fn.formula) and fn.equation.startswith(("eq", "section")), name
+        assert fn.__doc__ and ("(per " in fn.__doc__ or "(-)" in fn.__doc__
+                               or "(N" in fn.__doc__), name  # its unit
+
+
 @pytest.mark.parametrize("name", list(ENTRIES))
 def test_each_entrys_formula_is_its_numeric_function(name):
     """The Excel text of each entry (``formula`` of cell references) recomputed by the
@@ -298,7 +308,12 @@ def test_aspect_ratio_chord_slope_is_the_default_aspect_ratios_forward_mode_deri
     blade = type("B", (), {"r_m": r, "chord_m": chord})()
     assert float(np.asarray(got, dtype=object).item()) == pytest.approx(
         default_aspect_ratio(rot, blade), rel=1e-14)
-    assert n == len(r)
+    text = el.aspect_ratio_chord_slope.formula("A1-D1", "B1", "C1:C4")
+    slope = formulas.Parser().ast("=" + text)[1].compile()
+    want = el.aspect_ratio_chord_slope(4.5, w, chord * w)
+    for j in range(n):
+        got = slope(5.0, w[j], (chord * w)[:, None], 0.5)
+        assert float(np.asarray(got, dtype=object).item()) == pytest.approx(want[j], rel=1e-14)
 
 
 def test_speed_ratio_and_widths_are_the_engines():

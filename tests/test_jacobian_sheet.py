@@ -195,6 +195,43 @@ def test_cached_values_are_the_engines_gradients(tmp_path, name):
         assert used <= {"momentum", "buhl"}
 
 
+@pytest.mark.parametrize("name", ["default", "heavy-buhl", "nrel5mw_flat"])
+def test_intermediate_columns_cache_the_engines_forward_mode_pass(tmp_path, name):
+    """The partial columns' cached values are element_chain.element_partials' (the engine's
+    forward-mode pass through hawt/element.py, whose closed forms the cells write; issue 31)
+    at the sheet's state, to the bit: no parallel recomputation. dAR/dc_j is
+    model.case.default_aspect_ratio's on duals, lambda_r the solver's local_tsr."""
+    from openpyxl import Workbook
+
+    from bem_sheet.hawt.element_chain import element_partials
+    from bem_sheet.hawt.gradient_polar import aspect_ratio_terms
+    from bem_sheet.model.case import default_aspect_ratio
+    from bem_sheet.numerics.dual import Dual
+    from bem_sheet.sheets.jacobian import PARTIALS, JacobianSheet
+
+    case = case_of(name, tmp_path)
+    _, _, built = build_workbook(case, jacobian=True, sweep_points=5)
+    ref = next(b for b in built if b.m.refined)
+    sheet = JacobianSheet(Workbook(), ref)
+    v = sheet.values()
+    m, refined = ref.m, ref.m.case
+    phi = np.radians(np.degrees(m.state.phi))
+    terms = aspect_ratio_terms(refined) if sheet.aspect else None
+    assert sheet.aspect == (name == "default")
+    part = element_partials(m.problem, phi, refined.operating.air_density_kg_m3, terms)
+    for key, (quantity, seed) in PARTIALS.items():
+        if seed == "AR" and not sheet.aspect:
+            assert key not in v
+            continue
+        np.testing.assert_array_equal(v[key], part[quantity][seed], err_msg=key)
+    np.testing.assert_array_equal(v["lam"], m.problem.local_tsr)
+    if sheet.aspect:
+        n = refined.blade.sections
+        ar = default_aspect_ratio(refined.rotor, refined.blade, r_m=m.problem.r,
+                                  chord_m=Dual(m.problem.chord, np.eye(n)))
+        np.testing.assert_array_equal(v["AR_c"], ar.d)
+
+
 @pytest.mark.parametrize("iteration", ["unrolled", "circular"])
 def test_every_iteration_mode_gives_the_engines_gradients(tmp_path, iteration):
     """The unrolled sheet's a is Swift's fixed point after its steps (and the circular

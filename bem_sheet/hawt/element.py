@@ -73,6 +73,15 @@ def equation_registry(table: dict[str, Callable[..., Any]]
 
 _equation = equation_registry(EQUATIONS)
 
+#: The entries only the Jacobian sheet writes (docs/theory.md section 10.1), each a numeric
+#: function with ``formula`` and ``equation`` as :data:`EQUATIONS`' are: the element
+#: partials along phi, theta = twist + pitch, the chord and the Viterna aspect ratio (eqs
+#: 10.14-10.22; tests/test_jacobian_partials.py holds each to the engine's forward-mode pass,
+#: hawt.element_chain.element_partials, and its formula to its function), the local speed
+#: ratio lambda_r and the torque per span Q' = q' C_in-plane of eq. 10.20.
+JACOBIAN_EQUATIONS: dict[str, Callable[..., Any]] = {}
+_jacobian_equation = equation_registry(JACOBIAN_EQUATIONS)
+
 
 def value(x: Any) -> Any:
     """The value of a forward-mode number (Dual, Jet), or ``x`` itself."""
@@ -227,7 +236,7 @@ def _loss_factor_phi_slope_formula(tip_exponent: str, hub_exponent: str, F_tip: 
     return f"{part(tip_exponent, F_hub, tip)}+{part(hub_exponent, F_tip, hub)}"
 
 
-@_equation(_loss_factor_phi_slope_formula, "eq. 10.15")
+@_jacobian_equation(_loss_factor_phi_slope_formula, "eq. 10.15")
 def loss_factor_phi_slope(tip_exponent: Any, hub_exponent: Any, F_tip: Any, F_hub: Any,
                           sin_phi: Any, cos_phi: Any, tip: Any = True, hub: Any = True) -> Any:
     """dF/dphi (per rad) of F = F_tip F_hub (eq. 7.2) at fixed r, R, R_hub: eq. 10.15,
@@ -283,7 +292,7 @@ def hub_loss(blades: int, r: np.ndarray, hub_radius: float, phi: np.ndarray,
 # --------------------------------------------------------------------------- angles
 
 
-@_equation(lambda vy, vx: f"{vy}/{vx}", "eq. 2.7, section 3")
+@_jacobian_equation(lambda vy, vx: f"{vy}/{vx}", "eq. 2.7, section 3")
 def local_speed_ratio(vy: Any, vx: Any) -> Any:
     """The local speed ratio lambda_r = V_y / V_x (-), eq. 2.7 and section 3: Omega r / U on
     a flat rotor (the solver's ``ElementProblem.local_tsr``). ``formula(vy, vx)`` of the
@@ -432,7 +441,7 @@ def _load_parameter_phi_slope_entry_formula(sigma: str, cn_alpha: str, c_inplane
                                             sin_phi, cos_phi, k, F_phi)
 
 
-@_equation(_load_parameter_phi_slope_entry_formula, "eqs 10.14, 10.16")
+@_jacobian_equation(_load_parameter_phi_slope_entry_formula, "eqs 10.14, 10.16")
 def load_parameter_phi_slope(sigma: Any, cn_alpha: Any, c_inplane: Any, F: Any, sin_phi: Any,
                              cos_phi: Any, k: Any, F_phi: Any) -> Any:
     """dk/dphi (per rad) of :func:`load_parameter` at fixed theta, c, r (eq. 10.16):
@@ -468,7 +477,7 @@ def _inplane_load_parameter_phi_slope_entry_formula(
         tangential)
 
 
-@_equation(_inplane_load_parameter_phi_slope_entry_formula, "eqs 10.14, 10.16")
+@_jacobian_equation(_inplane_load_parameter_phi_slope_entry_formula, "eqs 10.14, 10.16")
 def inplane_load_parameter_phi_slope(sigma: Any, c_inplane_alpha: Any, cn: Any, F: Any,
                                      sin_phi: Any, cos_phi: Any, kp: Any, F_phi: Any,
                                      tangential: Any = True) -> Any:
@@ -487,7 +496,7 @@ def inplane_load_parameter_phi_slope(sigma: Any, c_inplane_alpha: Any, cn: Any, 
     return d if tangential else 0.0 * d
 
 
-@_equation(lambda sigma, cn_alpha, F, sin_phi:
+@_jacobian_equation(lambda sigma, cn_alpha, F, sin_phi:
            f"-{_load_parameter_formula(sigma, cn_alpha, F, sin_phi)}", "eq. 10.16")
 def load_parameter_theta_slope(sigma: Any, cn_alpha: Any, F: Any, sin_phi: Any) -> Any:
     """dk/dtheta (per deg) at fixed phi, theta = twist + pitch: -sigma' dC_N/dalpha /
@@ -496,7 +505,7 @@ def load_parameter_theta_slope(sigma: Any, cn_alpha: Any, F: Any, sin_phi: Any) 
     return -load_parameter(sigma, cn_alpha, F, sin_phi)
 
 
-@_equation(lambda sigma, c_inplane_alpha, F, sin_phi, cos_phi, tangential=None: _switched(
+@_jacobian_equation(lambda sigma, c_inplane_alpha, F, sin_phi, cos_phi, tangential=None: _switched(
     "-" + inplane_load_parameter.formula(sigma, c_inplane_alpha, F, sin_phi, cos_phi),
     tangential), "eq. 10.16")
 def inplane_load_parameter_theta_slope(sigma: Any, c_inplane_alpha: Any, F: Any, sin_phi: Any,
@@ -508,7 +517,7 @@ def inplane_load_parameter_theta_slope(sigma: Any, c_inplane_alpha: Any, F: Any,
     return d if tangential else 0.0 * d
 
 
-@_equation(lambda sigma, cl_ar, cd_ar, F, sin_phi, cos_phi: _load_parameter_formula(
+@_jacobian_equation(lambda sigma, cl_ar, cd_ar, F, sin_phi, cos_phi: _load_parameter_formula(
     sigma, f"({normal_force_coefficient.formula(cl_ar, cd_ar, sin_phi, cos_phi)})", F,
     sin_phi), "eq. 10.22")
 def load_parameter_aspect_ratio_slope(sigma: Any, cl_ar: Any, cd_ar: Any, F: Any,
@@ -520,7 +529,7 @@ def load_parameter_aspect_ratio_slope(sigma: Any, cl_ar: Any, cd_ar: Any, F: Any
                           sin_phi)
 
 
-@_equation(lambda sigma, cl_ar, cd_ar, F, sin_phi, cos_phi, tangential=None: _switched(
+@_jacobian_equation(lambda sigma, cl_ar, cd_ar, F, sin_phi, cos_phi, tangential=None: _switched(
     inplane_load_parameter.formula(
         sigma, f"({inplane_force_coefficient.formula(cl_ar, cd_ar, sin_phi, cos_phi)})", F,
         sin_phi, cos_phi), tangential), "eq. 10.22")
@@ -1168,7 +1177,7 @@ def _residual_phi_slope_formula(sin_phi: str, cos_phi: str, inv: str, inv_k: str
             f"+({sin_phi}*(1-{kp})+{cos_phi}*{kp_phi})/{lam}")
 
 
-@_equation(_residual_phi_slope_formula, "eq. 10.19")
+@_jacobian_equation(_residual_phi_slope_formula, "eq. 10.19")
 def residual_phi_slope(sin_phi: Any, cos_phi: Any, inv: Any, inv_k: Any, k_phi: Any,
                        inv_F: Any, F_phi: Any, kp: Any, kp_phi: Any, lam: Any) -> Any:
     """dR/dphi (per rad) of :func:`ning_residual` along phi (eq. 10.19): c I + s (I_k
@@ -1208,7 +1217,7 @@ def _residual_load_slope(sin_phi: Any, cos_phi: Any, inv_k: Any, k_x: Any, kp_x:
     return sin_phi * inv_k * k_x + cos_phi * kp_x / lam
 
 
-@_equation(_residual_load_slope_formula, "eq. 10.19")
+@_jacobian_equation(_residual_load_slope_formula, "eq. 10.19")
 def residual_theta_slope(sin_phi: Any, cos_phi: Any, inv_k: Any, k_theta: Any, kp_theta: Any,
                          lam: Any) -> Any:
     """dR/dtheta (per deg) of :func:`ning_residual` at fixed phi (eq. 10.19): s dI/dk dk/dtheta
@@ -1219,7 +1228,7 @@ def residual_theta_slope(sin_phi: Any, cos_phi: Any, inv_k: Any, k_theta: Any, k
     return _residual_load_slope(sin_phi, cos_phi, inv_k, k_theta, kp_theta, lam)
 
 
-@_equation(lambda sin_phi, cos_phi, inv_k, k, kp, chord, lam: _residual_load_slope_formula(
+@_jacobian_equation(lambda sin_phi, cos_phi, inv_k, k, kp, chord, lam: _residual_load_slope_formula(
     sin_phi, cos_phi, inv_k, f"{k}/{chord}", f"({kp}/{chord})", lam), "eq. 10.19")
 def residual_chord_slope(sin_phi: Any, cos_phi: Any, inv_k: Any, k: Any, kp: Any, chord: Any,
                          lam: Any) -> Any:
@@ -1230,7 +1239,7 @@ def residual_chord_slope(sin_phi: Any, cos_phi: Any, inv_k: Any, k: Any, kp: Any
     return _residual_load_slope(sin_phi, cos_phi, inv_k, k / chord, kp / chord, lam)
 
 
-@_equation(_residual_load_slope_formula, "eq. 10.22")
+@_jacobian_equation(_residual_load_slope_formula, "eq. 10.22")
 def residual_aspect_ratio_slope(sin_phi: Any, cos_phi: Any, inv_k: Any, k_ar: Any, kp_ar: Any,
                                 lam: Any) -> Any:
     """dR/dAR (-) of :func:`ning_residual` at fixed phi along the Viterna extension's aspect
@@ -1324,7 +1333,7 @@ def torque_load_factor(blades: Any, rho: Any, chord: Any, r: Any, omega: Any, co
     return blades / 2 * rho * chord * r * (omega * r) ** 2 / (cos_phi ** 2 * (1 - kp) ** 2)
 
 
-@_equation(lambda load_factor, c_inplane: f"{load_factor}*{c_inplane}", "eq. 10.20")
+@_jacobian_equation(lambda load_factor, c_inplane: f"{load_factor}*{c_inplane}", "eq. 10.20")
 def torque_of_load_factor(load_factor: Any, c_inplane: Any) -> Any:
     """The torque per span Q' = q' C_in-plane (N m/m), eq. 10.20: ``load_factor`` q' (N,
     :func:`torque_load_factor`) times C_in-plane (-)."""
@@ -1343,7 +1352,7 @@ def _torque_load_slope(load_factor: Any, c_inplane_x: Any, c_inplane: Any, kp: A
     return load_factor * (c_inplane_x + c_inplane * 2.0 * kp_x / (1.0 - kp))
 
 
-@_equation(lambda load_factor, c_inplane_alpha, cn, c_inplane, sin_phi, cos_phi, kp, kp_phi:
+@_jacobian_equation(lambda load_factor, c_inplane_alpha, cn, c_inplane, sin_phi, cos_phi, kp, kp_phi:
            f"{load_factor}*({c_inplane_alpha}*{_PER_RAD}+{cn}+{c_inplane}*(2*{sin_phi}/{cos_phi}"
            f"+2*{kp_phi}/(1-{kp})))", "eq. 10.21")
 def torque_phi_slope(load_factor: Any, c_inplane_alpha: Any, cn: Any, c_inplane: Any,
@@ -1373,7 +1382,7 @@ def torque_phi_slope(load_factor: Any, c_inplane_alpha: Any, cn: Any, c_inplane:
     return load_factor * (ct_phi + c_inplane * (2.0 * sin_phi / cos_phi + 2.0 * kp_phi / (1.0 - kp)))
 
 
-@_equation(lambda load_factor, c_inplane, chord, kp:
+@_jacobian_equation(lambda load_factor, c_inplane, chord, kp:
            f"{load_factor}*{c_inplane}*(1/{chord}+2*({kp}/{chord})/(1-{kp}))", "eq. 10.21")
 def torque_chord_slope(load_factor: Any, c_inplane: Any, chord: Any, kp: Any) -> Any:
     """dQ'/dc (N per m) of Q' = q' C_in-plane at fixed phi (eq. 10.21): q' C_in-plane (1 / c +
@@ -1381,7 +1390,7 @@ def torque_chord_slope(load_factor: Any, c_inplane: Any, chord: Any, kp: Any) ->
     return load_factor * c_inplane * (1.0 / chord + 2.0 * (kp / chord) / (1.0 - kp))
 
 
-@_equation(lambda load_factor, c_inplane_alpha, c_inplane, kp, kp_theta:
+@_jacobian_equation(lambda load_factor, c_inplane_alpha, c_inplane, kp, kp_theta:
            _torque_load_slope_formula(load_factor, f"-{c_inplane_alpha}", c_inplane, kp,
                                       kp_theta), "eq. 10.21")
 def torque_theta_slope(load_factor: Any, c_inplane_alpha: Any, c_inplane: Any, kp: Any,
@@ -1392,7 +1401,7 @@ def torque_theta_slope(load_factor: Any, c_inplane_alpha: Any, c_inplane: Any, k
     return _torque_load_slope(load_factor, -c_inplane_alpha, c_inplane, kp, kp_theta)
 
 
-@_equation(lambda load_factor, cl_ar, cd_ar, sin_phi, cos_phi, c_inplane, kp, kp_ar:
+@_jacobian_equation(lambda load_factor, cl_ar, cd_ar, sin_phi, cos_phi, c_inplane, kp, kp_ar:
            _torque_load_slope_formula(
                load_factor, f"({inplane_force_coefficient.formula(cl_ar, cd_ar, sin_phi, cos_phi)})",
                c_inplane, kp, kp_ar), "eq. 10.22")
@@ -1406,7 +1415,7 @@ def torque_aspect_ratio_slope(load_factor: Any, cl_ar: Any, cd_ar: Any, sin_phi:
                               c_inplane, kp, kp_ar)
 
 
-@_equation(lambda span, width, chord_width: f"-(({span})^2*{width}/SUM({chord_width})^2)",
+@_jacobian_equation(lambda span, width, chord_width: f"-(({span})^2*{width}/SUM({chord_width})^2)",
            "eq. 10.22")
 def aspect_ratio_chord_slope(span: Any, widths: Any, chord_widths: Any) -> Any:
     """dAR/dc_j (per m) of the default aspect ratio AR = S^2 / sum(c w)
