@@ -4,26 +4,33 @@ formulas (docs/theory.md section 10.1, eqs 10.14-10.23).
 Each row references its station's converged row of BEM.Refined (phi, alpha, C_L, C_D,
 sigma', F, k, k', a, a', dr) and computes, as formulas: the slope of the polar where the
 lookup is (eq. 10.7; the segment above a node, the refined sheet's MATCH row), the partials
-of Ning's residual R(phi; c, theta) of kernel.residual by hand (Prandtl's F(phi) and the
-high-induction branch named in the sheet's switch cell included), the implicit step
+of Ning's residual R(phi; c, theta) of kernel.residual in closed form (Prandtl's F(phi) and
+the high-induction branch named in the sheet's switch cell included), the implicit step
 d phi/dx = -R_x / R_phi (eq. 10.1), the partials of the element's torque per span and
 dCP/dc_j (per m) and dCP/dtwist_j (per deg) with Table 3's integration weights (the dr
 column). Where the Viterna extension of the nominal airfoil takes the blade's own aspect
 ratio, the aspect ratio's dependence on every chord is added (eq. 10.12 in closed form).
 
 The element equations' formulas (Prandtl's exponents and slope, C_N and C_in-plane, k, k' and
-their slopes, the branch of a(k) and its slopes, Ning's residual) come from
-:mod:`bem_sheet.hawt.element`, the entries the solver evaluates.
+their slopes, the branch of a(k) and its slopes, Ning's residual and its partials, the torque
+per span and its partials, lambda_r, dAR/dc_j) come from :mod:`bem_sheet.hawt.element`, the
+entries the solver evaluates (:data:`~bem_sheet.hawt.element.EQUATIONS`) and the ones only
+this sheet writes (:data:`~bem_sheet.hawt.element.JACOBIAN_EQUATIONS`); the element widths'
+from :func:`bem_sheet.numerics.quadrature.element_widths`.
 
 The sheet is written where every refinement the refined sheet uses has closed-form cells
 (:func:`not_covered` says why not otherwise). Its cached values: the result columns dCP/dc_j
 and dCP/dtwist_j (and their sums) are the engine's gradient pass
-(bem_sheet.hawt.gradients.point_gradients); the intermediate columns are evaluated at the
-sheet's state by the same definitions on forward-mode numbers: the polar's slopes by the
-engine's polar_duals (a table's segment; the nominal airfoil's NominalAirfoil.coefficients
-on duals), the Viterna aspect-ratio slopes by hawt.gradient_polar.nominal_slopes (whose
-``formula`` and ``aspect_formula`` are the cells' text), the element's partials by
-hawt/element.py's functions (the same entries as the formulas).
+(bem_sheet.hawt.gradients.point_gradients); the partial columns (:data:`PARTIALS`) are the
+engine's forward-mode pass through the element equations at the sheet's state
+(bem_sheet.hawt.element_chain.element_partials, seeded in phi, theta, the chord and the
+Viterna aspect ratio; tests/test_jacobian_partials.py holds each entry's closed form to it);
+the polar's slopes are the engine's polar_duals (a table's segment; the nominal airfoil's
+NominalAirfoil.coefficients on duals), the Viterna aspect-ratio slopes
+hawt.gradient_polar.nominal_slopes (whose ``formula`` and ``aspect_formula`` are the cells'
+text), dAR/dc_j model.case.default_aspect_ratio on forward-mode numbers, lambda_r the
+solver's ElementProblem.local_tsr, and the rest hawt/element.py's functions (the same
+entries as the formulas).
 """
 
 from __future__ import annotations
@@ -207,9 +214,10 @@ class JacobianSheet:
 
     # ------------------------------------------------------------------ values
     def values(self) -> dict[str, np.ndarray]:
-        """Every column's cached value at the sheet's state, by the equations the cells
-        write (eqs 10.14-10.23): hawt/element.py's functions, and the engine's gradient
-        pass for dCP/dc_j and dCP/dtwist_j."""
+        """Every column's cached value at the sheet's state (eqs 10.14-10.23): the engine's
+        forward-mode pass (element_chain.element_partials) for the partial columns,
+        hawt/element.py's functions for the others, and the engine's gradient pass for
+        dCP/dc_j and dCP/dtwist_j."""
         m, c = self.ref.m, self.case
         st, p = m.state, m.problem
         op, rot = c.operating, c.rotor
