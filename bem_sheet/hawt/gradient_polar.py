@@ -24,10 +24,9 @@ from ..model.airfoil import (
     viterna_cd_max,
     wrap_deg,
 )
-from ..model.case import Case
+from ..model.case import Case, default_aspect_ratio
 from ..numerics.dual import Dual
 from ..numerics.jet import Jet
-from ..numerics.quadrature import element_widths
 
 #: An angle of attack this close to a polar table node (deg) is reported (the notes): there
 #: the derivative from the other side of the node differs.
@@ -249,9 +248,7 @@ def aspect_ratio_terms(case: Case) -> dict[str, Any] | None:
     c = Dual(b.chord_m, eye[:, n:2 * n])
     tip = Dual.seed(rot.tip_radius_m, 2 * n, K)
     hub = Dual.seed(rot.hub_radius_m, 2 * n + 1, K)
-    w = element_widths(r, hub, tip)
-    S = tip - hub
-    AR = S * S / (c * w).sum()
+    AR = default_aspect_ratio(r_m=r, chord_m=c, hub_radius_m=hub, tip_radius_m=tip)
     d = AR.d
     A = case.aspect_ratio
     out = {"dr": d[:n], "dc": d[n:2 * n], "dtip": float(d[2 * n]), "dhub": float(d[2 * n + 1]),

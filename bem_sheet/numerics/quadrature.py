@@ -9,6 +9,7 @@ differentiate these same functions.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 from .dual import concatenate, differences
@@ -29,10 +30,23 @@ def element_widths(r: Any, hub: Any, tip: Any) -> Any:
     Returns
     -------
     ndarray or Dual
-        One width per station (m).
+        One width per station (m). ``element_widths.formula(r, i, hub, tip)`` is station
+        ``i``'s width as spreadsheet text, of the station cells ``r`` (a sequence of
+        references) and the cells ``hub`` and ``tip``.
     """
     edges = concatenate([hub, 0.5 * (r[1:] + r[:-1]), tip])
     return differences(edges)
+
+
+def _element_width_formula(r: Sequence[str], i: int, hub: str, tip: str) -> str:
+    """Station ``i``'s element width as spreadsheet text: edges halfway between the station
+    cells ``r``, the first at ``hub`` and the last at ``tip`` (:func:`element_widths`)."""
+    left = hub if i == 0 else f"({r[i - 1]}+{r[i]})/2"
+    right = tip if i == len(r) - 1 else f"({r[i]}+{r[i + 1]})/2"
+    return f"{right}-{left}"
+
+
+element_widths.formula = _element_width_formula  # type: ignore[attr-defined]
 
 
 def trapezoid_weights(r: Any, hub: Any, tip: Any) -> Any:
