@@ -7,11 +7,17 @@ References
    measurements of electricity producing wind turbines", sec. 9.3 (annual energy production).
 .. [2] J. F. Manwell, J. G. McGowan and A. L. Rogers, "Wind Energy Explained", 2nd ed.,
    Wiley (2009), sec. 2.4 (Weibull and Rayleigh statistics).
+
+As in :mod:`bem_sheet.hawt.element`, the equations the Power curve sheet writes (the Weibull
+scale and distribution, the first bin's wind speed, a bin's energy) are each one function
+carrying its spreadsheet formula as ``formula`` (the cells' references, Excel text, -> the
+cell's formula) and ``equation``; :data:`ENERGY_EQUATIONS` lists them.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -20,12 +26,49 @@ import pandas as pd
 from scipy.special import gamma as gamma_function
 
 from ..errors import InputError
+from .element import equation_registry
 from .renamed import renamed_keywords
 
 #: Hours in a year (IEC 61400-12-1: N_h = 8760 h).
 HOURS_PER_YEAR = 8760.0
+#: The bin below the curve's first wind speed: V_0 = V_1 - 0.5 m/s, P_0 = 0 (IEC 61400-12-1).
+FIRST_BIN_OFFSET_M_S = 0.5
+
+#: Every energy equation by name (each a function with ``formula`` and ``equation``).
+ENERGY_EQUATIONS: dict[str, Callable[..., Any]] = {}
+_equation = equation_registry(ENERGY_EQUATIONS)
 
 
+@_equation(lambda mean_wind, k: f"{mean_wind}/EXP(GAMMALN(1+1/{k}))", "eq. O6")
+def weibull_scale(mean_wind_m_s: float, weibull_k: float) -> float:
+    """The Weibull scale A = V_ave / Gamma(1 + 1/k) (m/s) of the annual mean wind speed V_ave
+    (m/s) and the shape k (-), eq. O6."""
+    return mean_wind_m_s / gamma_function(1.0 + 1.0 / weibull_k)
+
+
+@_equation(lambda v1: f"{v1}-{FIRST_BIN_OFFSET_M_S!r}", "eq. O5")
+def first_bin_wind_speed(v1_m_s: Any) -> Any:
+    """V_0 = V_1 - 0.5 m/s (m/s), the bin below the curve's first wind speed V_1 (m/s), where
+    P_0 = 0 (IEC 61400-12-1; eq. O5)."""
+    return v1_m_s - FIRST_BIN_OFFSET_M_S
+
+
+@_equation(lambda f_lo, f_hi, p_lo, p_hi, hours:
+           f"{hours}*(({f_hi}-{f_lo})*0.5*({p_lo}+{p_hi}))", "eq. O5")
+def bin_energy_Wh(f_lo: Any, f_hi: Any, p_lo_W: Any, p_hi_W: Any,
+                  hours: float = HOURS_PER_YEAR) -> Any:
+    """A bin's energy N_h [F(V_i) - F(V_(i-1))] (P_(i-1) + P_i) / 2 (Wh), eq. O5: the
+    distribution F (-) and the power P (W) at the bin's ends, N_h ``hours`` a year.
+    ``formula(f_lo, f_hi, p_lo, p_hi, hours)``."""
+    return hours * ((f_hi - f_lo) * 0.5 * (p_lo_W + p_hi_W))
+
+
+def _weibull_cdf_formula(v: str, a: str, k: str) -> str:
+    # Excel's unary minus binds tighter than ^: the power is bracketed before the sign
+    return f"IF({v}>0,1-EXP(-(({v}/{a})^{k})),0)"
+
+
+@_equation(_weibull_cdf_formula, "eq. O6")
 @renamed_keywords(v="wind_speed_m_s", k="weibull_k", a_m_s="weibull_a_m_s")
 def weibull_cdf(wind_speed_m_s: np.ndarray, *, mean_wind_m_s: float | None = None,
                 weibull_k: float = 2.0, weibull_a_m_s: float | None = None) -> np.ndarray:
@@ -46,13 +89,19 @@ def weibull_cdf(wind_speed_m_s: np.ndarray, *, mean_wind_m_s: float | None = Non
     -------
     ndarray
         F(V) = 1 - exp(-(V/A)^k); k = 2 is Rayleigh, F = 1 - exp(-(pi/4)(V/V_ave)^2).
-        F = 0 for V <= 0.
+        F = 0 for V <= 0. ``formula(v, a, k)`` takes the cells of V, A and k.
     """
     k = weibull_k
-    A = weibull_a_m_s if weibull_a_m_s is not None else \
-        mean_wind_m_s / gamma_function(1.0 + 1.0 / k)
+    A = weibull_a_m_s if weibull_a_m_s is not None else weibull_scale(mean_wind_m_s, k)
     v = np.asarray(wind_speed_m_s, dtype=float)
     return np.where(v > 0, 1.0 - np.exp(-(np.clip(v, 0.0, None) / A) ** k), 0.0)
+
+
+def bin_wind_speeds(wind_speed_m_s: np.ndarray) -> np.ndarray:
+    """The bins' wind speeds V_0, V_1, ..., V_N (m/s) of a curve's increasing wind speeds
+    V_1..V_N (m/s): V_0 = :func:`first_bin_wind_speed` of V_1 (eq. O5)."""
+    v = np.asarray(wind_speed_m_s, dtype=float)
+    return np.concatenate([[first_bin_wind_speed(v[0])], v])
 
 
 @dataclass(frozen=True)
@@ -132,12 +181,11 @@ def aep(curve: pd.DataFrame, *, mean_wind_m_s: float | None = None, weibull_k: f
     if V.size == 0 or np.any(np.diff(V) <= 0) or not np.all(np.isfinite(P)):
         raise InputError("the curve's wind speeds must be distinct and its powers finite",
                          key="aep", show_value=False)
-    A = weibull_a_m_s if weibull_a_m_s is not None else \
-        mean_wind_m_s / gamma_function(1.0 + 1.0 / weibull_k)
-    v_all = np.concatenate([[V[0] - 0.5], V])
+    A = weibull_a_m_s if weibull_a_m_s is not None else weibull_scale(mean_wind_m_s, weibull_k)
+    v_all = bin_wind_speeds(V)
     p_all = np.concatenate([[0.0], P])
     F = weibull_cdf(v_all, weibull_k=weibull_k, weibull_a_m_s=A)
-    energy_Wh = HOURS_PER_YEAR * (np.diff(F) * 0.5 * (p_all[:-1] + p_all[1:]))
+    energy_Wh = bin_energy_Wh(F[:-1], F[1:], p_all[:-1], p_all[1:])
     rated = rated_power_W if rated_power_W is not None else curve.attrs.get("rated_power_W")
     if rated is None or not rated > 0:
         raise InputError("the rated power is not known: give rated_power_W", key="aep")

@@ -17,21 +17,31 @@ factor of sin cone), cos psi_d = V_r(psi) / (V sin chi_0)  (9.12). The element's
 angle and loads then follow from (a_skew, a') through Swift's chain (kernel.element_state),
 so they no longer satisfy that element's momentum balance exactly, as in AeroDyn.
 With no yaw and no tilt chi_0 = 0 and nothing is changed.
+
+As in :mod:`bem_sheet.hawt.element`, eqs 9.10-9.12 are each one function carrying its
+spreadsheet formula as ``formula`` (the cells' references, Excel text, -> the cell's formula)
+and its place in docs/theory.md as ``equation``; :data:`PITT_PETERS_EQUATIONS` lists them.
+The solver (:func:`correct_solution`) calls the functions, the BEM sheets write the formulas.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from .element import value
+from .element import equation_registry, value
 
 #: The Pitt-Peters factor of eq. 9.11 (AeroDyn's 15 pi / 32).
 PITT_PETERS_FACTOR = 15.0 * math.pi / 32.0
 #: Burton et al.'s wake-skew growth with induction, chi = (1 + 0.6 a) chi_0 (eq. 9.10).
 WAKE_SKEW_SLOPE = 0.6
+
+#: Every Pitt-Peters equation by name (each a function with ``formula`` and ``equation``).
+PITT_PETERS_EQUATIONS: dict[str, Callable[..., Any]] = {}
+_equation = equation_registry(PITT_PETERS_EQUATIONS)
 
 
 def inflow_skew(yaw_deg: float, tilt_deg: float) -> float:
@@ -40,9 +50,18 @@ def inflow_skew(yaw_deg: float, tilt_deg: float) -> float:
     return math.acos(min(1.0, max(-1.0, c)))
 
 
+def _cos_downwind_azimuth_formula(azimuth_deg: str, yaw_deg: str, tilt_deg: str,
+                                  chi0_deg: str) -> str:
+    g, t, az = (f"RADIANS({x})" for x in (yaw_deg, tilt_deg, azimuth_deg))
+    return (f"IF({chi0_deg}=0,0,(COS({g})*SIN({t})*COS({az})+SIN({g})*SIN({az}))"
+            f"/SIN(RADIANS({chi0_deg})))")
+
+
+@_equation(_cos_downwind_azimuth_formula, "eq. 9.12")
 def cos_downwind_azimuth(azimuth: np.ndarray, yaw_deg: float, tilt_deg: float) -> np.ndarray:
-    """cos psi_d of eq. 9.12 at blade azimuth ``azimuth`` (rad, 0 = blade up); zeros without
-    skew."""
+    """cos psi_d of eq. 9.12 (-) at blade azimuth ``azimuth`` (rad, 0 = blade up) in the yaw
+    and tilt (deg); zeros without skew. ``formula(azimuth_deg, yaw_deg, tilt_deg,
+    chi0_deg)`` takes the cells in degrees, chi_0 (eq. 9.9) among them."""
     g, t = math.radians(yaw_deg), math.radians(tilt_deg)
     s = math.sin(inflow_skew(yaw_deg, tilt_deg))
     if s == 0.0:
@@ -50,16 +69,26 @@ def cos_downwind_azimuth(azimuth: np.ndarray, yaw_deg: float, tilt_deg: float) -
     return (math.cos(g) * math.sin(t) * np.cos(azimuth) + math.sin(g) * np.sin(azimuth)) / s
 
 
+@_equation(lambda a, chi0: f"({WAKE_SKEW_SLOPE!r}*{a}+1)*{chi0}", "eq. 9.10")
 def wake_skew_angle(a: Any, chi0: Any) -> Any:
     """The wake skew angle chi = (1 + 0.6 a) chi_0 (rad, as ``chi0``; docs/theory.md
     eq. 9.10), on numpy arrays and forward-mode numbers."""
     return (WAKE_SKEW_SLOPE * a + 1.0) * chi0
 
 
+def _pitt_peters_induction_formula(a: str, r_over_R: str, cos_psi_d: str, chi0: str,
+                                   chi: str | None = None) -> str:
+    chi = chi if chi is not None else wake_skew_angle.formula(a, chi0)
+    return f"{a}*(1+{PITT_PETERS_FACTOR!r}*{r_over_R}*TAN(({chi})/2)*{cos_psi_d})"
+
+
+@_equation(_pitt_peters_induction_formula, "eqs 9.10-9.11")
 def pitt_peters_induction(a: Any, r_over_R: Any, cos_psi_d: Any, chi0: Any,
                           radial_wind: Any = None) -> Any:
     """a_skew = a [1 + (15 pi / 32) (r / R) tan(chi / 2) cos psi_d] (-), eq. 9.11 with the
-    wake skew chi = (0.6 a + 1) chi_0 of eq. 9.10.
+    wake skew chi = (0.6 a + 1) chi_0 of eq. 9.10 (:func:`wake_skew_angle`).
+    ``formula(a, r_over_R, cos_psi_d, chi0, chi=None)`` (chi_0 and chi in rad) writes the
+    cos psi_d form; ``chi``, the wake skew's cell, replaces its formula inline.
 
     Parameters
     ----------

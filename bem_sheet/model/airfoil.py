@@ -19,14 +19,19 @@ curves are reflected about +-90 deg with CL scaled by 0.7::
     CL(alpha) = -0.7 CL(-180 - alpha), CD(alpha) = CD(-180 - alpha)  -180 <= alpha < -90
 
 Both curves are continuous at the stall angle, at +-90 deg and at +-180 deg.
+
+The lookup's equations (the wrap or clamp, the table row, the interpolation, the nominal
+lines) each carry their spreadsheet formula as the attribute ``formula`` (the cells'
+references, Excel text, -> the cell's formula) and ``equation``, as
+:mod:`bem_sheet.hawt.element`'s do; :data:`AIRFOIL_EQUATIONS` lists them.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -50,6 +55,21 @@ VITERNA_CD_MAX_0 = 1.11
 VITERNA_CD_MAX_SLOPE = 0.018
 VITERNA_AR_CAP = 50.0
 VITERNA_CD_MAX_CAP = 2.01
+
+
+#: The airfoil lookup's equations by name (each a function with ``formula`` and ``equation``).
+AIRFOIL_EQUATIONS: dict[str, Callable[..., Any]] = {}
+
+
+def _equation(formula: Callable[..., str], where: str) -> Callable[[Callable], Callable]:
+    """hawt.element.equation_registry's rule for AIRFOIL_EQUATIONS (model lies below hawt)."""
+    def register(fn: Callable) -> Callable:
+        fn.formula = formula  # type: ignore[attr-defined]
+        fn.equation = where  # type: ignore[attr-defined]
+        AIRFOIL_EQUATIONS[fn.__name__] = fn
+        return fn
+
+    return register
 
 
 class PolarWarning(UserWarning):
@@ -102,9 +122,72 @@ def viterna_coefficients(alpha_rad: np.ndarray, cd_max: float, k_l: float,
     return cl, cd
 
 
+@_equation(lambda x: f"MOD({x}+180,360)-180", "section 2")
 def wrap_deg(alpha_deg: np.ndarray) -> np.ndarray:
     """Wrap angles to [-180, 180) deg, as the workbook's MOD(alpha + 180, 360) - 180."""
     return alpha_deg - 360.0 * np.floor((alpha_deg + 180.0) / 360.0)
+
+
+@_equation(lambda x, lo, hi: f"MAX({lo},MIN({hi},{x}))", "section 2")
+def clamp_deg(alpha_deg: Any, lo_deg: Any, hi_deg: Any) -> Any:
+    """alpha held to a table's range [lo, hi] (deg): numpy.clip, MAX(lo, MIN(hi, alpha))."""
+    return np.clip(alpha_deg, lo_deg, hi_deg)
+
+
+def _table_angle_formula(x: str, table_alpha_deg: np.ndarray) -> str:
+    if is_full_circle(table_alpha_deg):
+        return wrap_deg.formula(x)
+    # plain floats: numpy 2's repr (np.float64(-12.0)) is no formula
+    return clamp_deg.formula(x, repr(float(table_alpha_deg[0])), repr(float(table_alpha_deg[-1])))
+
+
+@_equation(_table_angle_formula, "section 2")
+def table_angle(alpha_deg: np.ndarray, table_alpha_deg: np.ndarray) -> np.ndarray:
+    """The angle a table of angles ``table_alpha_deg`` (deg, increasing) is looked up at:
+    alpha wrapped (:func:`wrap_deg`) for a full circle, else clamped to the table
+    (:func:`clamp_deg`). ``formula(x, table_alpha_deg)`` takes the table's angles."""
+    alpha_deg = np.asarray(alpha_deg, dtype=float)
+    if is_full_circle(table_alpha_deg):
+        return wrap_deg(alpha_deg)
+    return clamp_deg(alpha_deg, table_alpha_deg[0], table_alpha_deg[-1])
+
+
+@_equation(lambda x, axis, count: f"MIN(MATCH({x},{axis},1),{count - 1})", "section 2")
+def table_row(x: np.ndarray, axis: np.ndarray) -> np.ndarray:
+    """The 1-based row of the segment of the increasing ``axis`` (alpha in deg, ln Re, ...)
+    holding x: MIN(MATCH(x, axis, 1), n - 1), 1 below the axis; ``formula(x, axis, count)``
+    takes the axis's range and length."""
+    i = np.searchsorted(axis, np.asarray(x, dtype=float), side="right")
+    return np.minimum(np.maximum(i, 1), len(axis) - 1)
+
+
+def _table_value_formula(x: str, row: str, axis: str, values: str) -> str:
+    return (f"INDEX({values},{row})+({x}-INDEX({axis},{row}))*(INDEX({values},{row}+1)"
+            f"-INDEX({values},{row}))/(INDEX({axis},{row}+1)-INDEX({axis},{row}))")
+
+
+@_equation(_table_value_formula, "section 2")
+def table_value(x: np.ndarray, axis: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """``values`` interpolated linearly in the increasing ``axis`` at x (numpy.interp; the
+    sheet's INDEX on the row of :func:`table_row`: ``formula(x, row, axis, values)``)."""
+    return np.interp(x, axis, values)
+
+
+def is_full_circle(table_alpha_deg: np.ndarray) -> bool:
+    """True when a table's angles (deg, increasing) span -180..180 deg."""
+    return bool(table_alpha_deg[0] <= -180.0 + 1e-9 and table_alpha_deg[-1] >= 180.0 - 1e-9)
+
+
+@_equation(lambda alpha_rad, slope: f"{slope}*{alpha_rad}", "section 2")
+def nominal_lift(alpha_rad: Any, slope_per_rad: Any = NOMINAL_LIFT_SLOPE_PER_RAD) -> Any:
+    """Swift's nominal C_L = 0.9 (2 pi) alpha (-) before stall, alpha in rad (section 2)."""
+    return slope_per_rad * alpha_rad
+
+
+@_equation(lambda alpha_rad, cd0, cd2: f"{cd0}+{cd2}*{alpha_rad}^2", "section 2")
+def nominal_drag(alpha_rad: Any, cd0: Any = NOMINAL_CD0, cd2: Any = NOMINAL_CD2) -> Any:
+    """Swift's nominal C_D = 0.01 + 0.5 alpha^2 (-) before stall, alpha in rad (section 2)."""
+    return cd0 + cd2 * alpha_rad**2
 
 
 # --------------------------------------------------------------------------- airfoils
@@ -170,7 +253,7 @@ class NominalAirfoil:
             alpha_deg = np.asarray(alpha_deg, dtype=float)
         if not self.post_stall:
             a = np.radians(alpha_deg)
-            return NOMINAL_LIFT_SLOPE_PER_RAD * a, NOMINAL_CD0 + NOMINAL_CD2 * a**2
+            return nominal_lift(a), nominal_drag(a)
         wrapped = wrap_deg(alpha_deg)
         # |wrapped| as sign * wrapped: the same value, and on forward-mode numbers the slope
         # of the positive side at alpha = 0 (np.absolute's derivative there is sign(0) = 0)
@@ -187,8 +270,8 @@ class NominalAirfoil:
         cd_max, k_l, k_d = self.viterna(aspect_ratio)
         stalled = value(a) > self.stall_rad
         cl_v, cd_v = viterna_coefficients(np.where(stalled, a, 1.0), cd_max, k_l, k_d)
-        cl = np.where(stalled, cl_v, NOMINAL_LIFT_SLOPE_PER_RAD * a)
-        cd = np.where(stalled, cd_v, NOMINAL_CD0 + NOMINAL_CD2 * a**2)
+        cl = np.where(stalled, cl_v, nominal_lift(a))
+        cd = np.where(stalled, cd_v, nominal_drag(a))
         return cl, cd
 
     def describe(self) -> str:
@@ -224,14 +307,12 @@ class Polar:
     @property
     def full_circle(self) -> bool:
         """True when the table spans -180..180 deg."""
-        return bool(self.alpha_deg[0] <= -180.0 + 1e-9 and self.alpha_deg[-1] >= 180.0 - 1e-9)
+        return is_full_circle(self.alpha_deg)
 
     def lookup_angle(self, alpha_deg: np.ndarray) -> np.ndarray:
-        """The angle actually looked up: wrapped for full-circle tables, else clamped."""
-        alpha_deg = np.asarray(alpha_deg, dtype=float)
-        if self.full_circle:
-            return wrap_deg(alpha_deg)
-        return np.clip(alpha_deg, self.alpha_deg[0], self.alpha_deg[-1])
+        """The angle actually looked up: wrapped for full-circle tables, else clamped
+        (:func:`table_angle`)."""
+        return table_angle(alpha_deg, self.alpha_deg)
 
     def in_range(self, alpha_deg: np.ndarray) -> np.ndarray:
         """True where ``alpha_deg`` lies inside the table (always, for full circles)."""
@@ -243,7 +324,7 @@ class Polar:
     def coefficients(self, alpha_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Return (CL, CD) at ``alpha_deg`` by linear interpolation."""
         a = self.lookup_angle(alpha_deg)
-        return np.interp(a, self.alpha_deg, self.cl), np.interp(a, self.alpha_deg, self.cd)
+        return table_value(a, self.alpha_deg, self.cl), table_value(a, self.alpha_deg, self.cd)
 
     def describe(self) -> str:
         text = f"{self.name}: {len(self.alpha_deg)} rows, {self.alpha_deg[0]:g}..{self.alpha_deg[-1]:g} deg"
@@ -318,7 +399,6 @@ class LookupArrays(dict):
 
     def __missing__(self, name: str) -> np.ndarray:
         return np.empty(self.size, LOOKUP_DTYPES.get(name, float))
-
 
 
 class KeyedPolar(NamedTuple):
