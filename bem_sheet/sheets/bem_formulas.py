@@ -19,7 +19,7 @@ from typing import Any
 from ..hawt import element as el
 from ..hawt import skew, stall_delay
 from ..hawt.corrections import SKEW_MOMENTUM_STEPS, skew_momentum_start, skew_momentum_step
-from ..model.airfoil import NominalAirfoil
+from ..model.airfoil import NominalAirfoil, nominal_drag, nominal_lift, table_angle, table_row, table_value
 from ..model.case import Case
 from .airfoil import AirfoilSheet, nominal_viterna_formulas
 from .charts import column_letter
@@ -127,8 +127,8 @@ class Table2Formulas:
         f: dict[str, str] = {}
         x = ref["alpha"]
         if isinstance(airfoil, NominalAirfoil):
-            lin_cl = f"Lift_slope*RADIANS({x})"
-            lin_cd = f"CD0_nominal+CD2_nominal*RADIANS({x})^2"
+            lin_cl = nominal_lift.formula(f"RADIANS({x})", "Lift_slope")
+            lin_cd = nominal_drag.formula(f"RADIANS({x})", "CD0_nominal", "CD2_nominal")
             if self.refined:
                 v_cl, v_cd = nominal_viterna_formulas(x)
                 f["cl"] = f'IF({nm("Post_stall")}="viterna",{v_cl},{lin_cl})'
@@ -136,20 +136,14 @@ class Table2Formulas:
             else:
                 f["cl"], f["cd"] = lin_cl, lin_cd
             return f
+        # Polar.coefficients' lookup (model/airfoil.py): the angle wrapped or clamped, the
+        # table's row, the linear interpolation on it
         t = self.layout.airfoil_sheet.table(airfoil)
-        if airfoil.full_circle:
-            f["alook"] = f"MOD({x}+180,360)-180"
-        else:
-            # plain floats: numpy 2's repr (np.float64(-12.0)) is no formula
-            lo, hi = float(airfoil.alpha_deg[0]), float(airfoil.alpha_deg[-1])
-            f["alook"] = f"MAX({lo!r},MIN({hi!r},{x}))"
+        f["alook"] = table_angle.formula(x, airfoil.alpha_deg)
         xl, i = ref["alook"], ref["row"]
-        f["row"] = f"MIN(MATCH({xl},{t.key}_alpha,1),{t.count - 1})"
+        f["row"] = table_row.formula(xl, f"{t.key}_alpha", t.count)
         for q in ("cl", "cd"):
-            tab = f"{t.key}_{q}"
-            al = f"{t.key}_alpha"
-            f[q] = (f"INDEX({tab},{i})+({xl}-INDEX({al},{i}))*(INDEX({tab},{i}+1)-INDEX({tab},{i}))"
-                    f"/(INDEX({al},{i}+1)-INDEX({al},{i}))")
+            f[q] = table_value.formula(xl, i, f"{t.key}_alpha", f"{t.key}_{q}")
         return f
 
     def _stall(self, f: dict[str, str], ref: dict[str, str], airfoil: Any) -> None:
@@ -163,35 +157,26 @@ class Table2Formulas:
             f[key] = text
             return ref[key] if ref.get(key) else f"({text})"
 
+        sd = stall_delay
         key = self.layout.airfoil_sheet.stall_constants(airfoil)
         m, a0, cd0, amax = (f"{key}_SD_{q}" for q in ("m", "alpha0", "cd0", "alpha_max"))
         model = nm("Stall_delay")
         cr = use("c_r", f"{ref['c']}/{ref['r']}" if ref.get("c") else "")
-        # Du & Selig's speed ratio Lambda = Omega R / sqrt(V^2 + (Omega R)^2) and exponent
-        # d R / (Lambda r) (eqs 9.6, 9.7)
-        omega_r = f"{nm('Omega')}*{nm('R_tip')}"
-        lam = f"{omega_r}/SQRT({nm('U_inf')}^2+({omega_r})^2)"
-        expo = f"{stall_delay.DU_SELIG_D!r}/(({lam})*{ref['r']}/{nm('R_tip')})"
-
-        def du_selig(e: str) -> str:
-            p = f"{cr}^({e})"
-            k, a, b = stall_delay.DU_SELIG_K, stall_delay.DU_SELIG_A, stall_delay.DU_SELIG_B
-            return f"MAX(({k!r}*{cr}*({a!r}-{p})/({b!r}+{p})-1)/(2*PI()),0)"
-
-        ch = (f"{stall_delay.CH_A!r}*{cr}^{stall_delay.CH_H!r}*COS(RADIANS({ref['twist']}+{nm('Pitch_deg')}))"
-              f"^{stall_delay.CH_N!r}")
-        fl = use("sd_fl", f'IF({model}="snel",{stall_delay.SNEL_A!r}*{cr}^2,IF({model}="du-selig",'
-                          f'{du_selig(expo)},IF({model}="chaviaropoulos-hansen",{ch},0)))')
-        gd = use("sd_gd", f'IF({model}="du-selig",-{du_selig(f"0.5*{expo}")},'
-                          f'IF({model}="chaviaropoulos-hansen",{fl},0))')
-        x = f"(MOD({ref['alpha']}+180,360)-180)"  # alpha wrapped to [-180, 180)
-        w = use("sd_w", f"IF(AND({x}>={a0},{x}<=90),IF({x}<={amax},1,((90-{x})/(90-{amax}))^2),0)")
-        slope = f'IF({model}="du-selig",IF({m}<>0,2*PI(),0),{m})'
-        cl_lin = use("cl_lin", f"{slope}*RADIANS({x}-{a0})")
+        # f_L and g_D of the model in the switch cell (eqs 9.5-9.8), with Du & Selig's speed
+        # ratio Lambda = Omega R / sqrt(V^2 + (Omega R)^2)
+        args = (model, cr, f"{ref['r']}/{nm('R_tip')}",
+                sd.du_selig_speed_ratio.formula(nm("Omega"), nm("R_tip"), nm("U_inf")),
+                f"{ref['twist']}+{nm('Pitch_deg')}")
+        fl = use("sd_fl", sd.factors.formula(*args)[0])
+        gd = use("sd_gd", sd.factors.formula(*args, f_l=fl)[1])
+        w = use("sd_w", sd.window.formula(ref["alpha"], a0, amax))
+        x = f"({sd.wrap.formula(ref['alpha'])})"  # alpha wrapped to [-180, 180)
+        cl_lin = use("cl_lin", sd.linear_lift_coefficient.formula(
+            sd.reference_slope.formula(model, m), x, a0))
         cl2d = use("cl2d", f["cl"])
         cd2d = use("cd2d", f["cd"])
-        d_cl = use("d_cl", f"{fl}*{w}*({cl_lin}-{cl2d})")
-        d_cd = use("d_cd", f"{gd}*{w}*({cd2d}-{cd0})")
+        d_cl = use("d_cl", sd.lift_increment.formula(fl, w, cl_lin, cl2d))
+        d_cd = use("d_cd", sd.drag_increment.formula(gd, w, cd2d, cd0))
         f["cl"] = f"{cl2d}+{d_cl}"
         f["cd"] = f"{cd2d}+{d_cd}"
 
@@ -355,16 +340,15 @@ class Table2Formulas:
         """A row's a_skew (eqs 9.10-9.12) and Table 2's chain at (a_skew, a'): its own
         phi ... CIN-PL cells, the stall delay's intermediate values (if any) inline."""
         nm = self.nm
-        g, t = f"RADIANS({nm('Yaw_deg')})", f"RADIANS({nm('Tilt_deg')})"
-        az = f"RADIANS({ref['azimuth']})"
         chi0 = f"RADIANS({nm('Chi0_deg')})"
+        a_skew = skew.pitt_peters_induction.formula(
+            ref["a"], f"{ref['r']}/{nm('R_tip')}", ref["cos_psi_d"], chi0,
+            chi=f"RADIANS({ref['chi']})")
         f = {
-            "cos_psi_d": (f"IF({nm('Chi0_deg')}=0,0,(COS({g})*SIN({t})*COS({az})+SIN({g})*"
-                          f"SIN({az}))/SIN({chi0}))"),
-            "chi": f"DEGREES(({skew.WAKE_SKEW_SLOPE!r}*{ref['a']}+1)*{chi0})",
-            "a_skew": (f'IF({nm("Skew_correction")}="pitt-peters",{ref["a"]}*(1+'
-                       f"{skew.PITT_PETERS_FACTOR!r}*{ref['r']}/{nm('R_tip')}*"
-                       f"TAN(RADIANS({ref['chi']})/2)*{ref['cos_psi_d']}),{ref['a']})"),
+            "cos_psi_d": skew.cos_downwind_azimuth.formula(ref["azimuth"], nm("Yaw_deg"),
+                                                           nm("Tilt_deg"), nm("Chi0_deg")),
+            "chi": f"DEGREES({skew.wake_skew_angle.formula(ref['a'], chi0)})",
+            "a_skew": f'IF({nm("Skew_correction")}="pitt-peters",{a_skew},{ref["a"]})',
         }
         inline = ("sd_w", "cl_lin", "cl2d", "cd2d", "d_cl", "d_cd")
         ref_s = {k: v for k, v in ref.items() if k not in inline}

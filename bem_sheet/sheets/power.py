@@ -5,19 +5,25 @@ comes from :func:`bem_sheet.hawt.control.power_curve` as numbers; the energy is 
 the mean wind speed and the Weibull shape are input cells (defined names ``PC_Mean_wind``,
 ``PC_Weibull_k``), and the Weibull CDF column, the IEC 61400-12-1 bin sum, the AEP and the
 capacity factor are formulas, so changing the mean wind recomputes them in any
-spreadsheet (docs/theory.md section 6).
+spreadsheet (docs/theory.md section 6). The formulas are those of the engine's functions
+(:data:`bem_sheet.hawt.energy.ENERGY_EQUATIONS`), and their cached values the engine's
+result (:func:`bem_sheet.hawt.energy.aep`).
 """
 
 from __future__ import annotations
 
-import math
-
-import numpy as np
-import pandas as pd
 from openpyxl import Workbook
 
 from ..hawt.control import power_curve
-from ..hawt.energy import HOURS_PER_YEAR, aep
+from ..hawt.energy import (
+    HOURS_PER_YEAR,
+    aep,
+    bin_energy_Wh,
+    bin_wind_speeds,
+    first_bin_wind_speed,
+    weibull_cdf,
+    weibull_scale,
+)
 from ..model.case import Case
 from . import style
 from .cells import BLANK_FILL, HEADER_FONT, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter
@@ -95,12 +101,12 @@ def write_power_sheet(wb: Workbook, case: Case, *, blank: bool = False,
                  f"{curve.attrs['optimal_tsr']:.4g}; precone, tilt and shear are not modelled."
            if rated_V is not None else "Rated power is not reached below cut-out.", NOTE_FONT)
     # inputs and results (column A labels, column B values)
-    A = mean_wind_m_s / math.gamma(1.0 + 1.0 / weibull_k)
+    A = energy.weibull_a_m_s
     items = [
         ("Annual mean wind speed V_ave (m/s)", "PC_Mean_wind", mean_wind_m_s, None, True),
         ("Weibull shape k (2 = Rayleigh)", "PC_Weibull_k", weibull_k, None, True),
         ("Weibull scale A = V_ave / Gamma(1 + 1/k) (m/s)", "PC_Weibull_A", A,
-         "PC_Mean_wind/EXP(GAMMALN(1+1/PC_Weibull_k))", False),
+         weibull_scale.formula("PC_Mean_wind", "PC_Weibull_k"), False),
         ("Rated (electrical) power (W)", "PC_Rated_power", ctrl.rated_power_W, None, False),
         ("Hours per year N_h", "PC_Hours", HOURS_PER_YEAR, None, False),
     ]
@@ -123,12 +129,14 @@ def write_power_sheet(wb: Workbook, case: Case, *, blank: bool = False,
     # row V_0 = V_1 - 0.5 m/s, P_0 = 0 (IEC 61400-12-1)
     r0 = FIRST_ROW
     v = lambda key, r: f"{column_letter(cols[key])}{r}"  # noqa: E731
-    w.formula(r0, cols["V"], f"{v('V', r0 + 1)}-0.5", float(curve.wind_speed_m_s.iloc[0]) - 0.5,
+    # the bins' wind speeds V_0, V_1, ... and F(V_i) of the engine's functions (aep's rule)
+    V = bin_wind_speeds(curve.wind_speed_m_s.to_numpy())
+    F = weibull_cdf(V, weibull_k=weibull_k, weibull_a_m_s=A)
+    w.formula(r0, cols["V"], first_bin_wind_speed.formula(v("V", r0 + 1)), float(V[0]),
               fmt="0.00")
     w.text(r0, cols["region"], "V_0: P_0 = 0")
     w.number(r0, cols["Pel"], 0.0, fmt=fmt["Pel"])
     rows = len(curve)
-    F = _cdf_values(curve, A, weibull_k)
     _f_formula(w, r0, cols, F[0], blank, blanked)
     for i, row in enumerate(curve.itertuples(index=False)):
         r = r0 + 1 + i
@@ -140,8 +148,9 @@ def write_power_sheet(wb: Workbook, case: Case, *, blank: bool = False,
         if row.note:
             w.text(r, cols["note"], str(row.note))
         _f_formula(w, r, cols, F[i + 1], blank, blanked)
-        e_formula = (f"PC_Hours*({v('F', r)}-{v('F', r - 1)})*({v('Pel', r - 1)}+{v('Pel', r)})"
-                     f"/2/1000000")
+        e_wh = bin_energy_Wh.formula(v("F", r - 1), v("F", r), v("Pel", r - 1), v("Pel", r),
+                                     "PC_Hours")
+        e_formula = f"{e_wh}/1000000"
         _put(w, r, cols["E"], e_formula, float(energy.bins.energy_MWh.iloc[i]), fmt["E"],
              blank, blanked, "Bin energy (MWh)")
     last = r0 + rows
@@ -171,16 +180,10 @@ def write_power_sheet(wb: Workbook, case: Case, *, blank: bool = False,
     return w, blanked
 
 
-def _cdf_values(curve: pd.DataFrame, A: float, k: float) -> np.ndarray:
-    V = np.concatenate([[curve.wind_speed_m_s.iloc[0] - 0.5], curve.wind_speed_m_s.to_numpy()])
-    return np.where(V > 0, 1.0 - np.exp(-(np.clip(V, 0.0, None) / A) ** k), 0.0)
-
-
 def _f_formula(w: SheetWriter, r: int, cols: dict[str, int], value: float, blank: bool,
                blanked: list) -> None:
     vref = f"{column_letter(cols['V'])}{r}"
-    # Excel's unary minus binds tighter than ^: the power is bracketed before the sign
-    formula = f"IF({vref}>0,1-EXP(-(({vref}/PC_Weibull_A)^PC_Weibull_k)),0)"
+    formula = weibull_cdf.formula(vref, "PC_Weibull_A", "PC_Weibull_k")
     _put(w, r, cols["F"], formula, float(value), style.RATIO, blank, blanked, "Weibull F(V)")
 
 
