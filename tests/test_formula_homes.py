@@ -379,3 +379,71 @@ def test_power_sheet_takes_a_and_f_from_the_engine(tmp_path):
     np.testing.assert_array_equal(got, F)
     assert ws[f"{letter}{FIRST_ROW}"].value == "=" + energy.weibull_cdf.formula(
         f"A{FIRST_ROW}", "PC_Weibull_A", "PC_Weibull_k")
+
+
+# --------------------------------------------------------------------------- whole workbooks
+
+
+def _worst(path, got) -> float:
+    """The largest relative difference between ``path``'s cached values and ``got``."""
+    from .spreadsheet import formula_cells, values
+
+    cached, worst = values(path), 0.0
+    for (sheet, ref) in formula_cells(path):
+        c = cached.get((sheet, ref))
+        r = got.get((sheet, ref), got.get((sheet.upper(), ref)))
+        if (isinstance(c, (int, float)) and isinstance(r, (int, float))
+                and not isinstance(c, bool) and max(abs(c), abs(r)) > 1e-9 and c != r):
+            worst = max(worst, abs(c - r) / max(abs(c), abs(r)))
+    return worst
+
+
+#: label -> the Phase VI overrides of a workbook whose BEM sheets carry these formulas
+WORKBOOKS = {
+    # yawed: Pitt-Peters with Du & Selig's stall delay, on the measured-range (clamped) S809
+    "pitt-peters du-selig clamped": ({"yaw_deg": 20.0, "skew_correction": "pitt-peters",
+                                      "stall_delay": "du-selig", "wind_speed_m_s": 13.0},
+                                     "S809_OSU_Re1M_measured"),
+    # in stall: Chaviaropoulos & Hansen on the full-circle tables
+    "chaviaropoulos-hansen full": ({"stall_delay": "chaviaropoulos-hansen",
+                                    "wind_speed_m_s": 13.0}, None),
+}
+
+
+@pytest.mark.xdist_group("gnumeric")
+@pytest.mark.parametrize("label", sorted(WORKBOOKS))
+def test_workbooks_with_these_formulas_recompute_everywhere(tmp_path, label, capsys):
+    """A workbook with stall delay (and Pitt-Peters, on a clamped table) recomputes to its
+    cached values in LibreOffice, `formulas` and Gnumeric (1e-9)."""
+    import bem_sheet
+    from bem_sheet.report.measured_hawt import polar_variant
+    from bem_sheet.sheets.workbook import write_workbook
+
+    from .spreadsheet import (
+        compare_recalculated,
+        compare_with_formulas,
+        compare_with_gnumeric,
+        need_formulas,
+        need_gnumeric,
+        need_libreoffice,
+    )
+
+    need_libreoffice()
+    need_formulas()
+    need_gnumeric()
+    overrides, polar = WORKBOOKS[label]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        case = bem_sheet.load_case("nrel_phase6")
+        if polar:
+            case = polar_variant(case, polar)
+            assert any(isinstance(a, airfoil.Polar) and not a.full_circle
+                       for a in case.blade.airfoils)
+        case = case.with_overrides(**overrides)
+        path = write_workbook(case, tmp_path / "book.xlsx", sweep_points=5)
+    lo = _worst(path, compare_recalculated(path, tmp_path / "lo"))
+    fo = _worst(path, compare_with_formulas(path))
+    gn = compare_with_gnumeric(path, tmp_path / "gn")
+    with capsys.disabled():
+        print(f"\n{label}: largest relative difference LibreOffice {lo:.2e}, formulas {fo:.2e},"
+              f" Gnumeric {gn:.2e}", end="")

@@ -129,7 +129,6 @@ def write_power_sheet(wb: Workbook, case: Case, *, blank: bool = False,
     # row V_0 = V_1 - 0.5 m/s, P_0 = 0 (IEC 61400-12-1)
     r0 = FIRST_ROW
     v = lambda key, r: f"{column_letter(cols[key])}{r}"  # noqa: E731
-    # the bins' wind speeds V_0, V_1, ... and F(V_i) of the engine's functions (aep's rule)
     V = bin_wind_speeds(curve.wind_speed_m_s.to_numpy())
     F = weibull_cdf(V, weibull_k=weibull_k, weibull_a_m_s=A)
     w.formula(r0, cols["V"], first_bin_wind_speed.formula(v("V", r0 + 1)), float(V[0]),
@@ -148,11 +147,8 @@ def write_power_sheet(wb: Workbook, case: Case, *, blank: bool = False,
         if row.note:
             w.text(r, cols["note"], str(row.note))
         _f_formula(w, r, cols, F[i + 1], blank, blanked)
-        e_wh = bin_energy_Wh.formula(v("F", r - 1), v("F", r), v("Pel", r - 1), v("Pel", r),
-                                     "PC_Hours")
-        e_formula = f"{e_wh}/1000000"
-        _put(w, r, cols["E"], e_formula, float(energy.bins.energy_MWh.iloc[i]), fmt["E"],
-             blank, blanked, "Bin energy (MWh)")
+        _put(w, r, cols["E"], _bin_energy_formula(v, r), float(energy.bins.energy_MWh.iloc[i]),
+             fmt["E"], blank, blanked, "Bin energy (MWh)")
     last = r0 + rows
     e_rng = f"{v('E', r0 + 1)}:{v('E', last)}"
     for i, (label, name, formula, value, fmt) in enumerate([
@@ -178,6 +174,12 @@ def write_power_sheet(wb: Workbook, case: Case, *, blank: bool = False,
                       f"{column_letter(len(COLUMNS) + 2)}38", x_fmt="0", y_fmt="0")
     w.widths({1: 20})  # the inputs' labels wrap: the table prints one page wide
     return w, blanked
+
+
+def _bin_energy_formula(v, r: int) -> str:
+    """Row r's bin energy (MWh), energy.bin_energy_Wh's formula of the cells ``v(key, row)``."""
+    return bin_energy_Wh.formula(v("F", r - 1), v("F", r), v("Pel", r - 1), v("Pel", r),
+                                 "PC_Hours") + "/1000000"
 
 
 def _f_formula(w: SheetWriter, r: int, cols: dict[str, int], value: float, blank: bool,
