@@ -157,7 +157,6 @@ class Table2Formulas:
             f[key] = text
             return ref[key] if ref.get(key) else f"({text})"
 
-        sd = stall_delay
         key = self.layout.airfoil_sheet.stall_constants(airfoil)
         m, a0, cd0, amax = (f"{key}_SD_{q}" for q in ("m", "alpha0", "cd0", "alpha_max"))
         model = nm("Stall_delay")
@@ -165,18 +164,18 @@ class Table2Formulas:
         # f_L and g_D of the model in the switch cell (eqs 9.5-9.8), with Du & Selig's speed
         # ratio Lambda = Omega R / sqrt(V^2 + (Omega R)^2)
         args = (model, cr, f"{ref['r']}/{nm('R_tip')}",
-                sd.du_selig_speed_ratio.formula(nm("Omega"), nm("R_tip"), nm("U_inf")),
+                stall_delay.du_selig_speed_ratio.formula(nm("Omega"), nm("R_tip"), nm("U_inf")),
                 f"{ref['twist']}+{nm('Pitch_deg')}")
-        fl = use("sd_fl", sd.factors.formula(*args)[0])
-        gd = use("sd_gd", sd.factors.formula(*args, f_l=fl)[1])
-        w = use("sd_w", sd.window.formula(ref["alpha"], a0, amax))
-        x = f"({sd.wrap.formula(ref['alpha'])})"  # alpha wrapped to [-180, 180)
-        cl_lin = use("cl_lin", sd.linear_lift_coefficient.formula(
-            sd.reference_slope.formula(model, m), x, a0))
+        fl = use("sd_fl", stall_delay.factors.formula(*args)[0])
+        gd = use("sd_gd", stall_delay.factors.formula(*args, f_l=fl)[1])
+        w = use("sd_w", stall_delay.window.formula(ref["alpha"], a0, amax))
+        x = f"({stall_delay.wrap.formula(ref['alpha'])})"  # alpha wrapped to [-180, 180)
+        cl_lin = use("cl_lin", stall_delay.linear_lift_coefficient.formula(
+            stall_delay.reference_slope.formula(model, m), x, a0))
         cl2d = use("cl2d", f["cl"])
         cd2d = use("cd2d", f["cd"])
-        d_cl = use("d_cl", sd.lift_increment.formula(fl, w, cl_lin, cl2d))
-        d_cd = use("d_cd", sd.drag_increment.formula(gd, w, cd2d, cd0))
+        d_cl = use("d_cl", stall_delay.lift_increment.formula(fl, w, cl_lin, cl2d))
+        d_cd = use("d_cd", stall_delay.drag_increment.formula(gd, w, cd2d, cd0))
         f["cl"] = f"{cl2d}+{d_cl}"
         f["cd"] = f"{cd2d}+{d_cd}"
 
