@@ -12,9 +12,9 @@ from typing import Any
 
 import numpy as np
 
+from ..equations import equation_registry
 from ..numerics.dual import Dual, value, where
 from ..numerics.implicit import implicit_solution
-from .element import equation_registry
 
 #: Newton steps of :func:`effective_k` (from the axial solution; 6 reach rounding for
 #: |tan chi_0| <= 2, the rest are margin).

@@ -19,7 +19,8 @@ from typing import Any
 import numpy as np
 
 from ..deprecation import renamed_keywords
-from .element import equation_registry, load_parameter, local_solidity
+from ..equations import equation_registry
+from .element import load_parameter, local_solidity
 
 #: Every design equation by name (each a function with ``formula`` and ``equation``).
 DESIGN_EQUATIONS: dict[str, Callable[..., Any]] = {}

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from ..deprecation import renamed_keywords
+from ..equations import equation_registry
 from ..numerics.dual import Dual, where
 from ..numerics.implicit import implicit_solution
 
@@ -47,28 +48,6 @@ EQUATIONS: dict[str, Callable[..., Any]] = {}
 
 #: Largest Prandtl exponent evaluated: there exp(-f) < 2e-22 and F = 1.0 to the last bit.
 PRANDTL_EXPONENT_CAP = 50.0
-
-
-def equation_registry(table: dict[str, Callable[..., Any]]
-                      ) -> Callable[[Callable[..., str], str],
-                                    Callable[[Callable[..., Any]], Callable[..., Any]]]:
-    """A decorator factory registering numeric functions in ``table``: ``@reg(formula,
-    equation)`` gives the function its spreadsheet formula (``formula``: the cells'
-    references, Excel text, -> the cell's formula) and its place in docs/theory.md
-    (``equation``), and lists it in ``table`` by name. :data:`EQUATIONS` is this module's
-    table; :mod:`.design_equations` keeps its own."""
-
-    def equation(formula: Callable[..., str], where: str
-                 ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
-        def register(fn: Callable[..., Any]) -> Callable[..., Any]:
-            fn.formula = formula  # type: ignore[attr-defined]
-            fn.equation = where  # type: ignore[attr-defined]
-            table[fn.__name__] = fn
-            return fn
-
-        return register
-
-    return equation
 
 
 _equation = equation_registry(EQUATIONS)

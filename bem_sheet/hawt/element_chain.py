@@ -188,10 +188,9 @@ def stall_delay_inputs(model: str, problem: ElementProblem, x: dict[str, Any]) -
     const = stall_delay.element_constants(
         model, problem.airfoils, problem.airfoil_index, problem.chord, problem.r,
         problem.tip_radius, problem.wind_speed, problem.omega, x["theta"].v)
-    omega_r = x["omega"] * x["tip"]
     const["sd_fl"], const["sd_gd"] = stall_delay.factors(
-        model, x["chord"] / x["r"], x["r"] / x["tip"], omega_r / np.hypot(x["wind"], omega_r),
-        x["theta"])
+        model, x["chord"] / x["r"], x["r"] / x["tip"],
+        stall_delay.du_selig_speed_ratio(x["omega"], x["tip"], x["wind"]), x["theta"])
     return const
 
 

@@ -26,8 +26,8 @@ import pandas as pd
 from scipy.special import gamma as gamma_function
 
 from ..deprecation import renamed_keywords
+from ..equations import equation_registry
 from ..errors import InputError
-from .element import equation_registry
 
 #: Hours in a year (IEC 61400-12-1: N_h = 8760 h).
 HOURS_PER_YEAR = 8760.0

@@ -54,6 +54,7 @@ from ..model.constants import RPM_TO_RAD_S
 from ..model.geometry import span_weights, station_geometry, swept_radius
 from ..numerics.dual import Dual
 from ..numerics.implicit import implicit_solution
+from .element import local_speed_ratio
 from .element_chain import element_chain, solve_roots, stall_delay_inputs
 from .geometry import radial_wind_factor, sector_azimuths, wind_components
 from .gradient_geometry import geometry_sectors
@@ -62,7 +63,7 @@ from .gradients import OUTPUTS, SCALAR_VARIABLES, SPAN_OUTPUTS, STATION_VARIABLE
 from .kernel import ElementProblem
 from .problem import build_problem
 from .rotor_coefficients import power_coefficient, thrust_coefficient, torque_coefficient
-from .skew import inflow_skew
+from .skew import inflow_skew, inflow_skew_cosine
 
 #: The variables :func:`forward_gradients` differentiates along: point_gradients' own.
 FORWARD_STATION_VARIABLES = STATION_VARIABLES
@@ -221,11 +222,12 @@ def _geometry(case: Case, sd: _Seeds, V: np.ndarray, om: np.ndarray) -> dict[str
     station = np.tile(np.arange(n), npts * n_sec)
     N = station.size
     vx, vy, npsi = (q.reshape(N) for q in (vx, vy, npsi))
-    return {"vx": vx, "lam": vy / vx, "npsi": npsi, "cos_tc": np.cos(g["thrust_cone"])[station],
+    return {"vx": vx, "lam": local_speed_ratio(vy, vx), "npsi": npsi,
+            "cos_tc": np.cos(g["thrust_cone"])[station],
             "z": g["z_az"][station], "w": w[station], "station": station,
             "swept": swept_radius(sd.seed(np.full(npts, rot.tip_radius_m), "tip_radius_m"),
                                   beta),
-            "cchi": np.cos(yaw) * np.cos(tilt)}
+            "cchi": inflow_skew_cosine(yaw, tilt)}
 
 
 def _element_loads(case: Case, sd: _Seeds, problem: ElementProblem, phi_root: np.ndarray,

@@ -22,6 +22,7 @@ from ..model.case import Case
 from ..model.geometry import span_weights, station_geometry
 from ..numerics.dual import Dual
 from .geometry import radial_wind_factor, sector_azimuths, velocity_coefficients
+from .skew import inflow_skew_cosine
 
 _DEG = math.pi / 180.0
 #: The station geometry's duals per case (a case is frozen; power curves and optimisers
@@ -90,7 +91,7 @@ def geometry_duals(case: Case) -> tuple[dict[str, Dual], list[str], list[str]]:
     if sec_geo != sec:
         out = {k: (v.sum(axis=0) / sec_geo).reshape(1, n) for k, v in out.items()}
     out.update({"z": g["z_az"], "cos_tc": np.cos(g["thrust_cone"]), "w": w,
-                "cchi": np.cos(yaw) * np.cos(tilt)})
+                "cchi": inflow_skew_cosine(yaw, tilt)})
     return out, names, notes
 
 

@@ -31,6 +31,7 @@ from .element import (
     inplane_load_parameter,
     load_parameter,
     local_solidity,
+    local_speed_ratio,
     normal_force_coefficient,
     prandtl_factor,
     relative_velocity,
@@ -95,7 +96,7 @@ class ElementProblem:
         if "_const" not in self.__dict__:
             const = {
                 "solidity": local_solidity(self.blades, self.chord, self.r),
-                "local_tsr": self.vy / self.vx,
+                "local_tsr": local_speed_ratio(self.vy, self.vx),
                 "theta_deg": self.twist_deg + self.pitch_deg,
                 # the Prandtl exponents at |sin phi| = 1: divided by |sin phi| at each phi
                 "tip_factor": tip_loss_exponent(self.blades, self.r, self.tip_radius),

@@ -32,7 +32,10 @@ from typing import Any
 
 import numpy as np
 
-from .element import equation_registry, value
+from ..equations import equation_registry
+from ..numerics.dual import sin_cos
+from .element import value
+from .geometry import radial_wind_factor
 
 #: The Pitt-Peters factor of eq. 9.11 (AeroDyn's 15 pi / 32).
 PITT_PETERS_FACTOR = 15.0 * math.pi / 32.0
@@ -44,9 +47,27 @@ PITT_PETERS_EQUATIONS: dict[str, Callable[..., Any]] = {}
 _equation = equation_registry(PITT_PETERS_EQUATIONS)
 
 
+@_equation(lambda yaw_deg, tilt_deg: f"COS(RADIANS({yaw_deg}))*COS(RADIANS({tilt_deg}))",
+           "eq. 9.9")
+def inflow_skew_cosine(yaw_rad: Any, tilt_rad: Any) -> Any:
+    """cos chi_0 = cos gamma cos Theta (-), eq. 9.9: the cosine of the angle between the wind
+    and the shaft, of the yaw gamma and tilt Theta (rad; floats, arrays or forward-mode
+    numbers: the gradients differentiate this same function). ``formula(yaw_deg, tilt_deg)``
+    takes the cells in degrees."""
+    _, cos_yaw = sin_cos(yaw_rad)
+    _, cos_tilt = sin_cos(tilt_rad)
+    return cos_yaw * cos_tilt
+
+
+def _inflow_skew_formula(yaw_deg: str, tilt_deg: str) -> str:
+    return f"DEGREES(ACOS({inflow_skew_cosine.formula(yaw_deg, tilt_deg)}))"
+
+
+@_equation(_inflow_skew_formula, "eq. 9.9")
 def inflow_skew(yaw_deg: float, tilt_deg: float) -> float:
-    """chi_0 (rad), the angle between the wind and the shaft (eq. 9.9)."""
-    c = math.cos(math.radians(yaw_deg)) * math.cos(math.radians(tilt_deg))
+    """chi_0 (rad), the angle between the wind and the shaft (eq. 9.9):
+    acos(:func:`inflow_skew_cosine`). ``formula(yaw_deg, tilt_deg)`` gives it in degrees."""
+    c = inflow_skew_cosine(math.radians(yaw_deg), math.radians(tilt_deg))
     return math.acos(min(1.0, max(-1.0, c)))
 
 
@@ -62,11 +83,10 @@ def cos_downwind_azimuth(azimuth: np.ndarray, yaw_deg: float, tilt_deg: float) -
     """cos psi_d of eq. 9.12 (-) at blade azimuth ``azimuth`` (rad, 0 = blade up) in the yaw
     and tilt (deg); zeros without skew. ``formula(azimuth_deg, yaw_deg, tilt_deg,
     chi0_deg)`` takes the cells in degrees, chi_0 (eq. 9.9) among them."""
-    g, t = math.radians(yaw_deg), math.radians(tilt_deg)
     s = math.sin(inflow_skew(yaw_deg, tilt_deg))
     if s == 0.0:
         return np.zeros_like(np.asarray(azimuth, float))
-    return (math.cos(g) * math.sin(t) * np.cos(azimuth) + math.sin(g) * np.sin(azimuth)) / s
+    return radial_wind_factor(azimuth, math.radians(tilt_deg), math.radians(yaw_deg)) / s
 
 
 @_equation(lambda a, chi0: f"({WAKE_SKEW_SLOPE!r}*{a}+1)*{chi0}", "eq. 9.10")

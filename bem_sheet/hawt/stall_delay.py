@@ -43,10 +43,10 @@ from typing import Any
 import numpy as np
 
 from ..deprecation import renamed_keywords
+from ..equations import equation_registry
 from ..model.airfoil import wrap_deg
 from ..model.case import STALL_DELAY
 from ..numerics.dual import Dual
-from .element import equation_registry
 
 #: The switch values of ``[model] stall_delay`` (defined with the case's other model names).
 MODELS = STALL_DELAY

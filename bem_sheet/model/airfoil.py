@@ -35,6 +35,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ..equations import equation_registry
 from ..errors import InputError
 from ..numerics.dual import Dual, value
 
@@ -59,17 +60,7 @@ VITERNA_CD_MAX_CAP = 2.01
 
 #: The airfoil lookup's equations by name (each a function with ``formula`` and ``equation``).
 AIRFOIL_EQUATIONS: dict[str, Callable[..., Any]] = {}
-
-
-def _equation(formula: Callable[..., str], where: str) -> Callable[[Callable], Callable]:
-    """hawt.element.equation_registry's rule for AIRFOIL_EQUATIONS (model lies below hawt)."""
-    def register(fn: Callable) -> Callable:
-        fn.formula = formula  # type: ignore[attr-defined]
-        fn.equation = where  # type: ignore[attr-defined]
-        AIRFOIL_EQUATIONS[fn.__name__] = fn
-        return fn
-
-    return register
+_equation = equation_registry(AIRFOIL_EQUATIONS)
 
 
 class PolarWarning(UserWarning):

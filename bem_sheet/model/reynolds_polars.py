@@ -29,6 +29,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ..equations import equation_registry
 from .airfoil import wrap_deg
 
 #: The lookup's equations by name (each a function with ``formula`` and ``equation``, as
@@ -41,21 +42,7 @@ MIN_REYNOLDS = 1.0
 
 #: Where docs/theory.md describes the lookup the functions below compose.
 _LOOKUP = "section 8, the polar lookup (section 2)"
-
-
-def _equation(formula: Callable[..., str], where: str
-              ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
-    """Give a function its ``formula`` and ``equation`` and list it in
-    :data:`LOOKUP_EQUATIONS` (the mechanism of :func:`bem_sheet.hawt.element.equation_registry`,
-    which this layer, below ``hawt``, cannot import)."""
-
-    def register(fn: Callable[..., Any]) -> Callable[..., Any]:
-        fn.formula = formula  # type: ignore[attr-defined]
-        fn.equation = where  # type: ignore[attr-defined]
-        LOOKUP_EQUATIONS[fn.__name__] = fn
-        return fn
-
-    return register
+_equation = equation_registry(LOOKUP_EQUATIONS)
 
 
 @_equation(lambda speed, length, viscosity:

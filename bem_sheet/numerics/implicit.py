@@ -44,6 +44,27 @@ def lower(x: Any, top: int) -> Any:
     return x
 
 
+def implicit_slope(r_x: Any, r_y: Any) -> Any:
+    """dy/dx = -r_x / r_y (eq. 10.1): the slope of the y that r(y, x) = 0 defines, from the
+    residual's partials r_x = dr/dx and r_y = dr/dy (arrays or forward-mode numbers). The
+    step :func:`implicit_solution` takes; ``implicit_slope.formula(r_x, r_y)`` is its
+    spreadsheet text (the Jacobian sheet's dphi/dc, dphi/dtheta cells)."""
+    return -r_x / r_y
+
+
+implicit_slope.formula = lambda r_x, r_y: f"-{r_x}/{r_y}"  # type: ignore[attr-defined]
+
+
+def total_slope(q_x: Any, q_y: Any, y_x: Any) -> Any:
+    """dq/dx = q_x + q_y dy/dx (eq. 10.3): the total derivative of q(y, x) along the solution
+    y(x), from q's partials and :func:`implicit_slope`'s dy/dx. ``total_slope.formula(q_x,
+    q_y, y_x)`` is its spreadsheet text (the Jacobian sheet's dQ'/dc, dQ'/dtheta cells)."""
+    return q_x + q_y * y_x
+
+
+total_slope.formula = lambda q_x, q_y, y_x: f"{q_x}+{q_y}*{y_x}"  # type: ignore[attr-defined]
+
+
 def implicit_solution(solve: Callable[..., Any], residual: Callable[..., tuple[Any, Any]],
                       *args: Any, keep: Callable[..., Any] | None = None) -> Any:
     """y with r(y, *args) = 0, on arrays or forward-mode numbers of any order.
@@ -75,7 +96,7 @@ def implicit_solution(solve: Callable[..., Any], residual: Callable[..., tuple[A
         with np.errstate(divide="ignore", invalid="ignore"):
             r = residual(y_low, *args)[0]
             r_low, r_y = residual(y_low, *low)
-            y = y_low - (r - r_low) / r_y
+            y = y_low + implicit_slope(r - r_low, r_y)  # dy = -r_x dx / r_y
     return y if keep is None else keep(y, *args)
 
 

@@ -340,8 +340,7 @@ class BemSheet:
             extra_choices.append('"' + ",".join(stall_delay.MODELS) + '"')
         if self.skew_k or self.pitt:
             items.append(("Inflow skew chi_0 (deg) [9.9]", "Chi0_deg", math.degrees(self.chi0),
-                          f"DEGREES(ACOS(COS(RADIANS({self.nm('Yaw_deg')}))*"
-                          f"COS(RADIANS({self.nm('Tilt_deg')}))))"))
+                          skew.inflow_skew.formula(self.nm("Yaw_deg"), self.nm("Tilt_deg"))))
         if self.skew_k:
             items.append(("Yawed momentum (1/0) [9.13]", "Skew_momentum", 1, None))
             extra_choices.append('"0,1"')

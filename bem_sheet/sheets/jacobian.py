@@ -50,6 +50,7 @@ from ..model.airfoil import VITERNA_CD_MAX_CAP, NominalAirfoil, Polar, viterna_c
 from ..model.case import Case, default_aspect_ratio
 from ..model.geometry import swept_radius
 from ..numerics.dual import Dual
+from ..numerics.implicit import implicit_slope, total_slope
 from ..numerics.quadrature import element_widths
 from . import style
 from .bem import column_format
@@ -308,10 +309,10 @@ class JacobianSheet:
         v["inv_k"] = el.residual_inverse_k_slope(a_k, a_new, brake, mom)
         v["inv_F"] = el.residual_inverse_F_slope(a_F, a_new, brake, mom)
         v["R"] = el.ning_residual(s, co, v["inv"], kp, v["lam"])
-        v["phi_c"] = -v["R_c"] / v["R_phi"]
-        v["phi_t"] = -v["R_t"] / v["R_phi"]
-        v["dQ_c"] = v["Q_c"] + v["Q_phi"] * v["phi_c"]
-        v["dQ_t"] = v["Q_t"] + v["Q_phi"] * v["phi_t"]
+        v["phi_c"] = implicit_slope(v["R_c"], v["R_phi"])
+        v["phi_t"] = implicit_slope(v["R_t"], v["R_phi"])
+        v["dQ_c"] = total_slope(v["Q_c"], v["Q_phi"], v["phi_c"])
+        v["dQ_t"] = total_slope(v["Q_t"], v["Q_phi"], v["phi_t"])
         def cp_of(torque: np.ndarray) -> np.ndarray:  # CP of omega x the torque (eq. 5.15)
             return power_coefficient(omega * m.weights * torque, rho, self.radius[1], U)
 
@@ -319,7 +320,7 @@ class JacobianSheet:
         v["cp_t"] = cp_of(v["dQ_t"])
         if self.aspect:
             v["cl_A"], v["cd_A"] = cl_A, cd_A
-            v["cp_A"] = cp_of(v["Q_A"] + v["Q_phi"] * (-v["R_A"] / v["R_phi"]))
+            v["cp_A"] = cp_of(total_slope(v["Q_A"], v["Q_phi"], implicit_slope(v["R_A"], v["R_phi"])))
             v["w_mid"] = element_widths(r, rot.hub_radius_m, rot.tip_radius_m)
             v["cw"] = ch * v["w_mid"]
             # dAR/dc_j: the default aspect ratio's own definition on forward-mode numbers
@@ -377,8 +378,8 @@ class JacobianSheet:
         cc = X["c"]
         f["R_c"] = el.residual_chord_slope.formula(S, C, inv_k, k, kp, cc, lam)
         f["R_t"] = el.residual_theta_slope.formula(S, C, inv_k, X["k_t"], X["kp_t"], lam)
-        f["phi_c"] = f"-{X['R_c']}/{X['R_phi']}"
-        f["phi_t"] = f"-{X['R_t']}/{X['R_phi']}"
+        f["phi_c"] = implicit_slope.formula(X["R_c"], X["R_phi"])
+        f["phi_t"] = implicit_slope.formula(X["R_t"], X["R_phi"])
         rr = X["r"]
         f["qf"] = el.torque_load_factor.formula(B, nm("Rho_air"), cc, rr, nm("Omega"), C, kp)
         qf = X["qf"]
@@ -386,8 +387,8 @@ class JacobianSheet:
         f["Q_phi"] = el.torque_phi_slope.formula(qf, ct_a, cn, ct, S, C, kp, X["kp_phi"])
         f["Q_c"] = el.torque_chord_slope.formula(qf, ct, cc, kp)
         f["Q_t"] = el.torque_theta_slope.formula(qf, ct_a, ct, kp, X["kp_t"])
-        f["dQ_c"] = f"{X['Q_c']}+{X['Q_phi']}*{X['phi_c']}"
-        f["dQ_t"] = f"{X['Q_t']}+{X['Q_phi']}*{X['phi_t']}"
+        f["dQ_c"] = total_slope.formula(X["Q_c"], X["Q_phi"], X["phi_c"])
+        f["dQ_t"] = total_slope.formula(X["Q_t"], X["Q_phi"], X["phi_t"])
         def cp_of(torque: str) -> str:  # CP of Omega x the torque (eq. 5.15), swept radius
             return power_coefficient.formula(f"{nm('Omega')}*{X['dr']}*{torque}",
                                              nm("Rho_air"), SWEPT_RADIUS, nm("U_inf"))
@@ -405,7 +406,8 @@ class JacobianSheet:
                                                               lam)
             f["Q_A"] = el.torque_aspect_ratio_slope.formula(qf, clA, cdA, S, C, ct, kp,
                                                             X["kp_A"])
-            f["cp_A"] = cp_of(f"({X['Q_A']}+{X['Q_phi']}*(-{X['R_A']}/{X['R_phi']}))")
+            phi_A = implicit_slope.formula(X["R_A"], X["R_phi"])
+            f["cp_A"] = cp_of(f"({total_slope.formula(X['Q_A'], X['Q_phi'], f'({phi_A})')})")
             f["w_mid"] = element_widths.formula([self.cell("r", j) for j in range(self.n)], i,
                                                 nm("R_hub"), nm("R_tip"))
             f["cw"] = f"{cc}*{X['w_mid']}"

@@ -20,7 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from ..hawt.element import buhl_thrust, equation_registry, momentum_thrust
+from ..equations import equation_registry
+from ..hawt.element import buhl_thrust, momentum_thrust
 
 #: Every DMST momentum relation by name (each a function with ``formula`` and ``equation``).
 MOMENTUM_EQUATIONS: dict[str, Callable[..., Any]] = {}

@@ -66,7 +66,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..hawt.element import equation_registry
+from ..equations import equation_registry
 from ..model.reynolds_polars import reynolds_number
 from .disc import disc_velocity, normal_velocity, relative_speed, tangential_velocity
 
