@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 from bem_sheet.hawt import energy, skew, stall_delay
-from bem_sheet.model import airfoil
+from bem_sheet.model import airfoil, lookup
 
 from .test_element_formulas import POINTS, _assert_close, _seed, _uniform, excel, excel_many
 
@@ -185,6 +185,11 @@ PP_CASES = {
     "cos_downwind_azimuth": (("az", "yaw", "tilt", "chi0_deg"), _pp_inputs, _per_point(
         lambda az, y, t: skew.cos_downwind_azimuth(np.array([math.radians(az)]), y, t),
         "az", "yaw", "tilt")),
+    "inflow_skew_cosine": (("yaw", "tilt"), _pp_inputs,
+                           lambda x: skew.inflow_skew_cosine(np.radians(x["yaw"]),
+                                                             np.radians(x["tilt"]))),
+    "inflow_skew": (("yaw", "tilt"), _pp_inputs,  # the formula gives degrees
+                    _per_point(lambda y, t: math.degrees(skew.inflow_skew(y, t)), "yaw", "tilt")),
     "wake_skew_angle": (("a", "chi0"), _pp_inputs,
                         lambda x: skew.wake_skew_angle(x["a"], x["chi0"])),
     "pitt_peters_induction": (("a", "rR", "cos", "chi0"), _pp_inputs,
@@ -248,7 +253,7 @@ def _angles(p, rng):
 
 @pytest.mark.parametrize("kind", ["full", "clipped"])
 def test_polar_lookup_formulas_are_the_polars_lookup(kind):
-    """table_angle (wrap or clamp), table_row (MATCH) and table_value (INDEX interpolation)
+    """table_angle (wrap or clamp), lookup.bracket_index (MATCH) and table_value (INDEX interpolation)
     as the BEM sheets write them against Polar.lookup_angle, the MATCH row and
     Polar.coefficients, on a full-circle and a clamped table."""
     p = _tables()[kind]
@@ -256,10 +261,10 @@ def test_polar_lookup_formulas_are_the_polars_lookup(kind):
     x = _angles(p, np.random.default_rng(_seed(kind)))
     (al, cl, cd), ranges = _table_cells(p)
     look = p.lookup_angle(x)
-    rows = airfoil.table_row(look, p.alpha_deg)
+    rows = lookup.bracket_index(look, p.alpha_deg) + 1  # MATCH is 1-based
     want_cl, want_cd = p.coefficients(x)
     t_look = airfoil.table_angle.formula("B2", p.alpha_deg)
-    t_row = airfoil.table_row.formula("F2", al, p.alpha_deg.size)
+    t_row = lookup.bracket_index.formula("F2", al, p.alpha_deg.size)
     t_cl = airfoil.table_value.formula("F2", "G2", al, cl)
     t_cd = airfoil.table_value.formula("F2", "G2", al, cd)
     got = np.array([[excel(t_look, {"B2": float(xi)}),
@@ -279,10 +284,10 @@ def test_polar_lookup_formulas_are_the_polars_lookup(kind):
 def test_airfoil_primitives_and_nominal_lines():
     rng = np.random.default_rng(3)
     x = rng.uniform(-700.0, 700.0, POINTS)
-    _assert_close(np.array([excel(airfoil.wrap_deg.formula("B2"), {"B2": v}) for v in x]),
-                  airfoil.wrap_deg(x))
-    _assert_close(np.array([excel(airfoil.clamp_deg.formula("B2", "-7.5", "12.25"), {"B2": v})
-                            for v in x]), airfoil.clamp_deg(x, -7.5, 12.25))
+    _assert_close(np.array([excel(lookup.wrap_deg.formula("B2"), {"B2": v}) for v in x]),
+                  lookup.wrap_deg(x))
+    _assert_close(np.array([excel(lookup.clamp_to_table.formula("B2", "-7.5", "12.25"), {"B2": v})
+                            for v in x]), lookup.clamp_to_table(x, -7.5, 12.25))
     a = np.radians(rng.uniform(-15.0, 15.0, POINTS))
     nom = airfoil.NominalAirfoil()
     cl, cd = nom.coefficients(np.degrees(a))
@@ -295,8 +300,9 @@ def test_airfoil_primitives_and_nominal_lines():
 
 def test_every_airfoil_equation_is_checked():
     assert set(airfoil.AIRFOIL_EQUATIONS) == {
-        "wrap_deg", "clamp_deg", "table_angle", "table_row", "table_value", "nominal_lift",
-        "nominal_drag"}
+        "table_angle", "table_value", "nominal_lift", "nominal_drag"}
+    assert set(lookup.TABLE_LOOKUP_EQUATIONS) == {
+        "wrap_deg", "clamp_to_table", "bracket_index", "interpolation_weight"}
 
 
 # --------------------------------------------------------------------------- energy

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from bem_sheet.model import lookup
 from bem_sheet.model import reynolds_polars as rp
 from bem_sheet.model.constants import RPM_TO_RAD_S, rpm_to_rad_s_formula
 from bem_sheet.vawt import disc, momentum, struts
@@ -211,23 +212,30 @@ def _lookup_inputs(rng):
 LOOKUP_CASES = {
     "reynolds_number": Case(("speed", "length", "viscosity"), _lookup_inputs,
                             _args(rp.reynolds_number, "speed", "length", "viscosity")),
-    "clamp_to_table": Case(("v", "lo", "hi"), _lookup_inputs,
-                           _args(rp.clamp_to_table, "v", "lo", "hi")),
     "lookup_angle": Case(("alpha", "lo", "hi"), _lookup_inputs,
                          _args(rp.lookup_angle, "alpha", "lo", "hi", full_circle=True),
                          extra={"full_circle": True}),
-    "bracket_index": Case(("x",), _lookup_inputs,
-                          lambda x: rp.bracket_index(x["x"], GRID) + 1,  # MATCH is 1-based
-                          extra={"grid": GRID_TEXT, "size": GRID.size}),
-    "interpolation_weight": Case(("v", "lo", "hi"), _lookup_inputs,
-                                 _args(rp.interpolation_weight, "v", "lo", "hi")),
     "bilinear_interpolation": Case(
         ("f00", "f01", "f10", "f11", "u", "t"), _lookup_inputs,
         _args(rp.bilinear_interpolation, "f00", "f01", "f10", "f11", "u", "t")),
 }
 
+#: The steps every table's lookup shares (bem_sheet.model.lookup; docs/theory.md section 2,
+#: the DMST sheets' section 8 lookup too), on the harness of the VAWT tables.
+TABLE_LOOKUP_CASES = {
+    "wrap_deg": Case(("alpha",), _lookup_inputs, _args(lookup.wrap_deg, "alpha")),
+    "clamp_to_table": Case(("v", "lo", "hi"), _lookup_inputs,
+                           _args(lookup.clamp_to_table, "v", "lo", "hi")),
+    "bracket_index": Case(("x",), _lookup_inputs,
+                          lambda x: lookup.bracket_index(x["x"], GRID) + 1,  # MATCH is 1-based
+                          extra={"grid": GRID_TEXT, "size": GRID.size}),
+    "interpolation_weight": Case(("v", "lo", "hi"), _lookup_inputs,
+                                 _args(lookup.interpolation_weight, "v", "lo", "hi")),
+}
+
 TABLES = {"disc": (disc.DISC_EQUATIONS, DISC_CASES),
           "lookup": (rp.LOOKUP_EQUATIONS, LOOKUP_CASES),
+          "table": (lookup.TABLE_LOOKUP_EQUATIONS, TABLE_LOOKUP_CASES),
           "momentum": (momentum.MOMENTUM_EQUATIONS, MOMENTUM_CASES),
           "struts": (struts.STRUT_EQUATIONS, STRUT_CASES)}
 
@@ -237,7 +245,8 @@ def test_every_vawt_equation_has_a_case(table):
     equations, cases = TABLES[table]
     assert set(cases) == set(equations)
     for fn in equations.values():
-        assert callable(fn.formula) and fn.equation.startswith("section 8")
+        assert callable(fn.formula) and fn.equation.startswith(
+            "section 2" if table == "table" else "section 8")
 
 
 @pytest.mark.parametrize(("table", "name"),
@@ -297,10 +306,10 @@ def test_the_engines_lookup_is_these_functions():
         w = table.lookup_weights(alpha, re)
         a = rp.lookup_angle(alpha, table.alpha_deg[0], table.alpha_deg[-1], table.full_circle)
         logs = np.log(table.reynolds)
-        lr = rp.clamp_to_table(np.log(re), logs[0], logs[-1])
-        j, i = rp.bracket_index(a, table.alpha_deg), rp.bracket_index(lr, logs)
-        u = rp.interpolation_weight(a, table.alpha_deg[j], table.alpha_deg[j + 1])
-        t = rp.interpolation_weight(lr, logs[i], logs[i + 1])
+        lr = lookup.clamp_to_table(np.log(re), logs[0], logs[-1])
+        j, i = lookup.bracket_index(a, table.alpha_deg), lookup.bracket_index(lr, logs)
+        u = lookup.interpolation_weight(a, table.alpha_deg[j], table.alpha_deg[j + 1])
+        t = lookup.interpolation_weight(lr, logs[i], logs[i + 1])
         for got, want in zip(w[:6], (a, lr, i, t, j, u), strict=True):
             assert np.array_equal(got, want)
         cl, cd, _ = table.coefficients(alpha, re)
@@ -596,13 +605,13 @@ def test_dmst_sheets_write_the_lookups_formulas(tmp_path):
                 "aw": rp.lookup_angle.formula(shifted, "INDEX(DMST_alpha,1)",
                                               f"INDEX(DMST_alpha,{n_a})",
                                               rotor.polars.full_circle),
-                "k": rp.bracket_index.formula(c["aw"], "DMST_alpha", n_a),
-                "u": rp.interpolation_weight.formula(c["aw"], f"INDEX(DMST_alpha,{c['k']})",
+                "k": lookup.bracket_index.formula(c["aw"], "DMST_alpha", n_a),
+                "u": lookup.interpolation_weight.formula(c["aw"], f"INDEX(DMST_alpha,{c['k']})",
                                                      f"INDEX(DMST_alpha,{c['k']}+1)"),
-                "lnre": rp.clamp_to_table.formula(f"LN({c['re']})", "INDEX(DMST_lnRe,1,1)",
+                "lnre": lookup.clamp_to_table.formula(f"LN({c['re']})", "INDEX(DMST_lnRe,1,1)",
                                                   f"INDEX(DMST_lnRe,1,{n_re})"),
-                "i": rp.bracket_index.formula(c["lnre"], "DMST_lnRe", n_re),
-                "t": rp.interpolation_weight.formula(c["lnre"], f"INDEX(DMST_lnRe,1,{c['i']})",
+                "i": lookup.bracket_index.formula(c["lnre"], "DMST_lnRe", n_re),
+                "t": lookup.interpolation_weight.formula(c["lnre"], f"INDEX(DMST_lnRe,1,{c['i']})",
                                                      f"INDEX(DMST_lnRe,1,{c['i']}+1)")}
             for key, tab in (("cl", "DMST_CL"), ("cd", "DMST_CD")):
                 k, i = c["k"], c["i"]

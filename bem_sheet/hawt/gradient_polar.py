@@ -22,9 +22,9 @@ from ..model.airfoil import (
     NominalAirfoil,
     Polar,
     viterna_cd_max,
-    wrap_deg,
 )
 from ..model.case import Case, default_aspect_ratio
+from ..model.lookup import wrap_deg
 from ..numerics.dual import Dual
 from ..numerics.jet import Jet
 
@@ -60,7 +60,7 @@ def nominal_slopes(af: NominalAirfoil, alpha_deg: np.ndarray, aspect_ratio: bool
 def _first_quadrant_angle(x: str) -> tuple[str, str, str]:
     """The wrapped angle w, |w| and the first-quadrant angle b (deg) of the cell ``x``,
     as NominalAirfoil.coefficients folds alpha."""
-    w = f"(MOD({x}+180,360)-180)"
+    w = f"({wrap_deg.formula(x)})"
     m = f"ABS({w})"
     return w, m, f"IF({m}>90,180-{m},{m})"
 

@@ -44,8 +44,8 @@ import numpy as np
 
 from ..deprecation import renamed_keywords
 from ..equations import equation_registry
-from ..model.airfoil import wrap_deg
 from ..model.case import STALL_DELAY
+from ..model.lookup import wrap_deg
 from ..numerics.dual import Dual
 
 #: The switch values of ``[model] stall_delay`` (defined with the case's other model names).

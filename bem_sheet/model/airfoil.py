@@ -20,10 +20,11 @@ curves are reflected about +-90 deg with CL scaled by 0.7::
 
 Both curves are continuous at the stall angle, at +-90 deg and at +-180 deg.
 
-The lookup's equations (the wrap or clamp, the table row, the interpolation, the nominal
-lines) each carry their spreadsheet formula as the attribute ``formula`` (the cells'
-references, Excel text, -> the cell's formula) and ``equation``, as
-:mod:`bem_sheet.hawt.element`'s do; :data:`AIRFOIL_EQUATIONS` lists them.
+The lookup's equations (the lookup angle, the interpolation, the nominal lines; the steps
+they share with the VAWT's tables are :mod:`.lookup`'s) each carry their spreadsheet
+formula as the attribute ``formula`` (the cells' references, Excel text, -> the cell's
+formula) and ``equation``, as :mod:`bem_sheet.hawt.element`'s do; :data:`AIRFOIL_EQUATIONS`
+lists them.
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ import numpy as np
 from ..equations import equation_registry
 from ..errors import InputError
 from ..numerics.dual import Dual, value
+from .lookup import clamp_to_table, is_full_circle, wrap_deg
 
 NOMINAL_NAME = "nominal"
 
@@ -113,43 +115,23 @@ def viterna_coefficients(alpha_rad: np.ndarray, cd_max: float, k_l: float,
     return cl, cd
 
 
-@_equation(lambda x: f"MOD({x}+180,360)-180", "section 2")
-def wrap_deg(alpha_deg: np.ndarray) -> np.ndarray:
-    """Wrap angles to [-180, 180) deg, as the workbook's MOD(alpha + 180, 360) - 180."""
-    return alpha_deg - 360.0 * np.floor((alpha_deg + 180.0) / 360.0)
-
-
-@_equation(lambda x, lo, hi: f"MAX({lo},MIN({hi},{x}))", "section 2")
-def clamp_deg(alpha_deg: Any, lo_deg: Any, hi_deg: Any) -> Any:
-    """alpha held to a table's range [lo, hi] (deg): numpy.clip, MAX(lo, MIN(hi, alpha))."""
-    return np.clip(alpha_deg, lo_deg, hi_deg)
-
-
 def _table_angle_formula(x: str, table_alpha_deg: np.ndarray) -> str:
     if is_full_circle(table_alpha_deg):
         return wrap_deg.formula(x)
     # plain floats: numpy 2's repr (np.float64(-12.0)) is no formula
-    return clamp_deg.formula(x, repr(float(table_alpha_deg[0])), repr(float(table_alpha_deg[-1])))
+    return clamp_to_table.formula(x, repr(float(table_alpha_deg[0])), repr(float(table_alpha_deg[-1])))
 
 
 @_equation(_table_angle_formula, "section 2")
 def table_angle(alpha_deg: np.ndarray, table_alpha_deg: np.ndarray) -> np.ndarray:
     """The angle a table of angles ``table_alpha_deg`` (deg, increasing) is looked up at:
-    alpha wrapped (:func:`wrap_deg`) for a full circle, else clamped to the table
-    (:func:`clamp_deg`). ``formula(x, table_alpha_deg)`` takes the table's angles."""
+    alpha wrapped (:func:`~bem_sheet.model.lookup.wrap_deg`) for a full circle, else clamped
+    to the table (:func:`~bem_sheet.model.lookup.clamp_to_table`). ``formula(x,
+    table_alpha_deg)`` takes the table's angles."""
     alpha_deg = np.asarray(alpha_deg, dtype=float)
     if is_full_circle(table_alpha_deg):
         return wrap_deg(alpha_deg)
-    return clamp_deg(alpha_deg, table_alpha_deg[0], table_alpha_deg[-1])
-
-
-@_equation(lambda x, axis, count: f"MIN(MATCH({x},{axis},1),{count - 1})", "section 2")
-def table_row(x: np.ndarray, axis: np.ndarray) -> np.ndarray:
-    """The 1-based row of the segment of the increasing ``axis`` (alpha in deg, ln Re, ...)
-    holding x: MIN(MATCH(x, axis, 1), n - 1), 1 below the axis; ``formula(x, axis, count)``
-    takes the axis's range and length."""
-    i = np.searchsorted(axis, np.asarray(x, dtype=float), side="right")
-    return np.minimum(np.maximum(i, 1), len(axis) - 1)
+    return clamp_to_table(alpha_deg, table_alpha_deg[0], table_alpha_deg[-1])
 
 
 def _table_value_formula(x: str, row: str, axis: str, values: str) -> str:
@@ -160,13 +142,9 @@ def _table_value_formula(x: str, row: str, axis: str, values: str) -> str:
 @_equation(_table_value_formula, "section 2")
 def table_value(x: np.ndarray, axis: np.ndarray, values: np.ndarray) -> np.ndarray:
     """``values`` interpolated linearly in the increasing ``axis`` at x (numpy.interp; the
-    sheet's INDEX on the row of :func:`table_row`: ``formula(x, row, axis, values)``)."""
+    sheet's INDEX on the row of :func:`~bem_sheet.model.lookup.bracket_index`: ``formula(x,
+    row, axis, values)``)."""
     return np.interp(x, axis, values)
-
-
-def is_full_circle(table_alpha_deg: np.ndarray) -> bool:
-    """True when a table's angles (deg, increasing) span -180..180 deg."""
-    return bool(table_alpha_deg[0] <= -180.0 + 1e-9 and table_alpha_deg[-1] >= 180.0 - 1e-9)
 
 
 @_equation(lambda alpha_rad, slope: f"{slope}*{alpha_rad}", "section 2")

@@ -8,12 +8,15 @@ equations are; :data:`LOOKUP_EQUATIONS` lists them by name:
 
 - :func:`reynolds_number`, Re = W c / nu at least 1 (D3; a strut's, ST4-ST7, ST12);
 - :func:`lookup_angle`, the angle wrapped to [-180, 180) on a full-circle table, else
-  clamped to the table's angles (:func:`clamp_to_table`, which also clamps ln Re to the
-  blocks);
-- :func:`bracket_index`, the lower neighbour in a sorted grid (the sheet's MIN(MATCH(...)));
-- :func:`interpolation_weight`, the fraction between the two neighbours;
+  clamped to the table's angles (:func:`~bem_sheet.model.lookup.clamp_to_table`, which also
+  clamps ln Re to the blocks);
 - :func:`bilinear_interpolation`, linear in alpha within two blocks, then in ln Re between
-  them.
+  them;
+
+with the steps every table's lookup shares (:mod:`bem_sheet.model.lookup`: the wrap, the
+clamp, the bracket index :func:`~bem_sheet.model.lookup.bracket_index`, the sheet's
+MIN(MATCH(...)), and the interpolation weight
+:func:`~bem_sheet.model.lookup.interpolation_weight`).
 
 :meth:`ReynoldsPolars.lookup_weights` and :meth:`ReynoldsPolars.coefficients` compose them,
 the streamtube model (:mod:`bem_sheet.vawt.dmst`, :mod:`bem_sheet.vawt.struts`) takes its
@@ -30,7 +33,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..equations import equation_registry
-from .airfoil import wrap_deg
+from .lookup import bracket_index, clamp_to_table, interpolation_weight, wrap_deg
 
 #: The lookup's equations by name (each a function with ``formula`` and ``equation``, as
 #: :data:`bem_sheet.hawt.element.EQUATIONS`).
@@ -70,38 +73,17 @@ def reynolds_number(speed: Any, length: Any, viscosity: Any) -> Any:
     return np.maximum(speed * length / viscosity, MIN_REYNOLDS)
 
 
-@_equation(lambda x, lo, hi: f"MAX({lo},MIN({hi},{x}))", _LOOKUP)
-def clamp_to_table(x: Any, lo: Any, hi: Any) -> Any:
-    """``x`` clamped to a table's range [lo, hi], in the table's units: an angle (deg) to a
-    table that is not a full circle, ln Re (-) to the Reynolds blocks (outside them the
-    nearest block, flagged ``outside``).
-
-    Parameters
-    ----------
-    x : array_like
-        The value looked up.
-    lo, hi : float
-        The table's first and last entries.
-
-    Returns
-    -------
-    ndarray
-        min(max(x, lo), hi); ``formula(x, lo, hi)`` is ``MAX(lo,MIN(hi,x))``.
-    """
-    return np.clip(x, lo, hi)
-
-
 def _lookup_angle_formula(alpha: str, first: str, last: str, full_circle: bool) -> str:
-    return (f"MOD({alpha}+180,360)-180" if full_circle
+    return (wrap_deg.formula(alpha) if full_circle
             else clamp_to_table.formula(alpha, first, last))
 
 
 @_equation(_lookup_angle_formula, _LOOKUP)
 def lookup_angle(alpha_deg: Any, first_deg: float, last_deg: float, full_circle: bool) -> Any:
     """The angle of attack (deg) a table is looked up at: wrapped to [-180, 180) on a
-    full-circle table (:func:`bem_sheet.model.airfoil.wrap_deg`, the sheet's
+    full-circle table (:func:`bem_sheet.model.lookup.wrap_deg`, the sheet's
     MOD(alpha + 180, 360) - 180), else clamped to the table's angles
-    (:func:`clamp_to_table`).
+    (:func:`~bem_sheet.model.lookup.clamp_to_table`).
 
     Parameters
     ----------
@@ -119,47 +101,6 @@ def lookup_angle(alpha_deg: Any, first_deg: float, last_deg: float, full_circle:
     """
     a = np.asarray(alpha_deg, dtype=float)
     return wrap_deg(a) if full_circle else clamp_to_table(a, first_deg, last_deg)
-
-
-def _bracket_index_formula(x: str, grid: str, size: int) -> str:
-    return f"MIN(MATCH({x},{grid},1),{size - 1})"
-
-
-@_equation(_bracket_index_formula, _LOOKUP)
-def bracket_index(x: Any, grid: np.ndarray) -> np.ndarray:
-    """The lower neighbour of ``x`` in the ascending ``grid`` of two or more entries, the
-    interval [grid[j], grid[j + 1]] linear interpolation takes: the last interval at the
-    grid's last entry, the first below its first (``x`` is clamped to the grid first).
-
-    Parameters
-    ----------
-    x : array_like
-        The values looked up, in the grid's units (deg, or ln Re).
-    grid : ndarray
-        The table's ascending entries.
-
-    Returns
-    -------
-    ndarray of int
-        The 0-based index j, 0 <= j <= size - 2. ``formula(x, grid, size)`` is the
-        spreadsheet's 1-based j + 1, ``MIN(MATCH(x,grid,1),size-1)`` (``grid`` a range,
-        ``size`` its entries).
-    """
-    return np.clip(np.searchsorted(grid, x, side="right") - 1, 0, grid.size - 2)
-
-
-@_equation(lambda x, lo, hi: f"({x}-{lo})/({hi}-{lo})", _LOOKUP)
-def interpolation_weight(x: Any, lo: Any, hi: Any) -> Any:
-    """The weight u = (x - lo) / (hi - lo) (-) of the upper neighbour ``hi`` when ``x`` is
-    interpolated linearly between ``lo`` and ``hi`` (angles in deg, or ln Re).
-
-    Returns
-    -------
-    ndarray
-        u (-), 0 at ``lo`` and 1 at ``hi``; ``formula(x, lo, hi)`` is
-        ``(x-lo)/(hi-lo)``.
-    """
-    return (x - lo) / (hi - lo)
 
 
 def _bilinear_formula(f00: str, f01: str, f10: str, f11: str, u: str, t: str) -> str:
@@ -180,7 +121,7 @@ def bilinear_interpolation(f00: Any, f01: Any, f10: Any, f11: Any, u: Any, t: An
     f10, f11 : array_like
         The upper block's, at the same rows.
     u, t : array_like
-        The weights (:func:`interpolation_weight`) in alpha and in ln Re.
+        The weights (:func:`~bem_sheet.model.lookup.interpolation_weight`) in alpha and in ln Re.
 
     Returns
     -------
@@ -239,7 +180,7 @@ class ReynoldsPolars:
         [-180, 180) (a full circle; else clipped to the table), ln Re clamped to the
         blocks, the 0-based angle row j and block i (the lower neighbours), and the
         interpolation weights u (in alpha) and t (in ln Re), by :func:`lookup_angle`,
-        :func:`clamp_to_table`, :func:`bracket_index` and :func:`interpolation_weight`. The
+        :mod:`.lookup`'s clamp_to_table, bracket_index and interpolation_weight. The
         VAWT DMST sheet's lookup helpers (its MOD, MATCH and weight columns) take their
         cached values from these and their formulas from the same functions."""
         grid = self.alpha_deg
@@ -282,5 +223,4 @@ class ReynoldsPolars:
 
 
 __all__ = ["LOOKUP_EQUATIONS", "MIN_REYNOLDS", "PolarWeights", "ReynoldsPolars",
-           "bilinear_interpolation", "bracket_index", "clamp_to_table", "interpolation_weight",
-           "lookup_angle", "reynolds_number"]
+           "bilinear_interpolation", "lookup_angle", "reynolds_number"]

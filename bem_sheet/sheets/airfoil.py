@@ -18,6 +18,7 @@ from ..model.airfoil import (
     Polar,
 )
 from ..model.case import Case
+from ..model.lookup import wrap_deg
 from . import style
 from .cells import HEADER_FONT, NOTE_FONT, TITLE_FONT, WRAP, SheetWriter
 from .charts import add_scatter_chart, column_letter, fix_chart
@@ -230,7 +231,7 @@ def nominal_viterna_formulas(x: str) -> tuple[str, str]:
     The module convention (model/airfoil.py): wrap to [-180, 180), b = |x| or 180 - |x| past 90,
     Viterna past the stall angle, CL odd, CL scaled by -0.7 past 90 deg.
     """
-    w = f"(MOD({x}+180,360)-180)"
+    w = f"({wrap_deg.formula(x)})"
     m = f"ABS({w})"
     b = f"IF({m}>90,180-{m},{m})"
     rb = f"RADIANS({b})"

@@ -19,8 +19,9 @@ from typing import Any
 from ..hawt import element as el
 from ..hawt import skew, stall_delay
 from ..hawt.corrections import SKEW_MOMENTUM_STEPS, skew_momentum_start, skew_momentum_step
-from ..model.airfoil import NominalAirfoil, nominal_drag, nominal_lift, table_angle, table_row, table_value
+from ..model.airfoil import NominalAirfoil, nominal_drag, nominal_lift, table_angle, table_value
 from ..model.case import Case
+from ..model.lookup import bracket_index
 from .airfoil import AirfoilSheet, nominal_viterna_formulas
 from .charts import column_letter
 
@@ -141,7 +142,7 @@ class Table2Formulas:
         t = self.layout.airfoil_sheet.table(airfoil)
         f["alook"] = table_angle.formula(x, airfoil.alpha_deg)
         xl, i = ref["alook"], ref["row"]
-        f["row"] = table_row.formula(xl, f"{t.key}_alpha", t.count)
+        f["row"] = bracket_index.formula(xl, f"{t.key}_alpha", t.count)
         for q in ("cl", "cd"):
             f[q] = table_value.formula(xl, i, f"{t.key}_alpha", f"{t.key}_{q}")
         return f
