@@ -22,6 +22,7 @@ alpha_design - pitch (deg). An optional maximum chord clips the stations (marked
 
 from __future__ import annotations
 
+import html
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -60,7 +61,9 @@ DESIGN_WIND_SPEED_M_S = 10.0
 class RotorDesign:
     """A designed blade: ``table`` (columns r_m, r_over_R, local_tsr, phi_deg, chord_m,
     twist_deg, cl, alpha_deg, a, a_prime, clipped) and ``case``, a Case the solver runs
-    directly (a station blade at the design tip speed ratio)."""
+    directly (a station blade at the design tip speed ratio). Its repr is a summary (method,
+    blades, tip radius, design TSR, design C_L and alpha, stations, Glauert's ideal CP at the
+    design TSR); in a notebook a small table (``_repr_html_``)."""
 
     table: pd.DataFrame
     case: Case
@@ -69,6 +72,37 @@ class RotorDesign:
     cl_design: float
     alpha_design_deg: float
     airfoil: str
+
+    def summary(self) -> dict[str, Any]:
+        """Method, airfoil, blades, tip radius (m), design TSR (-), design C_L (-) and alpha
+        (deg), stations, stations clipped to the largest chord, and Glauert's ideal CP with
+        wake rotation at the design TSR (:func:`ideal_cp`; the bound the design aims at, not
+        the designed blade's solved CP)."""
+        return {"method": self.method, "airfoil": self.airfoil,
+                "blades": self.case.rotor.blades, "tip_radius_m": self.case.rotor.tip_radius_m,
+                "design_tsr": self.design_tsr, "cl_design": self.cl_design,
+                "alpha_design_deg": self.alpha_design_deg, "stations": len(self.table),
+                "clipped": int(self.table["clipped"].sum()),
+                "ideal_cp": float(ideal_cp(self.design_tsr)[0])}
+
+    def __repr__(self) -> str:
+        s = self.summary()
+        return (f"RotorDesign({s['method']!r}: {s['blades']} blades, tip radius "
+                f"{s['tip_radius_m']:.6g} m, design TSR {s['design_tsr']:.6g}, C_L "
+                f"{s['cl_design']:.4g} at {s['alpha_design_deg']:.4g} deg, {s['stations']} "
+                f"stations ({s['clipped']} clipped), ideal CP {s['ideal_cp']:.4f}, airfoil "
+                f"{s['airfoil']!r})")
+
+    def _repr_html_(self) -> str:
+        s = self.summary()
+        rows = [("method", s["method"]), ("airfoil", s["airfoil"]),
+                ("blades", str(s["blades"])), ("tip radius", f"{s['tip_radius_m']:.6g} m"),
+                ("design TSR", f"{s['design_tsr']:.6g}"),
+                ("design C_L", f"{s['cl_design']:.4g} at {s['alpha_design_deg']:.4g} deg"),
+                ("stations", f"{s['stations']} ({s['clipped']} clipped)"),
+                ("ideal CP (Glauert)", f"{s['ideal_cp']:.4f}")]
+        body = "".join(f"<tr><th>{k}</th><td>{html.escape(v)}</td></tr>" for k, v in rows)
+        return f"<table><caption>RotorDesign</caption>{body}</table>"
 
 
 @renamed_keywords(alpha_range="alpha_range_deg")

@@ -107,7 +107,9 @@ class PointGradients:
     scalar variable, (n, stations) for a station variable, per unit of the variable's name;
     for the span outputs d(load at station j)/d(variable at station j) (station variables
     only). ``converged``: (n,) every element of the point converged. ``notes``: the
-    one-sided derivatives given at kinks, and anything not differentiated.
+    one-sided derivatives given at kinks, and anything not differentiated. Its repr is a
+    summary (points, stations, outputs, variables, power, converged); in a notebook a small
+    table (``_repr_html_``).
     """
 
     values: dict[str, np.ndarray]
@@ -120,6 +122,38 @@ class PointGradients:
     """The largest relative difference between the loads per span the dual evaluation
     gives at the roots and the solver's (a check: rounding only, below 1e-12)."""
 
+    def summary(self) -> dict[str, Any]:
+        """Points, stations, the outputs and variables differentiated (their counts), the
+        points converged, the power's range (W), the notes' count and the chain check."""
+        power = np.asarray(self.values["power_W"], float)
+        span = np.asarray(self.values.get("thrust_per_span_N_m", np.empty((power.size, 0))))
+        variables = sorted({v for g in self.gradients.values() for v in g})
+        return {"points": int(power.size), "stations": int(span.shape[-1]) if span.ndim else 0,
+                "outputs": len(self.gradients), "variables": len(variables),
+                "converged": int(np.count_nonzero(self.converged)),
+                "power_min_W": float(np.min(power)) if power.size else math.nan,
+                "power_max_W": float(np.max(power)) if power.size else math.nan,
+                "notes": len(self.notes), "chain_mismatch": float(self.chain_mismatch)}
+
+    def __repr__(self) -> str:
+        s = self.summary()
+        power = (f"{s['power_min_W']:.6g} W" if s["power_min_W"] == s["power_max_W"]
+                 else f"{s['power_min_W']:.6g} to {s['power_max_W']:.6g} W")
+        points = f"{s['points']} point{'' if s['points'] == 1 else 's'}"
+        notes = f"{s['notes']} note{'' if s['notes'] == 1 else 's'}"
+        return (f"PointGradients({points} x {s['stations']} stations: {s['outputs']} outputs x "
+                f"{s['variables']} variables, power {power}, converged "
+                f"{s['converged']}/{s['points']}, {notes})")
+
+    def _repr_html_(self) -> str:
+        s = self.summary()
+        rows = [("points", str(s["points"])), ("stations", str(s["stations"])),
+                ("outputs", str(s["outputs"])), ("variables", str(s["variables"])),
+                ("power", f"{s['power_min_W']:.6g} to {s['power_max_W']:.6g} W"),
+                ("converged", f"{s['converged']}/{s['points']}"), ("notes", str(s["notes"])),
+                ("chain check", f"{s['chain_mismatch']:.2g}")]
+        body = "".join(f"<tr><th>{k}</th><td>{v}</td></tr>" for k, v in rows)
+        return f"<table><caption>PointGradients</caption>{body}</table>"
 
 
 def operating_arrays(wind_speed: Any, omega: Any, pitch_deg: Any, key: str

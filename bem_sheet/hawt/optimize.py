@@ -23,6 +23,7 @@ References
 
 from __future__ import annotations
 
+import html
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -85,7 +86,9 @@ class OptimizationResult:
     speed, tip speed and max chord. ``constraints``: each constraint's limit, its value at
     the optimum and the margin (positive: met). ``stations``: r_m with chord and twist of
     the baseline, the start and the optimum. ``controls``: r_m, chord_m, twist_deg at the
-    control points of the optimum.
+    control points of the optimum. Its repr is a summary (the objective at the baseline and
+    the optimum, the gain, iterations, evaluations, success); in a notebook a small table
+    (``_repr_html_``).
     """
 
     case: Case
@@ -113,6 +116,34 @@ class OptimizationResult:
     def objective_column(self) -> str:
         """The objective's column in ``figures`` and ``history``: aep_MWh or cp."""
         return objective_column(self.objective)
+
+    def summary(self) -> dict[str, Any]:
+        """The objective (aep or cp), its unit (MWh or -), its value at the baseline and at
+        the optimum, the gain, SLSQP's iterations and evaluations, success and its message."""
+        f = self.figures.set_index("rotor")[self.objective_column]
+        return {"objective": self.objective,
+                "unit": "MWh" if self.objective_column == "aep_MWh" else "",
+                "baseline": float(f["baseline"]), "optimum": float(f["optimum"]),
+                "gain": self.gain, "iterations": self.iterations,
+                "evaluations": self.evaluations, "success": self.success,
+                "message": self.message}
+
+    def __repr__(self) -> str:
+        s = self.summary()
+        unit = f" {s['unit']}" if s["unit"] else ""
+        return (f"OptimizationResult({s['objective']}: {s['baseline']:.6g}{unit} -> "
+                f"{s['optimum']:.6g}{unit} ({s['gain']:+.3%}), {s['iterations']} iterations, "
+                f"{s['evaluations']} evaluations, success {s['success']})")
+
+    def _repr_html_(self) -> str:
+        s = self.summary()
+        unit = f" {s['unit']}" if s["unit"] else ""
+        rows = [("objective", s["objective"]), ("baseline", f"{s['baseline']:.6g}{unit}"),
+                ("optimum", f"{s['optimum']:.6g}{unit}"), ("gain", f"{s['gain']:+.3%}"),
+                ("iterations", str(s["iterations"])), ("evaluations", str(s["evaluations"])),
+                ("success", str(s["success"])), ("message", s["message"])]
+        body = "".join(f"<tr><th>{k}</th><td>{html.escape(v)}</td></tr>" for k, v in rows)
+        return f"<table><caption>OptimizationResult</caption>{body}</table>"
 
 
 
