@@ -53,6 +53,7 @@ from .problem import (
     integration_weights,
     rotor_totals,
 )
+from .renamed import renamed_keywords
 from .rotor_coefficients import power_coefficient, thrust_coefficient, torque_coefficient
 
 OUTPUTS = ("power_W", "thrust_N", "torque_Nm", "cp", "ct", "cq")
@@ -156,18 +157,33 @@ class PointGradients:
         return f"<table><caption>PointGradients</caption>{body}</table>"
 
 
-def operating_arrays(wind_speed: Any, omega: Any, pitch_deg: Any, key: str
+@renamed_keywords(wind_speed="wind_speed_m_s", omega="omega_rad_s")
+def operating_arrays(wind_speed_m_s: Any, omega_rad_s: Any, pitch_deg: Any, key: str
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The operating points as equal-length 1-D float arrays (InputError naming ``key``
-    where their lengths differ)."""
-    wind_speed = np.atleast_1d(np.asarray(wind_speed, float))
-    omega = np.atleast_1d(np.asarray(omega, float))
-    pitch_deg = np.atleast_1d(np.asarray(pitch_deg, float))
-    if not wind_speed.size == omega.size == pitch_deg.size:
-        raise InputError(f"wind_speed, omega and pitch_deg must have one value per point "
-                         f"(got {wind_speed.size}, {omega.size}, {pitch_deg.size})",
+    """The operating points as equal-length 1-D float arrays.
+
+    Parameters
+    ----------
+    wind_speed_m_s, omega_rad_s, pitch_deg : array_like
+        Wind speed (m/s), rotor speed (rad/s) and blade pitch (deg) of each point (or
+        scalars). The former keywords ``wind_speed`` and ``omega`` still work, with a
+        DeprecationWarning.
+    key : str
+        What the InputError names where their lengths differ (the calling function).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        The wind speeds (m/s), rotor speeds (rad/s) and pitches (deg), 1-D and float.
+    """
+    wind_speed = np.atleast_1d(np.asarray(wind_speed_m_s, float))
+    omega = np.atleast_1d(np.asarray(omega_rad_s, float))
+    pitch = np.atleast_1d(np.asarray(pitch_deg, float))
+    if not wind_speed.size == omega.size == pitch.size:
+        raise InputError(f"wind_speed_m_s, omega_rad_s and pitch_deg must have one value per "
+                         f"point (got {wind_speed.size}, {omega.size}, {pitch.size})",
                          key=key, show_value=False)
-    return wind_speed, omega, pitch_deg
+    return wind_speed, omega, pitch
 
 
 def point_gradients(case: Case, wind_speed_m_s: Any = None, omega_rad_s: Any = None,

@@ -19,6 +19,11 @@ Each function carries its spreadsheet formula as ``formula`` (its arguments' ref
 text, each a cell, a name or a parenthesised expression; a product also serves as the load)
 and ``equation`` (its place in docs/theory.md), as :mod:`.element`'s do;
 :data:`ROTOR_EQUATIONS` lists them by name.
+
+The arguments carry their units (``power_W``, ``air_density_kg_m3``, ``radius_m``,
+``wind_speed_m_s``); the former keywords ``power``, ``thrust``, ``torque``, ``rho``,
+``radius`` and ``wind_speed`` still work for one minor version, with a DeprecationWarning
+(:func:`.renamed.renamed_keywords`). Every caller passes them by position.
 """
 
 from __future__ import annotations
@@ -29,77 +34,92 @@ from typing import Any
 import numpy as np
 
 from .element import equation_registry
+from .renamed import renamed_keywords
 
 #: Every rotor-coefficient equation by name (each a function with ``formula`` and ``equation``).
 ROTOR_EQUATIONS: dict[str, Callable[..., Any]] = {}
 
 _equation = equation_registry(ROTOR_EQUATIONS)
 
+#: The former keyword names (old -> new) every function here still takes, with a warning.
+_OLD_KEYWORDS = {"rho": "air_density_kg_m3", "radius": "radius_m",
+                 "wind_speed": "wind_speed_m_s"}
 
-def _disc_force(rho: Any, radius: Any, wind_speed: Any) -> Any:
+
+def _disc_force(air_density_kg_m3: Any, radius_m: Any, wind_speed_m_s: Any) -> Any:
     """(1/2) rho V^2 pi R^2 (N): the dynamic pressure of the wind on the swept disc, in the
     order of operations every coefficient shares (so that each gives the same bits)."""
-    return 0.5 * rho * (np.pi * radius**2) * wind_speed**2
+    return 0.5 * air_density_kg_m3 * (np.pi * radius_m**2) * wind_speed_m_s**2
 
 
-@_equation(lambda rho, radius, wind_speed:
-           f"0.5*{rho}*PI()*{radius}^2*{wind_speed}^3", "eq. 2.1")
-def wind_power(rho: Any, radius: Any, wind_speed: Any) -> Any:
+@_equation(lambda air_density_kg_m3, radius_m, wind_speed_m_s:
+           f"0.5*{air_density_kg_m3}*PI()*{radius_m}^2*{wind_speed_m_s}^3", "eq. 2.1")
+@renamed_keywords(**_OLD_KEYWORDS)
+def wind_power(air_density_kg_m3: Any, radius_m: Any, wind_speed_m_s: Any) -> Any:
     """The power of the wind through the swept disc, (1/2) rho pi R^2 V^3 (W), the normaliser
     of CP (eq. 2.1).
 
     Parameters
     ----------
-    rho : float
-        Air density (kg/m^3).
-    radius : array_like
+    air_density_kg_m3 : float
+        Air density rho (kg/m^3).
+    radius_m : array_like
         Swept radius R (m).
-    wind_speed : array_like
+    wind_speed_m_s : array_like
         Wind speed V (m/s).
     """
-    return _disc_force(rho, radius, wind_speed) * wind_speed
+    return _disc_force(air_density_kg_m3, radius_m, wind_speed_m_s) * wind_speed_m_s
 
 
-@_equation(lambda power, rho, radius, wind_speed:
-           f"{power}/(0.5*{rho}*PI()*{radius}^2*{wind_speed}^3)", "eqs 2.1, 5.15")
-def power_coefficient(power: Any, rho: Any, radius: Any, wind_speed: Any) -> Any:
+@_equation(lambda power_W, air_density_kg_m3, radius_m, wind_speed_m_s:
+           f"{power_W}/(0.5*{air_density_kg_m3}*PI()*{radius_m}^2*{wind_speed_m_s}^3)",
+           "eqs 2.1, 5.15")
+@renamed_keywords(power="power_W", **_OLD_KEYWORDS)
+def power_coefficient(power_W: Any, air_density_kg_m3: Any, radius_m: Any,
+                      wind_speed_m_s: Any) -> Any:
     """CP = P / ((1/2) rho pi R^2 V^3) (-), eqs 2.1 and 5.15.
 
     Parameters
     ----------
-    power : array_like
+    power_W : array_like
         Rotor power P = omega Q (W), or its derivative.
-    rho, radius, wind_speed
-        As :func:`wind_power`'s.
+    air_density_kg_m3, radius_m, wind_speed_m_s
+        As :func:`wind_power`'s (kg/m^3, m, m/s).
     """
-    return power / wind_power(rho, radius, wind_speed)
+    return power_W / wind_power(air_density_kg_m3, radius_m, wind_speed_m_s)
 
 
-@_equation(lambda thrust, rho, radius, wind_speed:
-           f"{thrust}/(0.5*{rho}*PI()*{radius}^2*{wind_speed}^2)", "eqs 2.2, 5.16")
-def thrust_coefficient(thrust: Any, rho: Any, radius: Any, wind_speed: Any) -> Any:
+@_equation(lambda thrust_N, air_density_kg_m3, radius_m, wind_speed_m_s:
+           f"{thrust_N}/(0.5*{air_density_kg_m3}*PI()*{radius_m}^2*{wind_speed_m_s}^2)",
+           "eqs 2.2, 5.16")
+@renamed_keywords(thrust="thrust_N", **_OLD_KEYWORDS)
+def thrust_coefficient(thrust_N: Any, air_density_kg_m3: Any, radius_m: Any,
+                       wind_speed_m_s: Any) -> Any:
     """CT = T / ((1/2) rho pi R^2 V^2) (-), eqs 2.2 and 5.16.
 
     Parameters
     ----------
-    thrust : array_like
+    thrust_N : array_like
         Rotor thrust T (N), or its derivative.
-    rho, radius, wind_speed
-        As :func:`wind_power`'s.
+    air_density_kg_m3, radius_m, wind_speed_m_s
+        As :func:`wind_power`'s (kg/m^3, m, m/s).
     """
-    return thrust / _disc_force(rho, radius, wind_speed)
+    return thrust_N / _disc_force(air_density_kg_m3, radius_m, wind_speed_m_s)
 
 
-@_equation(lambda torque, rho, radius, wind_speed:
-           f"{torque}/(0.5*{rho}*PI()*{radius}^3*{wind_speed}^2)", "section 1 (CQ = CP/lambda)")
-def torque_coefficient(torque: Any, rho: Any, radius: Any, wind_speed: Any) -> Any:
+@_equation(lambda torque_Nm, air_density_kg_m3, radius_m, wind_speed_m_s:
+           f"{torque_Nm}/(0.5*{air_density_kg_m3}*PI()*{radius_m}^3*{wind_speed_m_s}^2)",
+           "section 1 (CQ = CP/lambda)")
+@renamed_keywords(torque="torque_Nm", **_OLD_KEYWORDS)
+def torque_coefficient(torque_Nm: Any, air_density_kg_m3: Any, radius_m: Any,
+                       wind_speed_m_s: Any) -> Any:
     """CQ = Q / ((1/2) rho pi R^2 V^2 R) = CP / lambda (-), docs/theory.md section 1.
 
     Parameters
     ----------
-    torque : array_like
+    torque_Nm : array_like
         Rotor torque Q (N m), or its derivative.
-    rho, radius, wind_speed
-        As :func:`wind_power`'s.
+    air_density_kg_m3, radius_m, wind_speed_m_s
+        As :func:`wind_power`'s (kg/m^3, m, m/s).
     """
-    return torque / (_disc_force(rho, radius, wind_speed) * radius)
+    return torque_Nm / (_disc_force(air_density_kg_m3, radius_m, wind_speed_m_s) * radius_m)

@@ -30,16 +30,21 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..hawt.renamed import renamed_keywords
+
 #: The largest blockage ratio accepted.
 MAX_BLOCKAGE = 0.5
 CORRECTION = ("Barnsley & Wellicome (1990) momentum correction for blockage, as Bahaj et "
               "al. (2007)")
 
 
-def channel_disc(alpha4: np.ndarray, blockage: float) -> dict[str, np.ndarray]:
-    """B1-B3 at the wake velocity ratios ``alpha4`` = u_1 / U_T (0 < alpha4 < 1)."""
+@renamed_keywords(blockage="blockage_ratio")
+def channel_disc(alpha4: np.ndarray, blockage_ratio: float) -> dict[str, np.ndarray]:
+    """B1-B3 at the wake velocity ratios ``alpha4`` = u_1 / U_T (0 < alpha4 < 1) and the
+    blockage ratio ``blockage_ratio`` = A / C (-; the former keyword ``blockage`` still works,
+    with a DeprecationWarning)."""
     a4 = np.asarray(alpha4, dtype=float)
-    B = float(blockage)
+    B = float(blockage_ratio)
     b4 = ((1.0 - a4) + np.sqrt(B * (1.0 - a4) ** 2 + a4 ** 2 * (1.0 - B) ** 2)) / (1.0 - B)
     ct_t = b4 * b4 - a4 * a4
     a2 = a4 * (b4 - 1.0) / (B * (b4 - a4))
@@ -58,13 +63,48 @@ def _bisect(f, lo: np.ndarray, hi: np.ndarray, iterations: int = 100) -> np.ndar
     return 0.5 * (lo + hi)
 
 
+@renamed_keywords(wind_speed="wind_speed_m_s", blockage="blockage_ratio")
 def blockage_correction(cp: np.ndarray, ct: np.ndarray, x: np.ndarray,
-                        wind_speed: np.ndarray, blockage: float) -> dict[str, np.ndarray]:
-    """The open-flow ``cp``, ``ct``, ``x`` and free stream (m/s) expressed at the blockage
-    ratio ``blockage``: ``cp_blocked``, ``ct_blocked``, ``x_blocked``,
-    ``wind_speed_blocked_m_s`` (the channel speed U_T) and ``blockage_in_range``.
-    With ``blockage`` 0 they are the inputs themselves."""
-    cp, ct, x, v = (np.asarray(q, dtype=float) for q in (cp, ct, x, wind_speed))
+                        wind_speed_m_s: np.ndarray, blockage_ratio: float
+                        ) -> dict[str, np.ndarray]:
+    """The open-flow result expressed at a tank's or tunnel's blockage ratio (B1-B3,
+    docs/theory.md section 8.5).
+
+    Parameters
+    ----------
+    cp, ct : array_like
+        The open-flow power and thrust coefficients C_P,F and C_T,F (-).
+    x : array_like
+        The open-flow tip speed ratio lambda_F (-).
+    wind_speed_m_s : array_like
+        The open-flow free stream U_F (m/s).
+    blockage_ratio : float
+        B = A / C (-), in [0, :data:`MAX_BLOCKAGE`].
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        ``cp_blocked``, ``ct_blocked``, ``x_blocked`` (C_P,T, C_T,T, lambda_T, -),
+        ``wind_speed_blocked_m_s`` (the channel speed U_T, m/s) and ``blockage_in_range``
+        (False past the light-loading branch's end, C_T,F >= 1). With ``blockage_ratio`` 0
+        they are the inputs themselves.
+
+    Notes
+    -----
+    The former keywords ``wind_speed`` and ``blockage`` still work for one minor version,
+    with a DeprecationWarning.
+
+    References
+    ----------
+    .. [1] M. J. Barnsley and J. F. Wellicome, "Final report on the 2nd phase of development
+       and testing of a horizontal axis wind turbine test rig for the investigation of stall
+       regulation aerodynamics", ETSU Agreement E.5A/CON5103/1746 (1990).
+    .. [2] A. S. Bahaj, A. F. Molland, J. R. Chaplin and W. M. J. Batten, "Power and thrust
+       measurements of marine current turbines under various hydrodynamic flow conditions in
+       a cavitation tunnel and a towing tank", Renewable Energy 32 (2007) 407-426, sec. 3.2.
+    """
+    cp, ct, x, v = (np.asarray(q, dtype=float) for q in (cp, ct, x, wind_speed_m_s))
+    blockage = blockage_ratio
     if blockage == 0:
         return {"cp_blocked": cp.copy(), "ct_blocked": ct.copy(), "x_blocked": x.copy(),
                 "wind_speed_blocked_m_s": np.broadcast_to(v, x.shape).astype(float),

@@ -1,10 +1,13 @@
 """The blade side of a DMST streamtube's disc (docs/theory.md section 8, D1-D2, D5, D8, D10-D12).
 
 The velocities at the disc (D1, D8), the relative velocity and its angle (D2), the blade's
-streamwise thrust coefficient (D5), the disc's torque (D10) and the rotor's power and thrust
-coefficients (D11-D12, the struts' ST11). The struts' elements see the
-same kinematics (ST1-ST2, :mod:`.struts`): :func:`tangential_velocity`,
-:func:`normal_velocity` (W_s, along the strut) and :func:`relative_speed`.
+streamwise thrust coefficient (D5), the disc's torque (D10) and the power and thrust
+coefficients on an area (:func:`area_power_coefficient`, :func:`area_thrust_coefficient`:
+D11-D12, the struts' ST11; formerly ``power_coefficient`` and ``thrust_coefficient``, the
+names of the swept-disc coefficients of :mod:`bem_sheet.hawt.rotor_coefficients`). The
+struts' elements see the same kinematics (ST1-ST2, :mod:`.struts`):
+:func:`tangential_velocity`, :func:`normal_velocity` (W_s, along the strut) and
+:func:`relative_speed`.
 
 As in :mod:`bem_sheet.hawt.element`, each function carries its spreadsheet formula as its
 attribute ``formula`` (the cells' references, Excel text, -> the cell's formula; an argument
@@ -22,7 +25,9 @@ from typing import Any
 
 import numpy as np
 
+from ..deprecation import moved_names
 from ..hawt.element import equation_registry
+from ..hawt.renamed import renamed_keywords
 
 #: Every DMST disc equation by name (each a function with ``formula`` and ``equation``).
 DISC_EQUATIONS: dict[str, Callable[..., Any]] = {}
@@ -129,23 +134,65 @@ def rotor_torque(torque_up: np.ndarray, torque_dn: np.ndarray) -> np.ndarray:
     return torque_up.sum(axis=(1, 2)) + torque_dn.sum(axis=(1, 2))
 
 
-@_equation(lambda power, density, v, area: f"{power}/(0.5*{density}*{v}^2*{area}*{v})",
+@_equation(lambda power_W, density_kg_m3, wind_speed_m_s, area_m2:
+           f"{power_W}/(0.5*{density_kg_m3}*{wind_speed_m_s}^2*{area_m2}*{wind_speed_m_s})",
            "section 8, D11; section 8.3, ST11")
-def power_coefficient(power: Any, density: Any, v: Any, area: Any) -> Any:
-    """The power coefficient Cp = P / ((1/2) rho V_inf^3 A) (-) of the power P = omega Q (W)
-    on the area A (m^2): D11 (the blades', the slice's), ST11 (the struts')."""
-    return power / (0.5 * density * v ** 2 * area * v)
+@renamed_keywords(power="power_W", density="density_kg_m3", v="wind_speed_m_s", area="area_m2")
+def area_power_coefficient(power_W: Any, density_kg_m3: Any, wind_speed_m_s: Any,
+                           area_m2: Any) -> Any:
+    """The power coefficient on an area, Cp = P / ((1/2) rho V_inf^3 A) (-): D11 (the
+    blades', on the rotor's frontal area or a slice's), ST11 (the struts').
+
+    Unlike :func:`bem_sheet.hawt.rotor_coefficients.power_coefficient` (the swept disc pi R^2
+    of a radius) it takes the area itself. Formerly ``disc.power_coefficient``, whose name
+    and keywords (``power``, ``density``, ``v``, ``area``) still work for one minor version,
+    with a DeprecationWarning.
+
+    Parameters
+    ----------
+    power_W : array_like
+        The power P = omega Q (W).
+    density_kg_m3 : array_like
+        The fluid's density rho (kg/m^3; water in a tank).
+    wind_speed_m_s : array_like
+        The free stream V_inf (m/s).
+    area_m2 : array_like
+        The area A (m^2).
+    """
+    return power_W / (0.5 * density_kg_m3 * wind_speed_m_s ** 2 * area_m2 * wind_speed_m_s)
 
 
-@_equation(lambda thrust, density, v, area: f"{thrust}/(0.5*{density}*{v}^2*{area})",
+@_equation(lambda thrust_N, density_kg_m3, wind_speed_m_s, area_m2:
+           f"{thrust_N}/(0.5*{density_kg_m3}*{wind_speed_m_s}^2*{area_m2})",
            "section 8, D12; section 8.3, ST11")
-def thrust_coefficient(thrust: Any, density: Any, v: Any, area: Any) -> Any:
-    """The thrust coefficient Ct = T / ((1/2) rho V_inf^2 A) (-) of the streamwise force T (N)
-    on the area A (m^2): D12, ST11 (the struts')."""
-    return thrust / (0.5 * density * v ** 2 * area)
+@renamed_keywords(thrust="thrust_N", density="density_kg_m3", v="wind_speed_m_s",
+                  area="area_m2")
+def area_thrust_coefficient(thrust_N: Any, density_kg_m3: Any, wind_speed_m_s: Any,
+                            area_m2: Any) -> Any:
+    """The thrust coefficient on an area, Ct = T / ((1/2) rho V_inf^2 A) (-) of the
+    streamwise force T: D12, ST11 (the struts').
+
+    Unlike :func:`bem_sheet.hawt.rotor_coefficients.thrust_coefficient` (the swept disc
+    pi R^2 of a radius) it takes the area itself. Formerly ``disc.thrust_coefficient``, whose
+    name and keywords (``thrust``, ``density``, ``v``, ``area``) still work for one minor
+    version, with a DeprecationWarning.
+
+    Parameters
+    ----------
+    thrust_N : array_like
+        The streamwise force T (N).
+    density_kg_m3, wind_speed_m_s, area_m2 : array_like
+        As :func:`area_power_coefficient`'s (kg/m^3, m/s, m^2).
+    """
+    return thrust_N / (0.5 * density_kg_m3 * wind_speed_m_s ** 2 * area_m2)
 
 
-__all__ = ["DISC_EQUATIONS", "MIN_WAKE_FRACTION", "blade_thrust_coefficient", "disc_torque",
-           "disc_velocity", "flow_angle", "normal_velocity", "power_coefficient",
-           "relative_speed", "rotor_torque", "tangential_velocity", "thrust_coefficient",
-           "wake_velocity"]
+#: Functions renamed here (old name -> new), the old names kept for one minor version.
+RENAMED = {"power_coefficient": "area_power_coefficient",
+           "thrust_coefficient": "area_thrust_coefficient"}
+__getattr__ = moved_names(__name__, {old: f"{__name__}:{new}" for old, new in RENAMED.items()})
+
+__all__ = ["DISC_EQUATIONS", "MIN_WAKE_FRACTION", "RENAMED", "area_power_coefficient",
+           "area_thrust_coefficient", "blade_thrust_coefficient", "disc_torque",
+           "disc_velocity", "flow_angle", "normal_velocity", "relative_speed", "rotor_torque",
+           "tangential_velocity", "wake_velocity"]
