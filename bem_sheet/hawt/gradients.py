@@ -211,6 +211,15 @@ def point_gradients(case: Case, wind_speed_m_s: Any = None, omega_rad_s: Any = N
         :data:`OUTPUTS`, :data:`SPAN_OUTPUTS`, :data:`SCALAR_VARIABLES` and
         :data:`STATION_VARIABLES` (the old output key ``torque_per_span_N`` still reads, with
         a DeprecationWarning).
+
+    References
+    ----------
+    .. [1] S. A. Ning, "A simple solution method for the blade element momentum equations
+       with guaranteed convergence", Wind Energy 17 (2014) 1327-1345 (the residual R(phi, x)
+       differentiated, eq. 10.1).
+    .. [2] A. Swift, "Rotor aerodynamic modeling using blade element momentum (BEM)
+       methods", Texas Tech University (2011), sections 5 and 7 (the loads and totals,
+       eqs 10.3-10.6).
     """
     wind_speed_m_s, omega_rad_s = _renamed_arguments(wind_speed_m_s, omega_rad_s, old_names)
     wind_speed, omega, pitch_deg = operating_arrays(wind_speed_m_s, omega_rad_s, pitch_deg,

@@ -219,6 +219,15 @@ def optimize_blade(case: Case, objective: str = "aep", *,
         constraint's margin. ``success`` is False where SLSQP did not report success or the
         end point does not meet the constraints (``settings["feasible"]``); where it does
         not meet them the command line writes nothing and exits 2.
+
+    References
+    ----------
+    .. [1] S. A. Ning, "A simple solution method for the blade element momentum equations
+       with guaranteed convergence", Wind Energy 17 (2014) 1327-1345 (the residual whose
+       implicit derivatives, docs/theory.md section 10, feed SLSQP).
+    .. [2] IEC 61400-12-1:2017, "Wind energy generation systems - Part 12-1: Power
+       performance measurements of electricity producing wind turbines", sec. 9.3 (the
+       annual energy, docs/theory.md eq. O5).
     """
     total = _total_iterations(restarts, restart_rtol, max_iterations, max_total_iterations)
     baseline = case
