@@ -545,9 +545,9 @@ def peak_shave(case: Case, ctrl: Control, wind_speed_m_s: np.ndarray, omega_rad_
     it bracket it, then the vectorized Chandrupatla to :data:`THRUST_RTOL`). Updates
     ``pitch``, ``out``, ``converged`` and ``note`` in place; in region 3 the power then
     falls below rated, as it does under ROSCO's minimum-pitch limit. Returns, where some
-    point was pitched to the cap (for :func:`curve_gradients`), {"shaved": their indices,
-    "peak_index": the point of the peak thrust (None: the rated wind speed's), "cap": N},
-    else None."""
+    point was pitched to the cap (for :func:`~bem_sheet.hawt.curve_gradients.curve_gradients`),
+    {"shaved": their indices, "peak_index": the point of the peak thrust (None: the rated
+    wind speed's), "cap": N}, else None."""
     V, omega, pitch = wind_speed_m_s, omega_rad_s, pitch_deg
     rated_V, lam_opt = rated_wind_speed_m_s, optimal_tsr
     idx = np.flatnonzero(running)

@@ -1,7 +1,8 @@
 """Polar file readers: AeroDyn v13 ``.dat``, OpenFAST AirfoilInfo v1, CACTUS multi-Reynolds
 files (Sheldahl & Klimas tables) and plain CSV (``alpha_deg,cl,cd[,cm]``), read into the
-:class:`~bem_sheet.model.airfoil.Polar` and :class:`~bem_sheet.model.airfoil.ReynoldsPolars`
-tables of :mod:`bem_sheet.model.airfoil`.
+:class:`~bem_sheet.model.airfoil.Polar` of :mod:`bem_sheet.model.airfoil` and the
+:class:`~bem_sheet.model.reynolds_polars.ReynoldsPolars` tables of
+:mod:`bem_sheet.model.reynolds_polars`.
 """
 
 from __future__ import annotations
