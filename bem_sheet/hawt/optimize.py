@@ -17,7 +17,7 @@ References
 ----------
 .. [1] D. Kraft, "A software package for sequential quadratic programming", DFVLR-FB 88-28
    (1988) (SLSQP).
-.. [2] A. Ning, "A simple solution method for the blade element momentum equations with
+.. [2] S. A. Ning, "A simple solution method for the blade element momentum equations with
    guaranteed convergence", Wind Energy 17 (2014) 1327-1345.
 """
 

@@ -45,12 +45,12 @@ CHORD_FLOOR = 0.1
 #: Box on the optimal TSR when it is a design variable.
 TSR_BOUNDS = (2.0, 20.0)
 #: The most work one optimisation may ask for, in units of one element solve of one
-#: operating point with its gradients (about 33 us on the NREL 5-MW's power curve, 0.1 s an
-#: SLSQP iteration): about a minute. Checked before any work (:func:`check_work`).
+#: operating point with its gradients: about a minute of work, checked before any work
+#: (:func:`check_work`; the measured cost of a unit is in benchmarks/README.md).
 MAX_OPTIMIZE_WORK = 2_200_000
 #: SLSQP's subproblem of an iteration costs about (m + n) n^2 operations (n variables, m
-#: constraints, its dense least-squares); this many of them count as one unit (measured:
-#: 100 control points of a 1000-station blade, 0.57 s an iteration).
+#: constraints, its dense least-squares); this many of them cost as much as one unit
+#: (measured as benchmarks/README.md says).
 SUBPROBLEM_OPERATIONS_PER_UNIT = 7_500
 
 

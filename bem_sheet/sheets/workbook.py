@@ -152,10 +152,9 @@ def check_unrolled_size(case: Case, steps: int, iteration: str) -> None:
                          show_value=False)
 
 
-#: Most cells of Table 2 in one workbook (elements x columns, summed over its BEM sheets).
-#: Writing costs about 2 kB of memory and 0.1 ms per cell (a refined sheet of 3,600
-#: elements x 76 columns, 274,000 cells: 550 MB): this cap keeps a workbook within 1 GB and
-#: 60 s. The bundled iea15mw refined sheet has 8,064.
+#: Most cells of Table 2 in one workbook (elements x columns, summed over its BEM sheets):
+#: the cap keeps a workbook within 1 GB of memory and 60 s to write (the measured cost of a
+#: cell is in benchmarks/README.md).
 MAX_TABLE2_CELLS = 200_000
 
 
