@@ -82,3 +82,83 @@ def test_optimization_result_summary(optimum):
     s = optimum.summary()
     assert s["iterations"] == optimum.iterations and s["gain"] == pytest.approx(optimum.gain)
     assert f"{s['baseline']:.6g}" in text and f"{s['optimum']:.6g}" in text
+
+
+# --------------------------------------------------------------------------- names (issue 31)
+# The renamed arguments and functions of this change, each old name still working with a
+# DeprecationWarning that names the new one.
+
+
+def test_rotor_coefficients_take_unit_suffixed_arguments_and_the_old_keywords_warn():
+    import inspect
+    import warnings
+
+    from bem_sheet.hawt import rotor_coefficients as rc
+    from bem_sheet.numerics.dual import Dual
+
+    rho, R, V = 1.225, 40.0, 10.0
+    for fn, load in ((rc.power_coefficient, "power"), (rc.thrust_coefficient, "thrust"),
+                     (rc.torque_coefficient, "torque")):
+        new = list(inspect.signature(fn).parameters)
+        assert new[1:] == ["air_density_kg_m3", "radius_m", "wind_speed_m_s"]
+        assert new[0] in ("power_W", "thrust_N", "torque_Nm")
+        want = fn(2e5, rho, R, V)
+        assert fn(**dict(zip(new, (2e5, rho, R, V), strict=True))) == want
+        with pytest.warns(DeprecationWarning, match=new[0]):
+            assert fn(**{load: 2e5, "rho": rho, "radius": R, "wind_speed": V}) == want
+        assert rc.ROTOR_EQUATIONS[fn.__name__] is fn and callable(fn.formula)
+        assert fn.formula("P", "rho", "R", "V").count("rho") == 1
+        d = fn(Dual.seed(np.array([2e5]), 0, 1), rho, R, V)  # the forward-mode numbers
+        np.testing.assert_allclose(d.d[0], want / 2e5, rtol=1e-15)
+    assert list(inspect.signature(rc.wind_power).parameters) == \
+        ["air_density_kg_m3", "radius_m", "wind_speed_m_s"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        rc.wind_power(rho, R, V)  # by position: no warning
+
+
+def test_operating_arrays_and_blockage_correction_old_keywords_warn():
+    from bem_sheet.hawt.gradients import operating_arrays
+    from bem_sheet.vawt.blockage import blockage_correction, channel_disc
+
+    with pytest.warns(DeprecationWarning, match="wind_speed_m_s"):
+        v, om, p = operating_arrays(wind_speed=[8.0, 9.0], omega=[1.0, 1.1], pitch_deg=[0, 0],
+                                    key="test")
+    assert v.tolist() == [8.0, 9.0] and om.tolist() == [1.0, 1.1]
+    args = (np.array([0.3]), np.array([0.8]), np.array([2.0]))
+    want = blockage_correction(*args, wind_speed_m_s=np.array([1.0]), blockage_ratio=0.2)
+    with pytest.warns(DeprecationWarning, match="blockage_ratio"):
+        got = blockage_correction(*args, wind_speed=np.array([1.0]), blockage=0.2)
+    assert got["cp_blocked"] == want["cp_blocked"]
+    with pytest.warns(DeprecationWarning, match="blockage_ratio"):
+        assert channel_disc(np.array([0.5]), blockage=0.2)["beta4"] == \
+            channel_disc(np.array([0.5]), 0.2)["beta4"]
+
+
+def test_vawt_area_coefficients_have_their_own_names_and_the_old_ones_warn():
+    from bem_sheet.vawt import disc
+
+    assert {"area_power_coefficient", "area_thrust_coefficient"} <= set(disc.DISC_EQUATIONS)
+    assert not {"power_coefficient", "thrust_coefficient"} & set(disc.DISC_EQUATIONS)
+    assert "power_coefficient" not in disc.__all__
+    for old, new in disc.RENAMED.items():
+        with pytest.warns(DeprecationWarning, match=new):
+            assert getattr(disc, old) is getattr(disc, new)
+    assert disc.area_power_coefficient(8.0, 1.0, 2.0, 2.0) == 1.0
+    with pytest.warns(DeprecationWarning, match="area_m2"):
+        assert disc.area_thrust_coefficient(thrust=4.0, density=1.0, v=2.0, area=2.0) == 1.0
+
+
+def test_api_signatures_show_public_types():
+    import inspect
+    import typing
+
+    sig = inspect.signature(bem_sheet.api.design_rotor)
+    assert sig.return_annotation == "RotorDesign"
+    assert typing.get_type_hints(bem_sheet.api.design_rotor)["return"] is bem_sheet.RotorDesign
+    for name in ("solve", "sweep", "power_curve", "cp_surface", "optimize_blade",
+                 "point_gradients"):
+        first = next(iter(inspect.signature(getattr(bem_sheet.api, name)).parameters.values()))
+        assert first.name == "case" and first.annotation == "Case | str | Path", name
+    assert "_design." not in str(sig) and "_gradients." not in str(
+        inspect.signature(bem_sheet.point_gradients))
