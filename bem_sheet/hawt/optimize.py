@@ -195,8 +195,7 @@ def optimize_blade(case: Case, objective: str = "aep", *,
     wind_speed_m_s : array_like, optional
         The power curve's wind speeds (m/s); default cut-in to cut-out by 0.5 m/s.
     start : Case, optional
-        A case whose blade (chord, twist at the same stations) is the starting point,
-        instead of ``case``'s own.
+        A case whose blade (chord, twist at the same stations) starts, not ``case``'s.
     max_iterations : int
         SLSQP's iterations per run.
     max_total_iterations : int, optional
@@ -206,9 +205,8 @@ def optimize_blade(case: Case, objective: str = "aep", *,
     ftol : float
         SLSQP's stopping tolerance on the scaled objective.
     restarts : int
-        SLSQP restarted from its own result (a fresh quasi-Newton Hessian) at most this many
-        times, while a run gains more than ``restart_rtol`` of the starting objective (a
-        run can stop where the root twist, through the spline, still gains).
+        At most this many SLSQP restarts from its own result (a fresh quasi-Newton Hessian)
+        while a run gains more than ``restart_rtol`` of the starting objective.
     restart_rtol : float
         That relative gain, in (0, 1).
 
@@ -223,16 +221,13 @@ def optimize_blade(case: Case, objective: str = "aep", *,
     References
     ----------
     .. [1] S. A. Ning, "A simple solution method for the blade element momentum equations
-       with guaranteed convergence", Wind Energy 17 (2014) 1327-1345 (the residual whose
-       implicit derivatives, docs/theory.md section 10, feed SLSQP).
-    .. [2] IEC 61400-12-1:2017, "Wind energy generation systems - Part 12-1: Power
-       performance measurements of electricity producing wind turbines", sec. 9.3 (the
-       annual energy, docs/theory.md eq. O5).
+       with guaranteed convergence", Wind Energy 17 (2014) 1327-1345 (its residual's
+       derivatives, docs/theory.md section 10).
+    .. [2] IEC 61400-12-1:2017, sec. 9.3 (the annual energy, docs/theory.md eq. O5).
     """
     total = _total_iterations(restarts, restart_rtol, max_iterations, max_total_iterations)
-    baseline = case
     prob, base_point = build_blade_problem(
-        baseline, objective, mean_wind_m_s, weibull_k, max_chord_m, min_chord_m, max_thrust_N,
+        case, objective, mean_wind_m_s, weibull_k, max_chord_m, min_chord_m, max_thrust_N,
         thrust_ratio, max_tip_speed_m_s, control_points, optimize_tsr, max_chord_radius_m,
         wind_speed_m_s, start, max_iterations, ftol, total)
     x0, bounds = _starting_point(prob, prob.base if start is None else start, optimize_tsr)
@@ -252,14 +247,14 @@ def optimize_blade(case: Case, objective: str = "aep", *,
     feasible = _meets(prob, A, b, x)
     col = objective_column(objective)
     figures = pd.DataFrame([
-        {"rotor": "baseline", col: base_point.value, **_figs(base_point, baseline)},
+        {"rotor": "baseline", col: base_point.value, **_figs(base_point, case)},
         {"rotor": "start", col: start_point.value, **_figs(start_point, start_case)},
         {"rotor": "optimum", col: end.value, **_figs(end, optimum)}])
     cons = _constraint_table(prob, x, end, optimum, max_tip_speed_m_s)
-    stations = _stations_table(prob, baseline, start_case, optimum)
+    stations = _stations_table(prob, case, start_case, optimum)
     controls = pd.DataFrame({"r_m": prob.r_ctrl, "chord_m": cc, "twist_deg": tc})
     history = pd.DataFrame(rows)
-    title = f"{baseline.title or 'rotor'}, blade optimised for {objective.upper()}"
+    title = f"{case.title or 'rotor'}, blade optimised for {objective.upper()}"
     optimum = replace(optimum, title=title)
     settings = {"objective": objective, "mean_wind_m_s": prob.mean_wind,
                 "weibull_k": prob.weibull_k, "max_chord_m": prob.max_chord,
