@@ -7,7 +7,8 @@ docstrings under an assignment) is scanned for the Sphinx roles ``:func:``, ``:c
 it up, against (in turn) the enclosing class, the module, the module's package and its
 parents, bem_sheet's public names, the builtins, and an importable top-level package
 (``numpy.interp``, ``pandas.DataFrame``); a leading ``.`` (``:mod:`.element```) names a
-sibling in the module's package. The object found must be of the role's kind (``:mod:`` a
+sibling in the module's package or, as Sphinx's suffix search, the name under any of
+bem_sheet's packages (``.model.geometry.span_weights``). The object found must be of the role's kind (``:mod:`` a
 module, ``:class:`` a class, ``:func:``/``:meth:`` a callable that is not a module). A dotted
 ``bem_sheet`` path must be a module, or an attribute of one (deprecated paths resolve through
 their module's ``__getattr__``, warnings silenced).
@@ -145,6 +146,10 @@ def _absolute(dotted: str) -> tuple[bool, object]:
     return False, None
 
 
+#: bem_sheet and its sub-packages: the prefixes a ``.name`` may be a suffix of.
+PACKAGES = sorted(_module_name(p) for p in PACKAGE.rglob("__init__.py"))
+
+
 def _kind_ok(role: str, obj: object) -> bool:
     if obj is None:  # an annotated attribute: any role but a module's, class's or function's
         return role in ("data", "attr", "obj")
@@ -166,6 +171,8 @@ def _candidates(ref: Ref):
     if target.startswith("."):
         yield _absolute(f"{package}{target}")
         yield _attr(module, target.lstrip(".").split("."))
+        for prefix in PACKAGES:  # Sphinx's suffix search, within bem_sheet
+            yield _absolute(f"{prefix}{target}")
         return
     parts = target.split(".")
     if parts[0] == "bem_sheet":
@@ -231,6 +238,8 @@ def test_known_stale_reference_resolves(ref):
     ("func", "~bem_sheet.hawt.curve_gradients.curve_gradients", "bem_sheet.hawt.pitch", True),
     ("mod", ".element", "bem_sheet.hawt.kernel", True),
     ("func", ".element", "bem_sheet.hawt.kernel", False),
+    ("func", ".numerics.roots.brent", "bem_sheet.hawt.solvers", True),
+    ("func", ".numerics.roots.no_such_root_finder", "bem_sheet.hawt.solvers", False),
     ("func", "solve", "bem_sheet.sheets.bem", True),
     ("class", "pandas.DataFrame", "bem_sheet.hawt.rotor", True),
     ("func", "no_such_function", "bem_sheet.hawt.rotor", False),
