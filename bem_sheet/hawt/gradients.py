@@ -53,6 +53,7 @@ from .problem import (
     integration_weights,
     rotor_totals,
 )
+from .renamed import renamed_keywords
 from .rotor_coefficients import power_coefficient, thrust_coefficient, torque_coefficient
 
 OUTPUTS = ("power_W", "thrust_N", "torque_Nm", "cp", "ct", "cq")
@@ -107,7 +108,9 @@ class PointGradients:
     scalar variable, (n, stations) for a station variable, per unit of the variable's name;
     for the span outputs d(load at station j)/d(variable at station j) (station variables
     only). ``converged``: (n,) every element of the point converged. ``notes``: the
-    one-sided derivatives given at kinks, and anything not differentiated.
+    one-sided derivatives given at kinks, and anything not differentiated. Its repr is a
+    summary (points, stations, outputs, variables, power, converged); in a notebook a small
+    table (``_repr_html_``).
     """
 
     values: dict[str, np.ndarray]
@@ -120,20 +123,67 @@ class PointGradients:
     """The largest relative difference between the loads per span the dual evaluation
     gives at the roots and the solver's (a check: rounding only, below 1e-12)."""
 
+    def summary(self) -> dict[str, Any]:
+        """Points, stations, the outputs and variables differentiated (their counts), the
+        points converged, the power's range (W), the notes' count and the chain check."""
+        power = np.asarray(self.values["power_W"], float)
+        span = np.asarray(self.values.get("thrust_per_span_N_m", np.empty((power.size, 0))))
+        variables = sorted({v for g in self.gradients.values() for v in g})
+        return {"points": int(power.size), "stations": int(span.shape[-1]) if span.ndim else 0,
+                "outputs": len(self.gradients), "variables": len(variables),
+                "converged": int(np.count_nonzero(self.converged)),
+                "power_min_W": float(np.min(power)) if power.size else math.nan,
+                "power_max_W": float(np.max(power)) if power.size else math.nan,
+                "notes": len(self.notes), "chain_mismatch": float(self.chain_mismatch)}
+
+    def __repr__(self) -> str:
+        s = self.summary()
+        power = (f"{s['power_min_W']:.6g} W" if s["power_min_W"] == s["power_max_W"]
+                 else f"{s['power_min_W']:.6g} to {s['power_max_W']:.6g} W")
+        points = f"{s['points']} point{'' if s['points'] == 1 else 's'}"
+        notes = f"{s['notes']} note{'' if s['notes'] == 1 else 's'}"
+        return (f"PointGradients({points} x {s['stations']} stations: {s['outputs']} outputs x "
+                f"{s['variables']} variables, power {power}, converged "
+                f"{s['converged']}/{s['points']}, {notes})")
+
+    def _repr_html_(self) -> str:
+        s = self.summary()
+        rows = [("points", str(s["points"])), ("stations", str(s["stations"])),
+                ("outputs", str(s["outputs"])), ("variables", str(s["variables"])),
+                ("power", f"{s['power_min_W']:.6g} to {s['power_max_W']:.6g} W"),
+                ("converged", f"{s['converged']}/{s['points']}"), ("notes", str(s["notes"])),
+                ("chain check", f"{s['chain_mismatch']:.2g}")]
+        body = "".join(f"<tr><th>{k}</th><td>{v}</td></tr>" for k, v in rows)
+        return f"<table><caption>PointGradients</caption>{body}</table>"
 
 
-def operating_arrays(wind_speed: Any, omega: Any, pitch_deg: Any, key: str
+@renamed_keywords(wind_speed="wind_speed_m_s", omega="omega_rad_s")
+def operating_arrays(wind_speed_m_s: Any, omega_rad_s: Any, pitch_deg: Any, key: str
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The operating points as equal-length 1-D float arrays (InputError naming ``key``
-    where their lengths differ)."""
-    wind_speed = np.atleast_1d(np.asarray(wind_speed, float))
-    omega = np.atleast_1d(np.asarray(omega, float))
-    pitch_deg = np.atleast_1d(np.asarray(pitch_deg, float))
-    if not wind_speed.size == omega.size == pitch_deg.size:
-        raise InputError(f"wind_speed, omega and pitch_deg must have one value per point "
-                         f"(got {wind_speed.size}, {omega.size}, {pitch_deg.size})",
+    """The operating points as equal-length 1-D float arrays.
+
+    Parameters
+    ----------
+    wind_speed_m_s, omega_rad_s, pitch_deg : array_like
+        Wind speed (m/s), rotor speed (rad/s) and blade pitch (deg) of each point (or
+        scalars). The former keywords ``wind_speed`` and ``omega`` still work, with a
+        DeprecationWarning.
+    key : str
+        What the InputError names where their lengths differ (the calling function).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        The wind speeds (m/s), rotor speeds (rad/s) and pitches (deg), 1-D and float.
+    """
+    wind_speed = np.atleast_1d(np.asarray(wind_speed_m_s, float))
+    omega = np.atleast_1d(np.asarray(omega_rad_s, float))
+    pitch = np.atleast_1d(np.asarray(pitch_deg, float))
+    if not wind_speed.size == omega.size == pitch.size:
+        raise InputError(f"wind_speed_m_s, omega_rad_s and pitch_deg must have one value per "
+                         f"point (got {wind_speed.size}, {omega.size}, {pitch.size})",
                          key=key, show_value=False)
-    return wind_speed, omega, pitch_deg
+    return wind_speed, omega, pitch
 
 
 def point_gradients(case: Case, wind_speed_m_s: Any = None, omega_rad_s: Any = None,
@@ -161,6 +211,15 @@ def point_gradients(case: Case, wind_speed_m_s: Any = None, omega_rad_s: Any = N
         :data:`OUTPUTS`, :data:`SPAN_OUTPUTS`, :data:`SCALAR_VARIABLES` and
         :data:`STATION_VARIABLES` (the old output key ``torque_per_span_N`` still reads, with
         a DeprecationWarning).
+
+    References
+    ----------
+    .. [1] S. A. Ning, "A simple solution method for the blade element momentum equations
+       with guaranteed convergence", Wind Energy 17 (2014) 1327-1345 (the residual R(phi, x)
+       differentiated, eq. 10.1).
+    .. [2] A. Swift, "Rotor aerodynamic modeling using blade element momentum (BEM)
+       methods", Texas Tech University (2011), sections 5 and 7 (the loads and totals,
+       eqs 10.3-10.6).
     """
     wind_speed_m_s, omega_rad_s = _renamed_arguments(wind_speed_m_s, omega_rad_s, old_names)
     wind_speed, omega, pitch_deg = operating_arrays(wind_speed_m_s, omega_rad_s, pitch_deg,

@@ -17,12 +17,13 @@ References
 ----------
 .. [1] D. Kraft, "A software package for sequential quadratic programming", DFVLR-FB 88-28
    (1988) (SLSQP).
-.. [2] A. Ning, "A simple solution method for the blade element momentum equations with
+.. [2] S. A. Ning, "A simple solution method for the blade element momentum equations with
    guaranteed convergence", Wind Energy 17 (2014) 1327-1345.
 """
 
 from __future__ import annotations
 
+import html
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -85,7 +86,9 @@ class OptimizationResult:
     speed, tip speed and max chord. ``constraints``: each constraint's limit, its value at
     the optimum and the margin (positive: met). ``stations``: r_m with chord and twist of
     the baseline, the start and the optimum. ``controls``: r_m, chord_m, twist_deg at the
-    control points of the optimum.
+    control points of the optimum. Its repr is a summary (the objective at the baseline and
+    the optimum, the gain, iterations, evaluations, success); in a notebook a small table
+    (``_repr_html_``).
     """
 
     case: Case
@@ -113,6 +116,34 @@ class OptimizationResult:
     def objective_column(self) -> str:
         """The objective's column in ``figures`` and ``history``: aep_MWh or cp."""
         return objective_column(self.objective)
+
+    def summary(self) -> dict[str, Any]:
+        """The objective (aep or cp), its unit (MWh or -), its value at the baseline and at
+        the optimum, the gain, SLSQP's iterations and evaluations, success and its message."""
+        f = self.figures.set_index("rotor")[self.objective_column]
+        return {"objective": self.objective,
+                "unit": "MWh" if self.objective_column == "aep_MWh" else "",
+                "baseline": float(f["baseline"]), "optimum": float(f["optimum"]),
+                "gain": self.gain, "iterations": self.iterations,
+                "evaluations": self.evaluations, "success": self.success,
+                "message": self.message}
+
+    def __repr__(self) -> str:
+        s = self.summary()
+        unit = f" {s['unit']}" if s["unit"] else ""
+        return (f"OptimizationResult({s['objective']}: {s['baseline']:.6g}{unit} -> "
+                f"{s['optimum']:.6g}{unit} ({s['gain']:+.3%}), {s['iterations']} iterations, "
+                f"{s['evaluations']} evaluations, success {s['success']})")
+
+    def _repr_html_(self) -> str:
+        s = self.summary()
+        unit = f" {s['unit']}" if s["unit"] else ""
+        rows = [("objective", s["objective"]), ("baseline", f"{s['baseline']:.6g}{unit}"),
+                ("optimum", f"{s['optimum']:.6g}{unit}"), ("gain", f"{s['gain']:+.3%}"),
+                ("iterations", str(s["iterations"])), ("evaluations", str(s["evaluations"])),
+                ("success", str(s["success"])), ("message", s["message"])]
+        body = "".join(f"<tr><th>{k}</th><td>{html.escape(v)}</td></tr>" for k, v in rows)
+        return f"<table><caption>OptimizationResult</caption>{body}</table>"
 
 
 
@@ -164,8 +195,7 @@ def optimize_blade(case: Case, objective: str = "aep", *,
     wind_speed_m_s : array_like, optional
         The power curve's wind speeds (m/s); default cut-in to cut-out by 0.5 m/s.
     start : Case, optional
-        A case whose blade (chord, twist at the same stations) is the starting point,
-        instead of ``case``'s own.
+        A case whose blade (chord, twist at the same stations) starts, not ``case``'s.
     max_iterations : int
         SLSQP's iterations per run.
     max_total_iterations : int, optional
@@ -175,9 +205,8 @@ def optimize_blade(case: Case, objective: str = "aep", *,
     ftol : float
         SLSQP's stopping tolerance on the scaled objective.
     restarts : int
-        SLSQP restarted from its own result (a fresh quasi-Newton Hessian) at most this many
-        times, while a run gains more than ``restart_rtol`` of the starting objective (a
-        run can stop where the root twist, through the spline, still gains).
+        At most this many SLSQP restarts from its own result (a fresh quasi-Newton Hessian)
+        while a run gains more than ``restart_rtol`` of the starting objective.
     restart_rtol : float
         That relative gain, in (0, 1).
 
@@ -188,11 +217,17 @@ def optimize_blade(case: Case, objective: str = "aep", *,
         constraint's margin. ``success`` is False where SLSQP did not report success or the
         end point does not meet the constraints (``settings["feasible"]``); where it does
         not meet them the command line writes nothing and exits 2.
+
+    References
+    ----------
+    .. [1] S. A. Ning, "A simple solution method for the blade element momentum equations
+       with guaranteed convergence", Wind Energy 17 (2014) 1327-1345 (its residual's
+       derivatives, docs/theory.md section 10).
+    .. [2] IEC 61400-12-1:2017, sec. 9.3 (the annual energy, docs/theory.md eq. O5).
     """
     total = _total_iterations(restarts, restart_rtol, max_iterations, max_total_iterations)
-    baseline = case
     prob, base_point = build_blade_problem(
-        baseline, objective, mean_wind_m_s, weibull_k, max_chord_m, min_chord_m, max_thrust_N,
+        case, objective, mean_wind_m_s, weibull_k, max_chord_m, min_chord_m, max_thrust_N,
         thrust_ratio, max_tip_speed_m_s, control_points, optimize_tsr, max_chord_radius_m,
         wind_speed_m_s, start, max_iterations, ftol, total)
     x0, bounds = _starting_point(prob, prob.base if start is None else start, optimize_tsr)
@@ -212,14 +247,14 @@ def optimize_blade(case: Case, objective: str = "aep", *,
     feasible = _meets(prob, A, b, x)
     col = objective_column(objective)
     figures = pd.DataFrame([
-        {"rotor": "baseline", col: base_point.value, **_figs(base_point, baseline)},
+        {"rotor": "baseline", col: base_point.value, **_figs(base_point, case)},
         {"rotor": "start", col: start_point.value, **_figs(start_point, start_case)},
         {"rotor": "optimum", col: end.value, **_figs(end, optimum)}])
     cons = _constraint_table(prob, x, end, optimum, max_tip_speed_m_s)
-    stations = _stations_table(prob, baseline, start_case, optimum)
+    stations = _stations_table(prob, case, start_case, optimum)
     controls = pd.DataFrame({"r_m": prob.r_ctrl, "chord_m": cc, "twist_deg": tc})
     history = pd.DataFrame(rows)
-    title = f"{baseline.title or 'rotor'}, blade optimised for {objective.upper()}"
+    title = f"{case.title or 'rotor'}, blade optimised for {objective.upper()}"
     optimum = replace(optimum, title=title)
     settings = {"objective": objective, "mean_wind_m_s": prob.mean_wind,
                 "weibull_k": prob.weibull_k, "max_chord_m": prob.max_chord,
