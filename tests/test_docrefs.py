@@ -207,10 +207,6 @@ REFS = collect()
 #: Stale references in files this change does not own, left for their owners (each must
 #: still be stale: the xfail is strict). Fixes: ``~bem_sheet.sheets.bem.BemSheet`` (imported
 #: only for type checkers there) and ``~bem_sheet.vawt.struts.strut_table``.
-KNOWN_STALE = {
-    "bem_sheet.sheets.jacobian: :class:`BemSheet`",
-    "bem_sheet.vawt.dmst: :func:`strut_table`",
-}
 
 
 def test_the_scan_finds_references():
@@ -219,15 +215,8 @@ def test_the_scan_finds_references():
 
 
 def test_every_docstring_reference_resolves():
-    stale = [str(r) for r in REFS if not resolves(r) and r.key not in KNOWN_STALE]
+    stale = [str(r) for r in REFS if not resolves(r)]
     assert not stale, "stale docstring references:\n" + "\n".join(stale)
-
-
-@pytest.mark.parametrize("ref", sorted(KNOWN_STALE))
-@pytest.mark.xfail(strict=True, reason="stale; in a file another change owns")
-def test_known_stale_reference_resolves(ref):
-    named = [r for r in REFS if r.key == ref]
-    assert named and all(resolves(r) for r in named)
 
 
 @pytest.mark.parametrize(("role", "target", "module", "ok"), [

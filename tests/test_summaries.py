@@ -162,3 +162,12 @@ def test_api_signatures_show_public_types():
         assert first.name == "case" and first.annotation == "Case | str | Path", name
     assert "_design." not in str(sig) and "_gradients." not in str(
         inspect.signature(bem_sheet.point_gradients))
+
+
+def test_aep_and_dmst_summaries():  # PROPOSED (energy.py, vawt/dmst.py): not on this branch
+    case = bem_sheet.load_case("nrel5mw")
+    res = bem_sheet.aep(bem_sheet.power_curve(case), mean_wind_m_s=8.0)
+    _check(res, ["AEP", " MWh", "capacity factor", "mean wind 8 m/s", "Weibull k 2"])
+    d = bem_sheet.dmst("sandia_5m", [2.0, 4.0, 6.0])
+    text = _check(d, ["3 tip speed ratios 2 to 6", "Cp max", "converged"])
+    assert f"{d.curve.cp.max():.4f}" in text

@@ -88,11 +88,11 @@ DISC_CASES = {
         _args(disc.blade_thrust_coefficient, *_BLADE_THRUST, "cos_delta")),
     "disc_torque": Case((*_DISC_TORQUE, "cn", "offset"), _disc_inputs,
                         _args(disc.disc_torque, *_DISC_TORQUE, "cn", "offset")),
-    "power_coefficient": Case(("power", "density", "v_inf", "area"), _disc_inputs,
-                              _args(disc.power_coefficient, "power", "density", "v_inf", "area")),
-    "thrust_coefficient": Case(
+    "area_power_coefficient": Case(("power", "density", "v_inf", "area"), _disc_inputs,
+                              _args(disc.area_power_coefficient, "power", "density", "v_inf", "area")),
+    "area_thrust_coefficient": Case(
         ("thrust", "density", "v_inf", "area"), _disc_inputs,
-        _args(disc.thrust_coefficient, "thrust", "density", "v_inf", "area")),
+        _args(disc.area_thrust_coefficient, "thrust", "density", "v_inf", "area")),
 }
 
 #: The optional terms' other branches: the formula without the argument (None) against the
@@ -420,7 +420,7 @@ def test_dmst_sheets_write_these_formulas(tmp_path):
 
     disc_formulas(ws, r)
     (_, ref), = list(wb.defined_names["DMST_Cp_slice"].destinations)
-    assert ws[ref.replace("$", "")].value == "=" + disc.power_coefficient.formula(
+    assert ws[ref.replace("$", "")].value == "=" + disc.area_power_coefficient.formula(
         "DMST_P", "DMST_rho", "DMST_V", "(2*DMST_R*DMST_dz)")
     down = next(c.row for c in ws[col["Side"]] if c.value == "downwind")
     k = disc_formulas(ws, down)
@@ -457,8 +457,8 @@ def test_dmst_sheets_write_these_formulas(tmp_path):
     rvat = load_dmst_case("unh_rvat")
     book = sheet(rvat.with_values(streamtubes=4), 2.0, "r.xlsx")
     ws = book[STRUT_SHEET]
-    for name, fn, load in (("DMST_Cp_struts", disc.power_coefficient, "DMST_Ps"),
-                           ("DMST_Ct_struts", disc.thrust_coefficient, "DMST_Fs")):
+    for name, fn, load in (("DMST_Cp_struts", disc.area_power_coefficient, "DMST_Ps"),
+                           ("DMST_Ct_struts", disc.area_thrust_coefficient, "DMST_Fs")):
         (_, ref), = list(book.defined_names[name].destinations)
         assert ws[ref.replace("$", "")].value == "=" + fn.formula(load, "DMST_rho", "DMST_V",
                                                                   "DMST_A")
@@ -530,9 +530,9 @@ def test_dmst_sheet_totals_are_the_engines_sums():
     eq = equator_rotor(rvat)
     got, curve = cached(rvat, 2.0), dmst(eq, [2.0]).curve.iloc[0]
     rho, V, A = eq.air_density_kg_m3, float(curve.wind_speed_m_s), eq.swept_area_m2
-    assert disc.power_coefficient(float(eq.omega_at(2.0)) * got["DMST_Qs"], rho, V, A) == \
+    assert disc.area_power_coefficient(float(eq.omega_at(2.0)) * got["DMST_Qs"], rho, V, A) == \
         curve.strut_cp
-    assert disc.thrust_coefficient(got["DMST_Fs"], rho, V, A) == curve.strut_ct
+    assert disc.area_thrust_coefficient(got["DMST_Fs"], rho, V, A) == curve.strut_ct
 
 
 def test_dmst_sheet_lookup_helpers_are_the_engines_lookup():

@@ -106,7 +106,9 @@ def bin_wind_speeds(wind_speed_m_s: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class AepResult:
-    """Annual energy production (IEC 61400-12-1 bin method, availability 100 %)."""
+    """Annual energy production (IEC 61400-12-1 bin method, availability 100 %). Its repr is
+    a summary (AEP, capacity factor, the wind); in a notebook a small table
+    (``_repr_html_``)."""
 
     aep_MWh: float
     capacity_factor: float
@@ -119,6 +121,22 @@ class AepResult:
     #: when the curve carries its gradients (power_curve(derivatives=True); eq. O16); None
     #: when it does not.
     gradients: dict[str, dict[str, Any]] | None = None
+
+    def __repr__(self) -> str:
+        return (f"AepResult(AEP {self.aep_MWh:.6g} MWh, capacity factor "
+                f"{self.capacity_factor:.4f}, mean wind {self.mean_wind_m_s:.4g} m/s, Weibull "
+                f"k {self.weibull_k:.4g}, A {self.weibull_a_m_s:.4g} m/s, {len(self.bins)} bins"
+                f"{', with gradients' if self.gradients is not None else ''})")
+
+    def _repr_html_(self) -> str:
+        rows = [("AEP", f"{self.aep_MWh:.6g} MWh"),
+                ("capacity factor", f"{self.capacity_factor:.4f}"),
+                ("mean wind", f"{self.mean_wind_m_s:.4g} m/s"),
+                ("Weibull k, A", f"{self.weibull_k:.4g}, {self.weibull_a_m_s:.4g} m/s"),
+                ("bins", str(len(self.bins))),
+                ("gradients", "yes" if self.gradients is not None else "no")]
+        body = "".join(f"<tr><th>{k}</th><td>{v}</td></tr>" for k, v in rows)
+        return f"<table><caption>AepResult (IEC 61400-12-1 bins)</caption>{body}</table>"
 
 
 def aep(curve: pd.DataFrame, *, mean_wind_m_s: float | None = None, weibull_k: float = 2.0,

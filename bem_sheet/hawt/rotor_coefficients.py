@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from .element import equation_registry
+from ..equations import equation_registry
 from .renamed import renamed_keywords
 
 #: Every rotor-coefficient equation by name (each a function with ``formula`` and ``equation``).

@@ -82,6 +82,11 @@ def write_rosco(surface: pd.DataFrame, path: str | Path, *, wind_speed_m_s: floa
 def read_rosco(path: str | Path) -> dict[str, Any]:
     """Read a ROSCO-style ``Cp_Ct_Cq.txt``.
 
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A ROSCO-style Cp_Ct_Cq.txt (as :func:`write_rosco` writes it, or ROSCO's own).
+
     Returns
     -------
     dict

@@ -41,12 +41,12 @@ from ..model.reynolds_polars import (
 )
 from ..vawt.curvature import lookup_shift
 from ..vawt.disc import (
+    area_power_coefficient,
     blade_thrust_coefficient,
     disc_torque,
     disc_velocity,
     flow_angle,
     normal_velocity,
-    power_coefficient,
     relative_speed,
     rotor_torque,
     tangential_velocity,
@@ -468,8 +468,8 @@ def _write_totals(w: SheetWriter, rotor: DmstRotor, eq: DmstRotor, tsr: float, r
         ("Slice torque Q (N m) [D10]", f"SUM({q})", Q, "DMST_Q"),
         ("Slice power P = Omega Q (W)", "DMST_omega*DMST_Q", P, "DMST_P"),
         ("Slice Cp = P / (0.5 rho V^3 2R dz) [D11]",
-         power_coefficient.formula("DMST_P", "DMST_rho", "DMST_V", "(2*DMST_R*DMST_dz)"),
-         float(power_coefficient(P, eq.air_density_kg_m3, V, 2.0 * eq.radius_m * 1.0)),
+         area_power_coefficient.formula("DMST_P", "DMST_rho", "DMST_V", "(2*DMST_R*DMST_dz)"),
+         float(area_power_coefficient(P, eq.air_density_kg_m3, V, 2.0 * eq.radius_m * 1.0)),
          "DMST_Cp_slice"),
         ("Sum of squared residuals", f"SUMSQ({rs})", float(np.sum(_residuals(w, cols, first,
                                                                               last) ** 2)),

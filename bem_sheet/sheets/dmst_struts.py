@@ -13,11 +13,11 @@ import numpy as np
 
 from ..model.reynolds_polars import reynolds_number
 from ..vawt.disc import (
+    area_power_coefficient,
+    area_thrust_coefficient,
     normal_velocity,
-    power_coefficient,
     relative_speed,
     tangential_velocity,
-    thrust_coefficient,
 )
 from ..vawt.dmst import DmstRotor, azimuths
 from ..vawt.struts import (
@@ -304,12 +304,12 @@ def _strut_totals(w: SheetWriter, eq: DmstRotor, speeds: tuple[float, float],
     items = [("Struts' torque Q_s (N m) [ST9]", q_f, Q, "DMST_Qs"),
         ("Struts' power Omega Q_s (W)", "DMST_omega*DMST_Qs", omega * Q, "DMST_Ps"),
         ("Struts' Cp = Omega Q_s / (0.5 rho V^3 A) [ST11]",
-         power_coefficient.formula("DMST_Ps", "DMST_rho", "DMST_V", "DMST_A"),
-         float(power_coefficient(omega * Q, rho, V, A)), "DMST_Cp_struts"),
+         area_power_coefficient.formula("DMST_Ps", "DMST_rho", "DMST_V", "DMST_A"),
+         float(area_power_coefficient(omega * Q, rho, V, A)), "DMST_Cp_struts"),
         ("Struts' streamwise force F_s (N) [ST10]", f_f, F, "DMST_Fs"),
         ("Struts' Ct = F_s / (0.5 rho V^2 A) [ST11]",
-         thrust_coefficient.formula("DMST_Fs", "DMST_rho", "DMST_V", "DMST_A"),
-         float(thrust_coefficient(F, rho, V, A)), "DMST_Ct_struts")]
+         area_thrust_coefficient.formula("DMST_Fs", "DMST_rho", "DMST_V", "DMST_A"),
+         float(area_thrust_coefficient(F, rho, V, A)), "DMST_Ct_struts")]
     for j, (label, formula, value, name) in enumerate(items):
         w.text(row, j + 1, label, HEADER_FONT).alignment = WRAP
         w.formula(row + 1, j + 1, formula, value, fmt=style.COEFFICIENT if name.startswith(

@@ -203,7 +203,7 @@ def swept_radius_cell(ref: BemSheet) -> tuple[str, float]:
 
 
 class JacobianSheet:
-    """The Jacobian sheet of one written BEM.Refined sheet (a :class:`BemSheet`).
+    """The Jacobian sheet of one written BEM.Refined sheet (a :class:`~bem_sheet.sheets.bem.BemSheet`).
 
     Raises
     ------

@@ -255,6 +255,14 @@ def write_workbook(case: Case | str | Path | None = None, path: str | Path = DEF
     InputError
         An unknown iteration mode, a name not ending in .xlsx, an existing file without
         ``force``, or a case the chosen sheets cannot hold.
+
+    References
+    ----------
+    .. [1] A. Swift, "Rotor aerodynamic modeling using blade element momentum (BEM)
+       methods", Texas Tech University (2011): Tables 1-3 (docs/theory.md sections 1-3).
+    .. [2] E. W. Beans, "Approximate aerodynamic analysis for multi-blade Darrieus wind
+       turbines", J. Wind Eng. Ind. Aerodyn. 25 (1987) 131-150: the Beans sheet
+       (docs/theory.md section 4).
     """
     if iteration not in ITERATION_MODES:
         raise InputError(f"must be one of: {', '.join(ITERATION_MODES)}", key="--iteration",

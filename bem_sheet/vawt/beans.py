@@ -32,18 +32,72 @@ MAX_BLADES = 6
 
 
 def gamma_from_height(phi_m: float, height_ratio: float) -> float:
-    """gamma = ((h/r) sin phi_m - cos phi_m)/(1 - cos phi_m), from eq. (4)."""
+    """gamma = ((h/r) sin phi_m - cos phi_m)/(1 - cos phi_m) (-), from eq. (4).
+
+    Parameters
+    ----------
+    phi_m : float
+        The blade's largest angle to the axis, phi_m (rad).
+    height_ratio : float
+        The rotor's height over its equatorial radius, h/r (-).
+
+    Returns
+    -------
+    float
+        gamma = r_c / r (-), the centre of the blade's arc over the equatorial radius.
+    References
+    ----------
+    .. [1] E. W. Beans, "Approximate aerodynamic analysis for multi-blade Darrieus wind
+       turbines", J. Wind Eng. Ind. Aerodyn. 25 (1987) 131-150, eq. (4); docs/theory.md
+       section 4.
+    """
     return (height_ratio * math.sin(phi_m) - math.cos(phi_m)) / (1.0 - math.cos(phi_m))
 
 
 def height_from_gamma(phi_m: float, gamma: float) -> float:
-    """h/r = (gamma + (1 - gamma) cos phi_m)/sin phi_m, eq. (4)."""
+    """h/r = (gamma + (1 - gamma) cos phi_m)/sin phi_m (-), eq. (4).
+
+    Parameters
+    ----------
+    phi_m : float
+        The blade's largest angle to the axis, phi_m (rad).
+    gamma : float
+        r_c / r (-), the centre of the blade's arc over the equatorial radius.
+
+    Returns
+    -------
+    float
+        The height over the equatorial radius, h/r (-).
+    References
+    ----------
+    .. [1] E. W. Beans, "Approximate aerodynamic analysis for multi-blade Darrieus wind
+       turbines", J. Wind Eng. Ind. Aerodyn. 25 (1987) 131-150, eq. (4); docs/theory.md
+       section 4.
+    """
     return (gamma + (1.0 - gamma) * math.cos(phi_m)) / math.sin(phi_m)
 
 
 def cosine_integrals(phi_m: float, n: int) -> np.ndarray:
     """C_i = integral_0^phi_m cos^i phi dphi for i = 0..n (eq. 36), by the recursion
-    C_i = cos^(i-1) phi_m sin phi_m / i + (i-1)/i C_(i-2)."""
+    C_i = cos^(i-1) phi_m sin phi_m / i + (i-1)/i C_(i-2).
+
+    Parameters
+    ----------
+    phi_m : float
+        The upper limit phi_m (rad).
+    n : int
+        The highest power.
+
+    Returns
+    -------
+    numpy.ndarray
+        C_0 .. C_n (-; C_0 = phi_m in rad).
+    References
+    ----------
+    .. [1] E. W. Beans, "Approximate aerodynamic analysis for multi-blade Darrieus wind
+       turbines", J. Wind Eng. Ind. Aerodyn. 25 (1987) 131-150, eq. (36); docs/theory.md
+       section 4.
+    """
     C = np.zeros(n + 1)
     C[0] = phi_m
     if n >= 1:
@@ -67,6 +121,29 @@ def fit_airfoil(polar, fit_range_deg: float = 6.0) -> Airfoil2D:
 
     SL is the least-squares slope of CL against alpha (rad) through the table rows in
     the range; CD is the table's drag at zero angle of attack (profile drag).
+
+    Parameters
+    ----------
+    polar : Polar
+        The tabulated airfoil (alpha in deg).
+    fit_range_deg : float, optional
+        The half-width of the linear range fitted (deg), in [0.5, 20].
+
+    Returns
+    -------
+    Airfoil2D
+        The lift slope SL (per rad) and the drag CD at alpha = 0 (-), with where they came
+        from.
+
+    Raises
+    ------
+    InputError
+        A range outside [0.5, 20] deg, or fewer than 3 table rows within it.
+    References
+    ----------
+    .. [1] E. W. Beans, "Approximate aerodynamic analysis for multi-blade Darrieus wind
+       turbines", J. Wind Eng. Ind. Aerodyn. 25 (1987) 131-150 (the airfoil's lift slope
+       and drag); docs/theory.md section 4.
     """
     if not (0.5 <= fit_range_deg <= 20.0):
         raise InputError("must be a number in [0.5, 20] deg", key="fit_range_deg",

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from ..deprecation import moved_names
-from ..hawt.element import equation_registry
+from ..equations import equation_registry
 from ..hawt.renamed import renamed_keywords
 
 #: Every DMST disc equation by name (each a function with ``formula`` and ``equation``).

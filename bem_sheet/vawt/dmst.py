@@ -118,20 +118,21 @@ from .checks import (
 )
 from .curvature import lookup_shift
 from .disc import (
+    area_power_coefficient,
+    area_thrust_coefficient,
     blade_thrust_coefficient,
     disc_torque,
     disc_velocity,
     flow_angle,
     normal_velocity,
-    power_coefficient,
     relative_speed,
     rotor_torque,
     tangential_velocity,
-    thrust_coefficient,
     wake_velocity,
 )
 from .momentum import streamtube_thrust
 from .struts import DEFAULT_STRUT_ELEMENTS, Strut, shaft_thrust, strut_totals
+from .summary import DmstSummary
 from .tubes import TANGENTIAL_COLUMN, TubesFrame
 
 SHAPES = ("darrieus", "straight")
@@ -296,10 +297,11 @@ class DmstRotor:
         return dmst(self, tsr)
 
 
-@dataclass(frozen=True, eq=False)
-class DmstResult:
+@dataclass(frozen=True, eq=False, repr=False)
+class DmstResult(DmstSummary):
     """``curve`` (one row per tip speed ratio), ``tubes`` (one row per disc) and
-    ``strut_elements`` (one row per strut element and junction at each azimuth)."""
+    ``strut_elements`` (one row per strut element and junction at each azimuth). Its repr is
+    a summary (:class:`.summary.DmstSummary`); in a notebook a small table."""
 
     rotor: DmstRotor
     curve: pd.DataFrame
@@ -534,7 +536,7 @@ def dmst(rotor: DmstRotor, tsr: Any = None) -> DmstResult:
     slice, z_m, theta_deg, side, a, alpha_deg, W_m_s, Re, cl, cd, cn, c_tangential (the
     tangential force coefficient C_t, D4; ``ct`` until 0.2, with a DeprecationWarning),
     torque_Nm, residual, converged, reynolds_clamped) and the strut elements
-    (:func:`strut_table`).
+    (:func:`~bem_sheet.vawt.struts.strut_table`).
     """
     if not isinstance(rotor, DmstRotor):
         raise TypeError(f"dmst takes a DmstRotor, not {type(rotor).__name__}; bem_sheet.dmst "
@@ -640,15 +642,15 @@ def _curve(rotor: DmstRotor, x: np.ndarray, omega: Any, V: np.ndarray, Q: np.nda
         T = T + struts["thrust"]
     if rotor.shaft_diameter_m > 0:
         T = T + struts["shaft"]
-    cp = power_coefficient(om * Q, rho, V, A)  # D11
-    ct = thrust_coefficient(T, rho, V, A)  # D12
+    cp = area_power_coefficient(om * Q, rho, V, A)  # D11
+    ct = area_thrust_coefficient(T, rho, V, A)  # D12
     frame = pd.DataFrame({"x": x, "cp": cp, "ct": ct, "cq": Q / (dyn * rotor.radius_m),
                           "power_W": om * Q, "torque_Nm": Q, "thrust_N": T,
                           "wind_speed_m_s": V,
                           "rotor_speed_rpm": np.broadcast_to(om, x.shape) / RPM_TO_RAD_S,
-                          "strut_cp": power_coefficient(om * struts["torque"], rho, V, A),
-                          "strut_ct": thrust_coefficient(struts["thrust"], rho, V, A),
-                          "shaft_ct": thrust_coefficient(struts["shaft"], rho, V, A)})
+                          "strut_cp": area_power_coefficient(om * struts["torque"], rho, V, A),
+                          "strut_ct": area_thrust_coefficient(struts["thrust"], rho, V, A),
+                          "shaft_ct": area_thrust_coefficient(struts["shaft"], rho, V, A)})
     blocked = blockage_correction(cp, ct, x, V, rotor.blockage_ratio)
     for key, val in blocked.items():
         frame[key] = val
