@@ -203,3 +203,19 @@ def test_no_module_or_function_outgrows_one_idea():
         doc = ast.get_docstring(ast.parse((PACKAGE.parent / (m.replace(".", "/") + ".py"))
                                           .read_text(encoding="utf-8"))) or ""
         assert f"{MAX_MODULE_LINES} lines" in doc, m  # it says why it is longer
+
+
+def test_importing_the_package_warns_of_nothing():
+    """Every module imports without a DeprecationWarning: no module of bem_sheet reaches a
+    renamed name by its old path (the old paths are for users, for one minor version)."""
+    import subprocess
+    import sys
+
+    code = ("import importlib, pkgutil, bem_sheet\n"
+            "for m in pkgutil.walk_packages(bem_sheet.__path__, 'bem_sheet.'):\n"
+            "    if m.name.endswith('__main__'):\n"
+            "        continue\n"
+            "    importlib.import_module(m.name)\n")
+    done = subprocess.run([sys.executable, "-W", "error::DeprecationWarning", "-c", code],
+                          cwd=PACKAGE.parent, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]

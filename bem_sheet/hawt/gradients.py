@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from ..deprecation import renamed_keywords
 from ..errors import InputError
 from ..model.case import Case
 from ..model.constants import RPM_TO_RAD_S
@@ -53,7 +54,6 @@ from .problem import (
     integration_weights,
     rotor_totals,
 )
-from .renamed import renamed_keywords
 from .rotor_coefficients import power_coefficient, thrust_coefficient, torque_coefficient
 
 OUTPUTS = ("power_W", "thrust_N", "torque_Nm", "cp", "ct", "cq")

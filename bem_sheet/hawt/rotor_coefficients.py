@@ -33,8 +33,8 @@ from typing import Any
 
 import numpy as np
 
+from ..deprecation import renamed_keywords
 from ..equations import equation_registry
-from .renamed import renamed_keywords
 
 #: Every rotor-coefficient equation by name (each a function with ``formula`` and ``equation``).
 ROTOR_EQUATIONS: dict[str, Callable[..., Any]] = {}

@@ -42,9 +42,13 @@ from typing import Any
 
 import numpy as np
 
+from ..equations import equation_registry
 from ..numerics.dual import Dual, concatenate, cumsum, differences, sin_cos
 from ..numerics.quadrature import element_widths, trapezoid_weights
 
+#: The geometry's equations that carry a spreadsheet formula, by name.
+GEOMETRY_EQUATIONS: dict[str, Any] = {}
+_equation = equation_registry(GEOMETRY_EQUATIONS)
 
 def azimuthal_coordinates(r: Any, prebend: Any, presweep: Any, precone_rad: Any
                           ) -> tuple[Any, Any, Any]:
@@ -90,9 +94,12 @@ def arc_length(r: Any, prebend: Any, presweep: Any) -> Any:
     return concatenate([0.0, cumsum(step)])
 
 
+@_equation(lambda tip_radius, precone_deg: f"{tip_radius}*COS(RADIANS({precone_deg}))",
+           "eq. G10")
 def swept_radius(tip_radius: Any, precone_rad: Any) -> Any:
     """Radius of the disc that normalises Cp, Ct, Cq (m), eq. G10: R cos(beta), of the tip
-    radius (m) and precone (rad), floats or duals."""
+    radius (m) and precone (rad), floats or duals. ``formula(tip_radius, precone_deg)`` takes
+    the precone's cell in degrees (BEM.Refined's and the Jacobian sheet's CP)."""
     return tip_radius * sin_cos(precone_rad)[1]
 
 

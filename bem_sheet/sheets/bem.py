@@ -23,6 +23,7 @@ from ..hawt.element import HIGH_INDUCTION
 from ..hawt.rotor import loads_per_span, rotor_totals
 from ..hawt.rotor_coefficients import power_coefficient, thrust_coefficient
 from ..model.case import Case
+from ..model.geometry import swept_radius
 from . import style
 from .airfoil import AirfoilSheet
 from .bem_formulas import Table2Formulas, Table2Layout
@@ -593,7 +594,7 @@ class BemSheet:
             sse_f = f"SUMSQ({err})"
         T_ref, Q_ref, P_ref = f"A{r0 + 1}", f"B{r0 + 1}", f"C{r0 + 1}"
         # the swept radius R cos(precone) of eq. G10 on a refined sheet that is not flat
-        R = (f"({nm('R_tip')}*COS(RADIANS({nm('Precone_deg')})))" if self.geometry
+        R = (f"({swept_radius.formula(nm('R_tip'), nm('Precone_deg'))})" if self.geometry
              else nm("R_tip"))
         items = [
             ("Sum Thrust T (N) [5.12]", f"SUM({dT})", T, "Thrust_N"),

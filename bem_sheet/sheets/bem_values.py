@@ -24,6 +24,7 @@ from ..hawt.kernel import ElementProblem, ElementState
 from ..hawt.rotor import solve
 from ..model.airfoil import Polar
 from ..model.case import Case
+from ..model.lookup import bracket_index
 
 
 @dataclass
@@ -74,8 +75,7 @@ def lookup_values(model: SheetModel, state: ElementState | None = None
         if isinstance(af, Polar):
             x = float(af.lookup_angle(np.array([st.alpha_deg[i]]))[0])
             alook[i] = x
-            idx = int(np.searchsorted(af.alpha_deg, x, side="right"))
-            rows[i] = min(max(idx, 1), len(af.alpha_deg) - 1)
+            rows[i] = bracket_index(np.array([x]), af.alpha_deg)[0] + 1  # MATCH's 1-based row
     return alook, rows
 
 
@@ -152,7 +152,7 @@ def stall_values(model: SheetModel, state: ElementState) -> dict[str, np.ndarray
         "c_r": p.chord / p.r, "sd_fl": const["sd_fl"], "sd_gd": const["sd_gd"],
         "sd_w": stall_delay.window(a, const["sd_alpha0"], const["sd_alpha_max"]),
         "cl2d": cl2d, "cd2d": cd2d,
-        "cl_lin": const["sd_slope"] * np.radians(a - const["sd_alpha0"]),
+        "cl_lin": stall_delay.linear_lift_coefficient(const["sd_slope"], a, const["sd_alpha0"]),
         "d_cl": cl3 - cl2d, "d_cd": cd3 - cd2d,
     }
 

@@ -198,7 +198,7 @@ def swept_radius_cell(ref: BemSheet) -> tuple[str, float]:
     rot, nm = ref.m.case.rotor, ref.nm
     value = swept_radius(rot.tip_radius_m, math.radians(rot.precone_deg))
     if ref.geometry:  # BEM.Refined's inputs hold the precone (its CP's normaliser, eq. G10)
-        return f"{nm('R_tip')}*COS(RADIANS({nm('Precone_deg')}))", value
+        return swept_radius.formula(nm("R_tip"), nm("Precone_deg")), value
     return nm("R_tip"), value
 
 

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..hawt.renamed import renamed_keywords
+from ..deprecation import renamed_keywords
 
 #: The largest blockage ratio accepted.
 MAX_BLOCKAGE = 0.5

@@ -25,9 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from ..deprecation import moved_names
+from ..deprecation import moved_names, renamed_keywords
 from ..equations import equation_registry
-from ..hawt.renamed import renamed_keywords
 
 #: Every DMST disc equation by name (each a function with ``formula`` and ``equation``).
 DISC_EQUATIONS: dict[str, Callable[..., Any]] = {}
