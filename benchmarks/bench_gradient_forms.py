@@ -9,9 +9,8 @@ shows it is needed).
   element partials on dual numbers (``gradients.USE_FAST_CHAIN = False``);
 - generated: ``gradient_forward.forward_gradients`` (every variable a seed of one dual number,
   the implicit step numerics.implicit, the loads, weights and totals on the same duals),
-  for the variables it covers (chord, twist and radius of each station, pitch, wind speed,
-  rotor speed, tip and hub radius: fewer than point_gradients', which also differentiates
-  precone, tilt, yaw and shear);
+  in every variable point_gradients differentiates (chord, twist and radius of each station,
+  pitch, wind speed, rotor speed, tip and hub radius, precone, tilt, yaw and shear);
 - the plain sweep (``sweep``) as the baseline of both.
 
 Prints each time (CPU, best of ``--repeats``, interleaved), the ratios, and the largest
