@@ -88,6 +88,22 @@ def write(path: Path, text: str) -> Path:
 #: assignment tests' figures include their pool of student processes, which per-test
 #: RUSAGE_CHILDREN misses: 82 s for the five, measured for the whole pytest process.)
 SLOW = {
+    # measured in session 15 (CPU of the test process and its waited children; the
+    # LibreOffice server's share, not in that figure, estimated from the wall time at load)
+    "test_tow_tank.py::test_rvat_sheet_struts_recalculate_in_both_engines": 60,
+    "test_copies.py::test_an_honest_class_of_40_graded_from_its_files_flags_only_the_copy": 30,
+    "test_marking.py::test_a_is_checked_against_the_students_own_a_new": 20,
+    "test_tow_tank.py::test_featured_sheet_recalculates_in_both_engines": 20,
+    "test_gnumeric.py::test_formulas_recomputes_every_student_sheet_and_key[key-power]": 21,
+    "test_tow_tank.py::test_cylinder_strut_through_the_drag_crisis_recalculates_in_both_engines": 15,
+    "test_gnumeric.py::test_formulas_recomputes_every_student_sheet_and_key[key-refined]": 9,
+    "test_gnumeric.py::test_formulas_recomputes_every_student_sheet_and_key[key-basic]": 8,
+    "test_copies.py::test_no_honest_submission_of_a_class_of_40_is_flagged": 8,
+    "test_dmst.py::test_dmst_sheet_clamps_a_table_that_is_not_a_full_circle_as_the_engine_does": 8,
+    "test_turbine_files.py::test_windio_gives_the_same_rotor_and_its_cp_gap_to_the_deck_is_the_"
+    "stated_one": 6,
+    "test_spreadsheet.py::test_the_running_libreoffice_recalculates_as_a_private_one": 6,
+    "test_solver.py::test_random_rotors_root_or_flag_never_silent_nan": 5,
     # added with the session's merges (CPU seconds measured by their authors, under load)
     "test_gnumeric.py::test_gnumeric_recomputes_every_workbook_to_its_cached_values": 45,
     "test_workbook.py::test_unrolled_yawed_phase6_recalculates_to_engine": 120,
