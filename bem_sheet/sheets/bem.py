@@ -95,7 +95,7 @@ SWIFT_COLUMNS = [
     ("cl", "CL [Sec. 6]"),
     ("cd", "CD [Sec. 6]"),
     ("cn", "CN [5.6]"),
-    ("ct", "CIN-PL [5.7]"),
+    ("c_inplane", "CIN-PL [5.7]"),
     ("a_new", "New Ind. Factor a_new [5.8]"),
     ("error", "Error a - a_new [5.9]"),
     ("dT", "Thrust dT (N) [5.10]"),
@@ -170,7 +170,7 @@ PITT_PETERS_COLUMNS = [
     ("cl_s", "CL at a_skew"),
     ("cd_s", "CD at a_skew"),
     ("cn_s", "CN at a_skew [5.6]"),
-    ("ct_s", "CIN-PL at a_skew [5.7]"),
+    ("c_inplane_s", "CIN-PL at a_skew [5.7]"),
     ("vrel_s", "V_rel at a_skew (m/s) [5.4]"),
 ]
 #: Swift's CL and CD headers on a sheet with stall delay: the 3-D values.
@@ -181,7 +181,7 @@ STALL_HEADERS = {"cl": "CL,3D = CL,2D + Delta CL [9.1]", "cd": "CD,3D = CD,2D + 
 COLUMN_FORMAT = {
     "a": style.INDUCTION, "SN": style.INTEGER, "r": style.LENGTH, "phi": style.ANGLE, "vrel": style.SPEED,
     "alpha": style.ANGLE, "cl": style.COEFFICIENT, "cd": style.COEFFICIENT, "cn": style.COEFFICIENT,
-    "ct": style.COEFFICIENT, "a_new": style.INDUCTION, "error": style.SCIENTIFIC, "dr": style.LENGTH,
+    "c_inplane": style.COEFFICIENT, "a_new": style.INDUCTION, "error": style.SCIENTIFIC, "dr": style.LENGTH,
     "c": style.LENGTH, "twist": style.ANGLE, "sigma": style.RATIO, "alook": style.ANGLE,
     "row": style.INTEGER, "ap": style.INDUCTION, "ap_new": style.INDUCTION, "error_p": style.SCIENTIFIC,
     "F_tip": style.RATIO, "F_hub": style.RATIO, "F": style.RATIO, "k": style.RATIO, "kp": style.RATIO,
@@ -193,7 +193,7 @@ COLUMN_FORMAT = {
     "k_ax": style.RATIO, "cos_psi_d": style.RATIO, "chi": style.ANGLE, "a_skew": style.INDUCTION,
     "phi_s": style.ANGLE, "alpha_s": style.ANGLE, "alook_s": style.ANGLE, "row_s": style.INTEGER,
     "cl_s": style.COEFFICIENT, "cd_s": style.COEFFICIENT, "cn_s": style.COEFFICIENT,
-    "ct_s": style.COEFFICIENT, "vrel_s": style.SPEED,
+    "c_inplane_s": style.COEFFICIENT, "vrel_s": style.SPEED,
 }
 
 

@@ -27,7 +27,7 @@ from .charts import column_letter
 
 #: The Table 2 columns the Pitt-Peters chain evaluates again at a_skew.
 PITT_PETERS_CHAIN = {"phi": "phi_s", "alpha": "alpha_s", "alook": "alook_s", "row": "row_s",
-                     "cl": "cl_s", "cd": "cd_s", "cn": "cn_s", "ct": "ct_s"}
+                     "cl": "cl_s", "cd": "cd_s", "cn": "cn_s", "c_inplane": "c_inplane_s"}
 
 
 @dataclass(frozen=True)
@@ -101,13 +101,13 @@ class Table2Formulas:
         if lay.stall:
             self._stall(f, ref, airfoil)
         f["cn"] = el.normal_force_coefficient.formula(ref["cl"], ref["cd"], sin_phi, cos_phi)
-        f["ct"] = el.inplane_force_coefficient.formula(ref["cl"], ref["cd"], sin_phi, cos_phi)
+        f["c_inplane"] = el.inplane_force_coefficient.formula(ref["cl"], ref["cd"], sin_phi, cos_phi)
         if self.refined:
             s, F = ref["sigma"], ref["F"]
             f["k"] = el.load_parameter.formula(s, ref["cn"], F, sin_phi)
             if lay.skew_k:
                 self._skew_momentum(f, ref)
-            kp = el.inplane_load_parameter.formula(s, ref["ct"], F, sin_phi, cos_phi)
+            kp = el.inplane_load_parameter.formula(s, ref["c_inplane"], F, sin_phi, cos_phi)
             f["kp"] = f"IF({nm('Tangential')}=1,{kp},0)"
             # momentum theory, or past its branch point the correction named in the switch
             # cell (with its helper cells), or the propeller brake's branch
@@ -220,8 +220,8 @@ class Table2Formulas:
         v_axial = ref["vx"] if lay.geometry else nm("U_inf")
         formulas["vrel"] = el.relative_velocity.formula(v_axial, ref["a"],
                                                         f"SIN(RADIANS({ref['phi']}))")
-        vrel, cn, c_inplane = ((ref["vrel_s"], ref["cn_s"], ref["ct_s"]) if lay.pitt
-                               else (ref["vrel"], ref["cn"], ref["ct"]))
+        vrel, cn, c_inplane = ((ref["vrel_s"], ref["cn_s"], ref["c_inplane_s"]) if lay.pitt
+                               else (ref["vrel"], ref["cn"], ref["c_inplane"]))
         B, rho = nm("N_blades"), nm("Rho_air")
         # projected to the shaft, torque arm z_az on a rotor that is not flat (section 7)
         arm = ref["z_az"] if lay.geometry else ref["r"]

@@ -130,7 +130,7 @@ def pitt_peters_values(model: SheetModel, chi0: float) -> dict[str, np.ndarray]:
             "chi": np.degrees(skew.wake_skew_angle(model.state.a, chi0)),
             "a_skew": sk.a, "phi_s": np.degrees(sk.phi), "alpha_s": sk.alpha_deg,
             "alook_s": alook, "row_s": rows, "cl_s": sk.cl, "cd_s": sk.cd, "cn_s": sk.cn,
-            "ct_s": sk.c_inplane, "vrel_s": sk.v_rel}
+            "c_inplane_s": sk.c_inplane, "vrel_s": sk.v_rel}
 
 
 def stall_values(model: SheetModel, state: ElementState) -> dict[str, np.ndarray]:
@@ -166,7 +166,7 @@ def element_values(model: SheetModel, state: ElementState | None = None
     alook, rows = lookup_values(model, st)
     return {
         "phi": np.degrees(st.phi), "vrel": st.v_rel, "alpha": st.alpha_deg,
-        "cl": st.cl, "cd": st.cd, "cn": st.cn, "ct": st.c_inplane,
+        "cl": st.cl, "cd": st.cd, "cn": st.cn, "c_inplane": st.c_inplane,
         "a_new": st.a_new, "error": st.error, "F_tip": st.F_tip,
         "F_hub": st.F_hub, "F": st.F, "k": st.k, "kp": st.kp,
         "ap_new": st.a_prime_new, "error_p": st.error_prime,

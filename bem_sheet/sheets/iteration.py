@@ -35,7 +35,7 @@ def write_iteration_sheet(self: BemSheet, run: FixedPointRun) -> None:
     refined = m.refined
     helpers = [key for model in HIGH_INDUCTION.values() for key, _ in model.helpers]
     keys = ["step", "SN", "a", "ap", "phi", "F_tip", "F_hub", "F", "alpha", "alook", "row",
-            "cl", "cd", "cn", "ct",
+            "cl", "cd", "cn", "c_inplane",
             *[k for k, _ in SKEW_MOMENTUM_COLUMNS if k in self.cols], "k", "kp", *helpers,
             "a_new", "ap_new", "a_next", "ap_next"]
     if not refined:
@@ -61,7 +61,7 @@ def write_iteration_sheet(self: BemSheet, run: FixedPointRun) -> None:
         alook, rows = lookup_values(m, st)
         vals = {"phi": np.degrees(st.phi), "F_tip": st.F_tip, "F_hub": st.F_hub,
                 "F": st.F, "alpha": st.alpha_deg, "alook": alook, "row": rows,
-                "cl": st.cl, "cd": st.cd, "cn": st.cn, "ct": st.c_inplane, "k": st.k,
+                "cl": st.cl, "cd": st.cd, "cn": st.cn, "c_inplane": st.c_inplane, "k": st.k,
                 "kp": st.kp, "a_new": st.a_new, "ap_new": st.a_prime_new,
                 "a_next": history[j + 1, 0], "ap_next": history[j + 1, 1],
                 **correction_helper_values(st)}

@@ -84,7 +84,7 @@ REFERENCED = [
     ("cl", "CL"),
     ("cd", "CD"),
     ("cn", "CN [5.6]"),
-    ("ct", "CIN-PL [5.7]"),
+    ("c_inplane", "CIN-PL [5.7]"),
     ("sigma", "sigma'"),
     ("F", "F = F_tip F_hub [7.2]"),
     ("k", "k"),
@@ -101,7 +101,7 @@ COMPUTED = [
     ("cl_a", "dCL/dalpha (1/deg) [10.7]", DERIVATIVE),
     ("cd_a", "dCD/dalpha (1/deg) [10.7]", DERIVATIVE),
     ("cn_a", "dCN/dalpha (1/deg) [10.14]", DERIVATIVE),
-    ("ct_a", "dCIN-PL/dalpha (1/deg) [10.14]", DERIVATIVE),
+    ("c_inplane_a", "dCIN-PL/dalpha (1/deg) [10.14]", DERIVATIVE),
     ("F_phi", "dF/dphi (1/rad) [10.15]", DERIVATIVE),
     ("k_phi", "dk/dphi (1/rad) [10.16]", DERIVATIVE),
     ("kp_phi", "dk'/dphi (1/rad) [10.16]", DERIVATIVE),
@@ -264,14 +264,14 @@ class JacobianSheet:
         r, ch = p.r, p.chord
         sigma = p.solidity
         F = st.F
-        k, kp, cl, cd, cn, ct = st.k, st.kp, st.cl, st.cd, st.cn, st.c_inplane
+        k, kp, cl, cd, cn, c_in = st.k, st.kp, st.cl, st.cd, st.cn, st.c_inplane
         a_new = st.a_new
         rho = op.air_density_kg_m3
         omega, U = op.omega_rad_s, op.wind_speed_m_s
         rows = lookup_values(m)[1]
         v: dict[str, np.ndarray] = {
             "SN": np.arange(1, n + 1, dtype=float), "r": r, "c": ch, "phi": phi_deg,
-            "alpha": st.alpha_deg, "cl": cl, "cd": cd, "cn": cn, "ct": ct, "sigma": sigma,
+            "alpha": st.alpha_deg, "cl": cl, "cd": cd, "cn": cn, "c_inplane": c_in, "sigma": sigma,
             "F": F, "k": k, "kp": kp, "a": st.a, "ap": st.a_prime, "a_new": a_new,
             "row": rows, "dr": m.weights,
         }
@@ -289,7 +289,7 @@ class JacobianSheet:
                 cl_A[on], cd_A[on] = nominal_slopes(af, st.alpha_deg[on], aspect_ratio=True)[2:]
         v["cl_a"], v["cd_a"] = cl_a, cd_a
         v["cn_a"] = el.normal_force_coefficient(cl_a, cd_a, s, co)
-        v["ct_a"] = el.inplane_force_coefficient(cl_a, cd_a, s, co)
+        v["c_inplane_a"] = el.inplane_force_coefficient(cl_a, cd_a, s, co)
         # the partials along phi, theta, c (and AR): the engine's forward-mode pass through
         # element.py (element_chain.element_partials), whose closed forms the cells write
         part = element_partials(p, ph, rho, aspect_ratio_terms(c) if self.aspect else None)
@@ -350,7 +350,7 @@ class JacobianSheet:
         f["lam"] = el.local_speed_ratio.formula(f"{nm('Omega')}*{X['r']}", nm("U_inf"))
         f["cl_a"], f["cd_a"] = self._slope_formulas(i, X)
         f["cn_a"] = el.normal_force_coefficient.formula(X["cl_a"], X["cd_a"], S, C)
-        f["ct_a"] = el.inplane_force_coefficient.formula(X["cl_a"], X["cd_a"], S, C)
+        f["c_inplane_a"] = el.inplane_force_coefficient.formula(X["cl_a"], X["cd_a"], S, C)
         B = nm("N_blades")
         f_tip = f"({el.tip_loss_exponent.formula(B, X['r'], nm('R_tip'), S)})"
         f_hub = f"({el.hub_loss_exponent.formula(B, X['r'], nm('R_hub'), S)})"
@@ -359,12 +359,12 @@ class JacobianSheet:
                                                       f"{nm('Tip_loss')}=1", f"{nm('Hub_loss')}=1")
         sg, F, k, kp = X["sigma"], X["F"], X["k"], X["kp"]
         tang = f"{nm('Tangential')}=1"
-        cn, ct, cn_a, ct_a = X["cn"], X["ct"], X["cn_a"], X["ct_a"]
-        f["k_phi"] = el.load_parameter_phi_slope.formula(sg, cn_a, ct, F, S, C, k, X["F_phi"])
-        f["kp_phi"] = el.inplane_load_parameter_phi_slope.formula(sg, ct_a, cn, F, S, C, kp,
+        cn, c_in, cn_a, c_in_a = X["cn"], X["c_inplane"], X["cn_a"], X["c_inplane_a"]
+        f["k_phi"] = el.load_parameter_phi_slope.formula(sg, cn_a, c_in, F, S, C, k, X["F_phi"])
+        f["kp_phi"] = el.inplane_load_parameter_phi_slope.formula(sg, c_in_a, cn, F, S, C, kp,
                                                                   X["F_phi"], tang)
         f["k_t"] = el.load_parameter_theta_slope.formula(sg, cn_a, F, S)
-        f["kp_t"] = el.inplane_load_parameter_theta_slope.formula(sg, ct_a, F, S, C, tang)
+        f["kp_t"] = el.inplane_load_parameter_theta_slope.formula(sg, c_in_a, F, S, C, tang)
         f["branch"] = el.branch_formula(X["phi"], k, nm("High_induction"))
         b, a = X["branch"], X["a_new"]
         f["a_k"], f["a_F"] = el.induction_slope_formulas(b, k, F, a)
@@ -383,10 +383,10 @@ class JacobianSheet:
         rr = X["r"]
         f["qf"] = el.torque_load_factor.formula(B, nm("Rho_air"), cc, rr, nm("Omega"), C, kp)
         qf = X["qf"]
-        f["Q"] = el.torque_of_load_factor.formula(qf, ct)
-        f["Q_phi"] = el.torque_phi_slope.formula(qf, ct_a, cn, ct, S, C, kp, X["kp_phi"])
-        f["Q_c"] = el.torque_chord_slope.formula(qf, ct, cc, kp)
-        f["Q_t"] = el.torque_theta_slope.formula(qf, ct_a, ct, kp, X["kp_t"])
+        f["Q"] = el.torque_of_load_factor.formula(qf, c_in)
+        f["Q_phi"] = el.torque_phi_slope.formula(qf, c_in_a, cn, c_in, S, C, kp, X["kp_phi"])
+        f["Q_c"] = el.torque_chord_slope.formula(qf, c_in, cc, kp)
+        f["Q_t"] = el.torque_theta_slope.formula(qf, c_in_a, c_in, kp, X["kp_t"])
         f["dQ_c"] = total_slope.formula(X["Q_c"], X["Q_phi"], X["phi_c"])
         f["dQ_t"] = total_slope.formula(X["Q_t"], X["Q_phi"], X["phi_t"])
         def cp_of(torque: str) -> str:  # CP of Omega x the torque (eq. 5.15), swept radius
@@ -404,7 +404,7 @@ class JacobianSheet:
                                                                              C, tang)
             f["R_A"] = el.residual_aspect_ratio_slope.formula(S, C, inv_k, X["k_A"], X["kp_A"],
                                                               lam)
-            f["Q_A"] = el.torque_aspect_ratio_slope.formula(qf, clA, cdA, S, C, ct, kp,
+            f["Q_A"] = el.torque_aspect_ratio_slope.formula(qf, clA, cdA, S, C, c_in, kp,
                                                             X["kp_A"])
             phi_A = implicit_slope.formula(X["R_A"], X["R_phi"])
             f["cp_A"] = cp_of(f"({total_slope.formula(X['Q_A'], X['Q_phi'], f'({phi_A})')})")
