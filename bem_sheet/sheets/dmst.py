@@ -72,7 +72,7 @@ FORMAT = {"j": style.INTEGER, "theta": style.ANGLE, "a": style.INDUCTION, "vin":
           "alpha": style.ANGLE, "re": style.REYNOLDS, "aw": style.ANGLE, "k": style.INTEGER,
           "u": style.RATIO, "lnre": style.LOG, "i": style.INTEGER, "t": style.RATIO,
           "cl": style.COEFFICIENT, "cd": style.COEFFICIENT, "cn": style.COEFFICIENT,
-          "ct": style.COEFFICIENT, "ctb": style.COEFFICIENT, "ctm": style.COEFFICIENT,
+          "c_tangential": style.COEFFICIENT, "ctb": style.COEFFICIENT, "ctm": style.COEFFICIENT,
           "res": style.SCIENTIFIC}
 
 COLUMNS = [
@@ -82,7 +82,7 @@ COLUMNS = [
     ("w", "W (m/s) [D2]"), ("alpha", "alpha (deg) [D2]"), ("re", "Re = W c / nu [D3]"),
     ("aw", "alpha wrapped (deg)"), ("k", "alpha row (MATCH)"), ("u", "alpha weight"),
     ("lnre", "ln Re, clamped to the blocks"), ("i", "Re block (MATCH)"), ("t", "log Re weight"),
-    ("cl", "C_L"), ("cd", "C_D"), ("cn", "C_n [D4]"), ("ct", "C_t [D4]"),
+    ("cl", "C_L"), ("cd", "C_D"), ("cn", "C_n [D4]"), ("c_tangential", "C_t [D4]"),
     ("ctb", "C_T blade [D5]"), ("ctm", "C_T momentum [D6, D7]"),
     ("res", "Residual C_T blade - C_T momentum"), ("q", "Torque of the disc (N m) [D10]"),
 ]
@@ -390,7 +390,7 @@ def _disc_values(eq: DmstRotor, t: Any, flow: dict[str, float]) -> dict[str, flo
             "aw": float(look.alpha_deg[0]), "k": int(look.j[0]) + 1, "u": float(look.u[0]),
             "lnre": float(look.log_reynolds[0]), "i": int(look.i[0]) + 1, "t": float(look.t[0]),
             "cl": float(t.cl), "cd": float(t.cd),
-            "cn": float(t.cn), "ct": float(t.c_tangential), "q": float(t.torque_Nm)}
+            "cn": float(t.cn), "c_tangential": float(t.c_tangential), "q": float(t.torque_Nm)}
 
 
 def _disc_formulas(ref: Any, row: int, theta_f: str, vin_f: str, n_a: int,
@@ -440,14 +440,14 @@ def _disc_formulas(ref: Any, row: int, theta_f: str, vin_f: str, n_a: int,
         "cl": look("DMST_CL"),
         "cd": look("DMST_CD"),
         "cn": normal_force_coefficient.formula(ref("cl", row), ref("cd", row), sin_a, cos_a),
-        "ct": inplane_force_coefficient.formula(ref("cl", row), ref("cd", row), sin_a, cos_a),
+        "c_tangential": inplane_force_coefficient.formula(ref("cl", row), ref("cd", row), sin_a, cos_a),
         "ctb": blade_thrust_coefficient.formula(
             "DMST_B", "DMST_c", "DMST_R", ref("w", row), ref("vin", row), ref("cn", row),
-            ref("ct", row), f"SIN({th})", f"COS({th})"),
+            ref("c_tangential", row), f"SIN({th})", f"COS({th})"),
         "ctm": streamtube_thrust.formula(ref("a", row), "DMST_high"),
         "res": f"{ref('ctb', row)}-{ref('ctm', row)}",
         "q": disc_torque.formula("DMST_B", "DMST_dtheta", "DMST_rho", ref("w", row), "DMST_c",
-                                 "DMST_dz", ref("ct", row), "DMST_R", ref("cn", row), off),
+                                 "DMST_dz", ref("c_tangential", row), "DMST_R", ref("cn", row), off),
     }
     return formulas
 

@@ -384,7 +384,7 @@ def _blade(rotor: DmstRotor, d: _Discs, a: np.ndarray, shifts: tuple[np.ndarray,
     ctg = inplane_force_coefficient(cl, cd, sa, ca)
     blade_ct = blade_thrust_coefficient(rotor.blades, chord, d.r, W, d.v_in, cn, ctg, st, ct,
                                         cos_delta)  # D5
-    return {"W": W, "alpha": alpha, "Re": re, "cl": cl, "cd": cd, "cn": cn, "ct": ctg,
+    return {"W": W, "alpha": alpha, "Re": re, "cl": cl, "cd": cd, "cn": cn, "c_tangential": ctg,
             "blade_ct": blade_ct, "clamped": outside, "Wt": Wt, "Wn": Wn}
 
 
@@ -603,7 +603,7 @@ def dmst(rotor: DmstRotor, tsr: Any = None) -> DmstResult:
     span = (g["dz"] / np.cos(g["delta"]))[None, :, None]
 
     def torque(q: dict[str, np.ndarray]) -> np.ndarray:  # D10, per disc
-        return disc_torque(B, dtheta, rho, q["W"], c, span, q["ct"], r, q["cn"], frame["offset"])
+        return disc_torque(B, dtheta, rho, q["W"], c, span, q["c_tangential"], r, q["cn"], frame["offset"])
 
     tq_up, tq_dn = torque(q_up), torque(q_dn)
     area = r * dtheta * np.abs(np.cos(theta_up))[None, None, :] * g["dz"][None, :, None]
@@ -672,7 +672,7 @@ def _tube_table(x, g, theta_up, theta_dn, a_up, a_dn, q_up, q_dn, tq_up, tq_dn, 
             "z_m": col(g["z"][None, :, None]), "theta_deg": col(np.degrees(theta)[None, None, :]),
             "side": side, "a": col(a), "alpha_deg": col(np.degrees(q["alpha"])),
             "W_m_s": col(q["W"]), "Re": col(q["Re"]), "cl": col(q["cl"]), "cd": col(q["cd"]),
-            "cn": col(q["cn"]), TANGENTIAL_COLUMN: col(q["ct"]), "torque_Nm": col(tq),
+            "cn": col(q["cn"]), TANGENTIAL_COLUMN: col(q["c_tangential"]), "torque_Nm": col(tq),
             "residual": col(res), "converged": col(ok), "reynolds_clamped": col(q["clamped"]),
         }))
     return TubesFrame(pd.concat(frames, ignore_index=True))
