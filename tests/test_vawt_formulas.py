@@ -93,6 +93,12 @@ DISC_CASES = {
     "area_thrust_coefficient": Case(
         ("thrust", "density", "v_inf", "area"), _disc_inputs,
         _args(disc.area_thrust_coefficient, "thrust", "density", "v_inf", "area")),
+    "area_torque_coefficient": Case(
+        ("thrust", "density", "v_inf", "area", "r"), _disc_inputs,
+        _args(disc.area_torque_coefficient, "thrust", "density", "v_inf", "area", "r")),
+    "tube_thrust": Case(
+        ("density", "area", "v_inf", "cn", "v_in", "ct"), _disc_inputs,
+        _args(disc.tube_thrust, "density", "area", "v_inf", "cn", "v_in", "ct")),
 }
 
 #: The optional terms' other branches: the formula without the argument (None) against the

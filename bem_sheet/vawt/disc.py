@@ -186,12 +186,44 @@ def area_thrust_coefficient(thrust_N: Any, density_kg_m3: Any, wind_speed_m_s: A
     return thrust_N / (0.5 * density_kg_m3 * wind_speed_m_s ** 2 * area_m2)
 
 
+@_equation(lambda torque_Nm, density_kg_m3, wind_speed_m_s, area_m2, radius_m:
+           f"{torque_Nm}/(0.5*{density_kg_m3}*{wind_speed_m_s}^2*{area_m2}*{radius_m})",
+           "section 8, D11")
+def area_torque_coefficient(torque_Nm: Any, density_kg_m3: Any, wind_speed_m_s: Any,
+                            area_m2: Any, radius_m: Any) -> Any:
+    """The torque coefficient on an area, Cq = Q / ((1/2) rho V_inf^2 A R) (-), with the
+    rotor's equatorial radius R: Cp / x (D11).
+
+    Parameters
+    ----------
+    torque_Nm : array_like
+        The rotor's torque Q (N m).
+    density_kg_m3, wind_speed_m_s, area_m2 : array_like
+        As :func:`area_power_coefficient`'s (kg/m^3, m/s, m^2).
+    radius_m : array_like
+        The equatorial radius R (m).
+    """
+    return torque_Nm / (0.5 * density_kg_m3 * wind_speed_m_s ** 2 * area_m2 * radius_m)
+
+
+@_equation(lambda density_kg_m3, area_m2, v_inf, ct_up, v_e, ct_down:
+           f"0.5*{density_kg_m3}*{area_m2}*({v_inf}^2*{ct_up}+{v_e}^2*{ct_down})",
+           "section 8, D12")
+def tube_thrust(density_kg_m3: Any, area_m2: Any, v_inf: Any, ct_up: Any, v_e: Any,
+                ct_down: Any) -> Any:
+    """A streamtube's streamwise force (N), its two discs' together (D12's sum):
+    (1/2) rho A (V_inf^2 C_T,up + V_e^2 C_T,down), of the tube's frontal area A (m^2), the
+    free stream V_inf and the wake V_e (m/s, D8) and the blades' thrust coefficients on the
+    upwind and downwind discs (D5, -)."""
+    return 0.5 * density_kg_m3 * area_m2 * (v_inf ** 2 * ct_up + v_e ** 2 * ct_down)
+
+
 #: Functions renamed here (old name -> new), the old names kept for one minor version.
 RENAMED = {"power_coefficient": "area_power_coefficient",
            "thrust_coefficient": "area_thrust_coefficient"}
 __getattr__ = moved_names(__name__, {old: f"{__name__}:{new}" for old, new in RENAMED.items()})
 
 __all__ = ["DISC_EQUATIONS", "MIN_WAKE_FRACTION", "RENAMED", "area_power_coefficient",
-           "area_thrust_coefficient", "blade_thrust_coefficient", "disc_torque",
-           "disc_velocity", "flow_angle", "normal_velocity", "relative_speed", "rotor_torque",
-           "tangential_velocity", "wake_velocity"]
+           "area_thrust_coefficient", "area_torque_coefficient", "blade_thrust_coefficient",
+           "disc_torque", "disc_velocity", "flow_angle", "normal_velocity", "relative_speed",
+           "rotor_torque", "tangential_velocity", "tube_thrust", "wake_velocity"]

@@ -120,6 +120,7 @@ from .curvature import lookup_shift
 from .disc import (
     area_power_coefficient,
     area_thrust_coefficient,
+    area_torque_coefficient,
     blade_thrust_coefficient,
     disc_torque,
     disc_velocity,
@@ -128,6 +129,7 @@ from .disc import (
     relative_speed,
     rotor_torque,
     tangential_velocity,
+    tube_thrust,
     wake_velocity,
 )
 from .momentum import streamtube_thrust
@@ -612,7 +614,7 @@ def dmst(rotor: DmstRotor, tsr: Any = None) -> DmstResult:
         q_up = {**q_up, "blade_ct": np.zeros_like(tq_up)}
         q_dn = {**q_dn, "blade_ct": np.zeros_like(tq_dn)}
     Q = rotor_torque(tq_up, tq_dn)
-    thrust = (0.5 * rho * area * (v_inf ** 2 * q_up["blade_ct"] + v_e ** 2 * q_dn["blade_ct"]))
+    thrust = tube_thrust(rho, area, v_inf, q_up["blade_ct"], v_e, q_dn["blade_ct"])  # D12
     T = thrust.sum(axis=(1, 2))
     struts = strut_totals(rotor, g, x, omega, theta_up, theta_dn, a_up, a_dn, v_inf, v_e)
     struts["shaft"] = shaft_thrust(rotor, g, theta_up, v_e)
@@ -636,7 +638,6 @@ def _curve(rotor: DmstRotor, x: np.ndarray, omega: Any, V: np.ndarray, Q: np.nda
     rho, A = rotor.air_density_kg_m3, rotor.swept_area_m2
     om = np.broadcast_to(np.asarray(omega, dtype=float).reshape(-1), x.shape) \
         if np.ndim(omega) else omega
-    dyn = 0.5 * rho * V ** 2 * A
     if rotor.struts:
         Q = Q + struts["torque"]
         T = T + struts["thrust"]
@@ -644,7 +645,8 @@ def _curve(rotor: DmstRotor, x: np.ndarray, omega: Any, V: np.ndarray, Q: np.nda
         T = T + struts["shaft"]
     cp = area_power_coefficient(om * Q, rho, V, A)  # D11
     ct = area_thrust_coefficient(T, rho, V, A)  # D12
-    frame = pd.DataFrame({"x": x, "cp": cp, "ct": ct, "cq": Q / (dyn * rotor.radius_m),
+    frame = pd.DataFrame({"x": x, "cp": cp, "ct": ct,
+                          "cq": area_torque_coefficient(Q, rho, V, A, rotor.radius_m),
                           "power_W": om * Q, "torque_Nm": Q, "thrust_N": T,
                           "wind_speed_m_s": V,
                           "rotor_speed_rpm": np.broadcast_to(om, x.shape) / RPM_TO_RAD_S,
