@@ -23,7 +23,12 @@ high-induction model's function, its formula, its branch point and its slope in 
 
 The module is longer than the project's 700 lines on purpose: it is the one home of every
 element equation (issue 31), and its parts (Prandtl, forces, load parameters, induction and
-the high-induction corrections, Ning's residual, loads) are read together.
+the high-induction corrections, Ning's residual, loads) are read together. Each part also
+holds, beside its equation, the partials the Jacobian sheet writes of it
+(:data:`JACOBIAN_EQUATIONS`: dF/dphi beside Prandtl's factor, dk/dx beside k, dR/dx beside
+Ning's residual, dQ'/dx beside the loads), so that a change to an equation meets its
+partials on the same page; tests/test_jacobian_partials.py holds them to the forward-mode
+pass.
 
 Symbols: s = sin phi, c = cos phi, B blades, r the element's radius (m), R the tip radius (m),
 R_hub the hub radius (m), sigma' = B c / (2 pi r) the local solidity, F the Prandtl factor.
