@@ -120,6 +120,7 @@ from .curvature import lookup_shift
 from .disc import (
     area_power_coefficient,
     area_thrust_coefficient,
+    area_torque_coefficient,
     blade_thrust_coefficient,
     disc_torque,
     disc_velocity,
@@ -128,6 +129,7 @@ from .disc import (
     relative_speed,
     rotor_torque,
     tangential_velocity,
+    tube_thrust,
     wake_velocity,
 )
 from .momentum import streamtube_thrust
@@ -384,7 +386,7 @@ def _blade(rotor: DmstRotor, d: _Discs, a: np.ndarray, shifts: tuple[np.ndarray,
     ctg = inplane_force_coefficient(cl, cd, sa, ca)
     blade_ct = blade_thrust_coefficient(rotor.blades, chord, d.r, W, d.v_in, cn, ctg, st, ct,
                                         cos_delta)  # D5
-    return {"W": W, "alpha": alpha, "Re": re, "cl": cl, "cd": cd, "cn": cn, "ct": ctg,
+    return {"W": W, "alpha": alpha, "Re": re, "cl": cl, "cd": cd, "cn": cn, "c_tangential": ctg,
             "blade_ct": blade_ct, "clamped": outside, "Wt": Wt, "Wn": Wn}
 
 
@@ -603,7 +605,7 @@ def dmst(rotor: DmstRotor, tsr: Any = None) -> DmstResult:
     span = (g["dz"] / np.cos(g["delta"]))[None, :, None]
 
     def torque(q: dict[str, np.ndarray]) -> np.ndarray:  # D10, per disc
-        return disc_torque(B, dtheta, rho, q["W"], c, span, q["ct"], r, q["cn"], frame["offset"])
+        return disc_torque(B, dtheta, rho, q["W"], c, span, q["c_tangential"], r, q["cn"], frame["offset"])
 
     tq_up, tq_dn = torque(q_up), torque(q_dn)
     area = r * dtheta * np.abs(np.cos(theta_up))[None, None, :] * g["dz"][None, :, None]
@@ -612,7 +614,7 @@ def dmst(rotor: DmstRotor, tsr: Any = None) -> DmstResult:
         q_up = {**q_up, "blade_ct": np.zeros_like(tq_up)}
         q_dn = {**q_dn, "blade_ct": np.zeros_like(tq_dn)}
     Q = rotor_torque(tq_up, tq_dn)
-    thrust = (0.5 * rho * area * (v_inf ** 2 * q_up["blade_ct"] + v_e ** 2 * q_dn["blade_ct"]))
+    thrust = tube_thrust(rho, area, v_inf, q_up["blade_ct"], v_e, q_dn["blade_ct"])  # D12
     T = thrust.sum(axis=(1, 2))
     struts = strut_totals(rotor, g, x, omega, theta_up, theta_dn, a_up, a_dn, v_inf, v_e)
     struts["shaft"] = shaft_thrust(rotor, g, theta_up, v_e)
@@ -636,7 +638,6 @@ def _curve(rotor: DmstRotor, x: np.ndarray, omega: Any, V: np.ndarray, Q: np.nda
     rho, A = rotor.air_density_kg_m3, rotor.swept_area_m2
     om = np.broadcast_to(np.asarray(omega, dtype=float).reshape(-1), x.shape) \
         if np.ndim(omega) else omega
-    dyn = 0.5 * rho * V ** 2 * A
     if rotor.struts:
         Q = Q + struts["torque"]
         T = T + struts["thrust"]
@@ -644,7 +645,8 @@ def _curve(rotor: DmstRotor, x: np.ndarray, omega: Any, V: np.ndarray, Q: np.nda
         T = T + struts["shaft"]
     cp = area_power_coefficient(om * Q, rho, V, A)  # D11
     ct = area_thrust_coefficient(T, rho, V, A)  # D12
-    frame = pd.DataFrame({"x": x, "cp": cp, "ct": ct, "cq": Q / (dyn * rotor.radius_m),
+    frame = pd.DataFrame({"x": x, "cp": cp, "ct": ct,
+                          "cq": area_torque_coefficient(Q, rho, V, A, rotor.radius_m),
                           "power_W": om * Q, "torque_Nm": Q, "thrust_N": T,
                           "wind_speed_m_s": V,
                           "rotor_speed_rpm": np.broadcast_to(om, x.shape) / RPM_TO_RAD_S,
@@ -672,7 +674,7 @@ def _tube_table(x, g, theta_up, theta_dn, a_up, a_dn, q_up, q_dn, tq_up, tq_dn, 
             "z_m": col(g["z"][None, :, None]), "theta_deg": col(np.degrees(theta)[None, None, :]),
             "side": side, "a": col(a), "alpha_deg": col(np.degrees(q["alpha"])),
             "W_m_s": col(q["W"]), "Re": col(q["Re"]), "cl": col(q["cl"]), "cd": col(q["cd"]),
-            "cn": col(q["cn"]), TANGENTIAL_COLUMN: col(q["ct"]), "torque_Nm": col(tq),
+            "cn": col(q["cn"]), TANGENTIAL_COLUMN: col(q["c_tangential"]), "torque_Nm": col(tq),
             "residual": col(res), "converged": col(ok), "reynolds_clamped": col(q["clamped"]),
         }))
     return TubesFrame(pd.concat(frames, ignore_index=True))
