@@ -4,9 +4,12 @@
 with respect to the blade (chord and twist at each station) and the controller (optimal
 tip speed ratio, fine pitch), region by region, from the exact point derivatives of
 :func:`~bem_sheet.hawt.gradients.point_gradients` at each point's operating point and
-the rule that sets the point's pitch and rotor speed (its ``kind``). These controller
-relations are chained by hand (benchmarks/README.md says why); tests/test_energy_gradients.py
-holds them to central differences and to the point derivatives of forward mode.
+the rule that sets the point's pitch and rotor speed (its ``kind``): each controller relation
+(a pitch held at rated power, at the pitch of most power, at the thrust cap; the rated wind
+speed) is the implicit-function step of :mod:`bem_sheet.numerics.implicit`
+(``implicit_slope``, eq. 10.1) on the point derivatives, and eq. O8 its total derivative
+(``total_slope``, eq. 10.3); tests/test_energy_gradients.py holds them to central
+differences and to the point derivatives of forward mode.
 
 References
 ----------
@@ -24,6 +27,7 @@ import numpy as np
 from ..deprecation import renamed_keywords
 from ..model.case import Case, Control
 from ..model.constants import RAD_S_TO_RPM
+from ..numerics.implicit import implicit_slope, total_slope
 from .drivetrain import electrical_power_slope
 from .gradients import point_gradients
 from .hessian import pitch_second_derivatives
@@ -81,7 +85,8 @@ class _PointDerivatives:
 
 def _chain(b: Block, drpm: np.ndarray, dpitch: np.ndarray) -> dict[str, np.ndarray]:
     """Eq. O8 for every output (at a maximum-power pitch also for the power: eq. O11)."""
-    out = {y: b[y]["x"] + b[y]["rpm"][:, None] * drpm + b[y]["pitch"][:, None] * dpitch
+    out = {y: total_slope(total_slope(b[y]["x"], b[y]["rpm"][:, None], drpm),
+                          b[y]["pitch"][:, None], dpitch)
            for y in _POINT_OUTPUTS}
     out["pitch_deg"], out["rotor_speed_rpm"] = dpitch, drpm
     return out
@@ -121,8 +126,9 @@ def _running_points(case: Case, b: Block, drpm_run: np.ndarray, k_run: np.ndarra
     if rated_rows.any():  # eq. O10: eta P(x, pitch, omega) = P_rated
         P = b["power_W"]
         with np.errstate(divide="ignore", invalid="ignore"):
-            dpitch[rated_rows] = -(P["x"][rated_rows] + P["rpm"][rated_rows, None]
-                                   * drpm[rated_rows]) / P["pitch"][rated_rows, None]
+            dpitch[rated_rows] = implicit_slope(
+                P["x"][rated_rows] + P["rpm"][rated_rows, None] * drpm[rated_rows],
+                P["pitch"][rated_rows, None])
     maxp_rows = np.flatnonzero(k_run == KIND_MAX_POWER)
     if maxp_rows.size:  # eq. O12: dP/dpitch (x, pitch) = 0, second derivatives eq. 10.25
         hess = pitch_second_derivatives(case, V, omega, pitch)
@@ -133,7 +139,7 @@ def _running_points(case: Case, b: Block, drpm_run: np.ndarray, k_run: np.ndarra
         p_px[:, S:2 * S] = hess.power_pitch_twist
         concave = p_pp < 0
         with np.errstate(divide="ignore", invalid="ignore"):
-            d = np.where(concave[:, None], -p_px / p_pp[:, None], 0.0)
+            d = np.where(concave[:, None], implicit_slope(p_px, p_pp[:, None]), 0.0)
         d[:, LAM:] = 0.0  # the speed at its limit, the pitch off its bound
         dpitch[maxp_rows] = d
         drpm[maxp_rows] = 0.0
@@ -158,7 +164,7 @@ def _rated_point(br: Block | None, rated_V: float, R: float, lam_opt: float, on_
     dpitch_r[0, FINE] = 1.0
     P = br["power_W"]
     along = P["V"][0] + P["rpm"][0] * rpm_per_V
-    dV = -(P["x"][0] + P["rpm"][0] * drpm_r[0] + P["pitch"][0] * dpitch_r[0]) / along
+    dV = implicit_slope(P["x"][0] + P["rpm"][0] * drpm_r[0] + P["pitch"][0] * dpitch_r[0], along)
     T = br["thrust_N"]
     dT_rated = (T["x"][0] + T["rpm"][0] * (drpm_r[0] + rpm_per_V * dV)
                 + T["pitch"][0] * dpitch_r[0] + T["V"][0] * dV)
@@ -181,6 +187,7 @@ def _shaved_points(bs: Block, d_cap: np.ndarray, drpm_cut: np.ndarray, peak_shav
     drpm_s[:, 2 * S] = drpm_cut
     T = bs["thrust_N"]
     with np.errstate(divide="ignore", invalid="ignore"):
+        # the implicit step (implicit_slope) of T - F T_peak = 0, the cap on the right
         dpitch_s = (shaved_cap[None, :] - T["x"] - T["rpm"][:, None] * drpm_s) / \
             T["pitch"][:, None]
     return _chain(bs, drpm_s, dpitch_s)
