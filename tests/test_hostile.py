@@ -40,6 +40,7 @@ from bem_sheet.inputs import archive
 from bem_sheet.inputs.archive import MAX_ARCHIVE_MEMBERS, MAX_PART_BYTES, check_archive
 from bem_sheet.inputs.fileio import atomic_path, frame_to_csv, neutralise
 
+from .cli_errors import one_line_exit_2
 from .spreadsheet import need_libreoffice
 from .test_assignment import fill_from_key
 
@@ -47,14 +48,6 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = (ROOT / "templates" / "swift_example1.toml").read_text(encoding="utf-8")
 HOSTILE_NAMES = ['=HYPERLINK("http://x","click")', "+cmd|' /C calc'!A0", "@SUM(1)", "-2+3",
                  "\t=1+1", "\r=2+2"]
-
-
-def one_line_exit_2(capsys, argv: list[str]) -> str:
-    code = main(argv)
-    err = capsys.readouterr().err.strip()
-    assert code == 2, (code, err)
-    assert err.startswith("bem-sheet: error:") and "\n" not in err and "Traceback" not in err, err
-    return err
 
 
 @pytest.fixture(scope="module")

@@ -13,16 +13,10 @@ from bem_sheet.cli import main
 from bem_sheet.errors import InputError
 from bem_sheet.inputs import casefile
 
+from .cli_errors import one_line_exit_2
+
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "bem_sheet"
-
-
-def one_line_exit_2(capsys, argv: list[str]) -> str:
-    code = main(argv)
-    err = capsys.readouterr().err.strip()
-    assert code == 2, (code, err)
-    assert err.startswith("bem-sheet: error:") and "\n" not in err and "Traceback" not in err, err
-    return err
 
 
 # --------------------------------------------------------------------------- renamed_keywords
