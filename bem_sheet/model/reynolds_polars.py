@@ -33,7 +33,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..equations import equation_registry
-from .lookup import bracket_index, clamp_to_table, interpolation_weight, wrap_deg
+from .lookup import bracket_index, clamp_to_table, interpolation_weight, is_full_circle, wrap_deg
 
 #: The lookup's equations by name (each a function with ``formula`` and ``equation``, as
 #: :data:`bem_sheet.hawt.element.EQUATIONS`).
@@ -173,7 +173,7 @@ class ReynoldsPolars:
 
     @property
     def full_circle(self) -> bool:
-        return bool(self.alpha_deg[0] <= -180.0 + 1e-9 and self.alpha_deg[-1] >= 180.0 - 1e-9)
+        return is_full_circle(self.alpha_deg)
 
     def lookup_weights(self, alpha_deg: np.ndarray, reynolds: np.ndarray) -> PolarWeights:
         """Where :meth:`coefficients` looks each (alpha, Re) up: the angle wrapped to
